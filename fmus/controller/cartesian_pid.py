@@ -1,0 +1,78 @@
+"""FMU `CartesianPid`: per-axis Cartesian PID on the tip error, force mapped by J^T."""
+
+import numpy as np
+
+from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
+from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomDynamics, pid
+
+# The constants that J(q) and N(q) depend on.
+CONTROLLER_ROBOT_PARAMETERS = ("l1", "l2", "l3", "l5", "l6", "ma", "mc", "mbe", "mdf", "g")
+
+
+class CartesianPid(BlockSlave):
+    """F = Kp e + Ki int(e) + Kd de/dt, e = p_ref - p; tau = J(q)^T F [+ N(q)].
+
+    Outputs follow the inputs within the same instant (direct feedthrough); the integral
+    advances in do_step by the error held over the step.
+    """
+
+    description = ("Cartesian PID trajectory-tracking controller of the PHANToM, with the "
+                   "report's gains as defaults and optional gravity feed-forward")
+    direct_feedthrough = True
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.p_ref = np.zeros(3)
+        self.v_ref = np.zeros(3)
+        self.p = np.zeros(3)
+        self.q = np.zeros(3)
+        self.qd = np.zeros(3)
+        self._F = np.zeros(3)
+        self._tau = np.zeros(3)
+        self.Kp = np.array(REPORT_KP)
+        self.Ki = np.array(REPORT_KI)
+        self.Kd = np.array(REPORT_KD)
+        self.gravity_compensation = False
+        self.law = None
+        self._stale = True
+        self.add_real_vector("p_ref", INPUT, "desired tip position", "m")
+        self.add_real_vector("v_ref", INPUT, "desired tip velocity", "m/s")
+        self.add_real_vector("p", INPUT, "measured tip position", "m")
+        self.add_real_vector("q", INPUT, "measured joint angle", "rad")
+        self.add_real_vector("qd", INPUT, "measured joint velocity", "rad/s")
+        self.add_real_vector("F", OUTPUT, "PID force on the tip", "N")
+        self.add_real_vector("tau", OUTPUT, "joint torque command", "N.m")
+        self.add_real_vector("Kp", PARAMETER, "proportional gain per axis", "N/m", minimum=0.0)
+        self.add_real_vector("Ki", PARAMETER, "integral gain per axis", "N/(m.s)", minimum=0.0)
+        self.add_real_vector("Kd", PARAMETER, "derivative gain per axis", "N.s/m", minimum=0.0)
+        self.add_boolean("gravity_compensation", PARAMETER, "add the gravity feed-forward N(q) to tau")
+        self.add_robot_parameters(CONTROLLER_ROBOT_PARAMETERS)
+
+    @property
+    def F(self):
+        self._refresh()
+        return self._F
+
+    @property
+    def tau(self):
+        self._refresh()
+        return self._tau
+
+    def _refresh(self):
+        if self._stale and self.law is not None:
+            self._F, self._tau = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
+            self._stale = False
+
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        self._stale = True
+
+    def exit_initialization_mode(self):
+        dynamics = PhantomDynamics(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
+        self.law = pid.CartesianPid(dynamics, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
+        self._stale = True
+
+    def do_step(self, current_time, step_size):
+        self.law.advance(self.p_ref, self.p, step_size)
+        self._stale = True
+        return True

@@ -1,0 +1,75 @@
+"""Build the three FMUs (and, with :mod:`phantom_cosim.ssp`, the .ssp) into a build folder.
+
+Each FMU bundles the pure model code and the FMU base class under ``resources/``, so it
+runs in any Python that has numpy, without this project installed.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+REPOSITORY_DIR = PACKAGE_DIR.parent.parent
+FMU_SOURCE_DIR = REPOSITORY_DIR / "fmus"
+DEFAULT_BUILD_DIR = REPOSITORY_DIR / "build"
+
+# The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).
+BUNDLED_FILES = ("__init__.py", "fmi_slave.py", "model")
+
+
+@dataclass(frozen=True)
+class Block:
+    component: str
+    model: str
+    script: Path
+
+    @property
+    def fmu_name(self) -> str:
+        return f"{self.model}.fmu"
+
+
+BLOCKS = (
+    Block("planner", "LinePlanner", FMU_SOURCE_DIR / "planner" / "line_planner.py"),
+    Block("controller", "CartesianPid", FMU_SOURCE_DIR / "controller" / "cartesian_pid.py"),
+    Block("plant", "PhantomPlant", FMU_SOURCE_DIR / "plant" / "phantom_plant.py"),
+)
+
+
+class BuildError(RuntimeError):
+    """The FMU sources are missing or an FMU could not be built."""
+
+
+def _stage_package(destination: Path) -> Path:
+    package = destination / "phantom_cosim"
+    package.mkdir()
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    for name in BUNDLED_FILES:
+        source = PACKAGE_DIR / name
+        if source.is_dir():
+            shutil.copytree(source, package / name, ignore=ignore)
+        else:
+            shutil.copy2(source, package / name)
+    return package
+
+
+def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
+    """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path."""
+    from pythonfmu import FmuBuilder
+
+    missing = [str(block.script) for block in BLOCKS if not block.script.is_file()]
+    if missing:
+        raise BuildError(f"FMU scripts not found: {', '.join(missing)} (the build runs from a "
+                         "source checkout installed with 'pip install -e .')")
+    fmu_dir = Path(build_dir) / "fmus"
+    fmu_dir.mkdir(parents=True, exist_ok=True)
+    built = {}
+    with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
+        package = _stage_package(Path(stage))
+        for block in BLOCKS:
+            built[block.component] = Path(FmuBuilder.build_FMU(
+                block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
+                needsExecutionTool=False))
+    return built

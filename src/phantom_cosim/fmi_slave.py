@@ -1,0 +1,183 @@
+"""Base class of the project's pythonfmu FMUs: vector variables, units, ranges, structure.
+
+pythonfmu 0.7.0 writes no units, no min/max, no output dependencies and no
+InitialUnknowns; :meth:`BlockSlave.to_xml` adds them to what it generates, leaving the
+value references untouched. This module is bundled into every FMU, next to ``model/``.
+"""
+
+from __future__ import annotations
+
+import math
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+
+from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, allowed_range
+
+# Unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes).
+UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
+    "m": {"m": 1},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "s": {"s": 1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N/m": {"kg": 1, "s": -2},
+    "N/(m.s)": {"kg": 1, "s": -3},
+    "N.s/m": {"kg": 1, "s": -1},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+}
+
+PARAMETER = Fmi2Causality.parameter
+INPUT = Fmi2Causality.input
+OUTPUT = Fmi2Causality.output
+
+
+def _format_real(value: float) -> str:
+    return f"{value:.16g}"
+
+
+class BlockSlave(Fmi2Slave):
+    """Fmi2Slave with helpers for indexed variables and a complete model description.
+
+    Subclasses set ``direct_feedthrough``: True when every output depends on every input
+    within the same instant (the controller), False when outputs depend on the state only.
+    """
+
+    direct_feedthrough = False
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.author = "phantom-cosim"
+        self._attributes: dict[int, dict[str, str]] = {}
+
+    # -- registration -------------------------------------------------------------------
+    def _register(self, variable, unit: str | None, minimum: float | None,
+                  maximum: float | None) -> None:
+        self.register_variable(variable)
+        attributes = {}
+        if unit is not None:
+            if unit not in UNIT_DEFINITIONS:
+                raise KeyError(f"unit {unit!r} is not declared in UNIT_DEFINITIONS")
+            attributes["unit"] = unit
+        if minimum is not None and math.isfinite(minimum):
+            attributes["min"] = _format_real(minimum) if isinstance(variable, Real) else str(int(minimum))
+        if maximum is not None and math.isfinite(maximum):
+            attributes["max"] = _format_real(maximum) if isinstance(variable, Real) else str(int(maximum))
+        self._attributes[variable.value_reference] = attributes
+
+    def _variability(self, causality):
+        return Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.continuous
+
+    def add_real(self, name: str, causality, description: str, unit: str | None = None,
+                 minimum: float | None = None, maximum: float | None = None) -> None:
+        """A scalar Real stored in attribute ``name``."""
+        self._register(
+            Real(name, causality=causality, description=description,
+                 variability=self._variability(causality),
+                 getter=lambda: float(getattr(self, name)),
+                 setter=lambda value: setattr(self, name, float(value))),
+            unit, minimum, maximum)
+
+    def add_real_vector(self, name: str, causality, description: str, unit: str | None = None,
+                        minimum: float | None = None, maximum: float | None = None) -> None:
+        """Reals ``name[1]``..``name[n]`` over the numpy vector in attribute ``name``."""
+        for i in range(len(getattr(self, name))):
+            self._register(
+                Real(f"{name}[{i + 1}]", causality=causality,
+                     description=f"{description}, element {i + 1}",
+                     variability=self._variability(causality),
+                     getter=lambda i=i: float(getattr(self, name)[i]),
+                     setter=lambda value, i=i: getattr(self, name).__setitem__(i, value)),
+                unit, minimum, maximum)
+
+    def add_real_matrix(self, name: str, causality, description: str, unit: str | None = None,
+                        minimum: float | None = None, maximum: float | None = None) -> None:
+        """Reals ``name[i,j]`` (1-based) over the 2-D numpy array in attribute ``name``."""
+        rows, columns = getattr(self, name).shape
+        for i in range(rows):
+            for j in range(columns):
+                self._register(
+                    Real(f"{name}[{i + 1},{j + 1}]", causality=causality,
+                         description=f"{description}, row {i + 1}, column {j + 1}",
+                         variability=self._variability(causality),
+                         getter=lambda i=i, j=j: float(getattr(self, name)[i, j]),
+                         setter=lambda value, i=i, j=j: getattr(self, name).__setitem__((i, j), value)),
+                    unit, minimum, maximum)
+
+    def add_integer(self, name: str, causality, description: str,
+                    minimum: int | None = None, maximum: int | None = None) -> None:
+        variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
+        self._register(
+            Integer(name, causality=causality, description=description, variability=variability,
+                    getter=lambda: int(getattr(self, name)),
+                    setter=lambda value: setattr(self, name, int(value))),
+            None, minimum, maximum)
+
+    def add_boolean(self, name: str, causality, description: str) -> None:
+        variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
+        self._register(
+            Boolean(name, causality=causality, description=description, variability=variability,
+                    getter=lambda: bool(getattr(self, name)),
+                    setter=lambda value: setattr(self, name, bool(value))),
+            None, None, None)
+
+    def add_robot_parameters(self, names=tuple(ROBOT_PARAMETERS)) -> None:
+        """Parameters for the named robot constants, with defaults and physical ranges."""
+        for name in names:
+            default, unit, description = ROBOT_PARAMETERS[name]
+            setattr(self, name, default)
+            lower, upper, _ = allowed_range(name)
+            self.add_real(name, PARAMETER, description, unit, minimum=lower, maximum=upper)
+
+    def robot_parameters(self, names=tuple(ROBOT_PARAMETERS)) -> RobotParameters:
+        """The robot parameters as set by the importer, checked against their ranges."""
+        values = {name: getattr(self, name) for name in names}
+        return RobotParameters(**values).validated(self.instance_name)
+
+    # -- model description --------------------------------------------------------------
+    def to_xml(self, model_options: dict[str, str] = dict()) -> Element:
+        root = super().to_xml(model_options)
+        self._add_unit_definitions(root)
+        for element in root.find("ModelVariables"):
+            attributes = self._attributes.get(int(element.get("valueReference")), {})
+            type_element = element[0]
+            for key, value in attributes.items():
+                type_element.set(key, value)
+        self._write_model_structure(root)
+        return root
+
+    def _add_unit_definitions(self, root: Element) -> None:
+        used = sorted({a["unit"] for a in self._attributes.values() if "unit" in a})
+        if not used:
+            return
+        definitions = Element("UnitDefinitions")
+        for unit in used:
+            unit_element = SubElement(definitions, "Unit", name=unit)
+            SubElement(unit_element, "BaseUnit", {k: str(v) for k, v in UNIT_DEFINITIONS[unit].items()})
+        # FMI 2.0 element order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, ...
+        position = list(root).index(root.find("CoSimulation")) + 1
+        root.insert(position, definitions)
+
+    def _write_model_structure(self, root: Element) -> None:
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        variables = list(self.vars.values())
+        index_of = {v.value_reference: i + 1 for i, v in enumerate(variables)}
+        outputs = [v for v in variables if v.causality == OUTPUT]
+        inputs = [v for v in variables if v.causality == INPUT]
+        if not outputs:
+            return
+        dependencies = (" ".join(str(index_of[v.value_reference]) for v in inputs)
+                        if self.direct_feedthrough else "")
+        outputs_element = SubElement(structure, "Outputs")
+        initial_element = SubElement(structure, "InitialUnknowns")
+        for v in outputs:
+            index = str(index_of[v.value_reference])
+            SubElement(outputs_element, "Unknown", index=index, dependencies=dependencies)
+            # Outputs are initial="calculated": FMI 2.0 lists them as initial unknowns.
+            SubElement(initial_element, "Unknown", index=index)

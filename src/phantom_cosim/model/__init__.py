@@ -1,0 +1,22 @@
+"""Pure model code of the PHANToM co-simulation (numpy only, no FMI).
+
+Every submodule is imported here on purpose: all pythonfmu FMUs of a process share one
+interpreter, so the first FMU to load must bring the whole package into ``sys.modules``
+while its unzip folder still exists.
+"""
+
+from . import dynamics, integrator, kinematics, parameters, pid, planner  # noqa: F401
+from .dynamics import PhantomDynamics
+from .integrator import integrate_held_torque, substep_count
+from .kinematics import UnreachableError, fkine, ikine, jacob0
+from .parameters import (ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
+                         allowed_range, check_value)
+from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
+from .planner import DEFAULT_SPEED, DEFAULT_WAYPOINTS, LinePath, TrajectoryError, TrajectorySample
+
+__all__ = [
+    "PhantomDynamics", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
+    "ikine", "jacob0", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
+    "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
+    "DEFAULT_SPEED", "DEFAULT_WAYPOINTS", "LinePath", "TrajectoryError", "TrajectorySample",
+]

@@ -1,0 +1,88 @@
+"""Rigid-body dynamics tau = M(q) qdd + C(q, qd) qd + N(q) of the PHANToM Premium 1.5.
+
+Model of Cavusoglu, Feygin & Tendick, Presence 11(6), 2002, with the sign of C32 that
+follows from the Christoffel symbols of M (see ``docs/phantom-model.md``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .parameters import RobotParameters
+
+
+class PhantomDynamics:
+    """Inertia, Coriolis and gravity terms, with the parameter combinations precomputed."""
+
+    def __init__(self, params: RobotParameters = RobotParameters()):
+        p = params
+        self.params = params
+        self.A = (4 * p.Iayy + 4 * p.Iazz + 8 * p.Ibaseyy + 4 * p.Ibeyy + 4 * p.Ibezz
+                  + 4 * p.Icyy + 4 * p.Iczz + 4 * p.Idfyy + 4 * p.Idfzz
+                  + 4 * p.l1 ** 2 * p.ma + p.l2 ** 2 * p.ma + p.l1 ** 2 * p.mc
+                  + 4 * p.l3 ** 2 * p.mc) / 8
+        self.B = (4 * p.Ibeyy - 4 * p.Ibezz + 4 * p.Icyy - 4 * p.Iczz
+                  + p.l1 ** 2 * (4 * p.ma + p.mc)) / 8
+        self.D = (4 * p.Iayy - 4 * p.Iazz + 4 * p.Idfyy - 4 * p.Idfzz
+                  - p.l2 ** 2 * p.ma - 4 * p.l3 ** 2 * p.mc) / 8
+        self.E = p.l1 * (p.l2 * p.ma + p.l3 * p.mc)
+        self.M22 = p.Ibexx + p.Icxx + p.l1 ** 2 * p.ma + p.l1 ** 2 * p.mc / 4
+        self.M33 = p.Iaxx + p.Idfxx + p.l2 ** 2 * p.ma / 4 + p.l3 ** 2 * p.mc
+        self.gravity2 = p.g * (p.l1 * p.ma + p.l5 * p.mbe + p.l1 * p.mc / 2)
+        self.gravity3 = p.g * (p.l2 * p.ma / 2 + p.l3 * p.mc - p.l6 * p.mdf)
+
+    def inertia(self, q) -> np.ndarray:
+        """Mass matrix M(q) (kg.m2)."""
+        m11, m23 = self._m11_m23(q)
+        return np.array([[m11, 0.0, 0.0], [0.0, self.M22, m23], [0.0, m23, self.M33]])
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """Coriolis and centrifugal matrix C(q, qd) (kg.m2/s)."""
+        a2, a3, h = self._coriolis_terms(q)
+        return np.array([
+            [a2 * qd[1] + a3 * qd[2], a2 * qd[0], a3 * qd[0]],
+            [-a2 * qd[0], 0.0, h * qd[2]],
+            [-a3 * qd[0], -h * qd[1], 0.0],
+        ])
+
+    def gravload(self, q) -> np.ndarray:
+        """Gravity torque N(q) (N.m): the torque that holds the arm at rest."""
+        return np.array([0.0, self.gravity2 * math.cos(q[1]), self.gravity3 * math.sin(q[2])])
+
+    def potential_energy(self, q) -> float:
+        """Gravitational potential V(q) (J), up to a constant, with dV/dq = N(q)."""
+        return self.gravity2 * math.sin(q[1]) - self.gravity3 * math.cos(q[2])
+
+    def accel(self, q, qd, tau) -> np.ndarray:
+        """Forward dynamics qdd = M^-1 (tau - C qd - N) (rad/s2).
+
+        M12 = M13 = 0, so joint 1 decouples and the 2x2 block is solved in closed form.
+        """
+        m11, m23 = self._m11_m23(q)
+        a2, a3, h = self._coriolis_terms(q)
+        qd1, qd2, qd3 = qd[0], qd[1], qd[2]
+        rhs1 = tau[0] - (a2 * qd2 + a3 * qd3) * qd1 - a2 * qd1 * qd2 - a3 * qd1 * qd3
+        rhs2 = tau[1] + a2 * qd1 * qd1 - h * qd3 * qd3 - self.gravity2 * math.cos(q[1])
+        rhs3 = tau[2] + a3 * qd1 * qd1 + h * qd2 * qd2 - self.gravity3 * math.sin(q[2])
+        det = self.M22 * self.M33 - m23 * m23
+        return np.array([
+            rhs1 / m11,
+            (self.M33 * rhs2 - m23 * rhs3) / det,
+            (self.M22 * rhs3 - m23 * rhs2) / det,
+        ])
+
+    def _m11_m23(self, q) -> tuple[float, float]:
+        s3 = math.sin(q[2])
+        m11 = (self.A + self.B * math.cos(2 * q[1]) + self.D * math.cos(2 * q[2])
+               + self.E * math.cos(q[1]) * s3)
+        return m11, -self.E / 2 * math.sin(q[1] - q[2])
+
+    def _coriolis_terms(self, q) -> tuple[float, float, float]:
+        s2, c2 = math.sin(q[1]), math.cos(q[1])
+        s3, c3 = math.sin(q[2]), math.cos(q[2])
+        a2 = -(self.B * 2 * s2 * c2 + self.E / 2 * s2 * s3)
+        a3 = -self.D * 2 * s3 * c3 + self.E / 2 * c2 * c3
+        h = self.E / 2 * math.cos(q[1] - q[2])
+        return a2, a3, h

@@ -1,0 +1,72 @@
+"""Line-segment trajectory of the report (section 2.5): p = p0 + v t on each segment."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# Default task: three segments in front of the rest pose, 0.158 m at 0.08 m/s (1.98 s).
+DEFAULT_WAYPOINTS = ((0.0, 0.0, 0.0), (0.05, 0.0, 0.0), (0.05, 0.05, 0.0), (0.0, 0.05, 0.03))
+DEFAULT_SPEED = 0.08
+
+
+class TrajectoryError(ValueError):
+    """Waypoints or speed that do not define a trajectory."""
+
+
+@dataclass(frozen=True)
+class TrajectorySample:
+    """Reference at one time: position (m), velocity (m/s), 1-based segment, finished flag."""
+
+    p: np.ndarray
+    v: np.ndarray
+    segment: int
+    done: bool
+
+
+class LinePath:
+    """Waypoints visited in order at a constant speed; stateless in t.
+
+    Before t = 0 the first waypoint is held; from the end time on, the last one, with
+    zero velocity. At a switch time the new segment applies.
+    """
+
+    def __init__(self, waypoints, speed: float):
+        points = np.array(waypoints, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 3 or len(points) < 1:
+            raise TrajectoryError(f"waypoints must be an (n, 3) array with n >= 1, got shape {points.shape}")
+        if not np.all(np.isfinite(points)):
+            row = int(np.argwhere(~np.isfinite(points))[0][0])
+            raise TrajectoryError(f"waypoint {row + 1} {points[row].tolist()} has a non-finite coordinate")
+        if not (math.isfinite(speed) and speed > 0.0):
+            raise TrajectoryError(f"speed = {speed!r} m/s must be a finite number > 0")
+        lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        repeated = np.flatnonzero(lengths == 0.0)
+        if len(repeated):
+            i = int(repeated[0])
+            raise TrajectoryError(f"waypoints {i + 1} and {i + 2} coincide at {points[i].tolist()} m")
+        self.waypoints = points
+        self.speed = float(speed)
+        self.durations = lengths / speed
+        self.switch_times = np.concatenate([[0.0], np.cumsum(self.durations)])
+        self.velocities = np.diff(points, axis=0) / self.durations[:, None]
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.waypoints) - 1
+
+    @property
+    def end_time(self) -> float:
+        return float(self.switch_times[-1])
+
+    def sample(self, t: float) -> TrajectorySample:
+        """Reference position and velocity at time t (s)."""
+        if self.n_segments == 0 or t >= self.end_time:
+            return TrajectorySample(self.waypoints[-1].copy(), np.zeros(3), self.n_segments, True)
+        if t < 0.0:
+            return TrajectorySample(self.waypoints[0].copy(), np.zeros(3), 1, False)
+        i = int(np.searchsorted(self.switch_times, t, side="right")) - 1
+        p = self.waypoints[i] + self.velocities[i] * (t - self.switch_times[i])
+        return TrajectorySample(p, self.velocities[i].copy(), i + 1, False)

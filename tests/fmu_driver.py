@@ -1,0 +1,62 @@
+"""A minimal fixed-step driver of one FMU through fmpy's FMU2Slave API, for block tests."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+
+class SingleFmu:
+    """Load, initialise and step one co-simulation FMU; variables addressed by name."""
+
+    def __init__(self, path, start_values: dict | None = None, start_time: float = 0.0,
+                 instance_name: str = "block"):
+        self.description = read_model_description(path)
+        self.unzip_dir = extract(path)
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=self.description.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self.fmu.instantiate(loggingOn=True)
+        self.fmu.setupExperiment(startTime=start_time)
+        self.fmu.enterInitializationMode()
+        for name, value in (start_values or {}).items():
+            self.set(name, value)
+        self.fmu.exitInitializationMode()
+
+    def set(self, name: str, value) -> None:
+        variable = self.variables[name]
+        vr = [variable.valueReference]
+        if variable.type == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif variable.type == "Integer":
+            self.fmu.setInteger(vr, [int(value)])
+        else:
+            self.fmu.setBoolean(vr, [bool(value)])
+
+    def set_vector(self, name: str, values) -> None:
+        for i, value in enumerate(values):
+            self.set(f"{name}[{i + 1}]", value)
+
+    def get(self, name: str):
+        variable = self.variables[name]
+        vr = [variable.valueReference]
+        if variable.type == "Real":
+            return self.fmu.getReal(vr)[0]
+        if variable.type == "Integer":
+            return self.fmu.getInteger(vr)[0]
+        return self.fmu.getBoolean(vr)[0]
+
+    def get_vector(self, name: str, n: int = 3) -> np.ndarray:
+        return np.array([self.get(f"{name}[{i + 1}]") for i in range(n)])
+
+    def step(self, current_time: float, h: float) -> None:
+        self.fmu.doStep(currentCommunicationPoint=current_time, communicationStepSize=h)
+
+    def close(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)

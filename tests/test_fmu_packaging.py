@@ -1,0 +1,63 @@
+"""Each FMU is self-contained (runs without the project installed) and passes fmpy validate."""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+from fmpy.validation import validate_fmu
+
+COMPONENTS = ["planner", "controller", "plant"]
+
+# Run with -I; a finder refuses `phantom_cosim` from anywhere but an FMU unzip folder, so
+# an installed (editable or not) copy of the project cannot be used by accident.
+ISOLATED_RUN = textwrap.dedent("""
+    import importlib.machinery, json, sys, tempfile
+    from pathlib import Path
+
+    unzip_root = str(Path(tempfile.gettempdir()).resolve())
+
+    class OnlyFromFmu:
+        def find_spec(self, fullname, path=None, target=None):
+            if fullname != "phantom_cosim":
+                return None
+            for entry in sys.path:
+                if entry and str(Path(entry).resolve()).startswith(unzip_root):
+                    spec = importlib.machinery.PathFinder.find_spec(fullname, [entry])
+                    if spec is not None:
+                        return spec
+            raise ModuleNotFoundError("phantom_cosim is not importable outside an FMU")
+
+    sys.meta_path.insert(0, OnlyFromFmu())
+    try:
+        import phantom_cosim
+        sys.exit("phantom_cosim was importable before any FMU was loaded")
+    except ModuleNotFoundError:
+        pass
+
+    from fmpy import simulate_fmu
+    result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=0.01)
+    print(json.dumps({"rows": len(result), "last": [float(v) for v in result[-1]],
+                      "module": sys.modules["phantom_cosim"].__file__, "unzip_root": unzip_root}))
+""")
+
+
+@pytest.mark.parametrize("component", COMPONENTS)
+def test_fmu_runs_where_the_project_is_not_importable(fmus, component, tmp_path):
+    unzip_root = tmp_path / "tmp"
+    unzip_root.mkdir()
+    completed = subprocess.run(
+        [sys.executable, "-I", "-c", ISOLATED_RUN, str(fmus[component])],
+        cwd=tmp_path, env={"TMPDIR": str(unzip_root), "PATH": "/usr/bin:/bin"},
+        capture_output=True, text=True, timeout=120)
+    assert completed.returncode == 0, completed.stderr
+    report = json.loads(completed.stdout.strip().splitlines()[-1])
+    assert report["rows"] == 11
+    assert report["module"].startswith(str(unzip_root.resolve()))
+    assert all(v == v for v in report["last"])  # no NaN
+
+
+@pytest.mark.parametrize("component", COMPONENTS)
+def test_fmpy_validate_finds_no_problem(fmus, component):
+    assert validate_fmu(str(fmus[component])) == []

@@ -1,0 +1,79 @@
+"""The PhantomPlant FMU through fmpy against an independent scipy integration."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from fmu_driver import SingleFmu
+from phantom_cosim.model import PhantomDynamics, RobotParameters, fkine
+
+DYNAMICS = PhantomDynamics(RobotParameters())
+Q_START = np.array([0.1, 0.2, 0.3])
+# 1e-8 rad is 2 nm at the tip, far below anything the closed loop resolves; RK4 with
+# 1 ms sub-steps is expected around 1e-10 rad on this 1 s history (error ~ dt^4).
+TOLERANCE_RAD = 1e-8
+
+
+def torque_history(t):
+    return np.array([0.05 * np.sin(3 * t), -0.0163 + 0.01 * np.sin(4 * t), -0.01 * np.cos(2 * t)])
+
+
+def reference_solution(h, n_steps):
+    """Joint angles at each communication point, torque held per step, DOP853 at 1e-12.
+
+    It solves M(q) qdd = tau - C qd - N with numpy's linear solver, not the plant's
+    closed-form accel, so the two share only the model matrices.
+    """
+    x = np.concatenate([Q_START, np.zeros(3)])
+    angles = [x[:3]]
+    for k in range(n_steps):
+        tau = torque_history(k * h)
+
+        def rhs(t, x):
+            q, qd = x[:3], x[3:]
+            qdd = np.linalg.solve(DYNAMICS.inertia(q),
+                                  tau - DYNAMICS.coriolis(q, qd) @ qd - DYNAMICS.gravload(q))
+            return np.concatenate([qd, qdd])
+
+        x = solve_ivp(rhs, (k * h, (k + 1) * h), x, method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
+        angles.append(x[:3])
+    return np.array(angles)
+
+
+def simulate_plant(path, h, n_steps, **parameters):
+    start = {f"q_start[{i + 1}]": v for i, v in enumerate(Q_START)} | parameters
+    fmu = SingleFmu(path, start)
+    angles, tips = [fmu.get_vector("q")], [fmu.get_vector("p")]
+    for k in range(n_steps):
+        fmu.set_vector("tau", torque_history(k * h))
+        fmu.step(k * h, h)
+        angles.append(fmu.get_vector("q"))
+        tips.append(fmu.get_vector("p"))
+    fmu.close()
+    return np.array(angles), np.array(tips)
+
+
+@pytest.mark.parametrize("h", [1e-3, 0.05])
+def test_plant_follows_the_reference_for_any_communication_step(fmus, h):
+    n_steps = round(1.0 / h)
+    angles, tips = simulate_plant(fmus["plant"], h, n_steps)
+    reference = reference_solution(h, n_steps)
+    assert np.ptp(reference, axis=0).max() > 0.1, "the history must move the arm"
+    assert np.max(np.abs(angles - reference)) < TOLERANCE_RAD
+    for q, p in zip(angles, tips):
+        assert np.allclose(p, fkine(q, DYNAMICS.params.l1, DYNAMICS.params.l2), rtol=0, atol=1e-15)
+
+
+def test_coarse_substeps_are_measurably_worse(fmus):
+    # The comparison can fail: 10 ms sub-steps leave an error well above the tolerance.
+    h, n_steps = 0.05, 20
+    angles, _ = simulate_plant(fmus["plant"], h, n_steps, max_substep=1e-2)
+    assert np.max(np.abs(angles - reference_solution(h, n_steps))) > 100 * TOLERANCE_RAD
+
+
+def test_start_state_and_parameters_take_effect(fmus):
+    fmu = SingleFmu(fmus["plant"], {"q_start[2]": 0.4, "qd_start[3]": 0.5, "l1": 0.2})
+    assert fmu.get_vector("q") == pytest.approx([0.0, 0.4, 0.0])
+    assert fmu.get_vector("qd") == pytest.approx([0.0, 0.0, 0.5])
+    assert fmu.get_vector("p") == pytest.approx(fkine([0.0, 0.4, 0.0], 0.2, 0.17))
+    fmu.close()
