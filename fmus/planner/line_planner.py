@@ -5,9 +5,8 @@ import math
 import numpy as np
 
 from phantom_cosim.fmi_slave import OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import DEFAULT_SPEED, DEFAULT_WAYPOINTS, LinePath, check_value
-
-WAYPOINT_CAPACITY = 16
+from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath,
+                                 check_value)
 
 
 class LinePlanner(BlockSlave):

@@ -8,13 +8,16 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPOSITORY_DIR = PACKAGE_DIR.parent.parent
 FMU_SOURCE_DIR = REPOSITORY_DIR / "fmus"
+SSP_SOURCE_DIR = REPOSITORY_DIR / "ssp"
 DEFAULT_BUILD_DIR = REPOSITORY_DIR / "build"
+SSP_NAME = "PhantomCosim.ssp"
 
 # The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).
 BUNDLED_FILES = ("__init__.py", "fmi_slave.py", "model")
@@ -73,3 +76,34 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
                 block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
                 needsExecutionTool=False))
     return built
+
+
+def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
+    """Pack ``ssp/`` (SSD and .ssv files) and the built FMUs into ``build_dir/PhantomCosim.ssp``."""
+    ssd = SSP_SOURCE_DIR / "SystemStructure.ssd"
+    if not ssd.is_file():
+        raise BuildError(f"system description not found: {ssd}")
+    target = Path(build_dir) / SSP_NAME
+    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as archive:
+        for path in sorted(SSP_SOURCE_DIR.rglob("*")):
+            if path.is_file():
+                archive.write(path, path.relative_to(SSP_SOURCE_DIR).as_posix())
+        for fmu in fmus.values():
+            archive.write(fmu, f"resources/{fmu.name}")
+    return target
+
+
+def _sources() -> list[Path]:
+    files = [path for root in (PACKAGE_DIR / "model", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
+             for path in root.rglob("*") if path.is_file() and "__pycache__" not in path.parts]
+    return files + [PACKAGE_DIR / name for name in BUNDLED_FILES if (PACKAGE_DIR / name).is_file()]
+
+
+def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:
+    """Build the FMUs and the .ssp; with force=False only when missing or older than a source."""
+    target = Path(build_dir) / SSP_NAME
+    if not force and target.is_file():
+        newest_source = max(path.stat().st_mtime for path in _sources())
+        if target.stat().st_mtime >= newest_source:
+            return target
+    return build_ssp(build_dir, build_fmus(build_dir))

@@ -12,11 +12,11 @@ from .kinematics import UnreachableError, fkine, ikine, jacob0
 from .parameters import (ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
                          allowed_range, check_value)
 from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
-from .planner import DEFAULT_SPEED, DEFAULT_WAYPOINTS, LinePath, TrajectoryError, TrajectorySample
+from .planner import DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample
 
 __all__ = [
     "PhantomDynamics", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
     "ikine", "jacob0", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
     "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
-    "DEFAULT_SPEED", "DEFAULT_WAYPOINTS", "LinePath", "TrajectoryError", "TrajectorySample",
+    "DEFAULT_SPEED", "DEFAULT_WAYPOINTS", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",
 ]

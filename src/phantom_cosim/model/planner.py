@@ -7,9 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Default task: three segments in front of the rest pose, 0.158 m at 0.08 m/s (1.98 s).
-DEFAULT_WAYPOINTS = ((0.0, 0.0, 0.0), (0.05, 0.0, 0.0), (0.05, 0.05, 0.0), (0.0, 0.05, 0.03))
-DEFAULT_SPEED = 0.08
+# Default task: three sides of an 8 x 5 cm rectangle 4 cm in front of the rest pose (q3 about
+# 0.27 rad, where gravity loads joint 3), 0.21 m at 0.105 m/s: 2.0 s.
+DEFAULT_WAYPOINTS = ((-0.04, 0.0, 0.04), (0.04, 0.0, 0.04), (0.04, 0.05, 0.04), (-0.04, 0.05, 0.04))
+DEFAULT_SPEED = 0.105
+# Rows of the planner FMU's waypoint table.
+WAYPOINT_CAPACITY = 16
 
 
 class TrajectoryError(ValueError):

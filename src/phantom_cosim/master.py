@@ -1,0 +1,577 @@
+"""A Gauss-Seidel co-simulation master for an .ssp, built on fmpy's SSP parser and FMU API.
+
+Unlike ``fmpy.ssp.simulation.simulate_ssp`` it applies the parameter bindings (.ssv) and
+the DefaultExperiment, checks the wiring before anything is instantiated, evaluates the
+components in data-flow order (so a direct-feedthrough controller acts on the plant's state
+at t and the plant integrates that command over [t, t+h]), counts steps with an integer
+and stamps each result row with the time its values hold.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import shutil
+import tempfile
+import zipfile
+from ctypes import byref
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+from xml.etree import ElementTree
+
+import numpy as np
+
+SSD_NAMESPACES = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "pc": "https://github.com/phantom-cosim/ssp",
+}
+DEFAULT_STEP = 1e-3
+TYPES = ("Real", "Integer", "Boolean")
+
+
+class SystemDescriptionError(ValueError):
+    """The .ssp cannot be simulated as written; the message names the offending element."""
+
+
+class ParameterValueError(ValueError):
+    """A parameter override that names no parameter or has an invalid value."""
+
+
+@dataclass
+class Variable:
+    name: str
+    value_reference: int
+    type: str
+    causality: str
+    unit: str | None
+    start: object
+    minimum: float | None
+    maximum: float | None
+
+
+@dataclass
+class Component:
+    name: str
+    fmu_path: Path
+    guid: str
+    model_identifier: str
+    variables: dict[str, Variable]
+    # output name -> names of the inputs it depends on within the same instant
+    feedthrough: dict[str, set[str]]
+    bindings: dict[str, object] = field(default_factory=dict)
+
+    def of_causality(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables.values() if v.causality == causality]
+
+
+@dataclass(frozen=True)
+class Connection:
+    start_component: str
+    start_variable: str
+    end_component: str
+    end_variable: str
+
+    def __str__(self) -> str:
+        return (f"connection {self.start_component}.{self.start_variable} -> "
+                f"{self.end_component}.{self.end_variable}")
+
+
+@dataclass
+class System:
+    """An .ssp unpacked and checked: components, connections, experiment, evaluation order."""
+
+    ssp_path: Path
+    unzip_dir: Path
+    components: dict[str, Component]
+    connections: list[Connection]
+    start_time: float
+    stop_time: float
+    step: float
+    order: list[str]
+
+    def close(self) -> None:
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    def __enter__(self) -> "System":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# -- reading and checking the system description --------------------------------------------
+
+def _typed(value, type_name: str, where: str):
+    """A parameter value of the FMI type, from a string (SSV, CLI) or a Python value."""
+    try:
+        if type_name == "Real":
+            return float(value)
+        if type_name == "Integer":
+            number = float(value)
+            if not number.is_integer():
+                raise ValueError
+            return int(number)
+        if isinstance(value, str):
+            lowered = value.strip().lower()
+            if lowered in ("true", "1"):
+                return True
+            if lowered in ("false", "0"):
+                return False
+            raise ValueError
+        return bool(value)
+    except (TypeError, ValueError):
+        raise ParameterValueError(f"{where}: {value!r} is not a valid {type_name} value") from None
+
+
+def _read_component(name: str, fmu_path: Path) -> Component:
+    from fmpy import read_model_description
+
+    description = read_model_description(str(fmu_path))
+    if description.coSimulation is None:
+        raise SystemDescriptionError(f"component {name}: {fmu_path.name} is not a co-simulation FMU")
+    variables = {}
+    for v in description.modelVariables:
+        if v.type not in TYPES:
+            continue
+        start = _typed(v.start, v.type, f"{name}.{v.name} start") if v.start is not None else None
+        minimum = float(v.min) if getattr(v, "min", None) is not None else None
+        maximum = float(v.max) if getattr(v, "max", None) is not None else None
+        unit = v.declaredType.unit if v.unit is None and v.declaredType is not None else v.unit
+        variables[v.name] = Variable(v.name, v.valueReference, v.type, v.causality, unit, start,
+                                     minimum, maximum)
+    inputs = {v.name for v in variables.values() if v.causality == "input"}
+    feedthrough = {}
+    for unknown in description.outputs:
+        if unknown.dependencies is None:  # not declared: FMI says it may depend on all inputs
+            feedthrough[unknown.variable.name] = set(inputs)
+        else:
+            feedthrough[unknown.variable.name] = {d.name for d in unknown.dependencies} & inputs
+    return Component(name, fmu_path, description.guid,
+                     description.coSimulation.modelIdentifier, variables, feedthrough)
+
+
+def _connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
+    """(component, connector) -> (kind, type, unit) as declared in the SSD."""
+    connectors = {}
+    for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        for connector in component.iterfind("ssd:Connectors/ssd:Connector", SSD_NAMESPACES):
+            type_name, unit = None, None
+            for candidate in TYPES:
+                element = connector.find(f"ssc:{candidate}", SSD_NAMESPACES)
+                if element is not None:
+                    type_name, unit = candidate, element.get("unit")
+            connectors[(component.get("name"), connector.get("name"))] = (
+                connector.get("kind"), type_name, unit)
+    return connectors
+
+
+def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float | None]:
+    experiment = root.find("ssd:DefaultExperiment", SSD_NAMESPACES)
+    if experiment is None:
+        return 0.0, None, None
+    start = float(experiment.get("startTime", 0.0))
+    stop = float(experiment.get("stopTime")) if experiment.get("stopTime") is not None else None
+    master = experiment.find("ssd:Annotations/ssc:Annotation/pc:FixedStepMaster", SSD_NAMESPACES)
+    step = float(master.get("stepSize")) if master is not None else None
+    return start, stop, step
+
+
+def _check_connections(components: dict[str, Component], connections: list[Connection],
+                       declared: dict) -> None:
+    drivers: dict[tuple[str, str], list[Connection]] = {}
+    for c in connections:
+        ends = ((c.start_component, c.start_variable, "output"), (c.end_component, c.end_variable, "input"))
+        for component_name, variable_name, causality in ends:
+            if component_name not in components:
+                raise SystemDescriptionError(
+                    f"{c}: unknown component {component_name!r} (components: {', '.join(components)})")
+            if (component_name, variable_name) not in declared:
+                raise SystemDescriptionError(
+                    f"{c}: component {component_name} declares no connector {variable_name!r}")
+            variable = components[component_name].variables.get(variable_name)
+            if variable is None or variable.causality != causality:
+                raise SystemDescriptionError(
+                    f"{c}: {component_name}.{variable_name} is not an {causality} of "
+                    f"{components[component_name].fmu_path.name}")
+        start_kind, start_type, start_unit = declared[(c.start_component, c.start_variable)]
+        end_kind, end_type, end_unit = declared[(c.end_component, c.end_variable)]
+        if start_type != end_type:
+            raise SystemDescriptionError(f"{c}: type mismatch, {start_type} -> {end_type}")
+        if start_unit != end_unit:
+            raise SystemDescriptionError(f"{c}: unit mismatch, {start_unit!r} -> {end_unit!r}")
+        drivers.setdefault((c.end_component, c.end_variable), []).append(c)
+    for (component_name, variable_name), driving in drivers.items():
+        if len(driving) > 1:
+            sources = ", ".join(f"{d.start_component}.{d.start_variable}" for d in driving)
+            raise SystemDescriptionError(
+                f"input {component_name}.{variable_name} is driven {len(driving)} times ({sources})")
+    for (component_name, connector_name), (kind, type_name, unit) in declared.items():
+        variable = components[component_name].variables.get(connector_name)
+        if variable is None:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name!r} is not a variable of "
+                f"{components[component_name].fmu_path.name}")
+        if unit != variable.unit:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
+                f"FMU declares {variable.unit!r}")
+    for component in components.values():
+        for variable in component.of_causality("input"):
+            key = (component.name, variable.name)
+            if key not in drivers and variable.name not in component.bindings:
+                raise SystemDescriptionError(
+                    f"input {component.name}.{variable.name} is neither connected nor bound to a value")
+
+
+def _evaluation_order(components: dict[str, Component], connections: list[Connection]) -> list[str]:
+    """Components sorted so that every direct-feedthrough input is set from a fresh output."""
+    waits_for = {name: set() for name in components}
+    for c in connections:
+        end = components[c.end_component]
+        if any(c.end_variable in inputs for inputs in end.feedthrough.values()):
+            waits_for[c.end_component].add(c.start_component)
+    order = []
+    remaining = dict(waits_for)
+    while remaining:
+        ready = [name for name, needs in remaining.items() if needs <= set(order)]
+        if not ready:
+            raise SystemDescriptionError(
+                f"algebraic loop through direct feedthrough among: {', '.join(remaining)}")
+        order.extend(ready)
+        for name in ready:
+            del remaining[name]
+    return order
+
+
+def load_system(ssp_path) -> System:
+    """Read, schema-validate and check an .ssp without instantiating any FMU."""
+    from fmpy import extract
+    from fmpy.ssp.ssd import read_ssd
+
+    ssp_path = Path(ssp_path)
+    if not ssp_path.is_file():
+        raise SystemDescriptionError(f"{ssp_path}: no such .ssp file")
+    try:
+        ssd = read_ssd(str(ssp_path))
+        with zipfile.ZipFile(ssp_path) as archive:
+            root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
+    except Exception as error:  # fmpy raises bare Exception on schema errors
+        raise SystemDescriptionError(f"{ssp_path.name}: {error}") from None
+    unzip_dir = Path(extract(str(ssp_path)))
+    try:
+        components = {}
+        for element in ssd.system.elements:
+            fmu_path = unzip_dir / element.source
+            if not fmu_path.is_file():
+                raise SystemDescriptionError(
+                    f"component {element.name}: FMU file {element.source!r} is not in {ssp_path.name}")
+            component = _read_component(element.name, fmu_path)
+            for binding in element.parameterBindings:
+                for parameter_set in binding.parameterValues:
+                    for parameter in parameter_set.parameters:
+                        where = f"component {element.name}, parameter set {binding.source or parameter_set.name}"
+                        variable = _parameter_variable(component, parameter.name, where)
+                        component.bindings[parameter.name] = _typed(
+                            parameter.value, variable.type, f"{where}: {parameter.name}")
+            components[element.name] = component
+        connections = [Connection(c.startElement, c.startConnector, c.endElement, c.endConnector)
+                       for c in ssd.system.connections]
+        _check_connections(components, connections, _connector_units(root))
+        start, stop, step = _experiment(root)
+        return System(ssp_path, unzip_dir, components, connections, start,
+                      stop if stop is not None else start + 1.0,
+                      step if step is not None else DEFAULT_STEP,
+                      _evaluation_order(components, connections))
+    except BaseException:
+        shutil.rmtree(unzip_dir, ignore_errors=True)
+        raise
+
+
+# -- parameters -------------------------------------------------------------------------------
+
+def _parameter_variable(component: Component, name: str, where: str) -> Variable:
+    variable = component.variables.get(name)
+    settable = [v.name for v in component.variables.values() if v.causality in ("parameter", "input")]
+    if variable is None or variable.causality not in ("parameter", "input"):
+        close = difflib.get_close_matches(name, settable, n=3)
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise ParameterValueError(f"{where}: {component.name} has no parameter {name!r}{hint}")
+    return variable
+
+
+def resolve_parameters(system: System, overrides: dict[str, object] | None = None
+                       ) -> dict[str, dict[str, object]]:
+    """Values to set per component: the .ssv bindings, then ``component.variable`` overrides.
+
+    Every value is checked against the variable's type and its min/max in the model
+    description.
+    """
+    values = {name: dict(component.bindings) for name, component in system.components.items()}
+    for key, value in (overrides or {}).items():
+        component_name, _, variable_name = key.partition(".")
+        if component_name not in system.components or not variable_name:
+            close = difflib.get_close_matches(component_name, list(system.components), n=1)
+            hint = f"; did you mean {close[0]}.{variable_name}?" if close else ""
+            raise ParameterValueError(
+                f"parameter {key!r}: expected COMPONENT.VARIABLE with COMPONENT one of "
+                f"{', '.join(system.components)}{hint}")
+        component = system.components[component_name]
+        variable = _parameter_variable(component, variable_name, f"parameter {key}")
+        values[component_name][variable_name] = _typed(value, variable.type, f"parameter {key}")
+    for component_name, assigned in values.items():
+        component = system.components[component_name]
+        for name, value in assigned.items():
+            _check_range(component, component.variables[name], value)
+    return values
+
+
+def _check_range(component: Component, variable: Variable, value) -> None:
+    if variable.type == "Boolean":
+        return
+    unit = f" {variable.unit}" if variable.unit else ""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ParameterValueError(f"{component.name}.{variable.name} = {value!r} is not a finite number")
+    low = variable.minimum if variable.minimum is not None else -math.inf
+    high = variable.maximum if variable.maximum is not None else math.inf
+    if not low <= value <= high:
+        raise ParameterValueError(
+            f"{component.name}.{variable.name} = {value!r}{unit} is outside its range "
+            f"[{low:g}, {high:g}]{unit}")
+
+
+def parameter_value(system: System, values: dict[str, dict[str, object]], component: str,
+                    variable: str):
+    """The value a parameter will have: assigned, else the FMU's start value."""
+    if variable in values[component]:
+        return values[component][variable]
+    return system.components[component].variables[variable].start
+
+
+# -- running ----------------------------------------------------------------------------------
+
+@dataclass
+class SimulationResult:
+    """Rows of ``time`` and every output, each row holding the values at its time."""
+
+    names: list[str]
+    data: np.ndarray
+    types: list[str]
+    parameters: dict[str, dict[str, object]]
+    step: float
+    start_time: float
+    stop_time: float
+    error: str | None = None
+
+    @property
+    def complete(self) -> bool:
+        return self.error is None
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.data[:, 0]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.names.index(name)]
+        except ValueError:
+            close = difflib.get_close_matches(name, self.names, n=3)
+            raise KeyError(f"no result column {name!r}; closest: {', '.join(close)}") from None
+
+    def vector(self, name: str, n: int = 3) -> np.ndarray:
+        """Columns ``name[1]``..``name[n]`` as an (rows, n) array."""
+        return np.column_stack([self[f"{name}[{i + 1}]"] for i in range(n)])
+
+    def write_csv(self, path) -> None:
+        formats = ["%.17g" if t == "Real" else "%d" for t in self.types]
+        with open(path, "w", encoding="utf-8", newline="\n") as stream:
+            stream.write(",".join(self.names) + "\n")
+            np.savetxt(stream, self.data, fmt=formats, delimiter=",")
+
+
+class SimulationError(RuntimeError):
+    """A component failed during the run; ``result`` holds the rows computed before."""
+
+    def __init__(self, message: str, result: SimulationResult):
+        super().__init__(message)
+        self.result = result
+
+
+class _Instance:
+    """One instantiated FMU with batched value references and its captured log."""
+
+    def __init__(self, component: Component, start_time: float, values: dict[str, object]):
+        from fmpy import extract
+        from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE, free)
+
+        self.component = component
+        self.log: list[str] = []
+        self.unzip_dir = extract(str(component.fmu_path))
+        self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=component.model_identifier, instanceName=component.name)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(self._record_log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(byref(callbacks))
+        self._callbacks = callbacks  # keep the ctypes callbacks alive
+        self.instantiated = False
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        self.instantiated = True
+        self.fmu.setupExperiment(startTime=start_time)
+        for name, value in values.items():
+            self.set(component.variables[name], value)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def _record_log(self, environment, instance_name, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        self.log.append(text.strip())
+
+    def set(self, variable: Variable, value) -> None:
+        vr = [variable.value_reference]
+        if variable.type == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif variable.type == "Integer":
+            self.fmu.setInteger(vr, [int(value)])
+        else:
+            self.fmu.setBoolean(vr, [bool(value)])
+
+    def close(self) -> None:
+        if self.instantiated:
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass  # a failed FMU may refuse to terminate; it is freed all the same
+            self.fmu.freeInstance()
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+
+def _time_grid(start: float, stop: float, step: float) -> np.ndarray:
+    """Communication points start + k*step, and stop itself when it is not on the grid."""
+    if not (math.isfinite(step) and step > 0.0):
+        raise ParameterValueError(f"step = {step!r} s must be a finite number > 0")
+    if not (math.isfinite(stop) and stop > start):
+        raise ParameterValueError(f"stop time {stop!r} s must be finite and after the start time {start!r} s")
+    n_full = math.floor((stop - start) / step + 1e-9)
+    times = start + step * np.arange(n_full + 1)
+    if stop - times[-1] > 1e-9 * step:
+        times = np.append(times, stop)
+    return times
+
+
+def simulate(ssp, stop_time: float | None = None, step: float | None = None,
+             parameters: dict[str, object] | None = None, start_time: float | None = None,
+             progress: Callable[[float], None] | None = None) -> SimulationResult:
+    """Run the .ssp with the Gauss-Seidel master; returns every output at every step.
+
+    ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
+    Times default to the SSD's DefaultExperiment. Raises SimulationError, carrying the rows
+    computed so far, when a component fails or a signal becomes non-finite.
+    """
+    with load_system(ssp) as system:
+        values = resolve_parameters(system, parameters)
+        return run_system(system, values, stop_time, step, start_time, progress)
+
+
+def run_system(system: System, values: dict[str, dict[str, object]], stop_time=None, step=None,
+               start_time=None, progress=None) -> SimulationResult:
+    start = system.start_time if start_time is None else float(start_time)
+    stop = system.stop_time if stop_time is None else float(stop_time)
+    h = system.step if step is None else float(step)
+    times = _time_grid(start, stop, h)
+
+    # Column layout: time, then every output of every component, in SSD order.
+    columns = [(name, v) for name, c in system.components.items() for v in c.of_causality("output")]
+    names = ["time"] + [f"{name}.{v.name}" for name, v in columns]
+    types = ["Real"] + [v.type for _, v in columns]
+    column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(columns)}
+    data = np.full((len(times), len(names)), np.nan)
+    result = SimulationResult(names, data, types, values, h, start, stop)
+
+    position = {name: i for i, name in enumerate(system.order)}
+    plan = {name: {"read": {}, "early": {}, "late": {}} for name in system.components}
+    for name, component in system.components.items():
+        for type_name in TYPES:
+            outputs = [v for v in component.of_causality("output") if v.type == type_name]
+            if outputs:
+                plan[name]["read"][type_name] = (
+                    [v.value_reference for v in outputs], [column_of[(name, v.name)] for v in outputs])
+    for c in system.connections:
+        variable = system.components[c.end_component].variables[c.end_variable]
+        # A source evaluated before its destination is fresh at t already; otherwise the value is
+        # set just before doStep (a destination whose output does not depend on that input).
+        phase = "early" if position[c.start_component] < position[c.end_component] else "late"
+        vrs, cols, labels = plan[c.end_component][phase].setdefault(variable.type, ([], [], []))
+        vrs.append(variable.value_reference)
+        cols.append(column_of[(c.start_component, c.start_variable)])
+        labels.append(f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}")
+
+    instances: dict[str, _Instance] = {}
+    current, t, rows_done = "?", start, 0
+    try:
+        for name in system.order:
+            current = name
+            instances[name] = _Instance(system.components[name], start, values[name])
+        for k, t in enumerate(times):
+            row = data[k]
+            row[0] = t
+            for name in system.order:
+                current = name
+                _transfer(instances[name], plan[name]["early"], row)
+                _read(instances[name], plan[name]["read"], row)
+            for name in system.order:
+                current = name
+                _transfer(instances[name], plan[name]["late"], row)
+            rows_done = k + 1
+            if rows_done == len(times):
+                break
+            for name in system.order:
+                current = name
+                instances[name].fmu.doStep(currentCommunicationPoint=t,
+                                           communicationStepSize=times[k + 1] - t)
+            if progress is not None:
+                progress(float(times[k + 1]))
+    except Exception as error:
+        instance = instances.get(current)
+        log = "; ".join(m for m in (instance.log if instance else []) if m)
+        detail = f" (FMU log: {log})" if log else ""
+        result.data = data[:rows_done]
+        result.error = f"{current} at t = {t:.6g} s: {error}{detail}"
+        raise SimulationError(result.error, result) from None
+    finally:
+        for instance in instances.values():
+            instance.close()
+    return result
+
+
+class NonFiniteSignalError(RuntimeError):
+    """A NaN or infinite value is about to reach an FMU input."""
+
+
+def _transfer(instance: _Instance, transfers: dict, row: np.ndarray) -> None:
+    for type_name, (vrs, cols, labels) in transfers.items():
+        values = row[cols]
+        if type_name == "Real" and not np.all(np.isfinite(values)):
+            i = int(np.flatnonzero(~np.isfinite(values))[0])
+            raise NonFiniteSignalError(f"signal {labels[i]} = {values[i]!r} is not finite")
+        if type_name == "Real":
+            instance.fmu.setReal(vrs, values.tolist())
+        elif type_name == "Integer":
+            instance.fmu.setInteger(vrs, [int(v) for v in values])
+        else:
+            instance.fmu.setBoolean(vrs, [bool(v) for v in values])
+
+
+def _read(instance: _Instance, reads: dict, row: np.ndarray) -> None:
+    for type_name, (vrs, cols) in reads.items():
+        if type_name == "Real":
+            row[cols] = instance.fmu.getReal(vrs)
+        elif type_name == "Integer":
+            row[cols] = instance.fmu.getInteger(vrs)
+        else:
+            row[cols] = instance.fmu.getBoolean(vrs)

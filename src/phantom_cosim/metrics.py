@@ -1,0 +1,73 @@
+"""Task metrics of a closed-loop run: completion time, tracking error, torque, limit margin."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import JointLimits
+
+DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
+
+
+def compute_metrics(result, limits: JointLimits = JointLimits(),
+                    completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
+    """Metrics of a master result (complete or partial), as plain JSON-ready values.
+
+    The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are
+    averaged over it. The task completes at the first time the planner is done and after
+    which the tip stays within ``completion_tolerance`` of the last waypoint.
+    """
+    time = result.time
+    metrics = {"complete": result.complete, "error": result.error, "rows": int(len(time)),
+               "end_time_s": float(time[-1]) if len(time) else None,
+               "completion_tolerance_m": completion_tolerance}
+    if not len(time):
+        return metrics
+    p_ref, p = result.vector("planner.p_ref"), result.vector("plant.p")
+    done = result["planner.done"] > 0.5
+    trajectory_end = float(time[np.argmax(done)]) if done.any() else None
+    during = time <= trajectory_end if trajectory_end is not None else np.ones(len(time), bool)
+    error = (p_ref - p)[during]
+
+    completion = None
+    if trajectory_end is not None:
+        away = np.linalg.norm(p - p_ref[-1], axis=1) > completion_tolerance
+        outside = np.flatnonzero(away | ~done)
+        first_inside = outside[-1] + 1 if len(outside) else 0
+        if first_inside < len(time):
+            completion = float(time[first_inside])
+    q = result.vector("plant.q")
+    margins = np.array([limits.margin(qi) for qi in q])
+    metrics.update({
+        "trajectory_end_time_s": trajectory_end,
+        "completion_time_s": completion,
+        "error_mean_m": error.mean(axis=0).tolist(),
+        "error_mean_abs_m": np.abs(error).mean(axis=0).tolist(),
+        "error_max_abs_m": np.abs(error).max(axis=0).tolist(),
+        "tau_peak_abs_Nm": np.abs(result.vector("controller.tau")).max(axis=0).tolist(),
+        "joint_limit_margin_min_rad": float(margins.min()),
+        "joint_limit_margin_min_time_s": float(time[np.argmin(margins)]),
+    })
+    return metrics
+
+
+def summary_table(metrics: dict) -> str:
+    """A short terminal table of the metrics."""
+    lines = []
+    status = "complete" if metrics["complete"] else f"INCOMPLETE: {metrics['error']}"
+    lines.append(f"run: {status}, {metrics['rows']} rows to t = {metrics['end_time_s']} s")
+    if "error_mean_m" not in metrics:
+        return "\n".join(lines)
+    completion = metrics["completion_time_s"]
+    lines.append(f"trajectory end: {metrics['trajectory_end_time_s']} s; task completion "
+                 f"(within {metrics['completion_tolerance_m'] * 1e3:g} mm): "
+                 f"{'not reached' if completion is None else f'{completion:.3f} s'}")
+    lines.append(f"{'':<22}{'x / joint 1':>13}{'y / joint 2':>13}{'z / joint 3':>13}")
+    for label, key, scale in (("mean error (mm)", "error_mean_m", 1e3),
+                              ("mean |error| (mm)", "error_mean_abs_m", 1e3),
+                              ("max |error| (mm)", "error_max_abs_m", 1e3),
+                              ("peak |tau| (N.m)", "tau_peak_abs_Nm", 1.0)):
+        lines.append(f"{label:<22}" + "".join(f"{v * scale:>13.4f}" for v in metrics[key]))
+    lines.append(f"smallest joint-limit margin: {metrics['joint_limit_margin_min_rad']:.4f} rad "
+                 f"at t = {metrics['joint_limit_margin_min_time_s']:.3f} s")
+    return "\n".join(lines)

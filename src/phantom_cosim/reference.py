@@ -1,0 +1,117 @@
+"""The closed loop without FMUs: the same pure model code in one Python loop, and a
+continuous-time scipy integration of the same loop, both set up from an .ssp's parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .master import System, parameter_value
+from .model import (ROBOT_PARAMETERS, CartesianPid, LinePath, PhantomDynamics, RobotParameters,
+                    fkine, integrate_held_torque)
+
+
+@dataclass
+class LoopSetup:
+    """The blocks of the loop built from the parameter values an .ssp run would use."""
+
+    path: LinePath
+    controller_dynamics: PhantomDynamics
+    gains: tuple[np.ndarray, np.ndarray, np.ndarray]
+    gravity_compensation: bool
+    plant_dynamics: PhantomDynamics
+    q_start: np.ndarray
+    qd_start: np.ndarray
+    max_substep: float
+
+    @classmethod
+    def from_system(cls, system: System, values: dict[str, dict[str, object]]) -> "LoopSetup":
+        def value(component, name):
+            return parameter_value(system, values, component, name)
+
+        def vector(component, name):
+            return np.array([value(component, f"{name}[{i + 1}]") for i in range(3)], dtype=float)
+
+        def robot(component):
+            known = system.components[component].variables
+            return RobotParameters(**{n: value(component, n) for n in ROBOT_PARAMETERS if n in known})
+
+        n = value("planner", "n_waypoints")
+        waypoints = [[value("planner", f"waypoints[{i + 1},{j + 1}]") for j in range(3)] for i in range(n)]
+        return cls(
+            path=LinePath(waypoints, value("planner", "speed")),
+            controller_dynamics=PhantomDynamics(robot("controller")),
+            gains=(vector("controller", "Kp"), vector("controller", "Ki"), vector("controller", "Kd")),
+            gravity_compensation=bool(value("controller", "gravity_compensation")),
+            plant_dynamics=PhantomDynamics(robot("plant")),
+            q_start=vector("plant", "q_start"),
+            qd_start=vector("plant", "qd_start"),
+            max_substep=value("plant", "max_substep"),
+        )
+
+    def controller(self) -> CartesianPid:
+        return CartesianPid(self.controller_dynamics, *self.gains, self.gravity_compensation)
+
+
+def simulate_in_process(setup: LoopSetup, times: np.ndarray) -> dict[str, np.ndarray]:
+    """The sampled-data loop of the master, step for step, in plain Python."""
+    law = setup.controller()
+    plant = setup.plant_dynamics
+    q, qd = setup.q_start.copy(), setup.qd_start.copy()
+    start = times[0]
+    rows = {name: np.empty((len(times), 3)) for name in ("p_ref", "v_ref", "p", "q", "qd", "F", "tau")}
+    for k, t in enumerate(times):
+        reference = setup.path.sample(t - start)
+        p = fkine(q, plant.params.l1, plant.params.l2)
+        force, tau = law.outputs(reference.p, reference.v, p, q, qd)
+        for name, value in (("p_ref", reference.p), ("v_ref", reference.v), ("p", p), ("q", q),
+                            ("qd", qd), ("F", force), ("tau", tau)):
+            rows[name][k] = value
+        if k + 1 == len(times):
+            break
+        h = times[k + 1] - t
+        law.advance(reference.p, p, h)
+        q, qd = integrate_held_torque(plant, q, qd, tau, h, setup.max_substep)
+    return rows
+
+
+def simulate_continuous(setup: LoopSetup, times: np.ndarray, rtol: float = 1e-10,
+                        atol: float = 1e-12) -> dict[str, np.ndarray]:
+    """The same loop in continuous time (no sampling, no hold), by DOP853 at a tight tolerance.
+
+    The integration restarts at each segment switch, where the reference velocity jumps.
+    """
+    from scipy.integrate import solve_ivp
+
+    law = setup.controller()
+    plant = setup.plant_dynamics
+    start = times[0]
+
+    def rhs(t, x):
+        # The integral is part of the state here; the law reads it from its attribute.
+        q, qd, law.integral = x[:3], x[3:6], x[6:]
+        reference = setup.path.sample(t - start)
+        p = fkine(q, plant.params.l1, plant.params.l2)
+        _, tau = law.outputs(reference.p, reference.v, p, q, qd)
+        return np.concatenate([qd, plant.accel(q, qd, tau), reference.p - p])
+
+    breaks = [t for t in start + setup.path.switch_times if times[0] < t < times[-1]]
+    edges = [times[0]] + breaks + [times[-1]]
+    x = np.concatenate([setup.q_start, setup.qd_start, np.zeros(3)])
+    states = np.empty((len(times), 9))
+    for a, b in zip(edges[:-1], edges[1:]):
+        inside = (times >= a) & (times <= b)
+        solution = solve_ivp(rhs, (a, b), x, method="DOP853", rtol=rtol, atol=atol,
+                             t_eval=times[inside])
+        states[inside] = solution.y.T
+        x = solution.y[:, -1]
+    q = states[:, :3]
+    return {
+        "q": q,
+        "qd": states[:, 3:6],
+        "p": np.array([fkine(qi, plant.params.l1, plant.params.l2) for qi in q]),
+        "p_ref": np.array([setup.path.sample(t - start).p for t in times]),
+    }
+
