@@ -7,3 +7,19 @@ from phantom_cosim.build import build_fmus
 def fmus(tmp_path_factory):
     """The three FMUs, freshly built from this checkout into a temporary build folder."""
     return build_fmus(tmp_path_factory.mktemp("build"))
+
+
+@pytest.fixture(scope="session")
+def ssp(fmus, tmp_path_factory):
+    """The .ssp packed from ssp/ and the freshly built FMUs."""
+    from phantom_cosim.build import build_ssp
+
+    return build_ssp(next(iter(fmus.values())).parent.parent, fmus)
+
+
+@pytest.fixture(scope="session")
+def default_run(ssp):
+    """The default task with the report's gains, no gravity compensation (one run per session)."""
+    from phantom_cosim.master import simulate
+
+    return simulate(ssp)

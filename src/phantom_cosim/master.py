@@ -295,7 +295,9 @@ def _parameter_variable(component: Component, name: str, where: str) -> Variable
     variable = component.variables.get(name)
     settable = [v.name for v in component.variables.values() if v.causality in ("parameter", "input")]
     if variable is None or variable.causality not in ("parameter", "input"):
-        close = difflib.get_close_matches(name, settable, n=3)
+        same_letters = [n for n in settable if n.lower() == name.lower()]
+        close = same_letters + [n for n in difflib.get_close_matches(name, settable, n=3)
+                                if n not in same_letters]
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         raise ParameterValueError(f"{where}: {component.name} has no parameter {name!r}{hint}")
     return variable
@@ -401,14 +403,17 @@ class SimulationError(RuntimeError):
 class _Instance:
     """One instantiated FMU with batched value references and its captured log."""
 
-    def __init__(self, component: Component, start_time: float, values: dict[str, object]):
+    def __init__(self, component: Component):
         from fmpy import extract
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
+        from fmpy.logging import addLoggerProxy
 
         self.component = component
         self.log: list[str] = []
+        self.instantiated = False
+        self.fatal = False
         self.unzip_dir = extract(str(component.fmu_path))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=component.model_identifier, instanceName=component.name)
@@ -416,21 +421,21 @@ class _Instance:
         callbacks.logger = fmi2CallbackLoggerTYPE(self._record_log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
         addLoggerProxy(byref(callbacks))
-        self._callbacks = callbacks  # keep the ctypes callbacks alive
-        self.instantiated = False
+        self._callbacks = callbacks  # keep the ctypes callbacks alive while the FMU lives
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self.instantiated = True
+
+    def initialize(self, start_time: float, values: dict[str, object]) -> None:
         self.fmu.setupExperiment(startTime=start_time)
         for name, value in values.items():
-            self.set(component.variables[name], value)
+            self.set(self.component.variables[name], value)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
     def _record_log(self, environment, instance_name, status, category, message):
         text = message.decode("utf-8", "replace") if message else ""
-        self.log.append(text.strip())
+        self.log.append(" ".join(text.split()))
 
     def set(self, variable: Variable, value) -> None:
         vr = [variable.value_reference]
@@ -442,11 +447,13 @@ class _Instance:
             self.fmu.setBoolean(vr, [bool(value)])
 
     def close(self) -> None:
-        if self.instantiated:
+        # After fmi2Fatal no further call is allowed (FMI 2.0, 2.1.3); pythonfmu corrupts the
+        # heap if the instance is freed then, so a fatal instance is left to the process exit.
+        if self.instantiated and not self.fatal:
             try:
                 self.fmu.terminate()
             except Exception:
-                pass  # a failed FMU may refuse to terminate; it is freed all the same
+                pass  # an FMU that reported an error may refuse to terminate; free it anyway
             self.fmu.freeInstance()
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
@@ -516,7 +523,8 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     try:
         for name in system.order:
             current = name
-            instances[name] = _Instance(system.components[name], start, values[name])
+            instances[name] = _Instance(system.components[name])
+            instances[name].initialize(start, values[name])
         for k, t in enumerate(times):
             row = data[k]
             row[0] = t
@@ -538,6 +546,8 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
                 progress(float(times[k + 1]))
     except Exception as error:
         instance = instances.get(current)
+        if instance is not None and getattr(error, "status", None) == 4:
+            instance.fatal = True
         log = "; ".join(m for m in (instance.log if instance else []) if m)
         detail = f" (FMU log: {log})" if log else ""
         result.data = data[:rows_done]

@@ -1,0 +1,71 @@
+"""The README's main command and the run options, in a subprocess as a user runs them."""
+
+import csv
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SCRIPT = Path(sys.executable).parent / "phantom-cosim"
+COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
+PLOTS = ["force.png", "tip_position.png", "joint_angles.png", "tracking_error.png"]
+
+
+def run(args, cwd, timeout=300):
+    return subprocess.run(COMMAND + args, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def read_rows(path):
+    with open(path, newline="") as stream:
+        rows = list(csv.reader(stream))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def test_readme_main_command_writes_results_metrics_and_plots(tmp_path):
+    completed = run(["run"], cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    out = tmp_path / "results"
+    header, rows = read_rows(out / "results.csv")
+    assert header[0] == "time" and "plant.p[1]" in header and "controller.F[3]" in header
+    assert rows[-1, 0] == 3.0 and len(rows) == 3001
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["complete"] is True
+    for key in ("completion_time_s", "error_mean_m", "error_mean_abs_m", "error_max_abs_m",
+                "tau_peak_abs_Nm", "joint_limit_margin_min_rad"):
+        assert key in metrics
+    for name in PLOTS:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "mean error (mm)" in completed.stdout
+
+
+def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
+    completed = run(["run", "--ssp", str(ssp), "--out", "w", "--stop-time", "1.5",
+                     "--waypoints", "0.02,0.01,0.03; -0.02,0.03,0.05", "--speed", "0.05",
+                     "--param", "controller.gravity_compensation=true"], cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    header, rows = read_rows(tmp_path / "w" / "results.csv")
+    p0 = rows[0, [header.index(f"plant.p[{i}]") for i in (1, 2, 3)]]
+    assert p0 == pytest.approx([0.02, 0.01, 0.03], abs=1e-12)
+    assert rows[0, [header.index(f"plant.qd[{i}]") for i in (1, 2, 3)]].tolist() == [0.0, 0.0, 0.0]
+    metrics = json.loads((tmp_path / "w" / "metrics.json").read_text())
+    # 0.049 m at 0.05 m/s
+    assert metrics["trajectory_end_time_s"] == pytest.approx(np.linalg.norm([0.04, 0.02, 0.02]) / 0.05, abs=1e-3)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--param", "controller.Kp[1]"], "is not COMPONENT.VARIABLE=VALUE"),
+    (["--param", "controller.kp[1]=5"], r"did you mean Kp\[1\]"),
+    (["--step", "-0.001"], "must be a finite number > 0 s"),
+    (["--waypoints", "0,0,0.03; 0.5,0,0"], r"waypoint 2 point \(0.5, 0, 0\) m is unreachable: .*workspace shell"),
+    (["--waypoints", "0,0,0.03; 0,0.1"], "waypoint 2 '0,0.1': expected x,y,z"),
+])
+def test_bad_arguments_are_usage_errors_without_traceback(ssp, tmp_path, args, message):
+    completed = run(["run", "--ssp", str(ssp), "--out", "bad"] + args, cwd=tmp_path)
+    assert completed.returncode == 2
+    assert "Traceback" not in completed.stderr
+    assert re.search(message, completed.stderr), completed.stderr
+    assert not (tmp_path / "bad").exists()
