@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fmu_driver import SingleFmu
+from phantom_cosim.single_fmu import SingleFmu
 from phantom_cosim.model import PhantomDynamics, RobotParameters, pid
 
 L1, L2 = 0.215, 0.170

@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from fmu_driver import SingleFmu
+from phantom_cosim.single_fmu import SingleFmu
 from phantom_cosim.model import PhantomDynamics, RobotParameters, fkine
+from phantom_cosim.reference import held_torque_reference
 
 DYNAMICS = PhantomDynamics(RobotParameters())
 Q_START = np.array([0.1, 0.2, 0.3])
@@ -18,34 +18,21 @@ def torque_history(t):
     return np.array([0.05 * np.sin(3 * t), -0.0163 + 0.01 * np.sin(4 * t), -0.01 * np.cos(2 * t)])
 
 
+def torques(h, n_steps):
+    return np.array([torque_history(k * h) for k in range(n_steps)])
+
+
 def reference_solution(h, n_steps):
-    """Joint angles at each communication point, torque held per step, DOP853 at 1e-12.
-
-    It solves M(q) qdd = tau - C qd - N with numpy's linear solver, not the plant's
-    closed-form accel, so the two share only the model matrices.
-    """
-    x = np.concatenate([Q_START, np.zeros(3)])
-    angles = [x[:3]]
-    for k in range(n_steps):
-        tau = torque_history(k * h)
-
-        def rhs(t, x):
-            q, qd = x[:3], x[3:]
-            qdd = np.linalg.solve(DYNAMICS.inertia(q),
-                                  tau - DYNAMICS.coriolis(q, qd) @ qd - DYNAMICS.gravload(q))
-            return np.concatenate([qd, qdd])
-
-        x = solve_ivp(rhs, (k * h, (k + 1) * h), x, method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
-        angles.append(x[:3])
-    return np.array(angles)
+    """Angles at each communication point from scipy (DOP853, rtol 1e-12), torque held per step."""
+    return held_torque_reference(DYNAMICS, Q_START, np.zeros(3), torques(h, n_steps), h)
 
 
 def simulate_plant(path, h, n_steps, **parameters):
     start = {f"q_start[{i + 1}]": v for i, v in enumerate(Q_START)} | parameters
     fmu = SingleFmu(path, start)
     angles, tips = [fmu.get_vector("q")], [fmu.get_vector("p")]
-    for k in range(n_steps):
-        fmu.set_vector("tau", torque_history(k * h))
+    for k, tau in enumerate(torques(h, n_steps)):
+        fmu.set_vector("tau", tau)
         fmu.step(k * h, h)
         angles.append(fmu.get_vector("q"))
         tips.append(fmu.get_vector("p"))

@@ -1,4 +1,4 @@
-"""A minimal fixed-step driver of one FMU through fmpy's FMU2Slave API, for block tests."""
+"""One FMU driven step by step through fmpy's FMU2Slave API: for testing a block alone."""
 
 from __future__ import annotations
 
