@@ -1,6 +1,7 @@
 """FMU `CartesianPid`: per-axis Cartesian PID on the tip error, force mapped by J^T."""
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
 from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomDynamics, pid
@@ -19,6 +20,8 @@ class CartesianPid(BlockSlave):
     description = ("Cartesian PID trajectory-tracking controller of the PHANToM, with the "
                    "report's gains as defaults and optional gravity feed-forward")
     direct_feedthrough = True
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
+    input_names = ("p_ref", "v_ref", "p", "q", "qd")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -73,6 +76,16 @@ class CartesianPid(BlockSlave):
         self._stale = True
 
     def do_step(self, current_time, step_size):
+        bad = self.non_finite_input(self.input_names)
+        if bad is not None:
+            return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
         self.law.advance(self.p_ref, self.p, step_size)
         self._stale = True
         return True
+
+    def internal_state(self):
+        return {"integral": self.law.integral.tolist()}
+
+    def restore_internal_state(self, state):
+        self.law.integral = np.array(state["integral"], dtype=float)
+        self._stale = True

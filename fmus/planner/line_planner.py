@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import OUTPUT, PARAMETER, BlockSlave
 from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath,
@@ -14,6 +15,7 @@ class LinePlanner(BlockSlave):
 
     description = ("Trajectory generator of the PHANToM task: straight segments through "
                    "n_waypoints waypoints at a constant speed, holding the last waypoint")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=3.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -27,7 +29,8 @@ class LinePlanner(BlockSlave):
         self.done = False
         self.add_integer("n_waypoints", PARAMETER, "number of waypoints used from the table",
                          minimum=1, maximum=WAYPOINT_CAPACITY)
-        self.add_real_matrix("waypoints", PARAMETER, "waypoint table (x, y, z)", "m")
+        self.add_real_matrix("waypoints", PARAMETER, "waypoint table (x, y, z)", "m",
+                             minimum=-1.0, maximum=1.0)
         self.add_real("speed", PARAMETER, "constant tip speed along the path", "m/s", minimum=0.0)
         self.add_real_vector("p_ref", OUTPUT, "desired tip position", "m")
         self.add_real_vector("v_ref", OUTPUT, "desired tip velocity", "m/s")

@@ -74,7 +74,7 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
         for block in BLOCKS:
             built[block.component] = Path(FmuBuilder.build_FMU(
                 block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
-                needsExecutionTool=False))
+                needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
     return built
 
 

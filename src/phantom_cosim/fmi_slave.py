@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from xml.etree.ElementTree import Element, SubElement
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
 
 from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, allowed_range
 
@@ -137,6 +139,42 @@ class BlockSlave(Fmi2Slave):
         """The robot parameters as set by the importer, checked against their ranges."""
         values = {name: getattr(self, name) for name in names}
         return RobotParameters(**values).validated(self.instance_name)
+
+    # -- run-time checks and internal state ----------------------------------------------
+    def non_finite_input(self, names: tuple[str, ...]) -> str | None:
+        """'name[i] = value' of the first non-finite element among the named input vectors."""
+        for name in names:
+            values = getattr(self, name)
+            bad = np.flatnonzero(~np.isfinite(values))
+            if len(bad):
+                return f"{name}[{bad[0] + 1}] = {values[bad[0]]!r}"
+        return None
+
+    def discard(self, message: str) -> bool:
+        """Log why the step cannot be computed and refuse it (fmi2Discard)."""
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.discard)
+        return False
+
+    def warn(self, message: str) -> None:
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.warning)
+
+    def internal_state(self) -> dict:
+        """State that is not a variable (JSON-serialisable); saved with the FMU state."""
+        return {}
+
+    def restore_internal_state(self, state: dict) -> None:
+        pass
+
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["__internal__"] = self.internal_state()
+        return state
+
+    def _set_fmu_state(self, state):
+        state = dict(state)
+        internal = state.pop("__internal__", {})
+        super()._set_fmu_state(state)
+        self.restore_internal_state(internal)
 
     # -- model description --------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:

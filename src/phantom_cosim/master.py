@@ -400,30 +400,60 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
+class _LogRouter:
+    """The FMU logger of this process: messages go to the log of the instance they name.
+
+    All pythonfmu FMUs load one shared library (soname libpythonfmu-export.so), which calls
+    the logger of the most recently instantiated FMU for every instance's messages; one
+    process-wide callback that dispatches on the instance name puts each message where it
+    belongs and stays alive as long as any FMU could call it.
+    """
+
+    def __init__(self):
+        from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+        from fmpy.logging import addLoggerProxy
+
+        self.logs: dict[str, list[str]] = {}
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._record)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))
+
+    def _record(self, environment, instance_name, status, category, message):
+        name = instance_name.decode("utf-8", "replace") if instance_name else "?"
+        text = message.decode("utf-8", "replace") if message else ""
+        self.logs.setdefault(name, []).append(" ".join(text.split()))
+
+
+_LOG_ROUTER: _LogRouter | None = None
+
+
+def _log_router() -> _LogRouter:
+    global _LOG_ROUTER
+    if _LOG_ROUTER is None:
+        _LOG_ROUTER = _LogRouter()
+    return _LOG_ROUTER
+
+
 class _Instance:
-    """One instantiated FMU with batched value references and its captured log."""
+    """One instantiated FMU with its captured log."""
 
     def __init__(self, component: Component):
         from fmpy import extract
-        from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE, free)
-        from fmpy.logging import addLoggerProxy
+        from fmpy.fmi2 import FMU2Slave
 
+        router = _log_router()
         self.component = component
         self.log: list[str] = []
+        router.logs[component.name] = self.log
         self.instantiated = False
         self.fatal = False
         self.unzip_dir = extract(str(component.fmu_path))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=component.model_identifier, instanceName=component.name)
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(self._record_log)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(callbacks))
-        self._callbacks = callbacks  # keep the ctypes callbacks alive while the FMU lives
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        self.fmu.instantiate(callbacks=router.callbacks, loggingOn=True)
         self.instantiated = True
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
@@ -432,10 +462,6 @@ class _Instance:
             self.set(self.component.variables[name], value)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
-
-    def _record_log(self, environment, instance_name, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
-        self.log.append(" ".join(text.split()))
 
     def set(self, variable: Variable, value) -> None:
         vr = [variable.value_reference]

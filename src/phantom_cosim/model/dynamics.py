@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .parameters import RobotParameters
+from .parameters import ParameterError, RobotParameters
 
 
 class PhantomDynamics:
@@ -32,6 +32,26 @@ class PhantomDynamics:
         self.M33 = p.Iaxx + p.Idfxx + p.l2 ** 2 * p.ma / 4 + p.l3 ** 2 * p.mc
         self.gravity2 = p.g * (p.l1 * p.ma + p.l5 * p.mbe + p.l1 * p.mc / 2)
         self.gravity3 = p.g * (p.l2 * p.ma / 2 + p.l3 * p.mc - p.l6 * p.mdf)
+
+    def check_positive_definite(self, component: str = "model") -> None:
+        """Raise ParameterError unless M(q) is positive definite for every q.
+
+        M is block diagonal: M11(q2, q3) and the 2x2 block, whose determinant is smallest,
+        M22 M33 - E^2 / 4, when sin(q2 - q3) = +-1. M11 is checked on a 5-degree grid.
+        """
+        if not (self.M22 > 0.0 and self.M22 * self.M33 - self.E ** 2 / 4 > 0.0):
+            raise ParameterError(
+                f"{component}: these parameters make the mass matrix indefinite: M22 = {self.M22:.4g}, "
+                f"M33 = {self.M33:.4g}, coupling E/2 = {self.E / 2:.4g} kg.m2 "
+                "(need M22 > 0 and M22 M33 > E^2/4)")
+        grid = np.radians(np.arange(-180.0, 180.0, 5.0))
+        q2, q3 = np.meshgrid(grid, grid)
+        m11 = self.A + self.B * np.cos(2 * q2) + self.D * np.cos(2 * q3) + self.E * np.cos(q2) * np.sin(q3)
+        worst = np.unravel_index(np.argmin(m11), m11.shape)
+        if m11[worst] <= 0.0:
+            raise ParameterError(
+                f"{component}: these parameters make the mass matrix indefinite: M11 = "
+                f"{m11[worst]:.4g} kg.m2 at q2 = {q2[worst]:.3f}, q3 = {q3[worst]:.3f} rad")
 
     def inertia(self, q) -> np.ndarray:
         """Mass matrix M(q) (kg.m2)."""

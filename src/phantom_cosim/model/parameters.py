@@ -104,6 +104,11 @@ class RobotParameters:
         return self
 
 
+# Continuous joint torque: motor 28.6 mN.m times the cable ratios 13.3 / 11.2 / 11.2
+# (docs/phantom-model.md, public PHANToM Premium 1.5 data).
+CONTINUOUS_TORQUE = (0.0286 * 13.3, 0.0286 * 11.2, 0.0286 * 11.2)
+
+
 @dataclass(frozen=True)
 class JointLimits:
     """Joint ranges (rad) and the parallelogram coupling q2 - below <= q3 <= q2 + above."""
