@@ -89,7 +89,7 @@ class PhantomPlant(BlockSlave):
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
         tau = self.tau
         for i in range(3):
-            over = abs(tau[i]) > self.tau_max[i]
+            over = bool(abs(tau[i]) > self.tau_max[i])
             if over and not self.over_torque[i]:
                 self.warn(f"torque tau[{i + 1}] = {tau[i]:.4g} N.m at t = {current_time:.6g} s exceeds the "
                           f"actuator limit {self.tau_max[i]:.4g} N.m"

@@ -45,7 +45,8 @@ class BuildError(RuntimeError):
     """The FMU sources are missing or an FMU could not be built."""
 
 
-def _stage_package(destination: Path) -> Path:
+def stage_package(destination: Path) -> Path:
+    """Copy the parts of the package an FMU needs into destination/phantom_cosim."""
     package = destination / "phantom_cosim"
     package.mkdir()
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
@@ -70,7 +71,7 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     fmu_dir.mkdir(parents=True, exist_ok=True)
     built = {}
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
-        package = _stage_package(Path(stage))
+        package = stage_package(Path(stage))
         for block in BLOCKS:
             built[block.component] = Path(FmuBuilder.build_FMU(
                 block.script, dest=fmu_dir / block.fmu_name, project_files=[package],

@@ -37,11 +37,10 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .master import ParameterValueError, SimulationError, load_system, parameter_value, \
-        resolve_parameters, run_system
+    from .master import ParameterValueError, SimulationError, load_system, resolve_parameters, run_system
     from .metrics import compute_metrics, summary_table
     from .plots import write_plots
-    from .scenario import ScenarioError, parse_waypoints, waypoint_parameters
+    from .scenario import ScenarioError, check_task, parse_waypoints, task_of, waypoint_parameters
 
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     overrides = dict(args.param)
@@ -50,14 +49,15 @@ def _run(args: argparse.Namespace) -> int:
         try:
             values = resolve_parameters(system, overrides)
             if args.waypoints is not None or args.speed is not None:
-                waypoints = (parse_waypoints(args.waypoints) if args.waypoints is not None else
-                             _current_waypoints(system, values, parameter_value))
-                speed = args.speed if args.speed is not None else parameter_value(
-                    system, values, "planner", "speed")
-                l1, l2 = (parameter_value(system, values, "plant", name) for name in ("l1", "l2"))
-                overrides = waypoint_parameters(waypoints, speed, l1, l2) | overrides
+                waypoints, speed, l1, l2, limits = task_of(system, values)
+                if args.waypoints is not None:
+                    waypoints = parse_waypoints(args.waypoints)
+                if args.speed is not None:
+                    speed = args.speed
+                overrides = waypoint_parameters(waypoints, speed, l1, l2, limits) | overrides
                 values = resolve_parameters(system, overrides)
-        except (ParameterValueError, ScenarioError, ValueError) as error:
+            check_task(system, values)
+        except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
         out_dir.mkdir(parents=True, exist_ok=True)
         progress = _progress_printer(args.stop_time or system.stop_time) if sys.stderr.isatty() else None
@@ -74,6 +74,8 @@ def _run(args: argparse.Namespace) -> int:
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if len(result.time):
         write_plots(result, out_dir)
+    for message in result.log:
+        print(f"warning: {message}", file=sys.stderr)
     print(summary_table(metrics))
     print(f"results in {out_dir}/: results.csv, metrics.json, force.png, tip_position.png, "
           "joint_angles.png, tracking_error.png")
@@ -81,12 +83,6 @@ def _run(args: argparse.Namespace) -> int:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
     return 0
-
-
-def _current_waypoints(system, values, parameter_value):
-    n = parameter_value(system, values, "planner", "n_waypoints")
-    return [[parameter_value(system, values, "planner", f"waypoints[{i + 1},{j + 1}]") for j in range(3)]
-            for i in range(n)]
 
 
 def _progress_printer(stop_time: float):

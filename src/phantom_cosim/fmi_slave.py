@@ -147,7 +147,7 @@ class BlockSlave(Fmi2Slave):
             values = getattr(self, name)
             bad = np.flatnonzero(~np.isfinite(values))
             if len(bad):
-                return f"{name}[{bad[0] + 1}] = {values[bad[0]]!r}"
+                return f"{name}[{bad[0] + 1}] = {float(values[bad[0]])!r}"
         return None
 
     def discard(self, message: str) -> bool:

@@ -365,6 +365,7 @@ class SimulationResult:
     start_time: float
     stop_time: float
     error: str | None = None
+    log: list[str] = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
@@ -524,7 +525,11 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     types = ["Real"] + [v.type for _, v in columns]
     column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(columns)}
     data = np.full((len(times), len(names)), np.nan)
-    result = SimulationResult(names, data, types, values, h, start, stop)
+    every_parameter = {
+        name: {v.name: parameter_value(system, values, name, v.name)
+               for v in component.of_causality("parameter")}
+        for name, component in system.components.items()}
+    result = SimulationResult(names, data, types, every_parameter, h, start, stop)
 
     position = {name: i for i, name in enumerate(system.order)}
     plan = {name: {"read": {}, "early": {}, "late": {}} for name in system.components}
@@ -578,10 +583,16 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
         detail = f" (FMU log: {log})" if log else ""
         result.data = data[:rows_done]
         result.error = f"{current} at t = {t:.6g} s: {error}{detail}"
-        raise SimulationError(result.error, result) from None
+        failure = SimulationError(result.error, result)
+    else:
+        failure = None
     finally:
-        for instance in instances.values():
-            instance.close()
+        for name in system.order:
+            if name in instances:
+                result.log.extend(instances[name].log)
+                instances[name].close()
+    if failure is not None:
+        raise failure
     return result
 
 
@@ -594,7 +605,7 @@ def _transfer(instance: _Instance, transfers: dict, row: np.ndarray) -> None:
         values = row[cols]
         if type_name == "Real" and not np.all(np.isfinite(values)):
             i = int(np.flatnonzero(~np.isfinite(values))[0])
-            raise NonFiniteSignalError(f"signal {labels[i]} = {values[i]!r} is not finite")
+            raise NonFiniteSignalError(f"signal {labels[i]} = {float(values[i])!r} is not finite")
         if type_name == "Real":
             instance.fmu.setReal(vrs, values.tolist())
         elif type_name == "Integer":

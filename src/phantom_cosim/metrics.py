@@ -4,21 +4,32 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import JointLimits
+from .model import CONTINUOUS_TORQUE, JointLimits
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
 
-def compute_metrics(result, limits: JointLimits = JointLimits(),
-                    completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
+def plant_limits(result) -> tuple[JointLimits, np.ndarray]:
+    """The joint and torque limits the plant ran with (its defaults when not recorded)."""
+    plant = result.parameters.get("plant", {})
+    if "q_min[1]" not in plant:
+        return JointLimits(), np.array(CONTINUOUS_TORQUE)
+    limits = JointLimits(tuple(plant[f"q_min[{i}]"] for i in (1, 2, 3)),
+                         tuple(plant[f"q_max[{i}]"] for i in (1, 2, 3)),
+                         plant["q3_minus_q2_min"], plant["q3_minus_q2_max"])
+    return limits, np.array([plant[f"tau_max[{i}]"] for i in (1, 2, 3)])
+
+
+def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
     """Metrics of a master result (complete or partial), as plain JSON-ready values.
 
-    The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are
+    Limits are the plant's own parameters. The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are
     averaged over it. The task completes at the first time the planner is done and after
     which the tip stays within ``completion_tolerance`` of the last waypoint.
     """
     time = result.time
-    metrics = {"complete": result.complete, "error": result.error, "rows": int(len(time)),
+    metrics = {"complete": result.complete, "error": result.error, "warnings": list(result.log),
+               "rows": int(len(time)),
                "end_time_s": float(time[-1]) if len(time) else None,
                "completion_tolerance_m": completion_tolerance}
     if not len(time):
@@ -36,17 +47,22 @@ def compute_metrics(result, limits: JointLimits = JointLimits(),
         first_inside = outside[-1] + 1 if len(outside) else 0
         if first_inside < len(time):
             completion = float(time[first_inside])
+    limits, tau_max = plant_limits(result)
     q = result.vector("plant.q")
     margins = np.array([limits.margin(qi) for qi in q])
+    tau_peak = np.abs(result.vector("controller.tau")).max(axis=0)
     metrics.update({
         "trajectory_end_time_s": trajectory_end,
         "completion_time_s": completion,
         "error_mean_m": error.mean(axis=0).tolist(),
         "error_mean_abs_m": np.abs(error).mean(axis=0).tolist(),
         "error_max_abs_m": np.abs(error).max(axis=0).tolist(),
-        "tau_peak_abs_Nm": np.abs(result.vector("controller.tau")).max(axis=0).tolist(),
+        "tau_peak_abs_Nm": tau_peak.tolist(),
+        "tau_limit_Nm": tau_max.tolist(),
+        "tau_limit_exceeded": (tau_peak > tau_max).tolist(),
         "joint_limit_margin_min_rad": float(margins.min()),
         "joint_limit_margin_min_time_s": float(time[np.argmin(margins)]),
+        "joint_limits_left": bool(margins.min() < 0.0),
     })
     return metrics
 
@@ -68,6 +84,12 @@ def summary_table(metrics: dict) -> str:
                               ("max |error| (mm)", "error_max_abs_m", 1e3),
                               ("peak |tau| (N.m)", "tau_peak_abs_Nm", 1.0)):
         lines.append(f"{label:<22}" + "".join(f"{v * scale:>13.4f}" for v in metrics[key]))
-    lines.append(f"smallest joint-limit margin: {metrics['joint_limit_margin_min_rad']:.4f} rad "
-                 f"at t = {metrics['joint_limit_margin_min_time_s']:.3f} s")
+    lines.append(f"{'torque limit (N.m)':<22}" + "".join(f"{v:>13.4f}" for v in metrics["tau_limit_Nm"]))
+    if any(metrics["tau_limit_exceeded"]):
+        joints = [str(i + 1) for i, over in enumerate(metrics["tau_limit_exceeded"]) if over]
+        lines.append(f"TORQUE LIMIT EXCEEDED on joint {', '.join(joints)}")
+    margin = metrics["joint_limit_margin_min_rad"]
+    lines.append(f"smallest joint-limit margin: {margin:.4f} rad at t = "
+                 f"{metrics['joint_limit_margin_min_time_s']:.3f} s"
+                 + ("  JOINT LIMITS LEFT" if metrics["joint_limits_left"] else ""))
     return "\n".join(lines)

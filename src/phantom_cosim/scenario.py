@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, UnreachableError, ikine
+from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, TrajectoryError, UnreachableError, ikine
 SAMPLES_PER_SEGMENT = 50
 
 
@@ -29,23 +29,18 @@ def parse_waypoints(text: str) -> list[tuple[float, float, float]]:
     return points
 
 
-def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
-                        limits: JointLimits = JointLimits()) -> dict[str, object]:
-    """Planner table, speed and a plant start at rest at the IK of the first waypoint.
+def check_reachable(waypoints, l1: float, l2: float, limits: JointLimits = JointLimits()) -> None:
+    """Raise ScenarioError unless every waypoint, and points along every segment, is reachable.
 
-    Every waypoint, and points along every segment, must be reachable; the error names the
-    waypoint (or segment), its coordinates and the reason.
+    The error names the waypoint (or segment), its coordinates and the reason.
     """
     points = np.array(waypoints, dtype=float)
-    if not 1 <= len(points) <= WAYPOINT_CAPACITY:
-        raise ScenarioError(f"{len(points)} waypoints given; the planner holds 1 to {WAYPOINT_CAPACITY}")
-    path = LinePath(points, speed)
     for index, point in enumerate(points, start=1):
         try:
             ikine(point, l1, l2, limits)
         except UnreachableError as error:
             raise ScenarioError(f"waypoint {index} {error}") from None
-    for index in range(path.n_segments):
+    for index in range(len(points) - 1):
         for fraction in np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT + 1)[1:-1]:
             point = points[index] + fraction * (points[index + 1] - points[index])
             try:
@@ -54,6 +49,19 @@ def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
                 raise ScenarioError(
                     f"segment {index + 1} (waypoint {index + 1} to {index + 2}) passes through an "
                     f"unreachable {error}") from None
+
+
+def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
+                        limits: JointLimits = JointLimits()) -> dict[str, object]:
+    """Planner table, speed and a plant start at rest at the IK of the first waypoint."""
+    points = np.array(waypoints, dtype=float)
+    if not 1 <= len(points) <= WAYPOINT_CAPACITY:
+        raise ScenarioError(f"{len(points)} waypoints given; the planner holds 1 to {WAYPOINT_CAPACITY}")
+    try:
+        LinePath(points, speed)
+    except TrajectoryError as error:
+        raise ScenarioError(str(error)) from None
+    check_reachable(points, l1, l2, limits)
     q_start = ikine(points[0], l1, l2, limits)
     overrides: dict[str, object] = {"planner.n_waypoints": len(points), "planner.speed": float(speed)}
     for i, point in enumerate(points):
@@ -63,3 +71,32 @@ def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
         overrides[f"plant.q_start[{j + 1}]"] = float(q_start[j])
         overrides[f"plant.qd_start[{j + 1}]"] = 0.0
     return overrides
+
+
+def task_of(system, values) -> tuple[list, float, float, float, JointLimits] | None:
+    """(waypoints, speed, l1, l2, joint limits) a run will use, if the system is this project's loop."""
+    from .master import parameter_value
+
+    if "planner" not in system.components or "plant" not in system.components:
+        return None
+    planner, plant = system.components["planner"].variables, system.components["plant"].variables
+    if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
+        return None
+
+    def value(component, name):
+        return parameter_value(system, values, component, name)
+
+    n = value("planner", "n_waypoints")
+    waypoints = [[value("planner", f"waypoints[{i + 1},{j + 1}]") for j in range(3)] for i in range(n)]
+    limits = JointLimits(tuple(value("plant", f"q_min[{i}]") for i in (1, 2, 3)),
+                         tuple(value("plant", f"q_max[{i}]") for i in (1, 2, 3)),
+                         value("plant", "q3_minus_q2_min"), value("plant", "q3_minus_q2_max"))
+    return waypoints, value("planner", "speed"), value("plant", "l1"), value("plant", "l2"), limits
+
+
+def check_task(system, values) -> None:
+    """Refuse, before any FMU runs, a planner path the plant cannot reach."""
+    task = task_of(system, values)
+    if task is not None:
+        waypoints, _, l1, l2, limits = task
+        check_reachable(waypoints, l1, l2, limits)

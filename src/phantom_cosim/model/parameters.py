@@ -57,6 +57,7 @@ def check_value(component: str, name: str, value: float, lower: float, upper: fl
                 lower_inclusive: bool = True, unit: str = "") -> None:
     """Raise ParameterError naming component, variable, value and allowed range."""
     unit_text = f" {unit}" if unit else ""
+    value = float(value)
     if not math.isfinite(value):
         raise ParameterError(f"{component}: parameter {name} = {value!r} is not a finite number")
     too_low = value < lower or (value == lower and not lower_inclusive)

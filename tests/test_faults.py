@@ -1,0 +1,202 @@
+"""Bad input and faults: clear errors naming component, variable, value and range; nothing lost."""
+
+import json
+import re
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pythonfmu import FmuBuilder
+
+from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
+from phantom_cosim.master import ParameterValueError, SimulationError, load_system, resolve_parameters, simulate
+from phantom_cosim.metrics import compute_metrics
+from phantom_cosim.model import ParameterError, PhantomDynamics, RobotParameters
+from phantom_cosim.scenario import ScenarioError, check_task
+
+SCRIPT = Path(sys.executable).parent / "phantom-cosim"
+COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
+
+
+def cli(args, cwd):
+    return subprocess.run(COMMAND + args, cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+# -- parameters and trajectories ----------------------------------------------------------
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"planner.waypoints[2,1]": 0.5}, r"waypoint 2 point \(0.5, 0, 0.04\) m is unreachable: distance .* outside the workspace shell"),
+    ({"planner.waypoints[3,2]": 0.1, "planner.waypoints[3,3]": -0.3}, r"waypoint 3 point \(0.04, 0.1, -0.3\) m is unreachable: the tip is behind the base axis"),
+    ({"planner.waypoints[4,2]": 0.2385, "planner.waypoints[4,3]": 0.1603},
+     r"waypoint 4 point \(-0.04, 0.2385, 0.1603\) m is unreachable: parallelogram angle q\[3\] - q\[2\] = 1.3985 rad is outside \[-0.93, 0.95\] rad"),
+    ({"planner.n_waypoints": 2, "planner.waypoints[1,1]": -0.06, "planner.waypoints[1,2]": 0.17,
+      "planner.waypoints[1,3]": -0.2, "planner.waypoints[2,1]": 0.06, "planner.waypoints[2,2]": 0.17,
+      "planner.waypoints[2,3]": -0.2, "plant.q_min[2]": -3.0, "plant.q_max[2]": 3.0, "plant.q_min[3]": -3.0,
+      "plant.q_max[3]": 3.0, "plant.q3_minus_q2_min": -3.0, "plant.q3_minus_q2_max": 3.0},
+     r"segment 1 \(waypoint 1 to 2\) passes through an unreachable point \(.*\) m is unreachable: distance"),
+])
+def test_unreachable_tasks_are_refused_before_the_run(ssp, overrides, message):
+    with load_system(ssp) as system:
+        values = resolve_parameters(system, overrides)
+        with pytest.raises(ScenarioError, match=message):
+            check_task(system, values)
+
+
+def test_cli_refuses_an_unreachable_waypoint_with_a_usage_error(ssp, tmp_path):
+    completed = cli(["run", "--ssp", str(ssp), "--out", "x", "--param", "planner.waypoints[2,1]=0.5"], tmp_path)
+    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    assert "waypoint 2 point (0.5, 0, 0.04) m is unreachable" in completed.stderr
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"plant.l2": -0.17}, r"plant.l2 = -0.17 m is outside its range \[0, inf\] m"),
+    ({"controller.ma": float("nan")}, "controller.ma = nan is not a finite number"),
+    ({"planner.n_waypoints": 17}, r"planner.n_waypoints = 17 is outside its range \[1, 16\]"),
+    ({"plant.Iaxx": "heavy"}, r"parameter plant.Iaxx: 'heavy' is not a valid Real value"),
+    ({"controller.Kd[2]": -1}, r"controller.Kd\[2\] = -1.0 N.s/m is outside its range \[0, inf\]"),
+])
+def test_impossible_parameters_are_refused_before_instantiation(ssp, overrides, message):
+    with load_system(ssp) as system:
+        with pytest.raises(ParameterValueError, match=message):
+            resolve_parameters(system, overrides)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"plant.mbe": 0.0}, r"plant: parameter mbe = 0.0 kg is outside the allowed range \(0, inf\] kg"),
+    ({"planner.speed": 0.0}, r"planner: parameter speed = 0.0 m/s is outside the allowed range \(0, inf\] m/s"),
+    ({"plant.tau_max[2]": 0.0}, r"plant: parameter tau_max\[2\] = 0.0 N.m is outside the allowed range"),
+    ({"plant.q_max[1]": -2.0}, r"plant: parameter q_max\[1\] = -2.0 rad is outside the allowed range \(-1.5708, inf\]"),
+])
+def test_values_the_fmus_refuse_fail_at_initialization_with_their_message(ssp, overrides, message):
+    with pytest.raises(SimulationError, match=message) as caught:
+        simulate(ssp, stop_time=0.01, parameters=overrides)
+    assert caught.value.result.data.shape[0] == 0
+
+
+def test_indefinite_mass_matrix_is_refused():
+    # Positive masses and inertias always give a positive definite M for this model; a
+    # parameter set that skipped the range checks (here a negative inertia) is caught.
+    params = RobotParameters(Ibexx=-5e-3)
+    with pytest.raises(ParameterError, match="mass matrix indefinite: M22 = "):
+        PhantomDynamics(params).check_positive_definite("plant")
+    PhantomDynamics(RobotParameters()).check_positive_definite("plant")
+
+
+def test_parameters_carry_their_range_in_the_model_description(fmus):
+    from fmpy import read_model_description
+    variables = {v.name: v for v in read_model_description(str(fmus["plant"])).modelVariables}
+    assert variables["l1"].min == "0"
+    assert variables["q_max[2]"].min == "-3.141592653589793" and variables["q_max[2]"].max == "3.141592653589793"
+    planner = {v.name: v for v in read_model_description(str(fmus["planner"])).modelVariables}
+    assert (planner["n_waypoints"].min, planner["n_waypoints"].max) == ("1", "16")
+
+
+# -- limits -------------------------------------------------------------------------------
+
+def test_leaving_the_torque_limit_is_logged_and_reported(ssp, tmp_path):
+    result = simulate(ssp, stop_time=0.5, parameters={"plant.tau_max[1]": 0.1})
+    assert any(re.match(r"plant: torque tau\[1\] = 0.18\d+ N.m at t = 0 s exceeds the actuator limit 0.1 N.m", m)
+               for m in result.log), result.log
+    metrics = compute_metrics(result)
+    assert metrics["tau_limit_exceeded"] == [True, False, False]
+    completed = cli(["run", "--ssp", str(ssp), "--out", "t", "--stop-time", "0.5",
+                     "--param", "plant.tau_max[1]=0.1"], tmp_path)
+    assert completed.returncode == 0
+    assert "TORQUE LIMIT EXCEEDED on joint 1" in completed.stdout
+    assert "exceeds the actuator limit" in completed.stderr
+
+
+def test_saturation_clips_the_applied_torque(fmus):
+    from phantom_cosim.single_fmu import SingleFmu
+
+    def after(tau, **parameters):
+        fmu = SingleFmu(fmus["plant"], parameters)
+        fmu.set_vector("tau", tau)
+        for k in range(20):
+            fmu.step(k * 1e-3, 1e-3)
+        q = fmu.get_vector("q")
+        fmu.close()
+        return q
+
+    clipped = after([1.0, -1.0, 0.02], saturate_torque=True, **{"tau_max[1]": 0.1, "tau_max[2]": 0.05})
+    assert np.array_equal(clipped, after([0.1, -0.05, 0.02]))
+    assert not np.allclose(clipped, after([1.0, -1.0, 0.02]))
+
+
+def test_leaving_the_joint_limits_is_logged_and_reported(ssp):
+    # Without control the over-counterbalanced arm swings up out of its limits.
+    zero_gains = {f"controller.{g}[{i}]": 0.0 for g in ("Kp", "Ki", "Kd") for i in (1, 2, 3)}
+    result = simulate(ssp, stop_time=1.5, parameters=zero_gains)
+    assert any("the arm leaves its joint limits" in m for m in result.log), result.log
+    metrics = compute_metrics(result)
+    assert metrics["joint_limits_left"] is True and metrics["joint_limit_margin_min_rad"] < 0
+
+
+# -- failures during a run ----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def faulty_ssp(ssp, tmp_path_factory):
+    """The .ssp with its plant replaced by FaultyPlant (same interface, fails on demand)."""
+    work = tmp_path_factory.mktemp("faulty")
+    package = stage_package(work)
+    fmu = FmuBuilder.build_FMU(Path(__file__).parent / "faulty" / "faulty_plant.py", dest=work / "FaultyPlant.fmu",
+                               project_files=[package, FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
+                               needsExecutionTool=False)
+    target = work / "faulty.ssp"
+    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
+        for item in source.infolist():
+            data = Path(fmu).read_bytes() if item.filename.endswith("PhantomPlant.fmu") else source.read(item.filename)
+            destination.writestr(item, data)
+    return target
+
+
+@pytest.fixture
+def unzip_root(tmp_path, monkeypatch):
+    root = tmp_path / "unzip"
+    root.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(root))
+    return root
+
+
+@pytest.mark.parametrize("mode, last_row, message", [
+    (1, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 4 \(fatal\)\. \(FMU log: .*RuntimeError\('deliberate failure at t = 0.05 s'\)"),
+    (3, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 2 \(discard\)\. \(FMU log: plant: deliberate discard at t = 0.05 s\)"),
+    # The NaN appears in the plant's output at 0.05 s, so the last complete row is 0.049 s.
+    (2, 0.049, r"controller at t = 0.05 s: signal plant.p\[1\] -> controller.p\[1\] = nan is not finite"),
+])
+def test_a_failing_fmu_is_reported_and_earlier_rows_are_kept(faulty_ssp, unzip_root, mode, last_row, message):
+    with pytest.raises(SimulationError, match=message) as caught:
+        simulate(faulty_ssp, stop_time=0.2, parameters={"plant.fault_mode": mode})
+    result = caught.value.result
+    assert result.time[-1] == pytest.approx(last_row) and len(result.time) == round(last_row / 1e-3) + 1
+    assert np.all(np.isfinite(result.data))
+    assert list(unzip_root.iterdir()) == []  # the FMUs' unzip folders are gone
+
+
+def test_cli_writes_partial_results_and_marks_them_incomplete(faulty_ssp, tmp_path):
+    completed = cli(["run", "--ssp", str(faulty_ssp), "--out", "f", "--stop-time", "0.2",
+                     "--param", "plant.fault_mode=2"], tmp_path)
+    assert completed.returncode == 1 and "Traceback" not in completed.stderr
+    assert "signal plant.p[1] -> controller.p[1] = nan is not finite" in completed.stderr
+    rows = (tmp_path / "f" / "results.csv").read_text().splitlines()
+    assert len(rows) == 51 and rows[-1].startswith("0.049")
+    metrics = json.loads((tmp_path / "f" / "metrics.json").read_text())
+    assert metrics["complete"] is False and "nan is not finite" in metrics["error"]
+
+
+def test_the_plant_discards_a_step_with_a_non_finite_torque(ssp):
+    from fmpy.fmi1 import FMICallException
+
+    from phantom_cosim.master import _Instance  # the master's log capture
+    with load_system(ssp) as system:
+        instance = _Instance(system.components["plant"])
+        instance.initialize(0.0, {})
+        instance.fmu.setReal([system.components["plant"].variables["tau[2]"].value_reference], [float("inf")])
+        with pytest.raises(FMICallException, match="status 2"):
+            instance.fmu.doStep(0.0, 1e-3)
+        assert instance.log == ["plant: input tau[2] = inf at t = 0 s is not finite"]
+        instance.close()

@@ -1,0 +1,122 @@
+"""FMU state save/restore, independent instances, reset, and reproducible runs."""
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from phantom_cosim.master import simulate
+from phantom_cosim.single_fmu import SingleFmu
+
+H = 1e-3
+CONTROLLER_INPUTS = {"p_ref": [0.01, -0.02, 0.005], "v_ref": [0.1, 0.0, -0.05], "p": [0.002, 0.001, -0.001],
+                     "q": [0.1, 0.2, 0.3], "qd": [0.2, -0.1, 0.3]}
+
+
+def drive_controller(fmu, steps, start):
+    outputs = []
+    for k in range(start, start + steps):
+        # Inputs change every step, so the integral depends on the whole history.
+        for name, values in CONTROLLER_INPUTS.items():
+            fmu.set_vector(name, np.array(values) * (1.0 + 0.01 * k))
+        outputs.append(np.concatenate([fmu.get_vector("F"), fmu.get_vector("tau")]))
+        fmu.step(k * H, H)
+    return np.array(outputs)
+
+
+def drive_plant(fmu, steps, start):
+    outputs = []
+    for k in range(start, start + steps):
+        fmu.set_vector("tau", [0.02 * np.sin(10 * k * H), -0.01, 0.005])
+        fmu.step(k * H, H)
+        outputs.append(np.concatenate([fmu.get_vector("q"), fmu.get_vector("qd"), fmu.get_vector("p")]))
+    return np.array(outputs)
+
+
+@pytest.mark.parametrize("component, drive, start", [
+    ("controller", drive_controller, {}),
+    ("plant", drive_plant, {"q_start[2]": 0.1, "q_start[3]": 0.3}),
+])
+def test_rollback_restores_everything_that_matters(fmus, component, drive, start):
+    fmu = SingleFmu(fmus[component], start)
+    drive(fmu, 30, 0)                       # to t1
+    saved = fmu.fmu.getFMUstate()
+    first = drive(fmu, 40, 30)              # t1 -> t2
+    fmu.fmu.setFMUstate(saved)
+    again = drive(fmu, 40, 30)              # t1 -> t2 once more
+    assert np.array_equal(first, again)
+    fmu.fmu.freeFMUstate(saved)
+    fmu.close()
+
+
+@pytest.mark.parametrize("component, drive", [("controller", drive_controller), ("plant", drive_plant)])
+def test_serialized_state_continues_in_a_fresh_instance(fmus, component, drive):
+    original = SingleFmu(fmus[component], instance_name="original")
+    drive(original, 30, 0)
+    blob = original.fmu.serializeFMUstate(original.fmu.getFMUstate())
+    expected = drive(original, 40, 30)
+    original.close()
+    fresh = SingleFmu(fmus[component], instance_name="fresh")
+    fresh.fmu.setFMUstate(fresh.fmu.deSerializeFMUstate(blob))
+    assert np.array_equal(drive(fresh, 40, 30), expected)
+    fresh.close()
+
+
+def test_rollback_would_fail_without_the_integral(fmus):
+    # The controller's integral is not a variable: restoring only the variables is not enough.
+    fmu = SingleFmu(fmus["controller"])
+    drive_controller(fmu, 30, 0)
+    saved = fmu.fmu.getFMUstate()
+    first = drive_controller(fmu, 10, 30)
+    drive_controller(fmu, 10, 40)           # the integral moves on
+    fmu.fmu.setFMUstate(saved)
+    assert np.array_equal(drive_controller(fmu, 10, 30), first)
+    assert not np.array_equal(drive_controller(fmu, 10, 30), first)  # no restore: it differs
+    fmu.close()
+
+
+def test_capability_flags_are_declared(fmus):
+    for path in fmus.values():
+        cs = read_model_description(str(path)).coSimulation
+        assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and not cs.needsExecutionTool
+
+
+def test_two_instances_in_one_process_stay_independent(fmus):
+    solo = SingleFmu(fmus["controller"], {"Kp[1]": 50.0})
+    alone = drive_controller(solo, 20, 0)
+    solo.close()
+    a = SingleFmu(fmus["controller"], {"Kp[1]": 50.0}, instance_name="a")
+    b = SingleFmu(fmus["controller"], {"Kp[1]": 500.0, "gravity_compensation": True}, instance_name="b")
+    outputs_a, outputs_b = [], []
+    for k in range(20):
+        outputs_a.append(drive_controller(a, 1, k)[0])
+        outputs_b.append(drive_controller(b, 1, k)[0])
+    assert np.array_equal(np.array(outputs_a), alone)
+    assert not np.allclose(np.array(outputs_b), alone)
+    a.close()
+    b.close()
+
+
+def test_reset_returns_to_the_initial_state(fmus):
+    fmu = SingleFmu(fmus["controller"])
+    fresh = drive_controller(fmu, 20, 0)
+    fmu.fmu.reset()
+    fmu.fmu.setupExperiment(startTime=0.0)
+    fmu.fmu.enterInitializationMode()
+    fmu.fmu.exitInitializationMode()
+    assert np.array_equal(drive_controller(fmu, 20, 0), fresh)
+    fmu.close()
+
+
+def test_reinstantiation_in_the_same_process_works(fmus):
+    runs = []
+    for _ in range(3):
+        fmu = SingleFmu(fmus["plant"])
+        runs.append(drive_plant(fmu, 20, 0))
+        fmu.close()
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[1], runs[2])
+
+
+def test_two_runs_give_bit_identical_results(ssp, tmp_path):
+    for name in ("one.csv", "two.csv"):
+        simulate(ssp, stop_time=1.0).write_csv(tmp_path / name)
+    assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "two.csv").read_bytes()
