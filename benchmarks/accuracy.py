@@ -47,7 +47,7 @@ def plant_settings(plant_fmu: Path):
         n = round(1.0 / h)
         t = np.arange(n) * h
         torques = np.column_stack([0.05 * np.sin(3 * t), -0.0163 + 0.01 * np.sin(4 * t), -0.01 * np.cos(2 * t)])
-        reference = held_torque_reference(dynamics, q0, np.zeros(3), torques, h)
+        reference = held_torque_reference(dynamics, q0, np.zeros(3), torques, h)[:, :3]
         for max_substep in (2.5e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2):
             if max_substep > h:
                 continue

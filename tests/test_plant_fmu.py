@@ -24,7 +24,7 @@ def torques(h, n_steps):
 
 def reference_solution(h, n_steps):
     """Angles at each communication point from scipy (DOP853, rtol 1e-12), torque held per step."""
-    return held_torque_reference(DYNAMICS, Q_START, np.zeros(3), torques(h, n_steps), h)
+    return held_torque_reference(DYNAMICS, Q_START, np.zeros(3), torques(h, n_steps), h)[:, :3]
 
 
 def simulate_plant(path, h, n_steps, **parameters):

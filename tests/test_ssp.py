@@ -92,3 +92,15 @@ def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on
     assert all(float(plant[f"qd_start[{i}]"]) == 0.0 for i in (1, 2, 3))
     stop = float(SSD.find("ssd:DefaultExperiment", NS).get("stopTime"))
     assert stop >= path.end_time + 0.5  # room to settle
+
+
+@pytest.mark.parametrize("name", ["planner", "controller", "plant"])
+def test_parameter_set_passes_the_schema(name):
+    read_ssv(str(SSP_SOURCE_DIR / "resources" / f"{name}.ssv"), validate=True)  # raises if invalid
+
+
+def test_ssd_declares_the_units_with_their_base_exponents():
+    units = {u.get("name"): {k: int(v) for k, v in u.find("ssc:BaseUnit", NS).attrib.items()}
+             for u in SSD.iterfind("ssd:Units/ssc:Unit", NS)}
+    assert units == {"m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1},
+                     "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}}

@@ -12,6 +12,8 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from .fmu_docs import add_documentation
+
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPOSITORY_DIR = PACKAGE_DIR.parent.parent
 FMU_SOURCE_DIR = REPOSITORY_DIR / "fmus"
@@ -73,9 +75,11 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
         package = stage_package(Path(stage))
         for block in BLOCKS:
-            built[block.component] = Path(FmuBuilder.build_FMU(
+            path = Path(FmuBuilder.build_FMU(
                 block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
                 needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
+            add_documentation(path, block.model, block.script.parent / "cross-check", Path(stage))
+            built[block.component] = path
     return built
 
 

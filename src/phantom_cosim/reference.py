@@ -119,7 +119,7 @@ def simulate_continuous(setup: LoopSetup, times: np.ndarray, rtol: float = 1e-10
 
 def held_torque_reference(dynamics: PhantomDynamics, q_start, qd_start, torques: np.ndarray, h: float,
                           rtol: float = 1e-12, atol: float = 1e-13) -> np.ndarray:
-    """Joint angles at each communication point under torques[k] held over step k, by DOP853.
+    """States (q, qd) at each communication point under torques[k] held over step k, by DOP853.
 
     It solves M(q) qdd = tau - C qd - N with numpy's linear solver, not the closed-form
     forward dynamics the plant uses, so the two share only the model matrices.
@@ -127,7 +127,7 @@ def held_torque_reference(dynamics: PhantomDynamics, q_start, qd_start, torques:
     from scipy.integrate import solve_ivp
 
     x = np.concatenate([q_start, qd_start]).astype(float)
-    angles = [x[:3]]
+    states = [x]
     for k, tau in enumerate(torques):
         def rhs(t, x, tau=tau):
             q, qd = x[:3], x[3:]
@@ -136,5 +136,5 @@ def held_torque_reference(dynamics: PhantomDynamics, q_start, qd_start, torques:
             return np.concatenate([qd, qdd])
 
         x = solve_ivp(rhs, (k * h, (k + 1) * h), x, method="DOP853", rtol=rtol, atol=atol).y[:, -1]
-        angles.append(x[:3])
-    return np.array(angles)
+        states.append(x)
+    return np.array(states)

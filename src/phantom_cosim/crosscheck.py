@@ -1,0 +1,173 @@
+"""Reference results of each FMU in the FMI cross-check layout, and the comparison with them.
+
+``fmus/<block>/cross-check/`` holds ``<Model>_in.csv`` (inputs, for FMUs that have some),
+``<Model>_ref.csv`` and ``<Model>_ref.opt`` (StartTime, StopTime, StepSize, RelTol).
+Regenerate them with ``python -m phantom_cosim.crosscheck``; the references come from
+scipy (plant), the PID formula (controller) and the line equation (planner), not from the
+FMUs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .build import BLOCKS, Block
+from .model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath,
+                    PhantomDynamics, RobotParameters, fkine, jacob0)
+from .reference import held_torque_reference
+
+AXES = (1, 2, 3)
+# Comparison tolerance written to the .opt files: |fmu - ref| <= RelTol * (|ref| + scale), with
+# scale the column's largest magnitude, so that columns crossing zero are compared sensibly.
+REL_TOL = {"PhantomPlant": 1e-6, "CartesianPid": 1e-9, "LinePlanner": 1e-9}
+
+
+def cross_check_dir(block: Block) -> Path:
+    return block.script.parent / "cross-check"
+
+
+def _vector(name: str) -> list[str]:
+    return [f"{name}[{i}]" for i in AXES]
+
+
+def _plant_reference():
+    # Open loop: small torques around the gravity load at q = 0, short enough to stay
+    # inside the joint limits (the arm is over-counterbalanced and drifts otherwise).
+    h, stop = 1e-3, 0.5
+    t = np.arange(round(stop / h) + 1) * h
+    tau = np.column_stack([0.02 * np.sin(4 * t), -0.0163 + 0.005 * np.cos(3 * t), -0.003 * np.sin(2 * t)])
+    dynamics = PhantomDynamics(RobotParameters())
+    states = held_torque_reference(dynamics, np.zeros(3), np.zeros(3), tau[:-1], h)
+    q, qd = states[:, :3], states[:, 3:]
+    p = np.array([fkine(qi, dynamics.params.l1, dynamics.params.l2) for qi in q])
+    inputs = {"time": t, **dict(zip(_vector("tau"), tau.T))}
+    outputs = {"time": t, **dict(zip(_vector("q"), q.T)), **dict(zip(_vector("qd"), qd.T)),
+               **dict(zip(_vector("p"), p.T))}
+    return inputs, outputs, h, stop
+
+
+def _controller_reference():
+    h, stop = 1e-3, 0.5
+    t = np.arange(round(stop / h) + 1) * h
+    p_ref = np.column_stack([0.01 * np.sin(5 * t), 0.005 * t, 0.02 * np.cos(3 * t)])
+    v_ref = np.column_stack([0.05 * np.cos(5 * t), 0.005 + 0 * t, -0.06 * np.sin(3 * t)])
+    q = np.column_stack([0.1 * np.sin(2 * t), 0.05 + 0.1 * t, 0.3 - 0.05 * t])
+    qd = np.column_stack([0.2 * np.cos(2 * t), 0.1 + 0 * t, -0.05 + 0 * t])
+    params = RobotParameters()
+    p = np.array([fkine(qi, params.l1, params.l2) for qi in q]) + 0.001
+    error = p_ref - p
+    integral = np.vstack([np.zeros(3), np.cumsum(error[:-1] * h, axis=0)])
+    rate = v_ref - np.array([jacob0(qi, params.l1, params.l2) @ vi for qi, vi in zip(q, qd)])
+    force = np.array(REPORT_KP) * error + np.array(REPORT_KI) * integral + np.array(REPORT_KD) * rate
+    tau = np.array([jacob0(qi, params.l1, params.l2).T @ fi for qi, fi in zip(q, force)])
+    inputs = {"time": t}
+    for name, values in (("p_ref", p_ref), ("v_ref", v_ref), ("p", p), ("q", q), ("qd", qd)):
+        inputs.update(zip(_vector(name), values.T))
+    outputs = {"time": t, **dict(zip(_vector("F"), force.T)), **dict(zip(_vector("tau"), tau.T))}
+    return inputs, outputs, h, stop
+
+
+def _planner_reference():
+    h, stop = 1e-2, 2.5
+    t = np.arange(round(stop / h) + 1) * h
+    path = LinePath(DEFAULT_WAYPOINTS, DEFAULT_SPEED)
+    samples = [path.sample(ti) for ti in t]
+    outputs = {"time": t,
+               **dict(zip(_vector("p_ref"), np.array([s.p for s in samples]).T)),
+               **dict(zip(_vector("v_ref"), np.array([s.v for s in samples]).T)),
+               "segment": np.array([s.segment for s in samples], dtype=float),
+               "done": np.array([s.done for s in samples], dtype=float)}
+    return None, outputs, h, stop
+
+
+REFERENCES = {"PhantomPlant": _plant_reference, "CartesianPid": _controller_reference,
+              "LinePlanner": _planner_reference}
+
+
+def _write_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
+    names = list(columns)
+    rows = np.column_stack([columns[n] for n in names])
+    with open(path, "w", encoding="utf-8", newline="\n") as stream:
+        stream.write(",".join(f'"{n}"' for n in names) + "\n")
+        np.savetxt(stream, rows, fmt="%.17g", delimiter=",")
+
+
+def write_reference(block: Block) -> Path:
+    """Write the block's _in.csv, _ref.csv and _ref.opt; returns the folder."""
+    inputs, outputs, h, stop = REFERENCES[block.model]()
+    folder = cross_check_dir(block)
+    folder.mkdir(exist_ok=True)
+    if inputs is not None:
+        _write_csv(folder / f"{block.model}_in.csv", inputs)
+    _write_csv(folder / f"{block.model}_ref.csv", outputs)
+    (folder / f"{block.model}_ref.opt").write_text(
+        f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {h!r}\nRelTol, {REL_TOL[block.model]!r}\n")
+    return folder
+
+
+def read_options(block: Block) -> dict[str, float]:
+    options = {}
+    for line in (cross_check_dir(block) / f"{block.model}_ref.opt").read_text().splitlines():
+        key, _, value = line.partition(",")
+        options[key.strip()] = float(value)
+    return options
+
+
+def simulate_like_reference(block: Block, fmu_path: Path) -> np.ndarray:
+    """Outputs of the FMU at every row of the reference: inputs of row k set, outputs read,
+    then doStep(t_k, StepSize).
+
+    fmpy's simulate_fmu reads outputs right after doStep, before the next inputs are set,
+    which lags a direct-feedthrough FMU (the controller) by one step; this order does not.
+    """
+    from fmpy.util import read_csv
+
+    from .single_fmu import SingleFmu
+
+    options = read_options(block)
+    folder = cross_check_dir(block)
+    reference = read_csv(folder / f"{block.model}_ref.csv")
+    input_path = folder / f"{block.model}_in.csv"
+    inputs = read_csv(input_path) if input_path.exists() else None
+    names = [n for n in reference.dtype.names if n != "time"]
+    h = options["StepSize"]
+    fmu = SingleFmu(fmu_path, start_time=options["StartTime"], instance_name=block.component)
+    rows = np.empty((len(reference), len(names)))
+    try:
+        for k, t in enumerate(reference["time"]):
+            if inputs is not None:
+                for name in inputs.dtype.names[1:]:
+                    fmu.set(name, inputs[name][k])
+            rows[k] = [fmu.get(name) for name in names]
+            if k + 1 < len(reference):
+                fmu.step(t, h)
+    finally:
+        fmu.close()
+    return rows
+
+
+def compare_with_reference(block: Block, fmu_path: Path) -> dict[str, float]:
+    """Per output, the worst |fmu - ref| / (RelTol * (|ref| + scale)): a value <= 1 passes."""
+    from fmpy.util import read_csv
+
+    options = read_options(block)
+    reference = read_csv(cross_check_dir(block) / f"{block.model}_ref.csv")
+    names = [n for n in reference.dtype.names if n != "time"]
+    result = simulate_like_reference(block, fmu_path)
+    ratios = {}
+    for i, name in enumerate(names):
+        ref = reference[name]
+        bound = options["RelTol"] * (np.abs(ref) + np.max(np.abs(ref)) + 1e-300)
+        ratios[name] = float(np.max(np.abs(result[:, i] - ref) / bound))
+    return ratios
+
+
+def main() -> None:
+    for block in BLOCKS:
+        print(write_reference(block))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,81 @@
+"""What an importer reads in each FMU: units, ranges, flags, documentation, reference results."""
+
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+
+from phantom_cosim.build import BLOCKS
+from phantom_cosim.crosscheck import compare_with_reference
+
+# SI base-unit exponents, written out independently of the code.
+EXPECTED_UNITS = {
+    "m": {"m": 1}, "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2}, "s": {"s": 1}, "N/m": {"kg": 1, "s": -2},
+    "N/(m.s)": {"kg": 1, "s": -3}, "N.s/m": {"kg": 1, "s": -1},
+}
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
+def description_of(path):
+    return read_model_description(str(path))
+
+
+@pytest.mark.parametrize("component", ["planner", "controller", "plant"])
+def test_every_variable_has_a_description_and_every_real_a_declared_unit(fmus, component):
+    description = description_of(fmus[component])
+    declared = {}
+    for unit in description.unitDefinitions:
+        base = unit.baseUnit
+        declared[unit.name] = {k: getattr(base, k) for k in BASE_UNITS if getattr(base, k, 0)}
+    for name, exponents in declared.items():
+        assert exponents == EXPECTED_UNITS[name], name
+    for v in description.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit in declared, v.name
+    assert [v.valueReference for v in description.modelVariables] == list(range(len(description.modelVariables)))
+
+
+def test_all_listed_units_are_declared_somewhere(fmus):
+    declared = {u.name for path in fmus.values() for u in description_of(path).unitDefinitions}
+    assert {"m", "rad", "rad/s", "m/s", "m/s2", "N", "N.m", "kg", "kg.m2"} <= declared
+
+
+def test_ranges_are_declared(fmus):
+    plant = {v.name: v for v in description_of(fmus["plant"]).modelVariables}
+    for name in ("l1", "l2", "l3", "ma", "mc", "mbe", "mdf", "Iaxx", "Ibaseyy", "tau_max[1]", "max_substep"):
+        assert float(plant[name].min) == 0.0, name
+    assert plant["l5"].min is None  # a signed offset
+    for name in ("q_min[1]", "q_max[3]", "q3_minus_q2_min", "q_start[2]"):
+        assert (float(plant[name].min), float(plant[name].max)) == pytest.approx((-3.14159265, 3.14159265))
+    planner = {v.name: v for v in description_of(fmus["planner"]).modelVariables}
+    assert (planner["n_waypoints"].min, planner["n_waypoints"].max) == ("1", "16")
+    assert "waypoints[16,3]" in planner
+    controller = {v.name: v for v in description_of(fmus["controller"]).modelVariables}
+    assert float(controller["Kp[1]"].min) == 0.0
+
+
+@pytest.mark.parametrize("component", ["planner", "controller", "plant"])
+def test_flags_and_default_experiment(fmus, component):
+    description = description_of(fmus[component])
+    assert description.coSimulation.needsExecutionTool is False
+    assert description.defaultExperiment.stepSize == "0.001"
+    assert float(description.defaultExperiment.stopTime) > 0
+
+
+@pytest.mark.parametrize("component", ["planner", "controller", "plant"])
+def test_documentation_is_shipped(fmus, component):
+    with zipfile.ZipFile(fmus[component]) as archive:
+        page = archive.read("documentation/index.html").decode()
+        assert archive.read("documentation/reference.png")[:8] == b"\x89PNG\r\n\x1a\n"
+    for v in description_of(fmus[component]).modelVariables:
+        assert f"<td>{v.name}</td>" in page
+    assert "Sources" in page and "reference.png" in page
+
+
+@pytest.mark.parametrize("block", BLOCKS, ids=[b.model for b in BLOCKS])
+def test_fresh_fmu_matches_its_reference_result(fmus, block):
+    ratios = compare_with_reference(block, fmus[block.component])
+    assert max(ratios.values()) <= 1.0, ratios
