@@ -140,6 +140,25 @@ class BlockSlave(Fmi2Slave):
         values = {name: getattr(self, name) for name in names}
         return RobotParameters(**values).validated(self.instance_name)
 
+    # -- value access ---------------------------------------------------------------------
+    # pythonfmu's own get_real/set_real check every variable's type on every call; these
+    # look the accessor up in a table built once (an unknown or mistyped vr raises KeyError).
+    def _accessors(self, kind: type, attribute: str) -> dict:
+        table = self.__dict__.get(f"_{attribute}_{kind.__name__}")
+        if table is None:
+            table = {vr: getattr(v, attribute) for vr, v in self.vars.items() if isinstance(v, kind)}
+            self.__dict__[f"_{attribute}_{kind.__name__}"] = table
+        return table
+
+    def get_real(self, vrs):
+        getters = self._accessors(Real, "getter")
+        return [getters[vr]() for vr in vrs]
+
+    def set_real(self, vrs, values):
+        setters = self._accessors(Real, "setter")
+        for vr, value in zip(vrs, values):
+            setters[vr](value)
+
     # -- run-time checks and internal state ----------------------------------------------
     def non_finite_input(self, names: tuple[str, ...]) -> str | None:
         """'name[i] = value' of the first non-finite element among the named input vectors."""

@@ -9,10 +9,11 @@ and stamps each result row with the time its values hold.
 
 from __future__ import annotations
 
+import ctypes
 import difflib
 import math
 import shutil
-import tempfile
+import time
 import zipfile
 from ctypes import byref
 from dataclasses import dataclass, field
@@ -21,6 +22,7 @@ from typing import Callable
 from xml.etree import ElementTree
 
 import numpy as np
+from fmpy.fmi1 import FMICallException
 
 SSD_NAMESPACES = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -512,8 +514,104 @@ def simulate(ssp, stop_time: float | None = None, step: float | None = None,
         return run_system(system, values, stop_time, step, start_time, progress)
 
 
+class NonFiniteSignalError(RuntimeError):
+    """A NaN or infinite value is about to reach an FMU input."""
+
+
+_CTYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
+
+
+class _Exchange:
+    """Preallocated buffers and raw FMI functions for one component's per-step calls.
+
+    Per step the master only moves numbers between one signal vector (every output, in
+    column order) and these buffers; no lists, arrays or ctypes objects are built.
+    """
+
+    def __init__(self, instance: _Instance, signals: np.ndarray, column_of: dict,
+                 transfers: dict[str, list[tuple[Variable, int, str]]], timing: dict | None):
+        fmu, name = instance.fmu, instance.component.name
+        self.name = name
+        self.component = fmu.component
+        self.reads = []    # (function name, function, vr array, n, target) per type
+        self.writes = {"early": [], "late": []}
+        wrap = (lambda f: f) if timing is None else (lambda f: _timed(f, timing, f"{name} get/set"))
+        for type_name in TYPES:
+            outputs = [v for v in instance.component.of_causality("output") if v.type == type_name]
+            if not outputs:
+                continue
+            vrs = (ctypes.c_uint * len(outputs))(*[v.value_reference for v in outputs])
+            columns = [column_of[(name, v.name)] - 1 for v in outputs]
+            function_name = f"fmi2Get{type_name}"
+            function = wrap(fmu._functions[function_name])
+            if type_name == "Real" and columns == list(range(columns[0], columns[0] + len(columns))):
+                # Contiguous Real outputs are written by the FMU straight into the signal vector.
+                target = ctypes.cast(signals.ctypes.data + 8 * columns[0], ctypes.POINTER(ctypes.c_double))
+                self.reads.append((function_name, function, vrs, len(outputs), target, None, None))
+            else:
+                buffer = (_CTYPES[type_name] * len(outputs))()
+                self.reads.append((function_name, function, vrs, len(outputs), buffer,
+                                   np.frombuffer(buffer, dtype=np.intc if type_name != "Real" else float),
+                                   np.array(columns)))
+        for phase, entries in transfers.items():
+            for type_name in TYPES:
+                typed = [(v, column, label) for v, column, label in entries if v.type == type_name]
+                if not typed:
+                    continue
+                vrs = (ctypes.c_uint * len(typed))(*[v.value_reference for v, _, _ in typed])
+                buffer = (_CTYPES[type_name] * len(typed))()
+                view = np.frombuffer(buffer, dtype=float if type_name == "Real" else np.intc)
+                function_name = f"fmi2Set{type_name}"
+                self.writes[phase].append((function_name, wrap(fmu._functions[function_name]), vrs,
+                                           len(typed), buffer, view,
+                                           np.array([column - 1 for _, column, _ in typed]),
+                                           [label for _, _, label in typed], type_name == "Real"))
+        do_step = fmu._functions["fmi2DoStep"]
+        self.do_step = do_step if timing is None else _timed(do_step, timing, f"{name} doStep")
+
+    def read(self, signals: np.ndarray) -> None:
+        for function_name, function, vrs, n, target, view, columns in self.reads:
+            status = function(self.component, vrs, n, target)
+            if status > 1:
+                raise FMICallException(function_name, status)
+            if view is not None:
+                signals[columns] = view
+
+    def write(self, phase: str, signals: np.ndarray) -> None:
+        for function_name, function, vrs, n, buffer, view, columns, labels, real in self.writes[phase]:
+            if real:
+                np.take(signals, columns, out=view)
+                if not math.isfinite(view.sum()):
+                    i = int(np.flatnonzero(~np.isfinite(view))[0])
+                    raise NonFiniteSignalError(f"signal {labels[i]} = {float(view[i])!r} is not finite")
+            else:
+                view[:] = signals[columns]
+            status = function(self.component, vrs, n, buffer)
+            if status > 1:
+                raise FMICallException(function_name, status)
+
+    def step(self, t: float, h: float) -> None:
+        status = self.do_step(self.component, t, h, 1)
+        if status > 1:
+            raise FMICallException("fmi2DoStep", status)
+
+
+def _timed(function, timing: dict, key: str):
+    def call(*args):
+        start = time.perf_counter()
+        status = function(*args)
+        timing[key] = timing.get(key, 0.0) + time.perf_counter() - start
+        return status
+    return call
+
+
 def run_system(system: System, values: dict[str, dict[str, object]], stop_time=None, step=None,
-               start_time=None, progress=None) -> SimulationResult:
+               start_time=None, progress=None, timing: dict | None = None) -> SimulationResult:
+    """Run a loaded system with resolved parameter values (see :func:`simulate`).
+
+    ``timing``, when given, accumulates the seconds spent in each FMU's doStep and in the
+    FMUs' get/set calls (for the benchmark).
+    """
     start = system.start_time if start_time is None else float(start_time)
     stop = system.stop_time if stop_time is None else float(stop_time)
     h = system.step if step is None else float(step)
@@ -532,23 +630,17 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     result = SimulationResult(names, data, types, every_parameter, h, start, stop)
 
     position = {name: i for i, name in enumerate(system.order)}
-    plan = {name: {"read": {}, "early": {}, "late": {}} for name in system.components}
-    for name, component in system.components.items():
-        for type_name in TYPES:
-            outputs = [v for v in component.of_causality("output") if v.type == type_name]
-            if outputs:
-                plan[name]["read"][type_name] = (
-                    [v.value_reference for v in outputs], [column_of[(name, v.name)] for v in outputs])
+    transfers = {name: {"early": [], "late": []} for name in system.components}
     for c in system.connections:
         variable = system.components[c.end_component].variables[c.end_variable]
         # A source evaluated before its destination is fresh at t already; otherwise the value is
         # set just before doStep (a destination whose output does not depend on that input).
         phase = "early" if position[c.start_component] < position[c.end_component] else "late"
-        vrs, cols, labels = plan[c.end_component][phase].setdefault(variable.type, ([], [], []))
-        vrs.append(variable.value_reference)
-        cols.append(column_of[(c.start_component, c.start_variable)])
-        labels.append(f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}")
+        transfers[c.end_component][phase].append(
+            (variable, column_of[(c.start_component, c.start_variable)],
+             f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}"))
 
+    signals = np.zeros(len(names) - 1)
     instances: dict[str, _Instance] = {}
     current, t, rows_done = "?", start, 0
     try:
@@ -556,33 +648,36 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
             current = name
             instances[name] = _Instance(system.components[name])
             instances[name].initialize(start, values[name])
+        exchanges = [_Exchange(instances[name], signals, column_of, transfers[name], timing)
+                     for name in system.order]
         for k, t in enumerate(times):
-            row = data[k]
-            row[0] = t
-            for name in system.order:
-                current = name
-                _transfer(instances[name], plan[name]["early"], row)
-                _read(instances[name], plan[name]["read"], row)
-            for name in system.order:
-                current = name
-                _transfer(instances[name], plan[name]["late"], row)
+            for exchange in exchanges:
+                current = exchange.name
+                exchange.write("early", signals)
+                exchange.read(signals)
+            for exchange in exchanges:
+                current = exchange.name
+                exchange.write("late", signals)
+            data[k, 0] = t
+            data[k, 1:] = signals
             rows_done = k + 1
             if rows_done == len(times):
                 break
-            for name in system.order:
-                current = name
-                instances[name].fmu.doStep(currentCommunicationPoint=t,
-                                           communicationStepSize=times[k + 1] - t)
+            h_k = times[k + 1] - t
+            for exchange in exchanges:
+                current = exchange.name
+                exchange.step(t, h_k)
             if progress is not None:
                 progress(float(times[k + 1]))
-    except Exception as error:
+    except (Exception, KeyboardInterrupt) as error:
         instance = instances.get(current)
         if instance is not None and getattr(error, "status", None) == 4:
             instance.fatal = True
         log = "; ".join(m for m in (instance.log if instance else []) if m)
         detail = f" (FMU log: {log})" if log else ""
+        reason = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
         result.data = data[:rows_done]
-        result.error = f"{current} at t = {t:.6g} s: {error}{detail}"
+        result.error = f"{current} at t = {t:.6g} s: {reason}{detail}"
         failure = SimulationError(result.error, result)
     else:
         failure = None
@@ -594,31 +689,3 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     if failure is not None:
         raise failure
     return result
-
-
-class NonFiniteSignalError(RuntimeError):
-    """A NaN or infinite value is about to reach an FMU input."""
-
-
-def _transfer(instance: _Instance, transfers: dict, row: np.ndarray) -> None:
-    for type_name, (vrs, cols, labels) in transfers.items():
-        values = row[cols]
-        if type_name == "Real" and not np.all(np.isfinite(values)):
-            i = int(np.flatnonzero(~np.isfinite(values))[0])
-            raise NonFiniteSignalError(f"signal {labels[i]} = {float(values[i])!r} is not finite")
-        if type_name == "Real":
-            instance.fmu.setReal(vrs, values.tolist())
-        elif type_name == "Integer":
-            instance.fmu.setInteger(vrs, [int(v) for v in values])
-        else:
-            instance.fmu.setBoolean(vrs, [bool(v) for v in values])
-
-
-def _read(instance: _Instance, reads: dict, row: np.ndarray) -> None:
-    for type_name, (vrs, cols) in reads.items():
-        if type_name == "Real":
-            row[cols] = instance.fmu.getReal(vrs)
-        elif type_name == "Integer":
-            row[cols] = instance.fmu.getInteger(vrs)
-        else:
-            row[cols] = instance.fmu.getBoolean(vrs)

@@ -55,8 +55,11 @@ class LoopSetup:
         return CartesianPid(self.controller_dynamics, *self.gains, self.gravity_compensation)
 
 
-def simulate_in_process(setup: LoopSetup, times: np.ndarray) -> dict[str, np.ndarray]:
-    """The sampled-data loop of the master, step for step, in plain Python."""
+def simulate_in_process(setup: LoopSetup, times: np.ndarray, on_step=None) -> dict[str, np.ndarray]:
+    """The sampled-data loop of the master, step for step, in plain Python.
+
+    ``on_step``, when given, is called after every step (the benchmark times steps with it).
+    """
     law = setup.controller()
     plant = setup.plant_dynamics
     q, qd = setup.q_start.copy(), setup.qd_start.copy()
@@ -74,6 +77,8 @@ def simulate_in_process(setup: LoopSetup, times: np.ndarray) -> dict[str, np.nda
         h = times[k + 1] - t
         law.advance(reference.p, p, h)
         q, qd = integrate_held_torque(plant, q, qd, tau, h, setup.max_substep)
+        if on_step is not None:
+            on_step()
     return rows
 
 

@@ -76,22 +76,31 @@ class PhantomDynamics:
         return self.gravity2 * math.sin(q[1]) - self.gravity3 * math.cos(q[2])
 
     def accel(self, q, qd, tau) -> np.ndarray:
-        """Forward dynamics qdd = M^-1 (tau - C qd - N) (rad/s2).
+        """Forward dynamics qdd = M^-1 (tau - C qd - N) (rad/s2)."""
+        return np.array(self.accel_scalar(q[0], q[1], q[2], qd[0], qd[1], qd[2], tau[0], tau[1], tau[2]))
+
+    def accel_scalar(self, q1, q2, q3, qd1, qd2, qd3, tau1, tau2, tau3) -> tuple[float, float, float]:
+        """:meth:`accel` on plain floats, for the integrator's inner loop.
 
         M12 = M13 = 0, so joint 1 decouples and the 2x2 block is solved in closed form.
         """
-        m11, m23 = self._m11_m23(q)
-        a2, a3, h = self._coriolis_terms(q)
-        qd1, qd2, qd3 = qd[0], qd[1], qd[2]
-        rhs1 = tau[0] - (a2 * qd2 + a3 * qd3) * qd1 - a2 * qd1 * qd2 - a3 * qd1 * qd3
-        rhs2 = tau[1] + a2 * qd1 * qd1 - h * qd3 * qd3 - self.gravity2 * math.cos(q[1])
-        rhs3 = tau[2] + a3 * qd1 * qd1 + h * qd2 * qd2 - self.gravity3 * math.sin(q[2])
+        s2, c2 = math.sin(q2), math.cos(q2)
+        s3, c3 = math.sin(q3), math.cos(q3)
+        s23 = s2 * c3 - c2 * s3          # sin(q2 - q3)
+        c23 = c2 * c3 + s2 * s3          # cos(q2 - q3)
+        half_e = self.E / 2
+        m11 = self.A + self.B * (c2 * c2 - s2 * s2) + self.D * (c3 * c3 - s3 * s3) + self.E * c2 * s3
+        m23 = -half_e * s23
+        a2 = -(self.B * 2 * s2 * c2 + half_e * s2 * s3)
+        a3 = -self.D * 2 * s3 * c3 + half_e * c2 * c3
+        h = half_e * c23
+        rhs1 = tau1 - 2 * (a2 * qd2 + a3 * qd3) * qd1
+        rhs2 = tau2 + a2 * qd1 * qd1 - h * qd3 * qd3 - self.gravity2 * c2
+        rhs3 = tau3 + a3 * qd1 * qd1 + h * qd2 * qd2 - self.gravity3 * s3
         det = self.M22 * self.M33 - m23 * m23
-        return np.array([
-            rhs1 / m11,
-            (self.M33 * rhs2 - m23 * rhs3) / det,
-            (self.M22 * rhs3 - m23 * rhs2) / det,
-        ])
+        return (rhs1 / m11,
+                (self.M33 * rhs2 - m23 * rhs3) / det,
+                (self.M22 * rhs3 - m23 * rhs2) / det)
 
     def _m11_m23(self, q) -> tuple[float, float]:
         s3 = math.sin(q[2])

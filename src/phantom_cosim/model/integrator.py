@@ -17,20 +17,31 @@ def substep_count(h: float, max_substep: float) -> int:
 
 def integrate_held_torque(dynamics: PhantomDynamics, q, qd, tau, h: float,
                           max_substep: float) -> tuple[np.ndarray, np.ndarray]:
-    """State (q, qd) after h seconds of constant torque tau, by classic RK4 sub-steps."""
+    """State (q, qd) after h seconds of constant torque tau, by classic RK4 sub-steps.
+
+    The stages run on plain floats: for three joints, numpy's per-call overhead would
+    cost more than the arithmetic.
+    """
     n = substep_count(h, max_substep)
     dt = h / n
-    q = np.asarray(q, dtype=float)
-    qd = np.asarray(qd, dtype=float)
-    accel = dynamics.accel
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    accel = dynamics.accel_scalar
+    q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
+    v1, v2, v3 = float(qd[0]), float(qd[1]), float(qd[2])
+    t1, t2, t3 = float(tau[0]), float(tau[1]), float(tau[2])
     for _ in range(n):
-        k1q, k1v = qd, accel(q, qd, tau)
-        k2q = qd + 0.5 * dt * k1v
-        k2v = accel(q + 0.5 * dt * k1q, k2q, tau)
-        k3q = qd + 0.5 * dt * k2v
-        k3v = accel(q + 0.5 * dt * k2q, k3q, tau)
-        k4q = qd + dt * k3v
-        k4v = accel(q + dt * k3q, k4q, tau)
-        q = q + dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-        qd = qd + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-    return q, qd
+        a1, a2, a3 = accel(q1, q2, q3, v1, v2, v3, t1, t2, t3)
+        w1, w2, w3 = v1 + half * a1, v2 + half * a2, v3 + half * a3
+        b1, b2, b3 = accel(q1 + half * v1, q2 + half * v2, q3 + half * v3, w1, w2, w3, t1, t2, t3)
+        x1, x2, x3 = v1 + half * b1, v2 + half * b2, v3 + half * b3
+        c1, c2, c3 = accel(q1 + half * w1, q2 + half * w2, q3 + half * w3, x1, x2, x3, t1, t2, t3)
+        y1, y2, y3 = v1 + dt * c1, v2 + dt * c2, v3 + dt * c3
+        d1, d2, d3 = accel(q1 + dt * x1, q2 + dt * x2, q3 + dt * x3, y1, y2, y3, t1, t2, t3)
+        q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
+        q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
+        q3 += sixth * (v3 + 2.0 * w3 + 2.0 * x3 + y3)
+        v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        v3 += sixth * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+    return np.array([q1, q2, q3]), np.array([v1, v2, v3])

@@ -1,0 +1,161 @@
+"""Co-simulation speed, measured side by side in one process run.
+
+    python benchmarks/bench_cosim.py [--repeats 5]
+
+Runs the default task (2 s at a 1 ms communication step) with (1) this project's master,
+(2) fmpy's simulate_ssp, (3) libcosimpy, (4) the in-process loop without FMUs; prints wall
+time, real-time factor, median and 99th-percentile macro-step cost and the ratios; then the
+master's step broken down by FMU call, how the cost grows with duration and step, and the
+plant's doStep cost against its accuracy for each sub-step setting. Medians of the repeats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+from datetime import date
+
+import numpy as np
+
+from accuracy import plant_settings
+from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.interop import fmpy_parameter_set
+from phantom_cosim.master import load_system, resolve_parameters, run_system
+from phantom_cosim.reference import LoopSetup, simulate_in_process
+
+STOP, STEP = 2.0, 1e-3
+
+
+class StepClock:
+    """Time stamps taken after every macro step."""
+
+    def __init__(self):
+        self.stamps = [time.perf_counter()]
+
+    def __call__(self, *_):
+        self.stamps.append(time.perf_counter())
+
+    def costs(self) -> np.ndarray:
+        return np.diff(self.stamps)
+
+
+def run_master(system, values, stop=STOP, step=STEP):
+    clock = StepClock()
+    run_system(system, values, stop_time=stop, step=step, progress=clock)
+    return clock
+
+
+def run_fmpy(system, values, stop=STOP, step=STEP):
+    import fmpy.ssp.simulation as fmpy_ssp
+
+    clock = StepClock()
+    original = fmpy_ssp.do_step
+    components = list(system.components)  # fmpy steps them in SSD order
+
+    def timed_do_step(component, t, h):
+        if component.name == components[0] and t > system.start_time:
+            clock()  # a new macro step begins: the previous one is over
+        return original(component, t, h)
+
+    fmpy_ssp.do_step = timed_do_step
+    try:
+        fmpy_ssp.simulate_ssp(str(system.ssp_path), start_time=system.start_time, stop_time=stop,
+                              step_size=step, parameter_set=fmpy_parameter_set(values))
+    finally:
+        fmpy_ssp.do_step = original
+    clock()
+    return clock
+
+
+def run_libcosim(system, values, stop=STOP, step=STEP):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(system.ssp_path), step_size=int(round(step * 1e9)))
+    execution.add_observer(CosimObserver.create_last_value())
+    clock = StepClock()
+    for _ in range(int(round((stop - system.start_time) / step))):
+        execution.step()
+        clock()
+    del execution
+    return clock
+
+
+def run_in_process(system, values, stop=STOP, step=STEP):
+    setup = LoopSetup.from_system(system, values)
+    clock = StepClock()
+    simulate_in_process(setup, system.start_time + step * np.arange(int(round(stop / step)) + 1), on_step=clock)
+    return clock
+
+
+RUNNERS = {"project master": run_master, "fmpy simulate_ssp": run_fmpy, "libcosimpy": run_libcosim,
+           "in-process loop": run_in_process}
+
+
+def summarize(clocks):
+    walls = [c.stamps[-1] - c.stamps[0] for c in clocks]
+    costs = np.concatenate([c.costs() for c in clocks])
+    return statistics.median(walls), float(np.median(costs)), float(np.percentile(costs, 99))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    ssp = build_all(DEFAULT_BUILD_DIR, force=False)
+    print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
+          f"Python {platform.python_version()}; {date.today()}; {args.repeats} repeats, medians")
+    with load_system(ssp) as system:
+        values = resolve_parameters(system)
+        clocks = {name: [] for name in RUNNERS}
+        for _ in range(args.repeats):
+            for name, runner in RUNNERS.items():  # interleaved, so drifts in machine load hit all
+                clocks[name].append(runner(system, values))
+        stats = {name: summarize(c) for name, c in clocks.items()}
+        fmpy_wall, loop_wall = stats["fmpy simulate_ssp"][0], stats["in-process loop"][0]
+        print(f"\ndefault task, {STOP:g} s at h = {STEP * 1e3:g} ms ({int(STOP / STEP)} macro steps)")
+        print(f"| runner | wall (s) | real-time factor | step median (us) | step p99 (us) "
+              f"| wall / fmpy | wall / in-process |")
+        print("|---|---|---|---|---|---|---|")
+        for name, (wall, median, p99) in stats.items():
+            print(f"| {name} | {wall:.3f} | {STOP / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "
+                  f"| {wall / fmpy_wall:.2f} | {wall / loop_wall:.2f} |")
+
+        timings, steps = [], int(STOP / STEP)
+        for _ in range(args.repeats):
+            timing = {}
+            clock = StepClock()
+            run_system(system, values, stop_time=STOP, step=STEP, progress=clock, timing=timing)
+            timing["total"] = clock.stamps[-1] - clock.stamps[0]
+            timings.append(timing)
+        keys = [k for k in timings[0] if k != "total"]
+        per_step = {k: statistics.median(t[k] for t in timings) / steps for k in keys}
+        total = statistics.median(t["total"] for t in timings) / steps
+        print("\nproject master, one macro step (mean over the run, medians of the repeats; with timers):")
+        print("| part | us per step | share |")
+        print("|---|---|---|")
+        for key in keys:
+            print(f"| {key} | {per_step[key] * 1e6:.1f} | {per_step[key] / total:.0%} |")
+        own = total - sum(per_step.values())
+        print(f"| master's own work | {own * 1e6:.1f} | {own / total:.0%} |")
+        print(f"| total | {total * 1e6:.1f} | 100% |")
+
+        print("\nproject master, growth with duration and step:")
+        print("| stop (s) | h (ms) | steps | wall (s) | us per step |")
+        print("|---|---|---|---|---|")
+        for stop, step in ((2.0, 1e-3), (20.0, 1e-3), (2.0, 1e-4)):
+            walls = []
+            for _ in range(max(1, args.repeats // 2)):
+                clock = run_master(system, values, stop, step)
+                walls.append(clock.stamps[-1] - clock.stamps[0])
+            wall, n = statistics.median(walls), int(round(stop / step))
+            print(f"| {stop:g} | {step * 1e3:g} | {n} | {wall:.3f} | {wall / n * 1e6:.1f} |")
+    plant_settings(DEFAULT_BUILD_DIR / "fmus" / "PhantomPlant.fmu")
+
+
+if __name__ == "__main__":
+    main()
