@@ -1,9 +1,10 @@
-"""Command line: ``phantom-cosim build`` and ``phantom-cosim run``."""
+"""Command line: ``phantom-cosim build``, ``run``, ``sweep`` and ``tune``."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -37,26 +38,17 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .master import ParameterValueError, SimulationError, load_system, resolve_parameters, run_system
+    from .master import ParameterValueError, SimulationError, load_system, run_system
     from .metrics import compute_metrics, summary_table
     from .plots import write_plots
-    from .scenario import ScenarioError, check_task, parse_waypoints, task_of, waypoint_parameters
+    from .scenario import ScenarioError, parse_waypoints, task_values
 
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
-    overrides = dict(args.param)
     out_dir = args.out
     with load_system(ssp) as system:
         try:
-            values = resolve_parameters(system, overrides)
-            if args.waypoints is not None or args.speed is not None:
-                waypoints, speed, l1, l2, limits = task_of(system, values)
-                if args.waypoints is not None:
-                    waypoints = parse_waypoints(args.waypoints)
-                if args.speed is not None:
-                    speed = args.speed
-                overrides = waypoint_parameters(waypoints, speed, l1, l2, limits) | overrides
-                values = resolve_parameters(system, overrides)
-            check_task(system, values)
+            waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
+            values = task_values(system, dict(args.param), waypoints, args.speed)
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -82,6 +74,65 @@ def _run(args: argparse.Namespace) -> int:
     if failure is not None:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
+    return 0
+
+
+def _executor(args):
+    from .sweep import Executor
+
+    return Executor(workers=args.workers, scheduler=args.scheduler)
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .master import ParameterValueError
+    from .sweep import Progress, SweepSpecError, make_cases, parse_variation, run_sweep, write_sweep_plots
+
+    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+    try:
+        variations = [parse_variation(text) for text in args.vary]
+        cases = make_cases(ssp, variations, args.random, args.seed)
+    except (SweepSpecError, ParameterValueError) as error:
+        args.parser.error(str(error))
+    done_before = 0
+    table = args.out / "sweep.csv"
+    if args.resume and table.exists():
+        done_before = max(0, sum(1 for _ in open(table)) - 1)
+    progress = Progress(len(cases), min(done_before, len(cases)))
+    with _executor(args) as executor:
+        try:
+            rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
+                             resume=args.resume, progress=progress.update)
+        except SweepSpecError as error:
+            args.parser.error(str(error))
+        except KeyboardInterrupt:
+            print(f"\ninterrupted: the finished runs are in {table}; continue with --resume",
+                  file=sys.stderr)
+            return 130
+    plots = write_sweep_plots(rows, [v.name for v in variations], args.out)
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
+          f"{', '.join(p.name for p in plots) or 'none'}")
+    for row in failed[:5]:
+        print(f"  run {row['run']}: {row['status']}: {row['error']}")
+    return 0
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .scenario import ScenarioError, parse_waypoints
+    from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
+
+    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+    try:
+        tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
+        validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
+    except ScenarioError as error:
+        args.parser.error(str(error))
+    with _executor(args) as executor:
+        tuner = Tuner(ssp, executor, tuning, args.speed, args.step,
+                      log=lambda message: print(message, file=sys.stderr))
+        before = tuner.evaluate(REPORT_GAINS)
+        best = tuner.run(args.max_evaluations)
+        print(write_tuning_report(tuner, before, best, validation, args.out))
     return 0
 
 
@@ -124,7 +175,41 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
                      help="where FMUs and the .ssp are built (default: %(default)s)")
     run.set_defaults(handler=_run, parser=run)
+
+    sweep = commands.add_parser("sweep", help="run a grid or a random sample over parameters")
+    sweep.add_argument("--vary", action="append", required=True, metavar="COMPONENT.VARIABLE=SPEC",
+                       help="values a,b,c; range low:high[:count]; or +-P%%[:count] of the default "
+                            "(count 5 by default); repeat for a grid")
+    sweep.add_argument("--random", type=int, metavar="N", help="N random draws instead of the grid")
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
+    sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: %(default)s)")
+    sweep.add_argument("--resume", action="store_true", help="skip the runs already in --out/sweep.csv")
+    _add_common(sweep)
+    sweep.set_defaults(handler=_sweep, parser=sweep)
+
+    tune = commands.add_parser("tune", help="search the PID gains (scipy.optimize) on trajectories")
+    tune.add_argument("--trajectory", action="append", default=[], metavar='"x,y,z; ..."',
+                      help="a tuning trajectory (repeatable; default: two built-in ones)")
+    tune.add_argument("--validate", metavar='"x,y,z; ..."', help="held-out trajectory (default: built-in)")
+    tune.add_argument("--speed", type=_positive("m/s"), default=0.1, help="tip speed (default %(default)s m/s)")
+    tune.add_argument("--max-evaluations", type=int, default=150, help="cost evaluations (default %(default)s)")
+    tune.add_argument("--out", type=Path, default=Path("tune"), help="output folder (default: %(default)s)")
+    _add_common(tune, stop_time=False)
+    tune.set_defaults(handler=_tune, parser=tune)
     return parser
+
+
+def _add_common(parser, stop_time: bool = True) -> None:
+    parser.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
+    if stop_time:
+        parser.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
+    parser.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                        help="Dask worker processes on this machine (default %(default)s; 0 runs "
+                             "serially in this process)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="send the runs to this Dask scheduler instead")
+    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
+                        help="where FMUs and the .ssp are built (default: %(default)s)")
 
 
 def main(argv: list[str] | None = None) -> int:

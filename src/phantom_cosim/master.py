@@ -305,6 +305,20 @@ def _parameter_variable(component: Component, name: str, where: str) -> Variable
     return variable
 
 
+def find_parameter(system: System, key: str) -> tuple[Component, Variable]:
+    """The component and parameter (or input) named ``component.variable``, or an error that
+    suggests the closest names."""
+    component_name, _, variable_name = key.partition(".")
+    if component_name not in system.components or not variable_name:
+        close = difflib.get_close_matches(component_name, list(system.components), n=1)
+        hint = f"; did you mean {close[0]}.{variable_name}?" if close else ""
+        raise ParameterValueError(
+            f"parameter {key!r}: expected COMPONENT.VARIABLE with COMPONENT one of "
+            f"{', '.join(system.components)}{hint}")
+    component = system.components[component_name]
+    return component, _parameter_variable(component, variable_name, f"parameter {key}")
+
+
 def resolve_parameters(system: System, overrides: dict[str, object] | None = None
                        ) -> dict[str, dict[str, object]]:
     """Values to set per component: the .ssv bindings, then ``component.variable`` overrides.
@@ -314,16 +328,8 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
     """
     values = {name: dict(component.bindings) for name, component in system.components.items()}
     for key, value in (overrides or {}).items():
-        component_name, _, variable_name = key.partition(".")
-        if component_name not in system.components or not variable_name:
-            close = difflib.get_close_matches(component_name, list(system.components), n=1)
-            hint = f"; did you mean {close[0]}.{variable_name}?" if close else ""
-            raise ParameterValueError(
-                f"parameter {key!r}: expected COMPONENT.VARIABLE with COMPONENT one of "
-                f"{', '.join(system.components)}{hint}")
-        component = system.components[component_name]
-        variable = _parameter_variable(component, variable_name, f"parameter {key}")
-        values[component_name][variable_name] = _typed(value, variable.type, f"parameter {key}")
+        component, variable = find_parameter(system, key)
+        values[component.name][variable.name] = _typed(value, variable.type, f"parameter {key}")
     for component_name, assigned in values.items():
         component = system.components[component_name]
         for name, value in assigned.items():

@@ -100,3 +100,19 @@ def check_task(system, values) -> None:
     if task is not None:
         waypoints, _, l1, l2, limits = task
         check_reachable(waypoints, l1, l2, limits)
+
+
+def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):
+    """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed
+    (the plant then starts at rest on the first waypoint). The task is checked for reachability;
+    explicit overrides win over what the waypoints imply."""
+    from .master import resolve_parameters
+
+    values = resolve_parameters(system, overrides)
+    if waypoints is not None or speed is not None:
+        task_waypoints, task_speed, l1, l2, limits = task_of(system, values)
+        implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
+                                      task_speed if speed is None else speed, l1, l2, limits)
+        values = resolve_parameters(system, implied | dict(overrides))
+    check_task(system, values)
+    return values

@@ -1,0 +1,185 @@
+"""Tuning the controller gains with scipy.optimize, each cost evaluation a set of runs.
+
+Cost of a gain set (lower is better), averaged over the tuning trajectories:
+
+    J = mean over x, y, z of the mean |p_ref - p| over the trajectory, in mm
+        + 100 * sum over joints of max(0, peak |tau| / tau_max - 1)     (actuator limits)
+        + 100 if the run failed, never completed, or left the joint limits (unstable loop)
+
+The search runs Nelder-Mead on the logarithm of the nine gains relative to the report's,
+bounded to [1/10, 20] times the report's values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
+from .sweep import Executor
+
+GAIN_NAMES = [f"controller.{g}[{i}]" for g in ("Kp", "Ki", "Kd") for i in (1, 2, 3)]
+REPORT_GAINS = np.array(REPORT_KP + REPORT_KI + REPORT_KD)
+LOG_BOUNDS = (np.log(0.1), np.log(20.0))
+PENALTY = 100.0
+SETTLE_TIME = 0.5  # s simulated after each trajectory's end
+
+# Tuning and held-out trajectories (m), all inside the workspace in front of the device.
+DEFAULT_TUNING = [
+    [(-0.04, 0.0, 0.04), (0.04, 0.0, 0.04), (0.04, 0.05, 0.04), (-0.04, 0.05, 0.04)],
+    [(0.0, -0.03, 0.06), (0.05, 0.02, 0.03), (-0.03, 0.04, 0.05)],
+]
+DEFAULT_VALIDATION = [(0.03, 0.03, 0.02), (-0.05, -0.01, 0.05), (0.0, 0.06, 0.07), (0.04, 0.0, 0.03)]
+DEFAULT_SPEED = 0.1
+
+
+@dataclass
+class Evaluation:
+    gains: np.ndarray
+    cost: float
+    rows: list[dict] = field(default_factory=list)
+
+
+def trajectory_cost(row: dict) -> float:
+    """J of one run's metrics row (see the module docstring)."""
+    if row["status"] != "ok" or row["completion_time_s"] in ("", None) or row["joint_limit_margin_min_rad"] < 0:
+        return PENALTY + _tracking_mm(row)
+    # The plant runs with its default actuator limits: tuning does not override them.
+    excess = 0.0
+    for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE):
+        excess += max(0.0, float(row[f"tau_peak_{joint}_Nm"]) / limit - 1.0)
+    return _tracking_mm(row) + PENALTY * excess
+
+
+def _tracking_mm(row: dict) -> float:
+    values = [row.get(f"error_mean_abs_{a}_m", "") for a in ("x", "y", "z")]
+    if any(v in ("", None) for v in values):
+        return PENALTY
+    return float(np.mean([float(v) for v in values])) * 1e3
+
+
+def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
+    return {**dict(zip(GAIN_NAMES, map(float, gains))), "waypoints": [list(p) for p in waypoints],
+            "speed": speed}
+
+
+def stop_time_of(trajectories, speed: float) -> float:
+    return max(LinePath(w, speed).end_time for w in trajectories) + SETTLE_TIME
+
+
+class Tuner:
+    def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=DEFAULT_SPEED,
+                 step: float | None = None, log=print):
+        self.ssp, self.executor = Path(ssp), executor
+        self.trajectories, self.speed, self.step = trajectories, speed, step
+        self.stop_time = stop_time_of(trajectories, speed)
+        self.evaluations: list[Evaluation] = []
+        self.log = log
+
+    def evaluate(self, gains: np.ndarray, trajectories=None) -> Evaluation:
+        trajectories = self.trajectories if trajectories is None else trajectories
+        cases = {i: _case(gains, w, self.speed) for i, w in enumerate(trajectories)}
+        stop = stop_time_of(trajectories, self.speed)
+        rows = dict(self.executor.map(self.ssp, cases, stop, self.step))
+        ordered = [rows[i] for i in range(len(trajectories))]
+        return Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])), ordered)
+
+    def _objective(self, log_ratio: np.ndarray) -> float:
+        gains = REPORT_GAINS * np.exp(np.clip(log_ratio, *LOG_BOUNDS))
+        evaluation = self.evaluate(gains)
+        self.evaluations.append(evaluation)
+        best = min(e.cost for e in self.evaluations)
+        self.log(f"evaluation {len(self.evaluations)}: cost {evaluation.cost:.4f} (best {best:.4f})")
+        return evaluation.cost
+
+    def run(self, max_evaluations: int = 150) -> Evaluation:
+        from scipy.optimize import minimize
+
+        minimize(self._objective, np.zeros(len(GAIN_NAMES)), method="Nelder-Mead",
+                 options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4,
+                          "initial_simplex": _initial_simplex(len(GAIN_NAMES))})
+        return min(self.evaluations, key=lambda e: e.cost)
+
+
+def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
+    """The report's gains and n vertices each doubling one gain (log step 0.7)."""
+    return np.vstack([np.zeros(n), spread * np.eye(n)])
+
+
+def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, step):
+    """Time and p_ref - p of one in-process run (for the plot)."""
+    from .master import load_system, run_system
+    from .scenario import task_values
+
+    with load_system(ssp) as system:
+        values = task_values(system, dict(zip(GAIN_NAMES, map(float, gains))), waypoints, speed)
+        result = run_system(system, values, stop_time=stop_time_of([waypoints], speed), step=step)
+    return result.time, result.vector("planner.p_ref") - result.vector("plant.p")
+
+
+def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path) -> str:
+    """tune.json, tune_progress.png and tune_validation.png in out_dir; returns a summary."""
+    import json
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    held_out_before = tuner.evaluate(REPORT_GAINS, [validation])
+    held_out_after = tuner.evaluate(best.gains, [validation])
+    report = {
+        "cost": "mean over axes of the mean |p_ref - p| over the trajectory (mm) + 100 * sum of "
+                "max(0, peak|tau|/tau_max - 1) + 100 if failed, incomplete or outside the joint limits",
+        "report_gains": dict(zip(GAIN_NAMES, REPORT_GAINS.tolist())),
+        "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
+        "evaluations": len(tuner.evaluations),
+        "tuning_trajectories": [[list(p) for p in w] for w in tuner.trajectories],
+        "validation_trajectory": [list(p) for p in validation],
+        "speed_m_s": tuner.speed,
+        "tuning": {"report_cost": before.cost, "tuned_cost": best.cost,
+                   "report_rows": before.rows, "tuned_rows": best.rows},
+        "validation": {"report_cost": held_out_before.cost, "tuned_cost": held_out_after.cost,
+                       "report_row": held_out_before.rows[0], "tuned_row": held_out_after.rows[0]},
+    }
+    (out_dir / "tune.json").write_text(json.dumps(report, indent=2) + "\n")
+
+    figure, ax = plt.subplots(figsize=(7, 3.5))
+    costs = [e.cost for e in tuner.evaluations]
+    ax.semilogy(range(1, len(costs) + 1), costs, ".", label="evaluation")
+    ax.semilogy(range(1, len(costs) + 1), np.minimum.accumulate(costs), "-", label="best so far")
+    ax.axhline(before.cost, color="gray", linestyle="--", label="report's gains")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("cost")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    figure.tight_layout()
+    figure.savefig(out_dir / "tune_progress.png", dpi=100)
+    plt.close(figure)
+
+    figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    for label, gains, style in (("report's gains", REPORT_GAINS, "--"), ("tuned gains", best.gains, "-")):
+        time, error = _validation_errors(tuner.ssp, gains, validation, tuner.speed, tuner.step)
+        for i, ax in enumerate(axes):
+            ax.plot(time, error[:, i] * 1e3, style, label=label)
+    for ax, axis in zip(axes, "xyz"):
+        ax.set_ylabel(f"e{axis} (mm)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend()
+    axes[-1].set_xlabel("time (s)")
+    figure.suptitle("Held-out trajectory: desired minus actual tip position")
+    figure.tight_layout()
+    figure.savefig(out_dir / "tune_validation.png", dpi=100)
+    plt.close(figure)
+
+    lines = [f"{'gain':<22}{'report':>10}{'tuned':>12}"]
+    for name, old, new in zip(GAIN_NAMES, REPORT_GAINS, best.gains):
+        lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}")
+    lines.append(f"cost on the tuning trajectories: {before.cost:.4f} -> {best.cost:.4f}")
+    lines.append(f"cost on the held-out trajectory: {held_out_before.cost:.4f} -> {held_out_after.cost:.4f} "
+                 f"({held_out_before.cost / held_out_after.cost:.1f}x lower)")
+    lines.append(f"results in {out_dir}/: tune.json, tune_progress.png, tune_validation.png")
+    return "\n".join(lines)
