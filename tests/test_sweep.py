@@ -12,7 +12,7 @@ import pytest
 from phantom_cosim.model import CONTINUOUS_TORQUE
 from phantom_cosim.sweep import (Executor, SweepSpecError, make_cases, parse_variation, read_table,
                                  run_sweep)
-from phantom_cosim.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner
+from phantom_cosim.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
 
 SCRIPT = Path(sys.executable).parent / "phantom-cosim"
 COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
@@ -111,9 +111,10 @@ def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
         before = tuner.evaluate(REPORT_GAINS, [DEFAULT_VALIDATION])
         after = tuner.evaluate(best.gains, [DEFAULT_VALIDATION])
     assert DEFAULT_VALIDATION not in tuner.trajectories
-    assert after.cost < 0.5 * before.cost            # at least twice lower error, out of sample
+    # At least twice lower tracking error out of sample, with the torque inside the actuator limits.
+    assert tracking_error_mm(after.rows[0]) < 0.5 * tracking_error_mm(before.rows[0])
     row = after.rows[0]
-    assert row["status"] == "ok"
+    assert within_actuator_limits(row)
     assert all(row[f"tau_peak_{j}_Nm"] <= limit for j, limit in zip((1, 2, 3), CONTINUOUS_TORQUE))
 
 
@@ -122,7 +123,7 @@ def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
                                           "--workers", "0"],
                                cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert completed.returncode == 0, completed.stderr
-    assert "cost on the held-out trajectory" in completed.stdout
+    assert "held-out trajectory: tracking error" in completed.stdout
     report = json.loads((tmp_path / "t" / "tune.json").read_text())
     assert report["evaluations"] == 3 and report["report_gains"]["controller.Kp[1]"] == 100.0
     assert np.isfinite(report["validation"]["tuned_cost"])

@@ -24,6 +24,8 @@ from xml.etree import ElementTree
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
+from .single_fmu import set_typed
+
 SSD_NAMESPACES = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -468,18 +470,10 @@ class _Instance:
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
         self.fmu.setupExperiment(startTime=start_time)
         for name, value in values.items():
-            self.set(self.component.variables[name], value)
+            variable = self.component.variables[name]
+            set_typed(self.fmu, variable.type, variable.value_reference, value)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
-
-    def set(self, variable: Variable, value) -> None:
-        vr = [variable.value_reference]
-        if variable.type == "Real":
-            self.fmu.setReal(vr, [float(value)])
-        elif variable.type == "Integer":
-            self.fmu.setInteger(vr, [int(value)])
-        else:
-            self.fmu.setBoolean(vr, [bool(value)])
 
     def close(self) -> None:
         # After fmi2Fatal no further call is allowed (FMI 2.0, 2.1.3); pythonfmu corrupts the

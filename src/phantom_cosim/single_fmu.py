@@ -9,6 +9,16 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 
+def set_typed(fmu: FMU2Slave, type_name: str, value_reference: int, value) -> None:
+    """Set one variable of an FMI 2.0 FMU through the setter of its type."""
+    if type_name == "Real":
+        fmu.setReal([value_reference], [float(value)])
+    elif type_name == "Integer":
+        fmu.setInteger([value_reference], [int(value)])
+    else:
+        fmu.setBoolean([value_reference], [bool(value)])
+
+
 class SingleFmu:
     """Load, initialise and step one co-simulation FMU; variables addressed by name."""
 
@@ -29,13 +39,7 @@ class SingleFmu:
 
     def set(self, name: str, value) -> None:
         variable = self.variables[name]
-        vr = [variable.valueReference]
-        if variable.type == "Real":
-            self.fmu.setReal(vr, [float(value)])
-        elif variable.type == "Integer":
-            self.fmu.setInteger(vr, [int(value)])
-        else:
-            self.fmu.setBoolean(vr, [bool(value)])
+        set_typed(self.fmu, variable.type, variable.valueReference, value)
 
     def set_vector(self, name: str, values) -> None:
         for i, value in enumerate(values):

@@ -3,8 +3,12 @@
 Cost of a gain set (lower is better), averaged over the tuning trajectories:
 
     J = mean over x, y, z of the mean |p_ref - p| over the trajectory, in mm
-        + 100 * sum over joints of max(0, peak |tau| / tau_max - 1)     (actuator limits)
+        + 100 * sum over joints of max(0, peak |tau| / (0.7 tau_max) - 1)  (actuator limits)
         + 100 if the run failed, never completed, or left the joint limits (unstable loop)
+
+The torque term keeps 30 % headroom below the actuator limits on the tuning trajectories:
+without it the search drives the peaks onto the limits there and past them on trajectories
+it has not seen (corners at other angles ask for other torques).
 
 The search runs Nelder-Mead on the logarithm of the nine gains relative to the report's,
 bounded to [1/10, 20] times the report's values.
@@ -24,6 +28,7 @@ GAIN_NAMES = [f"controller.{g}[{i}]" for g in ("Kp", "Ki", "Kd") for i in (1, 2,
 REPORT_GAINS = np.array(REPORT_KP + REPORT_KI + REPORT_KD)
 LOG_BOUNDS = (np.log(0.1), np.log(20.0))
 PENALTY = 100.0
+TORQUE_HEADROOM = 0.7  # tune against 70 % of the actuator limits
 SETTLE_TIME = 0.5  # s simulated after each trajectory's end
 
 # Tuning and held-out trajectories (m), all inside the workspace in front of the device.
@@ -45,15 +50,21 @@ class Evaluation:
 def trajectory_cost(row: dict) -> float:
     """J of one run's metrics row (see the module docstring)."""
     if row["status"] != "ok" or row["completion_time_s"] in ("", None) or row["joint_limit_margin_min_rad"] < 0:
-        return PENALTY + _tracking_mm(row)
+        return PENALTY + tracking_error_mm(row)
     # The plant runs with its default actuator limits: tuning does not override them.
     excess = 0.0
     for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE):
-        excess += max(0.0, float(row[f"tau_peak_{joint}_Nm"]) / limit - 1.0)
-    return _tracking_mm(row) + PENALTY * excess
+        excess += max(0.0, float(row[f"tau_peak_{joint}_Nm"]) / (TORQUE_HEADROOM * limit) - 1.0)
+    return tracking_error_mm(row) + PENALTY * excess
 
 
-def _tracking_mm(row: dict) -> float:
+def within_actuator_limits(row: dict) -> bool:
+    return row["status"] == "ok" and all(
+        float(row[f"tau_peak_{joint}_Nm"]) <= limit for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE))
+
+
+def tracking_error_mm(row: dict) -> float:
+    """Mean over x, y, z of the mean |p_ref - p| over the trajectory (mm)."""
     values = [row.get(f"error_mean_abs_{a}_m", "") for a in ("x", "y", "z")]
     if any(v in ("", None) for v in values):
         return PENALTY
@@ -133,7 +144,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     held_out_after = tuner.evaluate(best.gains, [validation])
     report = {
         "cost": "mean over axes of the mean |p_ref - p| over the trajectory (mm) + 100 * sum of "
-                "max(0, peak|tau|/tau_max - 1) + 100 if failed, incomplete or outside the joint limits",
+                "max(0, peak|tau|/(0.7 tau_max) - 1) + 100 if failed, incomplete or outside the joint limits",
         "report_gains": dict(zip(GAIN_NAMES, REPORT_GAINS.tolist())),
         "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
         "evaluations": len(tuner.evaluations),
@@ -143,6 +154,9 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
         "tuning": {"report_cost": before.cost, "tuned_cost": best.cost,
                    "report_rows": before.rows, "tuned_rows": best.rows},
         "validation": {"report_cost": held_out_before.cost, "tuned_cost": held_out_after.cost,
+                       "report_tracking_error_mm": tracking_error_mm(held_out_before.rows[0]),
+                       "tuned_tracking_error_mm": tracking_error_mm(held_out_after.rows[0]),
+                       "tuned_within_actuator_limits": within_actuator_limits(held_out_after.rows[0]),
                        "report_row": held_out_before.rows[0], "tuned_row": held_out_after.rows[0]},
     }
     (out_dir / "tune.json").write_text(json.dumps(report, indent=2) + "\n")
@@ -179,7 +193,11 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     for name, old, new in zip(GAIN_NAMES, REPORT_GAINS, best.gains):
         lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}")
     lines.append(f"cost on the tuning trajectories: {before.cost:.4f} -> {best.cost:.4f}")
-    lines.append(f"cost on the held-out trajectory: {held_out_before.cost:.4f} -> {held_out_after.cost:.4f} "
-                 f"({held_out_before.cost / held_out_after.cost:.1f}x lower)")
+    old, new = (tracking_error_mm(e.rows[0]) for e in (held_out_before, held_out_after))
+    peaks = ", ".join(f"{float(held_out_after.rows[0][f'tau_peak_{j}_Nm']):.3f}" for j in (1, 2, 3))
+    limits = ", ".join(f"{limit:.3f}" for limit in CONTINUOUS_TORQUE)
+    lines.append(f"held-out trajectory: tracking error {old:.4f} mm -> {new:.4f} mm ({old / new:.1f}x lower); "
+                 f"peak |tau| {peaks} N.m, limits {limits} N.m"
+                 + ("" if within_actuator_limits(held_out_after.rows[0]) else "  OVER THE LIMITS"))
     lines.append(f"results in {out_dir}/: tune.json, tune_progress.png, tune_validation.png")
     return "\n".join(lines)
