@@ -52,6 +52,12 @@ def test_rows_do_not_depend_on_the_executor_and_failures_are_recorded(ssp, tmp_p
     with Executor(2) as cluster:
         run_sweep(ssp, CASES, tmp_path / "cluster", cluster, stop_time=STOP)
     assert (tmp_path / "serial" / "sweep.csv").read_bytes() == (tmp_path / "cluster" / "sweep.csv").read_bytes()
+    # An existing cluster, reached by its scheduler address as --scheduler does.
+    from dask.distributed import LocalCluster
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as existing:
+        with Executor(scheduler=existing.scheduler_address) as remote:
+            run_sweep(ssp, CASES, tmp_path / "remote", remote, stop_time=STOP)
+    assert (tmp_path / "remote" / "sweep.csv").read_bytes() == (tmp_path / "serial" / "sweep.csv").read_bytes()
     status = [r["status"] for r in rows]
     assert status == ["ok", "ok", "refused", "failed", "ok"]
     assert "plant.l1 = -1.0 m is outside its range" in rows[2]["error"]

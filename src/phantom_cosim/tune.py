@@ -3,15 +3,17 @@
 Cost of a gain set (lower is better), averaged over the tuning trajectories:
 
     J = mean over x, y, z of the mean |p_ref - p| over the trajectory, in mm
-        + 100 * sum over joints of max(0, peak |tau| / (0.7 tau_max) - 1)  (actuator limits)
+        + 0.25 * mean over x, y, z of the max |p_ref - p|, in mm        (overshoot)
+        + 100 * sum over joints of max(0, peak |tau| / (0.85 tau_max) - 1) (actuator limits)
         + 100 if the run failed, never completed, or left the joint limits (unstable loop)
 
-The torque term keeps 30 % headroom below the actuator limits on the tuning trajectories:
+The torque term keeps 15 % headroom below the actuator limits on the tuning trajectories:
 without it the search drives the peaks onto the limits there and past them on trajectories
 it has not seen (corners at other angles ask for other torques).
 
 The search runs Nelder-Mead on the logarithm of the nine gains relative to the report's,
-bounded to [1/10, 20] times the report's values.
+bounded to [1/10, 20] times the report's values, and Kd to [1, 20]: with Kd free to fall, the
+search lowered it to cut the torque spikes at the corners and left the loop ringing.
 """
 
 from __future__ import annotations
@@ -26,15 +28,21 @@ from .sweep import Executor
 
 GAIN_NAMES = [f"controller.{g}[{i}]" for g in ("Kp", "Ki", "Kd") for i in (1, 2, 3)]
 REPORT_GAINS = np.array(REPORT_KP + REPORT_KI + REPORT_KD)
-LOG_BOUNDS = (np.log(0.1), np.log(20.0))
+LOG_LOWER = np.log(np.array([0.1] * 6 + [1.0] * 3))
+LOG_UPPER = np.log(np.array([20.0] * 9))
 PENALTY = 100.0
-TORQUE_HEADROOM = 0.7  # tune against 70 % of the actuator limits
+TORQUE_HEADROOM = 0.85  # tune against 85 % of the actuator limits
+PEAK_WEIGHT = 0.25      # a little weight on the worst error, against overshoot
 SETTLE_TIME = 0.5  # s simulated after each trajectory's end
 
-# Tuning and held-out trajectories (m), all inside the workspace in front of the device.
+# Tuning and held-out trajectories (m), all inside the workspace in front of the device. Two
+# tuning paths turn back on themselves: a reversal is the sharpest corner the planner makes
+# (the velocity jumps by twice the speed), so torque kept inside the limits there stays inside
+# them on other paths.
 DEFAULT_TUNING = [
     [(-0.04, 0.0, 0.04), (0.04, 0.0, 0.04), (0.04, 0.05, 0.04), (-0.04, 0.05, 0.04)],
-    [(0.0, -0.03, 0.06), (0.05, 0.02, 0.03), (-0.03, 0.04, 0.05)],
+    [(0.0, -0.02, 0.04), (0.0, 0.04, 0.04), (0.0, -0.02, 0.04)],
+    [(-0.04, 0.02, 0.02), (0.04, 0.02, 0.07), (-0.04, 0.02, 0.02)],
 ]
 DEFAULT_VALIDATION = [(0.03, 0.03, 0.02), (-0.05, -0.01, 0.05), (0.0, 0.06, 0.07), (0.04, 0.0, 0.03)]
 DEFAULT_SPEED = 0.1
@@ -51,11 +59,12 @@ def trajectory_cost(row: dict) -> float:
     """J of one run's metrics row (see the module docstring)."""
     if row["status"] != "ok" or row["completion_time_s"] in ("", None) or row["joint_limit_margin_min_rad"] < 0:
         return PENALTY + tracking_error_mm(row)
+    worst = float(np.mean([float(row[f"error_max_abs_{a}_m"]) for a in ("x", "y", "z")])) * 1e3
     # The plant runs with its default actuator limits: tuning does not override them.
     excess = 0.0
     for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE):
         excess += max(0.0, float(row[f"tau_peak_{joint}_Nm"]) / (TORQUE_HEADROOM * limit) - 1.0)
-    return tracking_error_mm(row) + PENALTY * excess
+    return tracking_error_mm(row) + PEAK_WEIGHT * worst + PENALTY * excess
 
 
 def within_actuator_limits(row: dict) -> bool:
@@ -98,7 +107,7 @@ class Tuner:
         return Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])), ordered)
 
     def _objective(self, log_ratio: np.ndarray) -> float:
-        gains = REPORT_GAINS * np.exp(np.clip(log_ratio, *LOG_BOUNDS))
+        gains = REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
         evaluation = self.evaluate(gains)
         self.evaluations.append(evaluation)
         best = min(e.cost for e in self.evaluations)
@@ -143,8 +152,9 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     held_out_before = tuner.evaluate(REPORT_GAINS, [validation])
     held_out_after = tuner.evaluate(best.gains, [validation])
     report = {
-        "cost": "mean over axes of the mean |p_ref - p| over the trajectory (mm) + 100 * sum of "
-                "max(0, peak|tau|/(0.7 tau_max) - 1) + 100 if failed, incomplete or outside the joint limits",
+        "cost": "mean over axes of the mean |p_ref - p| over the trajectory (mm) + 0.25 * mean over axes "
+                "of the max |p_ref - p| (mm) + 100 * sum of max(0, peak|tau|/(0.85 tau_max) - 1) + 100 if "
+                "failed, incomplete or outside the joint limits",
         "report_gains": dict(zip(GAIN_NAMES, REPORT_GAINS.tolist())),
         "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
         "evaluations": len(tuner.evaluations),
