@@ -163,3 +163,17 @@ def test_results_csv_columns_are_named_as_in_the_fmus(default_run, tmp_path):
         assert name in header
     loaded = np.loadtxt(path, delimiter=",", skiprows=1)
     assert np.array_equal(loaded, default_run.data)
+
+
+def test_a_parameter_set_naming_an_unknown_parameter_is_refused(ssp, tmp_path):
+    target = tmp_path / "badssv.ssp"
+    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "resources/controller.ssv":
+                data = data.replace(b'name="Kp[1]"', b'name="Kp1"')
+            destination.writestr(item, data)
+    with pytest.raises(SystemDescriptionError,
+                       match=r"component controller, parameter set resources/controller.ssv: controller has no "
+                             r"parameter 'Kp1'; did you mean Kp\[1\]"):
+        load_system(target)

@@ -117,14 +117,12 @@ def _typed(value, type_name: str, where: str):
             if not number.is_integer():
                 raise ValueError
             return int(number)
-        if isinstance(value, str):
-            lowered = value.strip().lower()
-            if lowered in ("true", "1"):
-                return True
-            if lowered in ("false", "0"):
-                return False
-            raise ValueError
-        return bool(value)
+        text = value.strip().lower() if isinstance(value, str) else value
+        if text in ("true", "1", True, 1):
+            return True
+        if text in ("false", "0", False, 0):
+            return False
+        raise ValueError
     except (TypeError, ValueError):
         raise ParameterValueError(f"{where}: {value!r} is not a valid {type_name} value") from None
 
@@ -199,8 +197,8 @@ def _check_connections(components: dict[str, Component], connections: list[Conne
                 raise SystemDescriptionError(
                     f"{c}: {component_name}.{variable_name} is not an {causality} of "
                     f"{components[component_name].fmu_path.name}")
-        start_kind, start_type, start_unit = declared[(c.start_component, c.start_variable)]
-        end_kind, end_type, end_unit = declared[(c.end_component, c.end_variable)]
+        _, start_type, start_unit = declared[(c.start_component, c.start_variable)]
+        _, end_type, end_unit = declared[(c.end_component, c.end_variable)]
         if start_type != end_type:
             raise SystemDescriptionError(f"{c}: type mismatch, {start_type} -> {end_type}")
         if start_unit != end_unit:
@@ -217,6 +215,10 @@ def _check_connections(components: dict[str, Component], connections: list[Conne
             raise SystemDescriptionError(
                 f"component {component_name}: connector {connector_name!r} is not a variable of "
                 f"{components[component_name].fmu_path.name}")
+        if kind != variable.causality:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name} is declared {kind!r} but the "
+                f"FMU's variable is {variable.causality!r}")
         if unit != variable.unit:
             raise SystemDescriptionError(
                 f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
@@ -276,9 +278,12 @@ def load_system(ssp_path) -> System:
                 for parameter_set in binding.parameterValues:
                     for parameter in parameter_set.parameters:
                         where = f"component {element.name}, parameter set {binding.source or parameter_set.name}"
-                        variable = _parameter_variable(component, parameter.name, where)
-                        component.bindings[parameter.name] = _typed(
-                            parameter.value, variable.type, f"{where}: {parameter.name}")
+                        try:
+                            variable = _parameter_variable(component, parameter.name, where)
+                            component.bindings[parameter.name] = _typed(
+                                parameter.value, variable.type, f"{where}: {parameter.name}")
+                        except ParameterValueError as error:
+                            raise SystemDescriptionError(str(error)) from None
             components[element.name] = component
         connections = [Connection(c.startElement, c.startConnector, c.endElement, c.endConnector)
                        for c in ssd.system.connections]
