@@ -21,6 +21,7 @@ import numpy as np
 
 from accuracy import plant_settings
 from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim import interop
 from phantom_cosim.interop import fmpy_parameter_set
 from phantom_cosim.master import load_system, resolve_parameters, run_system
 from phantom_cosim.reference import LoopSetup, simulate_in_process
@@ -70,18 +71,8 @@ def run_fmpy(system, values, stop=STOP, step=STEP):
 
 
 def run_libcosim(system, values, stop=STOP, step=STEP):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.ERROR)
-    execution = CosimExecution.from_ssp_file(str(system.ssp_path), step_size=int(round(step * 1e9)))
-    execution.add_observer(CosimObserver.create_last_value())
     clock = StepClock()
-    for _ in range(int(round((stop - system.start_time) / step))):
-        execution.step()
-        clock()
-    del execution
+    interop.run_libcosim(system, {}, stop, step, record=[], on_step=clock)
     return clock
 
 

@@ -35,11 +35,12 @@ def run_fmpy_ssp(system: System, values: dict[str, dict[str, object]], stop_time
 
 
 def run_libcosim(system: System, overrides: dict[str, dict[str, object]], stop_time: float,
-                 step: float, record: list[str]) -> dict[str, np.ndarray]:
+                 step: float, record: list[str], on_step=None) -> dict[str, np.ndarray]:
     """libcosim's fixed-step master on the .ssp as it is; ``record`` names ``component.variable``.
 
     ``overrides`` are applied as initial values on top of the .ssv bindings libcosim reads.
-    Returns ``time`` and each recorded variable after every step.
+    Returns ``time`` and each recorded variable after every step; ``on_step`` is called after
+    each step (the benchmark times steps with it).
     """
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
@@ -68,6 +69,8 @@ def run_libcosim(system: System, overrides: dict[str, dict[str, object]], stop_t
         rows[key] = np.empty(n_steps)
     for k in range(n_steps):
         execution.step()
+        if on_step is not None:
+            on_step()
         for key in record:
             component, name = key.split(".", 1)
             rows[key][k] = observer.last_real_values(index[component], [references[component][name]])[0]
