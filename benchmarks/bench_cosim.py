@@ -109,8 +109,8 @@ def main():
         stats = {name: summarize(c) for name, c in clocks.items()}
         fmpy_wall, loop_wall = stats["fmpy simulate_ssp"][0], stats["in-process loop"][0]
         print(f"\ndefault task, {STOP:g} s at h = {STEP * 1e3:g} ms ({int(STOP / STEP)} macro steps)")
-        print(f"| runner | wall (s) | real-time factor | step median (us) | step p99 (us) "
-              f"| wall / fmpy | wall / in-process |")
+        print("| runner | wall (s) | real-time factor | step median (us) | step p99 (us) "
+              "| wall / fmpy | wall / in-process |")
         print("|---|---|---|---|---|---|---|")
         for name, (wall, median, p99) in stats.items():
             print(f"| {name} | {wall:.3f} | {STOP / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "

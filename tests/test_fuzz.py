@@ -10,18 +10,22 @@ from hypothesis import strategies as st
 from phantom_cosim.master import ParameterValueError, SimulationError, load_system, resolve_parameters, run_system
 from phantom_cosim.scenario import ScenarioError, check_task, task_of, waypoint_parameters
 
-REAL_PARAMETERS = ["plant.l1", "plant.l2", "plant.ma", "plant.mbe", "plant.Iaxx", "plant.g", "plant.l5",
-                   "plant.tau_max[1]", "plant.max_substep", "plant.q_max[2]", "plant.q_start[3]",
-                   "controller.Kp[1]", "controller.Ki[3]", "controller.Kd[2]", "controller.l1",
-                   "planner.speed", "planner.waypoints[2,1]", "planner.waypoints[3,3]"]
+from phantom_cosim.model import ROBOT_PARAMETERS
+
+VECTORS = [f"{name}[{i}]" for name in ("q_start", "qd_start", "q_min", "q_max", "tau_max") for i in (1, 2, 3)]
+GAINS = [f"{name}[{i}]" for name in ("Kp", "Ki", "Kd") for i in (1, 2, 3)]
+# Every parameter of the three FMUs, plus names that do not exist.
+PARAMETERS = ([f"plant.{n}" for n in list(ROBOT_PARAMETERS) + VECTORS
+               + ["max_substep", "q3_minus_q2_min", "q3_minus_q2_max", "saturate_torque"]]
+              + [f"controller.{n}" for n in GAINS + ["gravity_compensation", "l1", "l2", "l5", "ma", "g"]]
+              + ["planner.speed", "planner.n_waypoints"]
+              + [f"planner.waypoints[{i},{j}]" for i in (1, 2, 3, 4, 16) for j in (1, 2, 3)]
+              + ["plant.nope", "controler.Kp[1]", "planner.waypoints[17,1]"])
 values = st.one_of(
     st.floats(-1.0, 1.0), st.floats(1e-6, 1e3), st.floats(0.01, 0.5), st.floats(0.01, 0.5),
     st.sampled_from([0.0, -0.0, math.nan, math.inf, -math.inf, 1e300, -1e-300]),
     st.sampled_from(["abc", "1e-3", "true"]))
-overrides = st.dictionaries(
-    st.one_of(st.sampled_from(REAL_PARAMETERS), st.sampled_from(["planner.n_waypoints", "plant.saturate_torque",
-                                                                 "plant.nope", "controler.Kp[1]"])),
-    st.one_of(values, st.integers(-3, 20)), max_size=4)
+overrides = st.dictionaries(st.sampled_from(PARAMETERS), st.one_of(values, st.integers(-3, 20)), max_size=4)
 waypoint_lists = st.one_of(st.none(), st.lists(
     st.tuples(*[st.floats(-0.25, 0.25)] * 3), min_size=0, max_size=6))
 

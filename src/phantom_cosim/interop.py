@@ -42,7 +42,6 @@ def run_libcosim(system: System, overrides: dict[str, dict[str, object]], stop_t
     Returns ``time`` and each recorded variable after every step; ``on_step`` is called after
     each step (the benchmark times steps with it).
     """
-    from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver

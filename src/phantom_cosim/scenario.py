@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, TrajectoryError, UnreachableError, ikine
+
 SAMPLES_PER_SEGMENT = 50
 
 
