@@ -59,8 +59,17 @@ def test_coarse_substeps_are_measurably_worse(fmus):
 
 
 def test_start_state_and_parameters_take_effect(fmus):
-    fmu = SingleFmu(fmus["plant"], {"q_start[2]": 0.4, "qd_start[3]": 0.5, "l1": 0.2})
+    start = {"q_start[1]": 0.0, "q_start[2]": 0.4, "q_start[3]": 0.0, "qd_start[3]": 0.5, "l1": 0.2}
+    fmu = SingleFmu(fmus["plant"], start)
     assert fmu.get_vector("q") == pytest.approx([0.0, 0.4, 0.0])
     assert fmu.get_vector("qd") == pytest.approx([0.0, 0.0, 0.5])
     assert fmu.get_vector("p") == pytest.approx(fkine([0.0, 0.4, 0.0], 0.2, 0.17))
     fmu.close()
+
+
+def test_default_start_is_at_rest_on_the_planner_default_first_waypoint(fmus):
+    plant, planner = SingleFmu(fmus["plant"]), SingleFmu(fmus["planner"])
+    assert plant.get_vector("p") == pytest.approx(planner.get_vector("p_ref"), abs=1e-12)
+    assert np.array_equal(plant.get_vector("qd"), np.zeros(3))
+    plant.close()
+    planner.close()

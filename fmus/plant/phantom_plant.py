@@ -6,8 +6,8 @@ import numpy as np
 from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import (CONTINUOUS_TORQUE, JointLimits, PhantomDynamics, check_value,
-                                 fkine, integrate_held_torque)
+from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, ROBOT_PARAMETERS, JointLimits,
+                                 PhantomDynamics, check_value, fkine, ikine, integrate_held_torque)
 
 
 class PhantomPlant(BlockSlave):
@@ -28,7 +28,9 @@ class PhantomPlant(BlockSlave):
         self.q = np.zeros(3)
         self.qd = np.zeros(3)
         self.p = np.zeros(3)
-        self.q_start = np.zeros(3)
+        # At rest on the default task's first waypoint: the three FMUs with their defaults
+        # form the default loop.
+        self.q_start = ikine(DEFAULT_WAYPOINTS[0], ROBOT_PARAMETERS["l1"][0], ROBOT_PARAMETERS["l2"][0])
         self.qd_start = np.zeros(3)
         self.max_substep = 1e-3
         self.q_min = np.array(limits.q_min)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .build import BLOCKS, Block
 from .model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath,
-                    PhantomDynamics, RobotParameters, fkine, jacob0)
+                    PhantomDynamics, RobotParameters, fkine, ikine, jacob0)
 from .reference import held_torque_reference
 
 AXES = (1, 2, 3)
@@ -33,13 +33,16 @@ def _vector(name: str) -> list[str]:
 
 
 def _plant_reference():
-    # Open loop: small torques around the gravity load at q = 0, short enough to stay
-    # inside the joint limits (the arm is over-counterbalanced and drifts otherwise).
+    # Open loop from the plant's default start (at rest on the default task's first waypoint):
+    # small torques around the gravity load there, short enough to stay inside the joint
+    # limits (the arm is over-counterbalanced and drifts otherwise).
     h, stop = 1e-3, 0.5
     t = np.arange(round(stop / h) + 1) * h
-    tau = np.column_stack([0.02 * np.sin(4 * t), -0.0163 + 0.005 * np.cos(3 * t), -0.003 * np.sin(2 * t)])
     dynamics = PhantomDynamics(RobotParameters())
-    states = held_torque_reference(dynamics, np.zeros(3), np.zeros(3), tau[:-1], h)
+    q_start = ikine(DEFAULT_WAYPOINTS[0], dynamics.params.l1, dynamics.params.l2)
+    hold = dynamics.gravload(q_start)
+    tau = hold + np.column_stack([0.02 * np.sin(4 * t), 0.005 * np.cos(3 * t), -0.003 * np.sin(2 * t)])
+    states = held_torque_reference(dynamics, q_start, np.zeros(3), tau[:-1], h)
     q, qd = states[:, :3], states[:, 3:]
     p = np.array([fkine(qi, dynamics.params.l1, dynamics.params.l2) for qi in q])
     inputs = {"time": t, **dict(zip(_vector("tau"), tau.T))}
