@@ -23,9 +23,10 @@ def plant_limits(result) -> tuple[JointLimits, np.ndarray]:
 def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
     """Metrics of a master result (complete or partial), as plain JSON-ready values.
 
-    Limits are the plant's own parameters. The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are
-    averaged over it. The task completes at the first time the planner is done and after
-    which the tip stays within ``completion_tolerance`` of the last waypoint.
+    The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are averaged
+    over it. The task completes at the first time the planner is done and after which the tip
+    stays within ``completion_tolerance`` of the last waypoint. Limits are the plant's own
+    parameters (its defaults for a plant that has none).
     """
     time = result.time
     metrics = {"complete": result.complete, "error": result.error, "warnings": list(result.log),
