@@ -285,8 +285,8 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
     """Run every case; rows are appended to ``out_dir/sweep.csv`` as they finish (so an
     interrupted sweep keeps them), then the table is rewritten in case order.
 
-    With ``resume`` the cases already in the table are not run again; the case list must be
-    the one the table was started with.
+    With ``resume`` the cases already in the table are not run again (their rows come back as
+    read from the table, as strings); the case list must be the one the table was started with.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
