@@ -46,7 +46,7 @@ class PhantomDynamics:
                 "(need M22 > 0 and M22 M33 > E^2/4)")
         grid = np.radians(np.arange(-180.0, 180.0, 5.0))
         q2, q3 = np.meshgrid(grid, grid)
-        m11 = self.A + self.B * np.cos(2 * q2) + self.D * np.cos(2 * q3) + self.E * np.cos(q2) * np.sin(q3)
+        m11 = self._configuration_terms(np.sin(q2), np.cos(q2), np.sin(q3), np.cos(q3))[0]
         worst = np.unravel_index(np.argmin(m11), m11.shape)
         if m11[worst] <= 0.0:
             raise ParameterError(
@@ -55,12 +55,12 @@ class PhantomDynamics:
 
     def inertia(self, q) -> np.ndarray:
         """Mass matrix M(q) (kg.m2)."""
-        m11, m23 = self._m11_m23(q)
+        m11, m23, _, _, _ = self._configuration_terms(*_sines_cosines(q))
         return np.array([[m11, 0.0, 0.0], [0.0, self.M22, m23], [0.0, m23, self.M33]])
 
     def coriolis(self, q, qd) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, qd) (kg.m2/s)."""
-        a2, a3, h = self._coriolis_terms(q)
+        _, _, a2, a3, h = self._configuration_terms(*_sines_cosines(q))
         return np.array([
             [a2 * qd[1] + a3 * qd[2], a2 * qd[0], a3 * qd[0]],
             [-a2 * qd[0], 0.0, h * qd[2]],
@@ -86,14 +86,7 @@ class PhantomDynamics:
         """
         s2, c2 = math.sin(q2), math.cos(q2)
         s3, c3 = math.sin(q3), math.cos(q3)
-        s23 = s2 * c3 - c2 * s3          # sin(q2 - q3)
-        c23 = c2 * c3 + s2 * s3          # cos(q2 - q3)
-        half_e = self.E / 2
-        m11 = self.A + self.B * (c2 * c2 - s2 * s2) + self.D * (c3 * c3 - s3 * s3) + self.E * c2 * s3
-        m23 = -half_e * s23
-        a2 = -(self.B * 2 * s2 * c2 + half_e * s2 * s3)
-        a3 = -self.D * 2 * s3 * c3 + half_e * c2 * c3
-        h = half_e * c23
+        m11, m23, a2, a3, h = self._configuration_terms(s2, c2, s3, c3)
         rhs1 = tau1 - 2 * (a2 * qd2 + a3 * qd3) * qd1
         rhs2 = tau2 + a2 * qd1 * qd1 - h * qd3 * qd3 - self.gravity2 * c2
         rhs3 = tau3 + a3 * qd1 * qd1 + h * qd2 * qd2 - self.gravity3 * s3
@@ -102,16 +95,19 @@ class PhantomDynamics:
                 (self.M33 * rhs2 - m23 * rhs3) / det,
                 (self.M22 * rhs3 - m23 * rhs2) / det)
 
-    def _m11_m23(self, q) -> tuple[float, float]:
-        s3 = math.sin(q[2])
-        m11 = (self.A + self.B * math.cos(2 * q[1]) + self.D * math.cos(2 * q[2])
-               + self.E * math.cos(q[1]) * s3)
-        return m11, -self.E / 2 * math.sin(q[1] - q[2])
+    def _configuration_terms(self, s2, c2, s3, c3):
+        """M11, M23 and the Coriolis coefficients a2, a3, h from sin/cos of q2 and q3.
 
-    def _coriolis_terms(self, q) -> tuple[float, float, float]:
-        s2, c2 = math.sin(q[1]), math.cos(q[1])
-        s3, c3 = math.sin(q[2]), math.cos(q[2])
-        a2 = -(self.B * 2 * s2 * c2 + self.E / 2 * s2 * s3)
-        a3 = -self.D * 2 * s3 * c3 + self.E / 2 * c2 * c3
-        h = self.E / 2 * math.cos(q[1] - q[2])
-        return a2, a3, h
+        Plain arithmetic, so it serves floats (the integrator) and arrays (the grid check).
+        """
+        half_e = self.E / 2
+        m11 = self.A + self.B * (c2 * c2 - s2 * s2) + self.D * (c3 * c3 - s3 * s3) + self.E * c2 * s3
+        m23 = -half_e * (s2 * c3 - c2 * s3)           # -E/2 sin(q2 - q3)
+        a2 = -(self.B * 2 * s2 * c2 + half_e * s2 * s3)
+        a3 = -self.D * 2 * s3 * c3 + half_e * c2 * c3
+        h = half_e * (c2 * c3 + s2 * s3)               # E/2 cos(q2 - q3)
+        return m11, m23, a2, a3, h
+
+
+def _sines_cosines(q) -> tuple[float, float, float, float]:
+    return math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
