@@ -99,9 +99,10 @@ def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
 
 
 def _sources() -> list[Path]:
+    """Every file a build output depends on: bundled code, FMU scripts, references, SSP, builder."""
     files = [path for root in (PACKAGE_DIR / "model", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
              for path in root.rglob("*") if path.is_file() and "__pycache__" not in path.parts]
-    return files + [PACKAGE_DIR / name for name in BUNDLED_FILES if (PACKAGE_DIR / name).is_file()]
+    return files + [PACKAGE_DIR / name for name in ("__init__.py", "fmi_slave.py", "build.py", "fmu_docs.py")]
 
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:
