@@ -366,6 +366,13 @@ def parameter_value(system: System, values: dict[str, dict[str, object]], compon
     return system.components[component].variables[variable].start
 
 
+def parameter_values(system: System, values: dict[str, dict[str, object]]) -> dict[str, dict[str, object]]:
+    """Every parameter of every component with the value a run will give it."""
+    return {name: {v.name: parameter_value(system, values, name, v.name)
+                   for v in component.of_causality("parameter")}
+            for name, component in system.components.items()}
+
+
 # -- running ----------------------------------------------------------------------------------
 
 @dataclass
@@ -628,11 +635,7 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     types = ["Real"] + [v.type for _, v in columns]
     column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(columns)}
     data = np.full((len(times), len(names)), np.nan)
-    every_parameter = {
-        name: {v.name: parameter_value(system, values, name, v.name)
-               for v in component.of_causality("parameter")}
-        for name, component in system.components.items()}
-    result = SimulationResult(names, data, types, every_parameter, h, start, stop)
+    result = SimulationResult(names, data, types, parameter_values(system, values), h, start, stop)
 
     position = {name: i for i, name in enumerate(system.order)}
     transfers = {name: {"early": [], "late": []} for name in system.components}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import CONTINUOUS_TORQUE, JointLimits
+from .scenario import joint_limits, vector
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
@@ -14,10 +15,7 @@ def plant_limits(result) -> tuple[JointLimits, np.ndarray]:
     plant = result.parameters.get("plant", {})
     if "q_min[1]" not in plant:
         return JointLimits(), np.array(CONTINUOUS_TORQUE)
-    limits = JointLimits(tuple(plant[f"q_min[{i}]"] for i in (1, 2, 3)),
-                         tuple(plant[f"q_max[{i}]"] for i in (1, 2, 3)),
-                         plant["q3_minus_q2_min"], plant["q3_minus_q2_max"])
-    return limits, np.array([plant[f"tau_max[{i}]"] for i in (1, 2, 3)])
+    return joint_limits(plant), vector(plant, "tau_max")
 
 
 def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:

@@ -8,9 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .master import System, parameter_value
+from .master import System, parameter_values
 from .model import (ROBOT_PARAMETERS, CartesianPid, LinePath, PhantomDynamics, RobotParameters,
                     fkine, integrate_held_torque)
+from .scenario import vector, waypoint_table
 
 
 @dataclass
@@ -28,27 +29,21 @@ class LoopSetup:
 
     @classmethod
     def from_system(cls, system: System, values: dict[str, dict[str, object]]) -> "LoopSetup":
-        def value(component, name):
-            return parameter_value(system, values, component, name)
+        everything = parameter_values(system, values)
+        planner, controller, plant = everything["planner"], everything["controller"], everything["plant"]
 
-        def vector(component, name):
-            return np.array([value(component, f"{name}[{i + 1}]") for i in range(3)], dtype=float)
+        def robot(parameters):
+            return RobotParameters(**{n: parameters[n] for n in ROBOT_PARAMETERS if n in parameters})
 
-        def robot(component):
-            known = system.components[component].variables
-            return RobotParameters(**{n: value(component, n) for n in ROBOT_PARAMETERS if n in known})
-
-        n = value("planner", "n_waypoints")
-        waypoints = [[value("planner", f"waypoints[{i + 1},{j + 1}]") for j in range(3)] for i in range(n)]
         return cls(
-            path=LinePath(waypoints, value("planner", "speed")),
-            controller_dynamics=PhantomDynamics(robot("controller")),
-            gains=(vector("controller", "Kp"), vector("controller", "Ki"), vector("controller", "Kd")),
-            gravity_compensation=bool(value("controller", "gravity_compensation")),
-            plant_dynamics=PhantomDynamics(robot("plant")),
-            q_start=vector("plant", "q_start"),
-            qd_start=vector("plant", "qd_start"),
-            max_substep=value("plant", "max_substep"),
+            path=LinePath(waypoint_table(planner), planner["speed"]),
+            controller_dynamics=PhantomDynamics(robot(controller)),
+            gains=(vector(controller, "Kp"), vector(controller, "Ki"), vector(controller, "Kd")),
+            gravity_compensation=bool(controller["gravity_compensation"]),
+            plant_dynamics=PhantomDynamics(robot(plant)),
+            q_start=vector(plant, "q_start"),
+            qd_start=vector(plant, "qd_start"),
+            max_substep=plant["max_substep"],
         )
 
     def controller(self) -> CartesianPid:

@@ -74,25 +74,33 @@ def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
     return overrides
 
 
+def vector(parameters: dict, name: str, n: int = 3) -> np.ndarray:
+    """The FMU parameters name[1]..name[n] as an array."""
+    return np.array([parameters[f"{name}[{i + 1}]"] for i in range(n)], dtype=float)
+
+
+def waypoint_table(planner: dict) -> list[list[float]]:
+    """The planner's first n_waypoints rows of waypoints[i,j]."""
+    return [[planner[f"waypoints[{i + 1},{j + 1}]"] for j in range(3)] for i in range(planner["n_waypoints"])]
+
+
+def joint_limits(plant: dict) -> JointLimits:
+    """The plant's joint-limit parameters as JointLimits."""
+    return JointLimits(tuple(vector(plant, "q_min")), tuple(vector(plant, "q_max")),
+                       plant["q3_minus_q2_min"], plant["q3_minus_q2_max"])
+
+
 def task_of(system, values) -> tuple[list, float, float, float, JointLimits] | None:
     """(waypoints, speed, l1, l2, joint limits) a run will use, if the system is this project's loop."""
-    from .master import parameter_value
+    from .master import parameter_values
 
     if "planner" not in system.components or "plant" not in system.components:
         return None
-    planner, plant = system.components["planner"].variables, system.components["plant"].variables
+    everything = parameter_values(system, values)
+    planner, plant = everything["planner"], everything["plant"]
     if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
         return None
-
-    def value(component, name):
-        return parameter_value(system, values, component, name)
-
-    n = value("planner", "n_waypoints")
-    waypoints = [[value("planner", f"waypoints[{i + 1},{j + 1}]") for j in range(3)] for i in range(n)]
-    limits = JointLimits(tuple(value("plant", f"q_min[{i}]") for i in (1, 2, 3)),
-                         tuple(value("plant", f"q_max[{i}]") for i in (1, 2, 3)),
-                         value("plant", "q3_minus_q2_min"), value("plant", "q3_minus_q2_max"))
-    return waypoints, value("planner", "speed"), value("plant", "l1"), value("plant", "l2"), limits
+    return waypoint_table(planner), planner["speed"], plant["l1"], plant["l2"], joint_limits(plant)
 
 
 def check_task(system, values) -> None:
