@@ -4,14 +4,12 @@ import csv
 import json
 import re
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-SCRIPT = Path(sys.executable).parent / "phantom-cosim"
-COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
+from helpers import COMMAND
+
 PLOTS = ["force.png", "tip_position.png", "joint_angles.png", "tracking_error.png"]
 
 

@@ -3,23 +3,20 @@
 import json
 import re
 import subprocess
-import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 from pythonfmu import FmuBuilder
 
+from helpers import COMMAND, edited_ssp
 from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
 from phantom_cosim.master import ParameterValueError, SimulationError, load_system, resolve_parameters, simulate
 from phantom_cosim.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomDynamics, RobotParameters
 from phantom_cosim.scenario import ScenarioError, check_task
 
-SCRIPT = Path(sys.executable).parent / "phantom-cosim"
-COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
 
 
 def cli(args, cwd):
@@ -146,12 +143,8 @@ def faulty_ssp(ssp, tmp_path_factory):
     fmu = FmuBuilder.build_FMU(Path(__file__).parent / "faulty" / "faulty_plant.py", dest=work / "FaultyPlant.fmu",
                                project_files=[package, FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
                                needsExecutionTool=False)
-    target = work / "faulty.ssp"
-    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
-        for item in source.infolist():
-            data = Path(fmu).read_bytes() if item.filename.endswith("PhantomPlant.fmu") else source.read(item.filename)
-            destination.writestr(item, data)
-    return target
+    return edited_ssp(ssp, work / "faulty.ssp",
+                      lambda name, data: Path(fmu).read_bytes() if name.endswith("PhantomPlant.fmu") else data)
 
 
 @pytest.fixture

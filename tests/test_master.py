@@ -1,10 +1,9 @@
 """The Gauss-Seidel master: references, the report's figures, stepping, and refusals."""
 
-import zipfile
-
 import numpy as np
 import pytest
 
+from helpers import edited_ssp
 from phantom_cosim.master import (ParameterValueError, SimulationError, SystemDescriptionError,
                                   load_system, resolve_parameters, run_system, simulate)
 from phantom_cosim.metrics import compute_metrics
@@ -110,16 +109,13 @@ def test_fmu_log_reaches_the_error_and_rows_are_kept(ssp):
 
 def broken_copy(ssp, tmp_path, old, new):
     """The .ssp with one text replacement in its SSD."""
-    target = tmp_path / "broken.ssp"
-    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
-        for item in source.infolist():
-            data = source.read(item.filename)
-            if item.filename == "SystemStructure.ssd":
-                text = data.decode()
-                assert old in text
-                data = text.replace(old, new, 1).encode()
-            destination.writestr(item, data)
-    return target
+    def edit(name, data):
+        if name != "SystemStructure.ssd":
+            return data
+        assert old.encode() in data
+        return data.replace(old.encode(), new.encode(), 1)
+
+    return edited_ssp(ssp, tmp_path / "broken.ssp", edit)
 
 
 @pytest.mark.parametrize("old, new, message", [
@@ -145,11 +141,8 @@ def test_broken_system_descriptions_are_refused_before_instantiation(ssp, tmp_pa
 
 
 def test_missing_fmu_file_is_refused(ssp, tmp_path):
-    target = tmp_path / "missing.ssp"
-    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
-        for item in source.infolist():
-            if not item.filename.endswith("PhantomPlant.fmu"):
-                destination.writestr(item, source.read(item.filename))
+    target = edited_ssp(ssp, tmp_path / "missing.ssp",
+                        lambda name, data: None if name.endswith("PhantomPlant.fmu") else data)
     with pytest.raises(SystemDescriptionError, match="component plant: FMU file 'resources/PhantomPlant.fmu' is not in"):
         load_system(target)
 
@@ -166,13 +159,8 @@ def test_results_csv_columns_are_named_as_in_the_fmus(default_run, tmp_path):
 
 
 def test_a_parameter_set_naming_an_unknown_parameter_is_refused(ssp, tmp_path):
-    target = tmp_path / "badssv.ssp"
-    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(target, "w") as destination:
-        for item in source.infolist():
-            data = source.read(item.filename)
-            if item.filename == "resources/controller.ssv":
-                data = data.replace(b'name="Kp[1]"', b'name="Kp1"')
-            destination.writestr(item, data)
+    target = edited_ssp(ssp, tmp_path / "badssv.ssp", lambda name, data: data.replace(
+        b'name="Kp[1]"', b'name="Kp1"') if name == "resources/controller.ssv" else data)
     with pytest.raises(SystemDescriptionError,
                        match=r"component controller, parameter set resources/controller.ssv: controller has no "
                              r"parameter 'Kp1'; did you mean Kp\[1\]"):

@@ -3,19 +3,16 @@
 import csv
 import json
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from helpers import COMMAND
 from phantom_cosim.model import CONTINUOUS_TORQUE
 from phantom_cosim.sweep import (Executor, SweepSpecError, make_cases, parse_variation, read_table,
                                  run_sweep)
 from phantom_cosim.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
 
-SCRIPT = Path(sys.executable).parent / "phantom-cosim"
-COMMAND = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
 STOP = 2.3
 
 
