@@ -94,7 +94,6 @@ class Tuner:
                  step: float | None = None, log=print):
         self.ssp, self.executor = Path(ssp), executor
         self.trajectories, self.speed, self.step = trajectories, speed, step
-        self.stop_time = stop_time_of(trajectories, speed)
         self.evaluations: list[Evaluation] = []
         self.log = log
 
