@@ -50,8 +50,7 @@ def test_native_host_with_libpython_preloaded_computes_what_fmpy_computes(host, 
     completed = run_host(host, fmus["plant"], tmp_path,
                          {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(LIBPYTHON), "PYTHONPATH": site_packages,
                           "PYTHONHOME": sys.base_prefix})
-    # pythonfmu 0.7.0 may abort at process exit ("free(): corrupted unsorted chunks") after
-    # the host has finished and printed; the numbers are what this test checks.
+    assert completed.returncode == 0, completed.stderr
     native = np.array([float(v) for v in completed.stdout.split()])
     reference = SingleFmu(fmus["plant"], instance_name="plant")
     for k in range(100):

@@ -7,7 +7,12 @@ value references untouched. This module is bundled into every FMU, next to ``mod
 
 from __future__ import annotations
 
+import atexit
+import ctypes
 import math
+import os
+import sys
+from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
@@ -42,6 +47,34 @@ def _format_real(value: float) -> str:
     return f"{value:.16g}"
 
 
+# pythonfmu 0.7.0's binary releases its shared interpreter guard twice at process exit: the
+# C++ static destructor of the global shared_ptr, then the library's unload hook
+# (finalizePythonInterpreter) on the destroyed pointer. The second release frees the control
+# block again and the process may abort afterwards ("corrupted double-linked list"). Python's
+# own exit handlers run before the C++ ones, so releasing the guard there, once per loaded
+# binary, leaves both later releases with nothing to do. Instances still alive keep their
+# own reference to the guard.
+_guards_released_at_exit: set[int] = set()
+
+
+def release_interpreter_guard_at_exit(resources: str | None, model_identifier: str) -> None:
+    """Register the single release of the loaded FMU binary's interpreter guard at exit."""
+    if resources is None or not sys.platform.startswith("linux"):
+        return  # building the model description, or a platform where this was not verified
+    binary = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
+    try:
+        library = ctypes.CDLL(str(binary), mode=os.RTLD_NOLOAD)
+        release = library.finalizePythonInterpreter
+    except (OSError, AttributeError):
+        return  # not loaded from this file, or a pythonfmu binary without that hook
+    if library._handle in _guards_released_at_exit:
+        return
+    _guards_released_at_exit.add(library._handle)
+    release.restype = None
+    release.argtypes = []
+    atexit.register(release)
+
+
 class BlockSlave(Fmi2Slave):
     """Fmi2Slave with helpers for indexed variables and a complete model description.
 
@@ -54,6 +87,7 @@ class BlockSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.author = "phantom-cosim"
+        release_interpreter_guard_at_exit(self.resources, self.modelName)
         self._attributes: dict[int, dict[str, str]] = {}
 
     # -- registration -------------------------------------------------------------------

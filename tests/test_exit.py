@@ -1,0 +1,39 @@
+"""A host that ran an FMU exits without touching freed memory of the FMU's binary.
+
+pythonfmu 0.7.0 releases its interpreter guard twice at process exit; whether the heap
+corruption then aborts the process depends on the heap layout, so a plain run cannot show
+it reliably. valgrind sees the invalid access every time.
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+VALGRIND = shutil.which("valgrind")
+
+SIMULATE = ("import sys; from fmpy import simulate_fmu; "
+            "simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=0.01)")
+
+
+def errors_in_fmu_binary(valgrind_log: str) -> list[str]:
+    """The valgrind error reports whose stack or block history runs through an FMU binary."""
+    reports = re.split(r"\n==\d+== \n", valgrind_log)
+    return [r for r in reports if "binaries/linux64/" in r and re.search(r"== (Invalid|Mismatched)", r)]
+
+
+@pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
+def test_exit_touches_no_freed_memory_of_the_fmu_binary(fmus, tmp_path):
+    log = tmp_path / "valgrind.log"
+    completed = subprocess.run(
+        [VALGRIND, "--error-limit=no", "--num-callers=40", f"--log-file={log}",
+         sys.executable, "-c", SIMULATE, str(fmus["plant"])],
+        env={**os.environ, "PYTHONMALLOC": "malloc", "TMPDIR": str(tmp_path)},
+        capture_output=True, text=True, timeout=600)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    text = log.read_text()
+    assert "ERROR SUMMARY" in text  # valgrind ran the process to its end
+    assert errors_in_fmu_binary(text) == []
