@@ -45,8 +45,9 @@ def test_all_listed_units_are_declared_somewhere(fmus):
 
 def test_ranges_are_declared(fmus):
     plant = {v.name: v for v in description_of(fmus["plant"]).modelVariables}
-    for name in ("l1", "l2", "l3", "ma", "mc", "mbe", "mdf", "Iaxx", "Ibaseyy", "tau_max[1]", "max_substep"):
+    for name in ("l1", "l2", "l3", "ma", "mc", "mbe", "mdf", "Iaxx", "Ibaseyy", "tau_max[1]"):
         assert float(plant[name].min) == 0.0, name
+    assert float(plant["max_substep"].min) == 1e-6  # bounds the work of one step
     assert plant["l5"].min is None  # a signed offset
     for name in ("q_min[1]", "q_max[3]", "q3_minus_q2_min", "q_start[2]"):
         assert (float(plant[name].min), float(plant[name].max)) == pytest.approx((-3.14159265, 3.14159265))

@@ -55,6 +55,8 @@ def test_cli_refuses_an_unreachable_waypoint_with_a_usage_error(ssp, tmp_path):
     ({"planner.n_waypoints": 17}, r"planner.n_waypoints = 17 is outside its range \[1, 16\]"),
     ({"plant.Iaxx": "heavy"}, r"parameter plant.Iaxx: 'heavy' is not a valid Real value"),
     ({"controller.Kd[2]": -1}, r"controller.Kd\[2\] = -1.0 N.s/m is outside its range \[0, inf\]"),
+    # Found by the fuzz test: 1e-200 s sub-steps meant 1e197 RK4 steps per communication step.
+    ({"plant.max_substep": 1e-200}, r"plant.max_substep = 1e-200 s is outside its range \[1e-06, inf\] s"),
 ])
 def test_impossible_parameters_are_refused_before_instantiation(ssp, overrides, message):
     with load_system(ssp) as system:

@@ -6,8 +6,8 @@ import numpy as np
 from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, ROBOT_PARAMETERS, JointLimits,
-                                 PhantomDynamics, check_value, fkine, ikine, integrate_held_torque)
+from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, MIN_SUBSTEP, ROBOT_PARAMETERS,
+                                 JointLimits, PhantomDynamics, check_value, fkine, ikine, integrate_held_torque)
 
 
 class PhantomPlant(BlockSlave):
@@ -47,7 +47,7 @@ class PhantomPlant(BlockSlave):
                              minimum=-math.pi, maximum=math.pi)
         self.add_real_vector("qd_start", PARAMETER, "joint velocity at the start time", "rad/s")
         self.add_real("max_substep", PARAMETER, "longest RK4 sub-step inside a communication step",
-                      "s", minimum=0.0)
+                      "s", minimum=MIN_SUBSTEP)
         self.add_real_vector("q_min", PARAMETER, "lower joint limit", "rad", minimum=-math.pi, maximum=math.pi)
         self.add_real_vector("q_max", PARAMETER, "upper joint limit", "rad", minimum=-math.pi, maximum=math.pi)
         self.add_real("q3_minus_q2_min", PARAMETER, "lower limit of the parallelogram angle q3 - q2",
@@ -64,8 +64,7 @@ class PhantomPlant(BlockSlave):
 
     def exit_initialization_mode(self):
         params = self.robot_parameters()
-        check_value(self.instance_name, "max_substep", self.max_substep, 0.0, math.inf,
-                    lower_inclusive=False, unit="s")
+        check_value(self.instance_name, "max_substep", self.max_substep, MIN_SUBSTEP, math.inf, unit="s")
         for name in ("q_start", "qd_start", "q_min", "q_max"):
             for i, value in enumerate(getattr(self, name)):
                 check_value(self.instance_name, f"{name}[{i + 1}]", value, -math.inf, math.inf)

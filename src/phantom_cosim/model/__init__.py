@@ -7,7 +7,7 @@ while its unzip folder still exists.
 
 from . import dynamics, integrator, kinematics, parameters, pid, planner  # noqa: F401
 from .dynamics import PhantomDynamics
-from .integrator import integrate_held_torque, substep_count
+from .integrator import MIN_SUBSTEP, integrate_held_torque, substep_count
 from .kinematics import UnreachableError, fkine, ikine, jacob0
 from .parameters import (CONTINUOUS_TORQUE, ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
                          allowed_range, check_value)
@@ -15,7 +15,7 @@ from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
 from .planner import DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample
 
 __all__ = [
-    "PhantomDynamics", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
+    "PhantomDynamics", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
     "ikine", "jacob0", "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
     "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
     "DEFAULT_SPEED", "DEFAULT_WAYPOINTS", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",

@@ -8,6 +8,10 @@ import numpy as np
 
 from .dynamics import PhantomDynamics
 
+# Shortest sub-step accepted (s). It bounds the work of one communication step (1000 RK4
+# steps per ms); 1 ms sub-steps already sit 25x inside the plant's stated accuracy.
+MIN_SUBSTEP = 1e-6
+
 
 def substep_count(h: float, max_substep: float) -> int:
     """Number of equal RK4 sub-steps so that none is longer than max_substep."""
