@@ -49,8 +49,8 @@ def _format_real(value: float) -> str:
 
 # pythonfmu 0.7.0's binary releases its shared interpreter guard twice at process exit: the
 # C++ static destructor of the global shared_ptr, then the library's unload hook
-# (finalizePythonInterpreter) on the destroyed pointer. The second release frees the control
-# block again and the process may abort afterwards ("corrupted double-linked list"). Python's
+# (finalizePythonInterpreter) on the destroyed pointer. The second release writes into the
+# freed control block and the process may abort afterwards ("corrupted double-linked list"). Python's
 # own exit handlers run before the C++ ones, so releasing the guard there, once per loaded
 # binary, leaves both later releases with nothing to do. Instances still alive keep their
 # own reference to the guard.
