@@ -1,9 +1,13 @@
 """Bad input and faults: clear errors naming component, variable, value and range; nothing lost."""
 
 import json
+import os
 import re
+import signal
 import subprocess
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +16,8 @@ from pythonfmu import FmuBuilder
 
 from helpers import COMMAND, edited_ssp
 from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
-from phantom_cosim.master import ParameterValueError, SimulationError, load_system, resolve_parameters, simulate
+from phantom_cosim.master import (ParameterValueError, SimulationError, SimulationInterrupted, load_system,
+                                  resolve_parameters, simulate)
 from phantom_cosim.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomDynamics, RobotParameters
 from phantom_cosim.scenario import ScenarioError, check_task
@@ -181,6 +186,48 @@ def test_cli_writes_partial_results_and_marks_them_incomplete(faulty_ssp, tmp_pa
     assert len(rows) == 51 and rows[-1].startswith("0.049")
     metrics = json.loads((tmp_path / "f" / "metrics.json").read_text())
     assert metrics["complete"] is False and "nan is not finite" in metrics["error"]
+
+
+def interrupt_when_running(delay):
+    """A progress callback that sends this process SIGINT ``delay`` seconds after the run
+    started, from another thread, so that it lands wherever the loop is (mostly in FMU code)."""
+    started = threading.Event()
+
+    def interrupt():
+        started.wait()
+        time.sleep(delay)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt, daemon=True).start()
+    return lambda t: started.set()
+
+
+def test_ctrl_c_stops_the_run_between_steps_and_keeps_the_rows(ssp, default_run):
+    with pytest.raises(SimulationInterrupted, match=r"^interrupted at t = [0-9.]+ s$") as caught:
+        simulate(ssp, stop_time=60.0, progress=interrupt_when_running(0.1))
+    result = caught.value.result
+    # Interrupted between two steps, not inside an FMU: no FMU failed, and the rows are those
+    # of the uninterrupted run.
+    assert 10 < len(result.time) < len(default_run.time)
+    assert np.array_equal(result.data, default_run.data[:len(result.time)])
+    assert not any("Fatal" in message for message in result.log)
+
+
+def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "i", "--stop-time", "120"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not (tmp_path / "i").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(2.0)  # well into the run: the out folder is made just before it starts
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and re.search(r"interrupted at t = [0-9.]+ s; the rows before are written", stderr)
+    metrics = json.loads((tmp_path / "i" / "metrics.json").read_text())
+    assert metrics["complete"] is False and metrics["error"].startswith("interrupted at t = ")
+    rows = (tmp_path / "i" / "results.csv").read_text().splitlines()
+    assert len(rows) - 1 == metrics["rows"] > 0
 
 
 def test_the_plant_discards_a_step_with_a_non_finite_torque(ssp):

@@ -38,7 +38,7 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .master import ParameterValueError, SimulationError, load_system, run_system
+    from .master import ParameterValueError, SimulationError, SimulationInterrupted, load_system, run_system
     from .metrics import compute_metrics, summary_table
     from .plots import write_plots
     from .scenario import ScenarioError, parse_waypoints, task_values
@@ -57,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
         try:
             result = run_system(system, values, stop_time=args.stop_time, step=args.step,
                                 progress=progress)
-        except SimulationError as error:
+        except (SimulationError, SimulationInterrupted) as error:
             failure, result = error, error.result
     result.write_csv(out_dir / "results.csv")
     metrics = compute_metrics(result)
@@ -71,6 +71,9 @@ def _run(args: argparse.Namespace) -> int:
     print(summary_table(metrics))
     print(f"results in {out_dir}/: results.csv, metrics.json, force.png, tip_position.png, "
           "joint_angles.png, tracking_error.png")
+    if isinstance(failure, SimulationInterrupted):
+        print(f"phantom-cosim: {failure}; the rows before are written", file=sys.stderr)
+        return 130
     if failure is not None:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
@@ -221,6 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     except (BuildError, SystemDescriptionError) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("\nphantom-cosim: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ import ctypes
 import difflib
 import math
 import shutil
+import signal
+import threading
 import time
 import zipfile
 from ctypes import byref
@@ -423,6 +425,41 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: it stopped between two steps; ``result`` holds the rows before."""
+
+    def __init__(self, message: str, result: SimulationResult):
+        super().__init__(message)
+        self.result = result
+
+
+class _DeferredInterrupt:
+    """While installed (main thread only), SIGINT is held until the next step boundary.
+
+    A KeyboardInterrupt raised inside an FMU's Python code would become an fmi2Fatal of that
+    FMU, since pythonfmu turns every exception into one. A second Ctrl-C interrupts at once.
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def __enter__(self):
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is not None):
+            self._previous = signal.signal(signal.SIGINT, self._request)
+        return self
+
+    def _request(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __exit__(self, *exc_info):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+
+
 class _LogRouter:
     """The FMU logger of this process: messages go to the log of the instance they name.
 
@@ -651,49 +688,55 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     signals = np.zeros(len(names) - 1)
     instances: dict[str, _Instance] = {}
     current, t, rows_done = "?", start, 0
-    try:
-        for name in system.order:
-            current = name
-            instances[name] = _Instance(system.components[name])
-            instances[name].initialize(start, values[name])
-        exchanges = [_Exchange(instances[name], signals, column_of, transfers[name], timing)
-                     for name in system.order]
-        for k, t in enumerate(times):
-            for exchange in exchanges:
-                current = exchange.name
-                exchange.write("early", signals)
-                exchange.read(signals)
-            for exchange in exchanges:
-                current = exchange.name
-                exchange.write("late", signals)
-            data[k, 0] = t
-            data[k, 1:] = signals
-            rows_done = k + 1
-            if rows_done == len(times):
-                break
-            h_k = times[k + 1] - t
-            for exchange in exchanges:
-                current = exchange.name
-                exchange.step(t, h_k)
-            if progress is not None:
-                progress(float(times[k + 1]))
-    except (Exception, KeyboardInterrupt) as error:
-        instance = instances.get(current)
-        if instance is not None and getattr(error, "status", None) == 4:
-            instance.fatal = True
-        log = "; ".join(m for m in (instance.log if instance else []) if m)
-        detail = f" (FMU log: {log})" if log else ""
-        reason = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
-        result.data = data[:rows_done]
-        result.error = f"{current} at t = {t:.6g} s: {reason}{detail}"
-        failure = SimulationError(result.error, result)
-    else:
-        failure = None
-    finally:
-        for name in system.order:
-            if name in instances:
-                result.log.extend(instances[name].log)
-                instances[name].close()
+    with _DeferredInterrupt() as interrupt:
+        try:
+            for name in system.order:
+                current = name
+                instances[name] = _Instance(system.components[name])
+                instances[name].initialize(start, values[name])
+            exchanges = [_Exchange(instances[name], signals, column_of, transfers[name], timing)
+                         for name in system.order]
+            for k, t in enumerate(times):
+                if interrupt.requested:
+                    raise KeyboardInterrupt
+                for exchange in exchanges:
+                    current = exchange.name
+                    exchange.write("early", signals)
+                    exchange.read(signals)
+                for exchange in exchanges:
+                    current = exchange.name
+                    exchange.write("late", signals)
+                data[k, 0] = t
+                data[k, 1:] = signals
+                rows_done = k + 1
+                if rows_done == len(times):
+                    break
+                h_k = times[k + 1] - t
+                for exchange in exchanges:
+                    current = exchange.name
+                    exchange.step(t, h_k)
+                if progress is not None:
+                    progress(float(times[k + 1]))
+        except (Exception, KeyboardInterrupt) as error:
+            instance = instances.get(current)
+            if instance is not None and getattr(error, "status", None) == 4:
+                instance.fatal = True
+            result.data = data[:rows_done]
+            if interrupt.requested or isinstance(error, KeyboardInterrupt):
+                result.error = f"interrupted at t = {t:.6g} s"
+                failure = SimulationInterrupted(result.error, result)
+            else:
+                log = "; ".join(m for m in (instance.log if instance else []) if m)
+                detail = f" (FMU log: {log})" if log else ""
+                result.error = f"{current} at t = {t:.6g} s: {error}{detail}"
+                failure = SimulationError(result.error, result)
+        else:
+            failure = None
+        finally:
+            for name in system.order:
+                if name in instances:
+                    result.log.extend(instances[name].log)
+                    instances[name].close()
     if failure is not None:
         raise failure
     return result

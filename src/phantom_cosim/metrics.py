@@ -70,11 +70,14 @@ def summary_table(metrics: dict) -> str:
     """A short terminal table of the metrics."""
     lines = []
     status = "complete" if metrics["complete"] else f"INCOMPLETE: {metrics['error']}"
-    lines.append(f"run: {status}, {metrics['rows']} rows to t = {metrics['end_time_s']} s")
+    end = metrics["end_time_s"]
+    lines.append(f"run: {status}, {metrics['rows']} rows" + ("" if end is None else f" to t = {end:.6g} s"))
     if "error_mean_m" not in metrics:
         return "\n".join(lines)
     completion = metrics["completion_time_s"]
-    lines.append(f"trajectory end: {metrics['trajectory_end_time_s']} s; task completion "
+    trajectory_end = metrics["trajectory_end_time_s"]
+    lines.append("trajectory end: " + ("not reached" if trajectory_end is None else f"{trajectory_end:.3f} s")
+                 + "; task completion "
                  f"(within {metrics['completion_tolerance_m'] * 1e3:g} mm): "
                  f"{'not reached' if completion is None else f'{completion:.3f} s'}")
     lines.append(f"{'':<22}{'x / joint 1':>13}{'y / joint 2':>13}{'z / joint 3':>13}")
