@@ -556,7 +556,8 @@ def simulate(ssp, stop_time: float | None = None, step: float | None = None,
 
     ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
     Times default to the SSD's DefaultExperiment. Raises SimulationError, carrying the rows
-    computed so far, when a component fails or a signal becomes non-finite.
+    computed so far, when a component fails or a signal becomes non-finite, and
+    SimulationInterrupted, carrying them too, on Ctrl-C.
     """
     with load_system(ssp) as system:
         values = resolve_parameters(system, parameters)
