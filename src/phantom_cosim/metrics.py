@@ -66,6 +66,10 @@ def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOL
     return metrics
 
 
+def _time_or_not_reached(seconds: float | None) -> str:
+    return "not reached" if seconds is None else f"{seconds:.3f} s"
+
+
 def summary_table(metrics: dict) -> str:
     """A short terminal table of the metrics."""
     lines = []
@@ -74,12 +78,9 @@ def summary_table(metrics: dict) -> str:
     lines.append(f"run: {status}, {metrics['rows']} rows" + ("" if end is None else f" to t = {end:.6g} s"))
     if "error_mean_m" not in metrics:
         return "\n".join(lines)
-    completion = metrics["completion_time_s"]
-    trajectory_end = metrics["trajectory_end_time_s"]
-    lines.append("trajectory end: " + ("not reached" if trajectory_end is None else f"{trajectory_end:.3f} s")
-                 + "; task completion "
+    lines.append(f"trajectory end: {_time_or_not_reached(metrics['trajectory_end_time_s'])}; task completion "
                  f"(within {metrics['completion_tolerance_m'] * 1e3:g} mm): "
-                 f"{'not reached' if completion is None else f'{completion:.3f} s'}")
+                 f"{_time_or_not_reached(metrics['completion_time_s'])}")
     lines.append(f"{'':<22}{'x / joint 1':>13}{'y / joint 2':>13}{'z / joint 3':>13}")
     for label, key, scale in (("mean error (mm)", "error_mean_m", 1e3),
                               ("mean |error| (mm)", "error_mean_abs_m", 1e3),
