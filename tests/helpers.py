@@ -1,11 +1,14 @@
-"""Shared by the tests: the command line as installed, and edited copies of an .ssp."""
+"""Shared by the tests: the command line as installed, a native host's environment, edited .ssp copies."""
 
+import os
 import sys
 import zipfile
 from pathlib import Path
 
 _SCRIPT = Path(sys.executable).parent / "phantom-cosim"
 COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
+# What a login shell gives a native host: no PYTHONHOME, PYTHONPATH or LD_PRELOAD.
+MINIMAL_ENVIRONMENT = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root"), "LANG": "C.UTF-8"}
 
 
 def edited_ssp(ssp, target, edit):

@@ -1,8 +1,9 @@
-"""A host that ran an FMU exits without touching freed memory of the FMU's binary.
+"""A Python host that ran an FMU exits without touching freed memory of the FMU's binary.
 
-pythonfmu 0.7.0 releases its interpreter guard twice at process exit; whether the heap
-corruption then aborts the process depends on the heap layout, so a plain run cannot show
-it reliably. valgrind sees the invalid access every time.
+pythonfmu 0.7.0's binary released its interpreter guard twice at process exit; whether the
+heap corruption then aborted the process depended on the heap layout, so a plain run cannot
+show such a fault reliably. valgrind sees an invalid access every time. (The native host's
+exit is checked in test_native_host.py.)
 """
 
 import os

@@ -12,10 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from pythonfmu import FmuBuilder
 
 from helpers import COMMAND, edited_ssp
 from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
+from phantom_cosim.fmu_binary import install_binary
 from phantom_cosim.master import (ParameterValueError, SimulationError, SimulationInterrupted, load_system,
                                   resolve_parameters, simulate)
 from phantom_cosim.metrics import compute_metrics
@@ -150,6 +152,7 @@ def faulty_ssp(ssp, tmp_path_factory):
     fmu = FmuBuilder.build_FMU(Path(__file__).parent / "faulty" / "faulty_plant.py", dest=work / "FaultyPlant.fmu",
                                project_files=[package, FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
                                needsExecutionTool=False)
+    install_binary(fmu, "faulty_plant", "FaultyPlant", read_model_description(str(fmu)).guid)
     return edited_ssp(ssp, work / "faulty.ssp",
                       lambda name, data: Path(fmu).read_bytes() if name.endswith("PhantomPlant.fmu") else data)
 
@@ -163,7 +166,8 @@ def unzip_root(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("mode, last_row, message", [
-    (1, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 4 \(fatal\)\. \(FMU log: .*RuntimeError\('deliberate failure at t = 0.05 s'\)"),
+    (1, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 3 \(error\)\. \(FMU log: plant: fmi2DoStep "
+              r"failed: RuntimeError: deliberate failure at t = 0.05 s \(in do_step, .*faulty_plant.py:\d+\)"),
     (3, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 2 \(discard\)\. \(FMU log: plant: deliberate discard at t = 0.05 s\)"),
     # The NaN appears in the plant's output at 0.05 s, so the last complete row is 0.049 s.
     (2, 0.049, r"controller at t = 0.05 s: signal plant.p\[1\] -> controller.p\[1\] = nan is not finite"),

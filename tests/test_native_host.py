@@ -1,20 +1,37 @@
-"""The plant FMU in a native (C) host that is not a Python process, as the README describes."""
+"""The three FMUs in a native C master (not a Python process) with no Python environment set.
+
+The host (``native_host/host.c``) steps the FMUs in the project's Gauss-Seidel order; with the
+same parameters it must compute exactly what the project's master computes, from a minimal
+environment (no PYTHON* variables, no LD_PRELOAD), for every resource URI form FMI 2.0
+allows and every order of freeing the instances.
+"""
 
 import shutil
 import subprocess
-import sys
-import sysconfig
+import urllib.parse
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 
-from phantom_cosim.single_fmu import SingleFmu
+from helpers import MINIMAL_ENVIRONMENT
+
+from phantom_cosim.fmu_binary import fmi2_headers
+from phantom_cosim.master import load_system, resolve_parameters
+from phantom_cosim.model import ROBOT_PARAMETERS, ikine
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
-LIBPYTHON = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("INSTSONAME") or "")
+VALGRIND = shutil.which("valgrind")
+STEP = 1e-3
+RECORDED = [("plant", f"p[{i}]") for i in (1, 2, 3)] + [("controller", f"tau[{i}]") for i in (1, 2, 3)] + \
+           [("planner", f"p_ref[{i}]") for i in (1, 2, 3)] + [("planner", f"v_ref[{i}]") for i in (1, 2, 3)] + \
+           [("plant", f"q[{i}]") for i in (1, 2, 3)]
+
+
+def uri(folder: Path, form: str) -> str:
+    path = urllib.parse.quote(str(folder))
+    return {"file:///": f"file://{path}", "file:/": f"file:{path}", "file://localhost/": f"file://localhost{path}"}[form]
 
 
 @pytest.fixture(scope="module")
@@ -22,42 +39,171 @@ def host(tmp_path_factory):
     if shutil.which("gcc") is None:
         pytest.skip("no C compiler")
     binary = tmp_path_factory.mktemp("host") / "host"
-    subprocess.run(["gcc", "-O1", "-Wall", "-o", str(binary), str(HOST_SOURCE), "-ldl"], check=True)
+    subprocess.run(["gcc", "-O1", "-Wall", f"-I{fmi2_headers()}", "-o", str(binary), str(HOST_SOURCE), "-ldl"],
+                   check=True)
     return binary
 
 
-def run_host(host, fmu, tmp_path, env):
-    unzipped = tmp_path / "fmu"
-    with zipfile.ZipFile(fmu) as archive:
-        archive.extractall(unzipped)
-    description = read_model_description(str(fmu))
-    refs = {v.name: v.valueReference for v in description.modelVariables}
-    arguments = [str(host), str(unzipped / "binaries" / "linux64" / "PhantomPlant.so"),
-                 (unzipped / "resources").as_uri(), description.guid, "100", "0.001",
-                 str(refs["q[1]"]), str(refs["q[2]"]), str(refs["q[3]"]), str(refs["tau[1]"])]
-    return subprocess.run(arguments, capture_output=True, text=True, timeout=120, env=env)
+@pytest.fixture(scope="module")
+def system(ssp):
+    with load_system(ssp) as loaded:
+        yield loaded, resolve_parameters(loaded)
 
 
-def test_native_host_needs_libpython_preloaded(host, fmus, tmp_path):
-    completed = run_host(host, fmus["plant"], tmp_path, {"PATH": "/usr/bin:/bin"})
-    assert completed.returncode == 3 and "undefined symbol: _Py_NoneStruct" in completed.stderr
+def write_config(system, fmus, folder: Path, form: str, params=(), init_params=()) -> Path:
+    """Unzip each FMU into ``folder`` and write the host's configuration: FMUs in evaluation
+    order, every Real parameter of the .ssp, the connections and the recorded outputs."""
+    loaded, values = system
+    lines = []
+    for name in loaded.order:
+        component = loaded.components[name]
+        unzipped = folder / name
+        with zipfile.ZipFile(fmus[name]) as archive:
+            archive.extractall(unzipped)
+        binary = unzipped / "binaries" / "linux64" / f"{component.model_identifier}.so"
+        lines.append(f"fmu\t{name}\t{binary}\t{uri(unzipped / 'resources', form)}\t{component.guid}")
+        for variable, value in values[name].items():
+            if component.variables[variable].type == "Real":
+                lines.append(f"param\t{name}\t{component.variables[variable].value_reference}\t{float(value)!r}")
+    for keyword, settings in (("param", params), ("initparam", init_params)):
+        for (name, variable), value in settings:
+            lines.append(f"{keyword}\t{name}\t{loaded.components[name].variables[variable].value_reference}\t"
+                         f"{float(value)!r}")
+    for c in loaded.connections:
+        start = loaded.components[c.start_component].variables[c.start_variable].value_reference
+        end = loaded.components[c.end_component].variables[c.end_variable].value_reference
+        lines.append(f"connect\t{c.start_component}\t{start}\t{c.end_component}\t{end}")
+    for name, variable in RECORDED:
+        lines.append(f"record\t{name}\t{loaded.components[name].variables[variable].value_reference}")
+    config = folder / "host.cfg"
+    config.write_text("\n".join(lines) + "\n")
+    return config
 
 
-def test_native_host_with_libpython_preloaded_computes_what_fmpy_computes(host, fmus, tmp_path):
-    if not LIBPYTHON.is_file():
-        pytest.skip(f"this Python has no shared libpython ({LIBPYTHON})")
-    site_packages = str(Path(np.__file__).parent.parent)
-    completed = run_host(host, fmus["plant"], tmp_path,
-                         {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(LIBPYTHON), "PYTHONPATH": site_packages,
-                          "PYTHONHOME": sys.base_prefix})
-    assert completed.returncode == 0, completed.stderr
-    native = np.array([float(v) for v in completed.stdout.split()])
-    reference = SingleFmu(fmus["plant"], instance_name="plant")
-    for k in range(100):
-        reference.set("tau[1]", 0.01)
-        reference.step(k * 0.001, 0.001)
-    expected = reference.get_vector("q")
-    reference.close()
-    assert native.shape == (3,), completed.stderr
-    assert np.array_equal(native, expected)
-    assert sys.platform.startswith("linux")
+def run_host(host, config, steps, time_mode="integer", free="in-order", env=None, prefix=()):
+    completed = subprocess.run([*prefix, str(host), str(config), str(steps), repr(STEP), time_mode, free],
+                               capture_output=True, text=True, timeout=600, env=env or MINIMAL_ENVIRONMENT)
+    rows = {}
+    for line in completed.stdout.splitlines():
+        label, *numbers = line.split()
+        rows[label] = np.array([float(n) for n in numbers])
+    return completed, rows
+
+
+def table(rows):
+    """Step rows (time order) as an array (rows, len(RECORDED)), without the init row."""
+    return np.array([v for k, v in rows.items() if k != "init"])
+
+
+@pytest.mark.parametrize("form, folder_name, free", [
+    ("file:///", "fmus", "in-order"),
+    ("file:/", "fmus", "reverse"),
+    ("file://localhost/", "fmus", "never"),
+    ("file:///", "unzipped FMUs, ü", "in-order"),   # percent-encoded: a space and a non-ASCII letter
+])
+def test_native_host_runs_the_loop_with_no_environment_and_matches_the_master(
+        host, system, fmus, default_run, tmp_path, form, folder_name, free):
+    folder = tmp_path / folder_name
+    folder.mkdir()
+    config = write_config(system, fmus, folder, form)
+    steps = len(default_run.time) - 1
+    completed, rows = run_host(host, config, steps, free=free)
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    native = table(rows)
+    assert native.shape == (steps + 1, len(RECORDED))
+    ours = np.column_stack([default_run[f"{name}.{variable}"] for name, variable in RECORDED])
+    # The master steps by t[k+1] - t[k], which differs from h in the last bits; with that step
+    # the host gives the same bits (checked), with h it stays within round-off (3.7e-15 m).
+    assert np.abs(native - ours).max() <= 1e-12
+
+
+def test_time_added_up_as_t_plus_h_gives_the_integer_time_run(host, system, fmus, tmp_path):
+    config = write_config(system, fmus, tmp_path, "file:///")
+    steps = 2500  # past the trajectory's end at 2.0 s, where t += h arrives 1.1e-13 s early
+    _, integer_rows = run_host(host, config, steps, "integer")
+    completed, accumulated_rows = run_host(host, config, steps, "accumulate")
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    times = np.array([float(k) for k in accumulated_rows if k != "init"])
+    assert abs(times[2000] - 2.0) > 1e-14  # the host's time really drifts from k h
+    gap = np.abs(table(accumulated_rows)[:, :3] - table(integer_rows)[:, :3])
+    assert gap.max() <= 1e-9
+
+
+def test_outputs_read_in_initialization_mode_are_those_of_the_start(host, system, fmus, tmp_path):
+    """Non-default waypoints and speed set before Initialization Mode, a non-default q_start
+    set during it: what a master reads there is what the FMUs give at t = 0 in step mode."""
+    first, second = np.array([-0.03, 0.01, 0.05]), np.array([0.03, 0.02, 0.045])
+    speed = 0.08
+    waypoints = [(("planner", f"waypoints[{row},{axis + 1}]"), point[axis])
+                 for row, point in ((1, first), (2, second)) for axis in range(3)]
+    l1, l2 = ROBOT_PARAMETERS["l1"][0], ROBOT_PARAMETERS["l2"][0]
+    q_start = ikine(first, l1, l2) + np.array([0.01, -0.02, 0.015])  # the tip off the first waypoint
+    completed, rows = run_host(host, write_config(
+        system, fmus, tmp_path, "file:///", params=waypoints + [(("planner", "speed"), speed)],
+        init_params=[(("plant", f"q_start[{i + 1}]"), q_start[i]) for i in range(3)]), 1)
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    init, start = rows["init"], rows["0"]
+    index = {key: j for j, key in enumerate(RECORDED)}
+    pick = lambda values, name, vector: values[[index[(name, f"{vector}[{i}]")] for i in (1, 2, 3)]]
+    assert np.array_equal(pick(init, "planner", "p_ref"), first)
+    direction = (second - first) / np.linalg.norm(second - first)
+    assert pick(init, "planner", "v_ref") == pytest.approx(speed * direction, abs=1e-15)
+    assert np.array_equal(pick(init, "plant", "q"), q_start)
+    np.testing.assert_array_equal(init, start)
+
+
+def test_controller_torque_read_in_initialization_mode_is_within_the_actuator_limits(
+        host, system, fmus, tmp_path):
+    completed, rows = run_host(host, write_config(system, fmus, tmp_path, "file:///"), 1)
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    tau = rows["init"][[RECORDED.index(("controller", f"tau[{i}]")) for i in (1, 2, 3)]]
+    assert np.all(np.abs(tau) <= [0.380, 0.320, 0.320])  # the continuous torque limits
+
+
+@pytest.mark.parametrize("environment, message", [
+    ({"PHANTOM_COSIM_LIBPYTHON": "/nonexistent/libpython3.so"},
+     "the Python library '/nonexistent/libpython3.so' cannot be loaded"),
+    ({"PHANTOM_COSIM_PYTHONHOME": "/nonexistent"}, "the Python home '/nonexistent' has no standard library"),
+    ({"PHANTOM_COSIM_LIBPYTHON": "/lib/x86_64-linux-gnu/libm.so.6"}, "is not a Python library"),
+])
+def test_without_a_usable_python_instantiation_fails_with_a_message(host, system, fmus, tmp_path, environment,
+                                                                     message):
+    completed, _ = run_host(host, write_config(system, fmus, tmp_path, "file:///"), 1,
+                            env={**MINIMAL_ENVIRONMENT, **environment})
+    assert completed.returncode == 4, completed.stderr[-3000:]  # fmi2Instantiate returned NULL, no crash
+    assert message in completed.stderr
+    assert "PHANTOM_COSIM_LIBPYTHON" in completed.stderr and "resources/python.txt" in completed.stderr
+
+
+@pytest.mark.parametrize("location, message", [
+    ("http://example.org/resources", "it is not a file URI"),
+    ("file://otherhost/tmp", "it names a file on another host"),
+    ("file:///nonexistent/resources", "that folder does not exist"),
+    ("file:///tmp/%zz", "'%' that is not followed by two hexadecimal digits"),
+])
+def test_a_bad_resource_location_fails_with_a_message(host, system, fmus, tmp_path, location, message):
+    config = write_config(system, fmus, tmp_path, "file:///")
+    lines = config.read_text().splitlines()
+    fields = lines[0].split("\t")
+    fields[3] = location
+    config.write_text("\n".join(["\t".join(fields)] + lines[1:]) + "\n")
+    completed, _ = run_host(host, config, 1)
+    assert completed.returncode == 4, completed.stderr[-3000:]
+    assert message in completed.stderr
+
+
+@pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
+@pytest.mark.parametrize("free", ["in-order", "never"])
+def test_valgrind_sees_no_invalid_access_in_the_fmu_binaries(host, system, fmus, tmp_path, free):
+    from test_exit import errors_in_fmu_binary
+
+    log = tmp_path / "valgrind.log"
+    config = write_config(system, fmus, tmp_path, "file:/")
+    completed, rows = run_host(host, config, 20, free=free,
+                               env={**MINIMAL_ENVIRONMENT, "PYTHONMALLOC": "malloc"},
+                               prefix=[VALGRIND, "--error-limit=no", "--num-callers=40", f"--log-file={log}"])
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    assert len(rows) == 22
+    text = log.read_text()
+    assert "ERROR SUMMARY" in text
+    assert errors_in_fmu_binary(text) == []

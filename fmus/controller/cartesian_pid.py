@@ -1,7 +1,6 @@
 """FMU `CartesianPid`: per-axis Cartesian PID on the tip error, force mapped by J^T."""
 
 import numpy as np
-from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
 from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomDynamics, pid
@@ -20,7 +19,6 @@ class CartesianPid(BlockSlave):
     description = ("Cartesian PID trajectory-tracking controller of the PHANToM, with the "
                    "report's gains as defaults and optional gravity feed-forward")
     direct_feedthrough = True
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
     input_names = ("p_ref", "v_ref", "p", "q", "qd")
 
     def __init__(self, **kwargs):
@@ -70,11 +68,10 @@ class CartesianPid(BlockSlave):
         super().set_real(vrs, values)
         self._stale = True
 
-    def exit_initialization_mode(self):
+    def initial_outputs(self):
         dynamics = PhantomDynamics(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
         self.law = pid.CartesianPid(dynamics, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
         self._stale = True
-
     def do_step(self, current_time, step_size):
         bad = self.non_finite_input(self.input_names)
         if bad is not None:

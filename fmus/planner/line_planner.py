@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import OUTPUT, PARAMETER, BlockSlave
 from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath,
@@ -15,7 +14,6 @@ class LinePlanner(BlockSlave):
 
     description = ("Trajectory generator of the PHANToM task: straight segments through "
                    "n_waypoints waypoints at a constant speed, holding the last waypoint")
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=3.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -42,13 +40,12 @@ class LinePlanner(BlockSlave):
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.start_time = start_time
 
-    def exit_initialization_mode(self):
+    def initial_outputs(self):
         check_value(self.instance_name, "n_waypoints", self.n_waypoints, 1, WAYPOINT_CAPACITY)
         check_value(self.instance_name, "speed", self.speed, 0.0, math.inf,
                     lower_inclusive=False, unit="m/s")
         self.path = LinePath(self.waypoints[:self.n_waypoints], self.speed)
         self._sample(self.start_time)
-
     def do_step(self, current_time, step_size):
         self._sample(current_time + step_size)
         return True

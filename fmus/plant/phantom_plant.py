@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-from pythonfmu import DefaultExperiment
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
 from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, MIN_SUBSTEP, ROBOT_PARAMETERS,
@@ -19,7 +18,6 @@ class PhantomPlant(BlockSlave):
 
     description = ("PHANToM Premium 1.5 arm dynamics (Cavusoglu et al. 2002); the input "
                    "torque is held over each communication step and integrated by RK4 sub-steps")
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -62,7 +60,12 @@ class PhantomPlant(BlockSlave):
         self.outside_joint_limits = False
         self.over_torque = [False, False, False]
 
-    def exit_initialization_mode(self):
+    def initial_outputs(self):
+        self.q = np.array(self.q_start, dtype=float)
+        self.qd = np.array(self.qd_start, dtype=float)
+        self.p = fkine(self.q, self.l1, self.l2)
+
+    def start(self):
         params = self.robot_parameters()
         check_value(self.instance_name, "max_substep", self.max_substep, MIN_SUBSTEP, math.inf, unit="s")
         for name in ("q_start", "qd_start", "q_min", "q_max"):
@@ -79,9 +82,7 @@ class PhantomPlant(BlockSlave):
         self.dynamics.check_positive_definite(self.instance_name)
         self.limits = JointLimits(tuple(self.q_min), tuple(self.q_max), self.q3_minus_q2_min,
                                   self.q3_minus_q2_max)
-        self.q = self.q_start.copy()
-        self.qd = self.qd_start.copy()
-        self.p = fkine(self.q, params.l1, params.l2)
+        self.initial_outputs()
         self._check_joint_limits(0.0)
 
     def do_step(self, current_time, step_size):

@@ -12,6 +12,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from .fmu_binary import install_binary
 from .fmu_docs import add_documentation
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -63,6 +64,7 @@ def stage_package(destination: Path) -> Path:
 
 def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path."""
+    from fmpy import read_model_description
     from pythonfmu import FmuBuilder
 
     missing = [str(block.script) for block in BLOCKS if not block.script.is_file()]
@@ -78,6 +80,7 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
             path = Path(FmuBuilder.build_FMU(
                 block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
                 needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
+            install_binary(path, block.script.stem, block.model, read_model_description(str(path)).guid)
             add_documentation(path, block.model, block.script.parent / "cross-check", Path(stage))
             built[block.component] = path
     return built
@@ -100,9 +103,10 @@ def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
 
 def _sources() -> list[Path]:
     """Every file a build output depends on: bundled code, FMU scripts, references, SSP, builder."""
-    files = [path for root in (PACKAGE_DIR / "model", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
+    files = [path for root in (PACKAGE_DIR / "model", PACKAGE_DIR / "binary", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
              for path in root.rglob("*") if path.is_file() and "__pycache__" not in path.parts]
-    return files + [PACKAGE_DIR / name for name in ("__init__.py", "fmi_slave.py", "build.py", "fmu_docs.py")]
+    return files + [PACKAGE_DIR / name
+                    for name in ("__init__.py", "fmi_slave.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
 
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:

@@ -7,19 +7,15 @@ value references untouched. This module is bundled into every FMU, next to ``mod
 
 from __future__ import annotations
 
-import atexit
-import ctypes
 import math
-import os
-import sys
-from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, allowed_range
+from phantom_cosim.model.planner import DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME
 
 # Unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes).
 UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
@@ -47,34 +43,6 @@ def _format_real(value: float) -> str:
     return f"{value:.16g}"
 
 
-# pythonfmu 0.7.0's binary releases its shared interpreter guard twice at process exit: the
-# C++ static destructor of the global shared_ptr, then the library's unload hook
-# (finalizePythonInterpreter) on the destroyed pointer. The second release writes into the
-# freed control block and the process may abort afterwards ("corrupted double-linked list"). Python's
-# own exit handlers run before the C++ ones, so releasing the guard there, once per loaded
-# binary, leaves both later releases with nothing to do. Instances still alive keep their
-# own reference to the guard.
-_guards_released_at_exit: set[int] = set()
-
-
-def release_interpreter_guard_at_exit(resources: str | None, model_identifier: str) -> None:
-    """Register the single release of the loaded FMU binary's interpreter guard at exit."""
-    if resources is None or not sys.platform.startswith("linux"):
-        return  # building the model description, or a platform where this was not verified
-    binary = Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
-    try:
-        library = ctypes.CDLL(str(binary), mode=os.RTLD_NOLOAD)
-        release = library.finalizePythonInterpreter
-    except (OSError, AttributeError):
-        return  # not loaded from this file, or a pythonfmu binary without that hook
-    if library._handle in _guards_released_at_exit:
-        return
-    _guards_released_at_exit.add(library._handle)
-    release.restype = None
-    release.argtypes = []
-    atexit.register(release)
-
-
 class BlockSlave(Fmi2Slave):
     """Fmi2Slave with helpers for indexed variables and a complete model description.
 
@@ -83,12 +51,30 @@ class BlockSlave(Fmi2Slave):
     """
 
     direct_feedthrough = False
+    # One experiment for every FMU, the .ssp's: a tool that takes any FMU's gets the same run.
+    default_experiment = DefaultExperiment(start_time=DEFAULT_START_TIME, stop_time=DEFAULT_STOP_TIME,
+                                           step_size=DEFAULT_STEP)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.author = "phantom-cosim"
-        release_interpreter_guard_at_exit(self.resources, self.modelName)
         self._attributes: dict[int, dict[str, str]] = {}
+        self.step_mode = False
+
+    # -- modes ----------------------------------------------------------------------------
+    # A master may read outputs in Initialization Mode (libcosim does, to start its
+    # connections): until step mode they are computed from the parameters and inputs as
+    # they are at that read.
+    def initial_outputs(self) -> None:
+        """Set the outputs from the current parameters and inputs, before step mode."""
+
+    def start(self) -> None:
+        """Check the parameters and set the model up for step mode."""
+        self.initial_outputs()
+
+    def exit_initialization_mode(self):
+        self.start()
+        self.step_mode = True
 
     # -- registration -------------------------------------------------------------------
     def _register(self, variable, unit: str | None, minimum: float | None,
@@ -185,8 +171,20 @@ class BlockSlave(Fmi2Slave):
         return table
 
     def get_real(self, vrs):
+        if not self.step_mode:
+            self.initial_outputs()
         getters = self._accessors(Real, "getter")
         return [getters[vr]() for vr in vrs]
+
+    def get_integer(self, vrs):
+        if not self.step_mode:
+            self.initial_outputs()
+        return super().get_integer(vrs)
+
+    def get_boolean(self, vrs):
+        if not self.step_mode:
+            self.initial_outputs()
+        return super().get_boolean(vrs)
 
     def set_real(self, vrs, values):
         setters = self._accessors(Real, "setter")

@@ -436,8 +436,8 @@ class SimulationInterrupted(KeyboardInterrupt):
 class _DeferredInterrupt:
     """While installed (main thread only), SIGINT is held until the next step boundary.
 
-    A KeyboardInterrupt raised inside an FMU's Python code would become an fmi2Fatal of that
-    FMU, since pythonfmu turns every exception into one. A second Ctrl-C interrupts at once.
+    A KeyboardInterrupt raised inside an FMU's Python code would fail that FMU's call (an
+    exception there is an fmi2Error), so it waits. A second Ctrl-C interrupts at once.
     """
 
     def __init__(self):
@@ -463,10 +463,11 @@ class _DeferredInterrupt:
 class _LogRouter:
     """The FMU logger of this process: messages go to the log of the instance they name.
 
-    All pythonfmu FMUs load one shared library (soname libpythonfmu-export.so), which calls
-    the logger of the most recently instantiated FMU for every instance's messages; one
-    process-wide callback that dispatches on the instance name puts each message where it
-    belongs and stays alive as long as any FMU could call it.
+    pythonfmu's own binary (the FMUs' win64 one) is one shared library for every FMU (soname
+    libpythonfmu-export.so) that calls the logger of the most recently instantiated FMU for
+    every instance's messages; one process-wide callback that dispatches on the instance name
+    puts each message where it belongs with any binary, and stays alive as long as any FMU
+    could call it.
     """
 
     def __init__(self):
@@ -525,8 +526,8 @@ class _Instance:
         self.fmu.exitInitializationMode()
 
     def close(self) -> None:
-        # After fmi2Fatal no further call is allowed (FMI 2.0, 2.1.3); pythonfmu corrupts the
-        # heap if the instance is freed then, so a fatal instance is left to the process exit.
+        # After fmi2Fatal no further call is allowed (FMI 2.0, 2.1.3): a fatal instance is left
+        # to the process exit.
         if self.instantiated and not self.fatal:
             try:
                 self.fmu.terminate()

@@ -12,11 +12,13 @@ from .kinematics import UnreachableError, fkine, ikine, jacob0
 from .parameters import (CONTINUOUS_TORQUE, ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
                          allowed_range, check_value)
 from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
-from .planner import DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample
+from .planner import (DEFAULT_SPEED, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME, DEFAULT_WAYPOINTS,
+                      SWITCH_TIME_TOLERANCE, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample)
 
 __all__ = [
     "PhantomDynamics", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
     "ikine", "jacob0", "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
     "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
-    "DEFAULT_SPEED", "DEFAULT_WAYPOINTS", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",
+    "DEFAULT_SPEED", "DEFAULT_START_TIME", "DEFAULT_STEP", "DEFAULT_STOP_TIME", "DEFAULT_WAYPOINTS",
+    "SWITCH_TIME_TOLERANCE", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",
 ]

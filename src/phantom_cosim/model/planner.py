@@ -13,6 +13,16 @@ DEFAULT_WAYPOINTS = ((-0.04, 0.0, 0.04), (0.04, 0.0, 0.04), (0.04, 0.05, 0.04), 
 DEFAULT_SPEED = 0.105
 # Rows of the planner FMU's waypoint table.
 WAYPOINT_CAPACITY = 16
+# The default experiment of the task and of every FMU: the 2.0 s trajectory and 1 s to settle,
+# at the report's 1 kHz servo rate.
+DEFAULT_START_TIME = 0.0
+DEFAULT_STOP_TIME = 3.0
+DEFAULT_STEP = 1e-3
+# Hosts that add up t += h reach k h only to within round-off (2000 steps of 1 ms end at
+# 1.99999999999989 s, 1.1e-13 s early): a time this close, relative to max(1 s, t), to a
+# switch time or to the end time is that time, so the segment does not depend on how the host
+# computes time. 1e-11 leaves that drift 100 times inside and a time 1 ns away outside.
+SWITCH_TIME_TOLERANCE = 1e-11
 
 
 class TrajectoryError(ValueError):
@@ -64,8 +74,18 @@ class LinePath:
     def end_time(self) -> float:
         return float(self.switch_times[-1])
 
+    def snapped(self, t: float) -> float:
+        """t, or the switch time (or end time) within SWITCH_TIME_TOLERANCE of it."""
+        i = int(np.searchsorted(self.switch_times, t))
+        tolerance = SWITCH_TIME_TOLERANCE * max(1.0, abs(t))
+        for j in (i - 1, i):
+            if 0 <= j < len(self.switch_times) and abs(t - self.switch_times[j]) <= tolerance:
+                return float(self.switch_times[j])
+        return t
+
     def sample(self, t: float) -> TrajectorySample:
         """Reference position and velocity at time t (s)."""
+        t = self.snapped(t)
         if self.n_segments == 0 or t >= self.end_time:
             return TrajectorySample(self.waypoints[-1].copy(), np.zeros(3), self.n_segments, True)
         if t < 0.0:
