@@ -80,3 +80,15 @@ def test_documentation_is_shipped(fmus, component):
 def test_fresh_fmu_matches_its_reference_result(fmus, block):
     ratios = compare_with_reference(block, fmus[block.component])
     assert max(ratios.values()) <= 1.0, ratios
+
+
+def test_every_fmu_declares_the_default_experiment_of_the_ssp(fmus, ssp):
+    """A tool that takes the experiment from any one FMU runs what the .ssp runs."""
+    from phantom_cosim.master import load_system
+
+    with load_system(ssp) as system:
+        expected = (system.start_time, system.stop_time, system.step)
+    for component, path in fmus.items():
+        experiment = description_of(path).defaultExperiment
+        assert (float(experiment.startTime), float(experiment.stopTime), float(experiment.stepSize)) == expected, \
+            component

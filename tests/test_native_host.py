@@ -207,3 +207,31 @@ def test_valgrind_sees_no_invalid_access_in_the_fmu_binaries(host, system, fmus,
     text = log.read_text()
     assert "ERROR SUMMARY" in text
     assert errors_in_fmu_binary(text) == []
+
+
+@pytest.fixture(scope="module")
+def libcosim_host(tmp_path_factory):
+    libcosimpy = pytest.importorskip("libcosimpy")
+    if shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    library = Path(libcosimpy.__file__).parent / "libcosimc" / "libcosimc.so"
+    binary = tmp_path_factory.mktemp("libcosim_host") / "libcosim_host"
+    subprocess.run(["gcc", "-O1", "-Wall", "-o", str(binary), str(HOST_SOURCE.parent / "libcosim_host.c"), "-ldl"],
+                   check=True)
+    return [str(binary), str(library)]
+
+
+@pytest.mark.parametrize("end", ["destroy", "keep"])
+def test_libcosim_in_a_native_process_runs_the_ssp_unchanged(libcosim_host, system, ssp, default_run, end):
+    """libcosim (C++) reads the outputs in Initialization Mode and exchanges them Jacobi-style:
+    one step of delay per connection, 0.15 mm at most on this task, from t = 0."""
+    loaded, _ = system
+    tip = [str(loaded.components["plant"].variables[f"p[{i}]"].value_reference) for i in (1, 2, 3)]
+    steps = 2500
+    completed = subprocess.run([*libcosim_host, str(ssp), str(round(STEP * 1e9)), str(steps), "plant", *tip, end],
+                               capture_output=True, text=True, timeout=600, env=MINIMAL_ENVIRONMENT)
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    rows = np.loadtxt(completed.stdout.splitlines())
+    assert rows.shape == (steps, 4)
+    gap = np.linalg.norm(rows[:, 1:] - default_run.vector("plant.p")[1:steps + 1], axis=1)
+    assert gap.max() < 0.15e-3

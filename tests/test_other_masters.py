@@ -10,6 +10,7 @@ import pytest
 
 from phantom_cosim.interop import run_fmpy_ssp, run_libcosim
 from phantom_cosim.master import load_system, resolve_parameters, run_system
+from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STEP = 1e-3
 STOP = 2.5
@@ -39,16 +40,17 @@ def test_fmpy_simulate_ssp_with_the_ssp_parameters_tracks_the_project_master(sys
 def test_libcosim_runs_the_ssp_as_it_is_and_tracks_the_project_master(system_and_ours):
     pytest.importorskip("libcosimpy")
     system, _, ours = system_and_ours
-    record = [f"plant.p[{i}]" for i in (1, 2, 3)]
-    theirs = run_libcosim(system, {}, STOP, STEP, record)
-    tip = np.column_stack([theirs[name] for name in record])
+    tip_names = [f"plant.p[{i}]" for i in (1, 2, 3)]
+    torque_names = [f"controller.tau[{i}]" for i in (1, 2, 3)]
+    theirs = run_libcosim(system, {}, STOP, STEP, tip_names + torque_names)
+    tip = np.column_stack([theirs[name] for name in tip_names])
     k = np.round(theirs["time"] / STEP).astype(int)
     gap = np.linalg.norm(tip - ours.vector("plant.p")[k], axis=1)
-    # libcosim's first step feeds the controller its inputs' start values (zeros), a kick of
-    # about 0.5 mm that decays within 0.1 s; from 0.2 s on only the Jacobi delay is left.
-    settled = theirs["time"] >= 0.2
-    assert gap[settled].max() < JACOBI_DELAY_BOUND
-    assert gap.max() < 1e-3
+    # libcosim starts its connections from the outputs it reads in Initialization Mode: with
+    # those right, only the Jacobi delay is left, from the first step on.
+    assert gap.max() < 0.15e-3
+    torque = np.column_stack([theirs[name] for name in torque_names])
+    assert np.all(np.abs(torque) <= CONTINUOUS_TORQUE)
 
 
 def test_libcosim_takes_overrides_as_initial_values(system_and_ours):
