@@ -18,7 +18,9 @@ import numpy as np
 
 from phantom_cosim.build import build_fmus, build_ssp
 from phantom_cosim.interop import run_fmpy_ssp, run_libcosim
-from phantom_cosim.master import load_system, resolve_parameters, run_system
+from phantom_cosim.master import run_system
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.system import load_system
 from phantom_cosim.model import JointLimits, PhantomDynamics, RobotParameters, fkine, ikine
 from phantom_cosim.reference import (LoopSetup, held_torque_reference, simulate_continuous,
                                      simulate_in_process)

@@ -23,7 +23,9 @@ from accuracy import plant_settings
 from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
 from phantom_cosim import interop
 from phantom_cosim.interop import fmpy_parameter_set
-from phantom_cosim.master import load_system, resolve_parameters, run_system
+from phantom_cosim.master import run_system
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.system import load_system
 from phantom_cosim.reference import LoopSetup, simulate_in_process
 
 STOP, STEP = 2.0, 1e-3

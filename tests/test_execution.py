@@ -2,12 +2,14 @@
 
 import hashlib
 import json
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from phantom_cosim.master import simulate
+from phantom_cosim import (CsvRecorder, Execution, MemoryRecorder, ParameterValueError, ProgressObserver, StepTimer,
+                           simulate)
 
 # Results of the master as it was before the Execution existed (tests/data/master_results.json,
 # written by that master): the Execution must reproduce them bit for bit. A numpy or compiler
@@ -23,3 +25,122 @@ def test_simulate_reproduces_the_results_stored_before_the_execution(ssp, case):
     assert result.data.shape[0] == stored["rows"]
     assert result.data[-1].tolist() == stored["last_row"]
     assert hashlib.sha256(result.data.tobytes()).hexdigest() == stored["sha256"]
+
+
+# -- stepping -------------------------------------------------------------------------------
+
+def recorded_run(ssp, drive, **options):
+    """An Execution with an in-memory recorder, driven by ``drive(execution)``."""
+    with Execution.from_ssp(ssp, **options) as execution:
+        recorder = execution.add_observer(MemoryRecorder())
+        execution.initialize()
+        drive(execution)
+    return recorder.result()
+
+
+def test_step_simulate_until_and_simulate_give_the_same_bits(ssp, default_run):
+    def drive(execution):
+        for _ in range(10):
+            execution.step()
+        execution.step(490)
+        execution.simulate_until(1.25)
+        execution.step(750)
+        execution.simulate_until(3.0)
+
+    stepped = recorded_run(ssp, drive)
+    assert stepped.names == default_run.names
+    assert np.array_equal(stepped.data, default_run.data)
+
+
+def test_simulate_until_between_grid_points_returns_to_the_grid(ssp):
+    times = []
+
+    def drive(execution):
+        execution.simulate_until(0.0105)
+        times.append(execution.time)
+        execution.step()
+        times.append(execution.time)
+
+    result = recorded_run(ssp, drive)
+    assert times == [0.0105, 0.011]
+    assert result.time[-3:].tolist() == [0.01, 0.0105, 0.011]
+
+
+def test_a_new_execution_cannot_step_before_initialize(ssp):
+    with Execution.from_ssp(ssp) as execution:
+        with pytest.raises(RuntimeError, match="initialize"):
+            execution.step()
+
+
+# -- overrides ------------------------------------------------------------------------------
+
+def test_an_override_holds_an_input_against_its_connection_until_released(ssp, default_run):
+    """An actuator drop-out: plant.tau[2] held at 0 for 50 ms from t = 0.5 s."""
+    seen = {}
+
+    def drive(execution):
+        execution.simulate_until(0.5)
+        execution.set("plant.tau[2]", 0.0)
+        assert execution.overrides == {"plant.tau[2]": 0.0}
+        execution.simulate_until(0.55)
+        seen["held"] = execution.get("plant.tau[2]")
+        seen["commanded"] = execution.get("controller.tau[2]")
+        execution.release("plant.tau[2]")
+        seen["released"] = execution.get("plant.tau[2]")
+        execution.simulate_until(1.0)
+
+    result = recorded_run(ssp, drive)
+    assert seen["held"] == 0.0 and seen["commanded"] != 0.0
+    assert seen["released"] == seen["commanded"]  # the connection's value, at once
+    k_start, k_end = 500, 550
+    assert np.array_equal(result.data[:k_start + 1], default_run.data[:k_start + 1])
+    gap = np.linalg.norm(result.vector("plant.p") - default_run.vector("plant.p")[:len(result.time)], axis=1)
+    assert gap[k_end] > 1e-3  # 50 ms without joint 2's torque: the tip falls more than 1 mm away
+    assert gap[700] < 0.2e-3  # and 150 ms after the release the controller has it back
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("plant.ma", 0.1, "plant.ma is a fixed parameter: only inputs and tunable parameters"),
+    ("plant.q[1]", 0.1, "plant.q\\[1\\] is an output variable"),
+    ("plant.tau[1]", float("nan"), "plant.tau\\[1\\] = nan is not finite"),
+    ("plant.nothing", 1.0, "plant has no variable 'nothing'"),
+])
+def test_what_cannot_be_set_during_a_run_is_refused_by_name(ssp, name, value, message):
+    with Execution.from_ssp(ssp) as execution:
+        execution.initialize()
+        with pytest.raises(ParameterValueError, match=message):
+            execution.set(name, value)
+        with pytest.raises(ParameterValueError, match="is not overridden"):
+            execution.release("plant.tau[1]")
+
+
+# -- observers ------------------------------------------------------------------------------
+
+def test_observers_see_every_point_and_the_csv_recorder_writes_what_the_result_holds(ssp, tmp_path):
+    progress = []
+    with Execution.from_ssp(ssp) as execution:
+        recorder = execution.add_observer(MemoryRecorder())
+        execution.add_observer(CsvRecorder(tmp_path / "streamed.csv", flush_every=7))
+        execution.add_observer(ProgressObserver(progress.append))
+        timer = execution.add_observer(StepTimer())
+        execution.initialize()
+        execution.simulate_until(0.2)
+    result = recorder.result()
+    result.write_csv(tmp_path / "at_the_end.csv")
+    assert (tmp_path / "streamed.csv").read_bytes() == (tmp_path / "at_the_end.csv").read_bytes()
+    assert progress == result.time[1:].tolist()
+    assert len(timer.step_seconds()) == 200 and np.all(timer.step_seconds() > 0)
+
+
+# -- real-time pacing -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("factor, stop", [(1.0, 0.3), (4.0, 0.8)])
+def test_real_time_pacing_takes_the_simulated_time_over_the_factor(ssp, factor, stop):
+    started = time.perf_counter()
+    result = simulate(ssp, stop_time=stop, real_time=factor)
+    wall = time.perf_counter() - started
+    paced = result.real_time
+    assert paced["factor"] == factor and paced["steps"] == round(stop / 1e-3) + 1
+    # Generous: set-up (unzipping, instantiation) comes on top, and this machine is shared.
+    assert stop / factor <= wall < stop / factor + 1.5
+    assert 0.0 <= paced["start_jitter_p50_s"] <= paced["start_jitter_p99_s"]

@@ -18,8 +18,10 @@ from pythonfmu import FmuBuilder
 from helpers import COMMAND, edited_ssp
 from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
 from phantom_cosim.fmu_binary import install_binary
-from phantom_cosim.master import (ParameterValueError, SimulationError, SimulationInterrupted, load_system,
-                                  resolve_parameters, simulate)
+from phantom_cosim.master import simulate
+from phantom_cosim.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.results import SimulationError, SimulationInterrupted
+from phantom_cosim.system import load_system
 from phantom_cosim.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomDynamics, RobotParameters
 from phantom_cosim.scenario import ScenarioError, check_task
@@ -237,9 +239,9 @@ def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):
 def test_the_plant_discards_a_step_with_a_non_finite_torque(ssp):
     from fmpy.fmi1 import FMICallException
 
-    from phantom_cosim.master import _Instance  # the master's log capture
+    from phantom_cosim.fmu_runtime import FmuInstance  # the master's log capture
     with load_system(ssp) as system:
-        instance = _Instance(system.components["plant"])
+        instance = FmuInstance(system.components["plant"])
         instance.initialize(0.0, {})
         instance.fmu.setReal([system.components["plant"].variables["tau[2]"].value_reference], [float("inf")])
         with pytest.raises(FMICallException, match="status 2"):

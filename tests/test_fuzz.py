@@ -7,7 +7,10 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from phantom_cosim.master import ParameterValueError, SimulationError, load_system, resolve_parameters, run_system
+from phantom_cosim.master import run_system
+from phantom_cosim.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.results import SimulationError
+from phantom_cosim.system import load_system
 from phantom_cosim.scenario import ScenarioError, check_task, task_of, waypoint_parameters
 
 from phantom_cosim.model import ROBOT_PARAMETERS

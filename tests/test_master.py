@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 from helpers import edited_ssp
-from phantom_cosim.master import (ParameterValueError, SimulationError, SystemDescriptionError,
-                                  load_system, resolve_parameters, run_system, simulate)
+from phantom_cosim.master import run_system, simulate
+from phantom_cosim.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.results import SimulationError
+from phantom_cosim.system import SystemDescriptionError, load_system
 from phantom_cosim.metrics import compute_metrics
 from phantom_cosim.model import jacob0
 from phantom_cosim.reference import LoopSetup, simulate_continuous, simulate_in_process

@@ -18,7 +18,8 @@ import pytest
 from helpers import MINIMAL_ENVIRONMENT
 
 from phantom_cosim.fmu_binary import fmi2_headers
-from phantom_cosim.master import load_system, resolve_parameters
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.system import load_system
 from phantom_cosim.model import ROBOT_PARAMETERS, ikine
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"

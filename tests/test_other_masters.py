@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from phantom_cosim.interop import run_fmpy_ssp, run_libcosim
-from phantom_cosim.master import load_system, resolve_parameters, run_system
+from phantom_cosim.master import run_system
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.system import load_system
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STEP = 1e-3

@@ -38,7 +38,10 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .master import ParameterValueError, SimulationError, SimulationInterrupted, load_system, run_system
+    from .master import run_system
+    from .parameters import ParameterValueError
+    from .results import SimulationError, SimulationInterrupted
+    from .system import load_system
     from .metrics import compute_metrics, summary_table
     from .plots import write_plots
     from .scenario import ScenarioError, parse_waypoints, task_values
@@ -56,13 +59,15 @@ def _run(args: argparse.Namespace) -> int:
         failure = None
         try:
             result = run_system(system, values, stop_time=args.stop_time, step=args.step,
-                                progress=progress)
+                                progress=progress, real_time=args.real_time)
         except (SimulationError, SimulationInterrupted) as error:
             failure, result = error, error.result
     result.write_csv(out_dir / "results.csv")
     metrics = compute_metrics(result)
     metrics["ssp"] = str(ssp)
     metrics["step_s"] = result.step
+    if result.real_time is not None:
+        metrics["real_time"] = result.real_time
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if len(result.time):
         write_plots(result, out_dir)
@@ -87,7 +92,7 @@ def _executor(args):
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .master import ParameterValueError
+    from .parameters import ParameterValueError
     from .sweep import Progress, SweepSpecError, make_cases, parse_variation, run_sweep, write_sweep_plots
 
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
@@ -175,6 +180,9 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--waypoints", metavar='"x,y,z; x,y,z; ..."',
                      help="task waypoints (m); the plant starts at rest on the first one")
     run.add_argument("--speed", type=_positive("m/s"), metavar="V", help="tip speed along the path (m/s)")
+    run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
+                     help="pace the steps to the wall clock at FACTOR times real time (default 1); "
+                          "deadline statistics go to metrics.json and the summary")
     run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
                      help="where FMUs and the .ssp are built (default: %(default)s)")
     run.set_defaults(handler=_run, parser=run)
@@ -216,7 +224,7 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .master import SystemDescriptionError
+    from .system import SystemDescriptionError
 
     args = make_parser().parse_args(argv)
     try:

@@ -95,4 +95,9 @@ def summary_table(metrics: dict) -> str:
     lines.append(f"smallest joint-limit margin: {margin:.4f} rad at t = "
                  f"{metrics['joint_limit_margin_min_time_s']:.3f} s"
                  + ("  JOINT LIMITS LEFT" if metrics["joint_limits_left"] else ""))
+    paced = metrics.get("real_time")
+    if paced is not None:
+        lines.append(f"real time x{paced['factor']:g}: {paced['steps_late']} of {paced['steps']} steps late "
+                     f"(worst by {paced['worst_lateness_s'] * 1e6:.0f} us); step start jitter p50 "
+                     f"{paced['start_jitter_p50_s'] * 1e6:.1f} us, p99 {paced['start_jitter_p99_s'] * 1e6:.1f} us")
     return "\n".join(lines)

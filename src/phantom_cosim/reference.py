@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .master import System, parameter_values
+from .parameters import parameter_values
+from .system import System
 from .model import (ROBOT_PARAMETERS, CartesianPid, LinePath, PhantomDynamics, RobotParameters,
                     fkine, integrate_held_torque)
 from .scenario import vector, waypoint_table

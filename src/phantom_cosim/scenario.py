@@ -92,7 +92,7 @@ def joint_limits(plant: dict) -> JointLimits:
 
 def task_of(system, values) -> tuple[list, float, float, float, JointLimits] | None:
     """(waypoints, speed, l1, l2, joint limits) a run will use, if the system is this project's loop."""
-    from .master import parameter_values
+    from .parameters import parameter_values
 
     if "planner" not in system.components or "plant" not in system.components:
         return None
@@ -115,7 +115,7 @@ def task_values(system, overrides: dict, waypoints=None, speed: float | None = N
     """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed
     (the plant then starts at rest on the first waypoint). The task is checked for reachability;
     explicit overrides win over what the waypoints imply."""
-    from .master import resolve_parameters
+    from .parameters import resolve_parameters
 
     values = resolve_parameters(system, overrides)
     if waypoints is not None or speed is not None:

@@ -8,15 +8,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-
-def set_typed(fmu: FMU2Slave, type_name: str, value_reference: int, value) -> None:
-    """Set one variable of an FMI 2.0 FMU through the setter of its type."""
-    if type_name == "Real":
-        fmu.setReal([value_reference], [float(value)])
-    elif type_name == "Integer":
-        fmu.setInteger([value_reference], [int(value)])
-    else:
-        fmu.setBoolean([value_reference], [bool(value)])
+from .fmu_runtime import get_typed, set_typed
 
 
 class SingleFmu:
@@ -47,12 +39,7 @@ class SingleFmu:
 
     def get(self, name: str):
         variable = self.variables[name]
-        vr = [variable.valueReference]
-        if variable.type == "Real":
-            return self.fmu.getReal(vr)[0]
-        if variable.type == "Integer":
-            return self.fmu.getInteger(vr)[0]
-        return self.fmu.getBoolean(vr)[0]
+        return get_typed(self.fmu, variable.type, variable.valueReference)
 
     def get_vector(self, name: str, n: int = 3) -> np.ndarray:
         return np.array([self.get(f"{name}[{i + 1}]") for i in range(n)])

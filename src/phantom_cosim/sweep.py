@@ -23,8 +23,10 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from .master import (ParameterValueError, SimulationError, SystemDescriptionError, find_parameter,
-                     load_system, parameter_value, resolve_parameters, run_system)
+from .master import run_system
+from .parameters import ParameterValueError, find_parameter, parameter_value, resolve_parameters
+from .results import SimulationError
+from .system import SystemDescriptionError, load_system
 from .metrics import compute_metrics
 from .scenario import ScenarioError, task_values
 

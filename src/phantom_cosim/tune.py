@@ -129,7 +129,8 @@ def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
 
 def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, step):
     """Time and p_ref - p of one in-process run (for the plot)."""
-    from .master import load_system, run_system
+    from .master import run_system
+    from .system import load_system
     from .scenario import task_values
 
     with load_system(ssp) as system:

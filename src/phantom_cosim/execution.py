@@ -1,0 +1,422 @@
+"""A step-wise execution of an .ssp: initialize, step, observe, override, pace to the clock.
+
+Time runs on the grid t_k = start + k h, with an integer k; ``simulate_until(t)`` may end
+between two grid points with one shorter step, and the next step returns to the grid. Each
+communication point is exchanged (see :mod:`phantom_cosim.exchange`) and then handed to every
+observer; the steps of all components follow, from t to the next point.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from array import array
+from typing import Callable
+
+import numpy as np
+
+from .exchange import Exchange, plan_transfers
+from .fmu_runtime import FMI2_FATAL, DeferredInterrupt, FmuInstance
+from .parameters import ParameterValueError, find_parameter, parameter_values, resolve_parameters, typed_value
+from .results import SimulationError, SimulationInterrupted, SimulationResult
+from .system import System, load_system
+
+# A point within this fraction of a step of the grid is on it (as the stop time may be).
+GRID_TOLERANCE = 1e-9
+
+
+class Observer:
+    """Sees every communication point of an execution, after its exchange."""
+
+    def start(self, execution: Execution) -> None:
+        """Called once, before the first point (the layout of ``execution.names`` is fixed)."""
+
+    def record(self, t: float, signals: np.ndarray) -> None:
+        """The outputs at t, in the order of ``execution.names[1:]``; do not keep the array."""
+
+    def finish(self, execution: Execution, error: str | None) -> None:
+        """Called once when the execution closes; ``error`` says why it stopped early."""
+
+
+class MemoryRecorder(Observer):
+    """Keeps every point in memory; :meth:`result` gives them as a SimulationResult."""
+
+    def __init__(self, every: int = 1):
+        self.every = every
+        self._rows: list[np.ndarray] = []
+        self._seen = 0
+        self._execution: Execution | None = None
+
+    def start(self, execution):
+        self._execution = execution
+
+    def record(self, t, signals):
+        if self._seen % self.every == 0:
+            row = np.empty(len(signals) + 1)
+            row[0] = t
+            row[1:] = signals
+            self._rows.append(row)
+        self._seen += 1
+
+    def result(self, error: str | None = None) -> SimulationResult:
+        execution = self._execution
+        width = len(execution.names)
+        data = np.array(self._rows) if self._rows else np.empty((0, width))
+        return SimulationResult(execution.names, data, execution.types,
+                                parameter_values(execution.system, execution.values), execution.step_size,
+                                execution.start_time, execution.time, error, list(execution.log))
+
+
+class CsvRecorder(Observer):
+    """Writes every point to a CSV file as it comes (``time`` then every output), whole lines."""
+
+    def __init__(self, path, flush_every: int = 1000):
+        self.path = path
+        self.flush_every = flush_every
+        self._stream = None
+        self._formats: list[str] = []
+        self._rows = 0
+
+    def start(self, execution):
+        self._formats = ["%.17g" if t == "Real" else "%d" for t in execution.types]
+        self._stream = open(self.path, "w", encoding="utf-8", newline="\n")
+        self._stream.write(",".join(execution.names) + "\n")
+
+    def record(self, t, signals):
+        formats = self._formats
+        self._stream.write(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], signals.tolist())])
+                           + "\n")
+        self._rows += 1
+        if self._rows % self.flush_every == 0:
+            self._stream.flush()
+
+    def finish(self, execution, error):
+        if self._stream is not None:
+            self._stream.close()
+
+
+class ProgressObserver(Observer):
+    """Calls ``callback(t)`` at every point after the first."""
+
+    def __init__(self, callback: Callable[[float], None]):
+        self.callback = callback
+        self._first = True
+
+    def record(self, t, signals):
+        if self._first:
+            self._first = False
+        else:
+            self.callback(t)
+
+
+class StepTimer(Observer):
+    """Wall-clock time between consecutive points: the cost of each macro step."""
+
+    def __init__(self):
+        self.stamps = array("d")
+
+    def record(self, t, signals):
+        self.stamps.append(time.perf_counter())
+
+    def step_seconds(self) -> np.ndarray:
+        return np.diff(np.frombuffer(self.stamps, dtype=float))
+
+
+class RealTimePacer:
+    """Starts each step at its deadline on the wall clock, ``factor`` times real time.
+
+    Sleeps until shortly before a deadline, then waits on the clock for the rest. A step that
+    can only start after its deadline starts at once and counts as late.
+    """
+
+    SPIN = 2e-4  # seconds of busy waiting before a deadline: sleep wakes up too late
+
+    def __init__(self, factor: float = 1.0):
+        if not (math.isfinite(factor) and factor > 0.0):
+            raise ParameterValueError(f"real-time factor {factor!r} must be a finite number > 0")
+        self.factor = float(factor)
+        self.origin_wall = None
+        self.origin_time = 0.0
+        self.start_error = array("d")  # actual start - deadline, per step (s)
+        self.late = array("d")         # ready time - deadline, for the steps ready after it
+
+    def begin(self, t: float) -> None:
+        self.origin_wall = time.perf_counter()
+        self.origin_time = t
+
+    def wait_until(self, t: float) -> None:
+        """Wait for the wall-clock deadline of simulated time t; record how close it was met."""
+        deadline = self.origin_wall + (t - self.origin_time) / self.factor
+        now = time.perf_counter()
+        if now > deadline:
+            self.late.append(now - deadline)
+        else:
+            if deadline - now > 2 * self.SPIN:
+                time.sleep(deadline - now - self.SPIN)
+            while time.perf_counter() < deadline:
+                pass
+            now = time.perf_counter()
+        self.start_error.append(now - deadline)
+
+    def statistics(self) -> dict:
+        errors = np.frombuffer(self.start_error, dtype=float)
+        late = np.frombuffer(self.late, dtype=float)
+        return {
+            "factor": self.factor,
+            "steps": int(len(errors)),
+            "steps_late": int(len(late)),
+            "worst_lateness_s": float(late.max()) if len(late) else 0.0,
+            "start_jitter_p50_s": float(np.percentile(errors, 50)) if len(errors) else 0.0,
+            "start_jitter_p99_s": float(np.percentile(errors, 99)) if len(errors) else 0.0,
+        }
+
+
+class Execution:
+    """The system's FMUs instantiated and stepped on demand.
+
+    ``get``/``set`` address any variable as ``component.variable``. ``set`` on an input holds
+    that value against its connection until ``release``; on a parameter it needs a tunable one.
+    Failures raise SimulationError (a component failed, or a signal became non-finite) and
+    SimulationInterrupted (Ctrl-C, between steps); the observers keep what came before.
+    """
+
+    def __init__(self, system: System, values: dict[str, dict[str, object]], step: float | None = None,
+                 start_time: float | None = None, real_time: float | None = None,
+                 timing: dict | None = None, owns_system: bool = False):
+        self.system = system
+        self.values = values
+        self.start_time = system.start_time if start_time is None else float(start_time)
+        self.step_size = system.step if step is None else float(step)
+        if not (math.isfinite(self.step_size) and self.step_size > 0.0):
+            raise ParameterValueError(f"step = {self.step_size!r} s must be a finite number > 0")
+        self.pacer = RealTimePacer(real_time) if real_time is not None else None
+        self._timing = timing
+        self._owns_system = owns_system
+        # Column layout: time, then every output of every component, in SSD order.
+        outputs = [(name, v) for name, c in system.components.items() for v in c.of_causality("output")]
+        self.names = ["time"] + [f"{name}.{v.name}" for name, v in outputs]
+        self.types = ["Real"] + [v.type for _, v in outputs]
+        self._column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(outputs)}
+        self.signals = np.zeros(len(outputs))
+        self.observers: list[Observer] = []
+        self.instances: dict[str, FmuInstance] = {}
+        self.exchanges: list[Exchange] = []
+        self._grid_index = 0
+        self._time = self.start_time
+        self._current = "?"  # the component being called, for error messages
+        self._held: dict[tuple[str, str], object] = {}
+        self.error: str | None = None
+        self._closed = False
+        self.initialized = False
+
+    @classmethod
+    def from_ssp(cls, path, parameters: dict[str, object] | None = None, step: float | None = None,
+                 start_time: float | None = None, real_time: float | None = None) -> Execution:
+        """Read and check the .ssp and its parameters (``component.variable`` overrides)."""
+        system = load_system(path)
+        try:
+            values = resolve_parameters(system, parameters)
+            return cls(system, values, step, start_time, real_time, owns_system=True)
+        except BaseException:
+            system.close()
+            raise
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self._time
+
+    @property
+    def log(self) -> list[str]:
+        return [message for name in self.system.order if name in self.instances
+                for message in self.instances[name].log]
+
+    def add_observer(self, observer: Observer) -> Observer:
+        if self.initialized:
+            raise RuntimeError("observers are added before initialize()")
+        self.observers.append(observer)
+        return observer
+
+    # -- running ----------------------------------------------------------------------------
+    def initialize(self) -> None:
+        """Instantiate and initialize every FMU, then exchange and record the start point."""
+        if self.initialized:
+            raise RuntimeError("the execution is already initialized")
+        self.initialized = True
+        for observer in self.observers:
+            observer.start(self)
+        with DeferredInterrupt() as interrupt:
+            self._guard(interrupt, self._instantiate)
+        if self.pacer is not None:
+            self.pacer.begin(self._time)
+
+    def _instantiate(self) -> None:
+        for name in self.system.order:
+            self._current = name
+            self.instances[name] = FmuInstance(self.system.components[name])
+            self.instances[name].initialize(self.start_time, self.values[name])
+        transfers = plan_transfers(self.system, self._column_of)
+        self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
+                                   self._timing) for name in self.system.order]
+        self._exchange_and_record()
+
+    def step(self, n: int = 1) -> None:
+        """Advance n steps along the grid."""
+        self._require_running()
+        with DeferredInterrupt() as interrupt:
+            for _ in range(n):
+                self._guard(interrupt, self._step_to, self.start_time + self.step_size * (self._grid_index + 1),
+                            True)
+
+    def simulate_until(self, t: float) -> None:
+        """Advance to time t: along the grid, then one shorter step if t lies between points."""
+        self._require_running()
+        t = float(t)
+        if not (math.isfinite(t) and t >= self._time):
+            raise ParameterValueError(f"time {t!r} s must be finite and not before the current time "
+                                      f"{self._time!r} s")
+        last_grid_index = math.floor((t - self.start_time) / self.step_size + GRID_TOLERANCE)
+        with DeferredInterrupt() as interrupt:
+            while self._grid_index < last_grid_index:
+                self._guard(interrupt, self._step_to, self.start_time + self.step_size * (self._grid_index + 1),
+                            True)
+            if t - self._time > GRID_TOLERANCE * self.step_size:
+                self._guard(interrupt, self._step_to, t, False)
+            if self.pacer is not None:
+                self.pacer.wait_until(self._time)
+
+    def _step_to(self, next_time: float, on_grid: bool) -> None:
+        t = self._time
+        if self.pacer is not None:
+            self.pacer.wait_until(t)
+        h = next_time - t
+        for exchange in self.exchanges:
+            self._current = exchange.name
+            exchange.step(t, h)
+        self._time = next_time
+        if on_grid:
+            self._grid_index += 1
+        self._exchange_and_record()
+
+    def _exchange_and_record(self) -> None:
+        signals = self.signals
+        for exchange in self.exchanges:
+            self._current = exchange.name
+            exchange.write("early", signals)
+            exchange.read(signals)
+        for exchange in self.exchanges:
+            self._current = exchange.name
+            exchange.write("late", signals)
+        for observer in self.observers:
+            observer.record(self._time, signals)
+
+    def _guard(self, interrupt: DeferredInterrupt, action, *args) -> None:
+        """Run one action; turn a failure into SimulationError or SimulationInterrupted."""
+        if interrupt.requested:
+            self._fail_interrupted()
+        try:
+            action(*args)
+        except KeyboardInterrupt:
+            self._fail_interrupted()
+        except Exception as error:
+            if interrupt.requested:
+                self._fail_interrupted()
+            instance = self.instances.get(self._current)
+            if instance is not None and getattr(error, "status", None) == FMI2_FATAL:
+                instance.fatal = True
+            log = "; ".join(m for m in (instance.log if instance else []) if m)
+            detail = f" (FMU log: {log})" if log else ""
+            self.error = f"{self._current} at t = {self._time:.6g} s: {error}{detail}"
+            raise SimulationError(self.error) from error
+
+    def _fail_interrupted(self):
+        self.error = f"interrupted at t = {self._time:.6g} s"
+        raise SimulationInterrupted(self.error)
+
+    def _require_running(self) -> None:
+        if not self.initialized:
+            raise RuntimeError("call initialize() first")
+        if self.error is not None:
+            raise RuntimeError(f"the execution stopped: {self.error}")
+        if self._closed:
+            raise RuntimeError("the execution is closed")
+
+    # -- values and overrides ---------------------------------------------------------------
+    def _variable(self, name: str):
+        component_name, _, variable_name = name.partition(".")
+        component = self.system.components.get(component_name)
+        if component is None or variable_name not in component.variables:
+            if component is None:
+                find_parameter(self.system, name)  # raises with the closest component
+            raise ParameterValueError(f"{component_name} has no variable {variable_name!r}")
+        return component, component.variables[variable_name]
+
+    def get(self, name: str):
+        """The current value of any variable, ``component.variable``."""
+        self._require_running()
+        component, variable = self._variable(name)
+        return self.instances[component.name].get(variable)
+
+    def set(self, name: str, value) -> None:
+        """Between steps: hold an input at ``value`` (until :meth:`release`), or change a tunable
+        parameter."""
+        self._require_running()
+        component, variable = self._variable(name)
+        value = typed_value(value, variable.type, name)
+        if variable.causality == "input":
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ParameterValueError(f"{name} = {value!r} is not finite")
+            held = self._exchange(component.name).connected_input(variable.name)
+            if held is not None:
+                write, position = held
+                write.held[position] = value
+            self._held[(component.name, variable.name)] = value
+        elif variable.causality != "parameter" or variable.variability != "tunable":
+            kind = variable.variability if variable.causality == "parameter" else variable.causality
+            raise ParameterValueError(
+                f"{name} is {'an' if kind[0] in 'aeiou' else 'a'} {kind} "
+                f"{'parameter' if variable.causality == 'parameter' else 'variable'}: only inputs and "
+                f"tunable parameters can be set during a run")
+        self.instances[component.name].set(variable, value)
+
+    def release(self, name: str) -> None:
+        """End an override: the input takes its connection's value again, at once."""
+        self._require_running()
+        component, variable = self._variable(name)
+        if self._held.pop((component.name, variable.name), None) is None:
+            raise ParameterValueError(f"{name} is not overridden")
+        held = self._exchange(component.name).connected_input(variable.name)
+        if held is not None:
+            write, position = held
+            del write.held[position]
+            column = write.columns[position]
+            self.instances[component.name].set(variable, self.signals[column])
+
+    @property
+    def overrides(self) -> dict[str, object]:
+        return {f"{c}.{v}": value for (c, v), value in self._held.items()}
+
+    def _exchange(self, component: str) -> Exchange:
+        return next(e for e in self.exchanges if e.name == component)
+
+    # -- closing ----------------------------------------------------------------------------
+    def close(self) -> None:
+        """Free every FMU, tell the observers, and remove the unzipped system if it is ours."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            for observer in self.observers:
+                observer.finish(self, self.error)
+        finally:
+            for name in self.system.order:
+                if name in self.instances:
+                    self.instances[name].close()
+            if self._owns_system:
+                self.system.close()
+
+    def __enter__(self) -> Execution:
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()

@@ -1,0 +1,111 @@
+"""Parameter values of a run: the .ssv bindings, then overrides, checked against each FMU.
+
+Values are converted to the variable's FMI type and checked against its min/max before
+anything is instantiated; an unknown name gets the closest valid ones.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .system import Component, System, Variable
+
+
+class ParameterValueError(ValueError):
+    """A parameter override that names no parameter or has an invalid value."""
+
+
+def typed_value(value, type_name: str, where: str):
+    """A parameter value of the FMI type, from a string (SSV, CLI) or a Python value."""
+    try:
+        if type_name == "Real":
+            return float(value)
+        if type_name == "Integer":
+            number = float(value)
+            if not number.is_integer():
+                raise ValueError
+            return int(number)
+        text = value.strip().lower() if isinstance(value, str) else value
+        if text in ("true", "1", True, 1):
+            return True
+        if text in ("false", "0", False, 0):
+            return False
+        raise ValueError
+    except (TypeError, ValueError):
+        raise ParameterValueError(f"{where}: {value!r} is not a valid {type_name} value") from None
+
+
+def parameter_variable(component: Component, name: str, where: str) -> Variable:
+    variable = component.variables.get(name)
+    settable = [v.name for v in component.variables.values() if v.causality in ("parameter", "input")]
+    if variable is None or variable.causality not in ("parameter", "input"):
+        same_letters = [n for n in settable if n.lower() == name.lower()]
+        close = same_letters + [n for n in difflib.get_close_matches(name, settable, n=3)
+                                if n not in same_letters]
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise ParameterValueError(f"{where}: {component.name} has no parameter {name!r}{hint}")
+    return variable
+
+
+def find_parameter(system: System, key: str) -> tuple[Component, Variable]:
+    """The component and parameter (or input) named ``component.variable``, or an error that
+    suggests the closest names."""
+    component_name, _, variable_name = key.partition(".")
+    if component_name not in system.components or not variable_name:
+        close = difflib.get_close_matches(component_name, list(system.components), n=1)
+        hint = f"; did you mean {close[0]}.{variable_name}?" if close else ""
+        raise ParameterValueError(
+            f"parameter {key!r}: expected COMPONENT.VARIABLE with COMPONENT one of "
+            f"{', '.join(system.components)}{hint}")
+    component = system.components[component_name]
+    return component, parameter_variable(component, variable_name, f"parameter {key}")
+
+
+def resolve_parameters(system: System, overrides: dict[str, object] | None = None
+                       ) -> dict[str, dict[str, object]]:
+    """Values to set per component: the .ssv bindings, then ``component.variable`` overrides.
+
+    Every value is checked against the variable's type and its min/max in the model
+    description.
+    """
+    values = {name: dict(component.bindings) for name, component in system.components.items()}
+    for key, value in (overrides or {}).items():
+        component, variable = find_parameter(system, key)
+        values[component.name][variable.name] = typed_value(value, variable.type, f"parameter {key}")
+    for component_name, assigned in values.items():
+        component = system.components[component_name]
+        for name, value in assigned.items():
+            _check_range(component, component.variables[name], value)
+    return values
+
+
+def _check_range(component: Component, variable: Variable, value) -> None:
+    if variable.type == "Boolean":
+        return
+    unit = f" {variable.unit}" if variable.unit else ""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ParameterValueError(f"{component.name}.{variable.name} = {value!r} is not a finite number")
+    low = variable.minimum if variable.minimum is not None else -math.inf
+    high = variable.maximum if variable.maximum is not None else math.inf
+    if not low <= value <= high:
+        raise ParameterValueError(
+            f"{component.name}.{variable.name} = {value!r}{unit} is outside its range "
+            f"[{low:g}, {high:g}]{unit}")
+
+
+def parameter_value(system: System, values: dict[str, dict[str, object]], component: str,
+                    variable: str):
+    """The value a parameter will have: assigned, else the FMU's start value."""
+    if variable in values[component]:
+        return values[component][variable]
+    return system.components[component].variables[variable].start
+
+
+def parameter_values(system: System, values: dict[str, dict[str, object]]) -> dict[str, dict[str, object]]:
+    """Every parameter of every component with the value a run will give it."""
+    return {name: {v.name: parameter_value(system, values, name, v.name)
+                   for v in component.of_causality("parameter")}
+            for name, component in system.components.items()}

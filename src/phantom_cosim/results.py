@@ -1,0 +1,66 @@
+"""What a run produced: every output at every communication point, and how a run can fail."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class SimulationResult:
+    """Rows of ``time`` and every output, each row holding the values at its time."""
+
+    names: list[str]
+    data: np.ndarray
+    types: list[str]
+    parameters: dict[str, dict[str, object]]
+    step: float
+    start_time: float
+    stop_time: float
+    error: str | None = None
+    log: list[str] = field(default_factory=list)
+    real_time: dict | None = None  # deadline statistics of a paced run
+
+    @property
+    def complete(self) -> bool:
+        return self.error is None
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.data[:, 0]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.names.index(name)]
+        except ValueError:
+            close = difflib.get_close_matches(name, self.names, n=3)
+            raise KeyError(f"no result column {name!r}; closest: {', '.join(close)}") from None
+
+    def vector(self, name: str, n: int = 3) -> np.ndarray:
+        """Columns ``name[1]``..``name[n]`` as an (rows, n) array."""
+        return np.column_stack([self[f"{name}[{i + 1}]"] for i in range(n)])
+
+    def write_csv(self, path) -> None:
+        formats = ["%.17g" if t == "Real" else "%d" for t in self.types]
+        with open(path, "w", encoding="utf-8", newline="\n") as stream:
+            stream.write(",".join(self.names) + "\n")
+            np.savetxt(stream, self.data, fmt=formats, delimiter=",")
+
+
+class SimulationError(RuntimeError):
+    """A component failed during the run; ``result`` holds the rows computed before (when they
+    were recorded in memory)."""
+
+    def __init__(self, message: str, result: SimulationResult | None = None):
+        super().__init__(message)
+        self.result = result
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: it stopped between two steps; ``result`` holds the rows before."""
+
+    def __init__(self, message: str, result: SimulationResult | None = None):
+        super().__init__(message)
+        self.result = result
