@@ -129,7 +129,7 @@ class RealTimePacer:
     can only start after its deadline starts at once and counts as late.
     """
 
-    SPIN = 2e-4  # seconds of busy waiting before a deadline: sleep wakes up too late
+    SPIN = 1e-3  # busy-wait the last millisecond before a deadline: sleep wakes up too late
 
     def __init__(self, factor: float = 1.0):
         if not (math.isfinite(factor) and factor > 0.0):
