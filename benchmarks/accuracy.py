@@ -21,12 +21,13 @@ from phantom_cosim.interop import run_fmpy_ssp, run_libcosim
 from phantom_cosim.master import run_system
 from phantom_cosim.parameters import resolve_parameters
 from phantom_cosim.system import load_system
-from phantom_cosim.model import JointLimits, PhantomDynamics, RobotParameters, fkine, ikine
+from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters
 from phantom_cosim.reference import (LoopSetup, held_torque_reference, simulate_continuous,
                                      simulate_in_process)
 from phantom_cosim.single_fmu import SingleFmu
 
 L1, L2 = RobotParameters().l1, RobotParameters().l2
+ROBOT = PhantomRobot()
 
 
 def inverse_kinematics_round_trip(n=5000, seed=1):
@@ -34,13 +35,13 @@ def inverse_kinematics_round_trip(n=5000, seed=1):
     while count < n:
         q = rng.uniform(limits.q_min, limits.q_max)
         if limits.violation(q) is None and L1 * math.cos(q[1]) + L2 * math.sin(q[2]) > 1e-3:
-            worst = max(worst, float(np.max(np.abs(ikine(fkine(q, L1, L2), L1, L2) - q))))
+            worst = max(worst, float(np.max(np.abs(ROBOT.ikine(ROBOT.fkine(q)) - q))))
             count += 1
     print(f"IK(FK(q)) - q over {n} random reachable q: worst {worst:.2e} rad")
 
 
 def plant_settings(plant_fmu: Path):
-    dynamics = PhantomDynamics(RobotParameters())
+    robot = ROBOT
     q0 = np.array([0.1, 0.2, 0.3])
     print("\nplant FMU vs scipy DOP853 (rtol 1e-12), 1 s of a held sinusoidal torque:")
     print(f"{'step h (s)':>11} {'max_substep (s)':>16} {'RK4 steps/h':>12} {'max |q err| (rad)':>18} "
@@ -49,7 +50,7 @@ def plant_settings(plant_fmu: Path):
         n = round(1.0 / h)
         t = np.arange(n) * h
         torques = np.column_stack([0.05 * np.sin(3 * t), -0.0163 + 0.01 * np.sin(4 * t), -0.01 * np.cos(2 * t)])
-        reference = held_torque_reference(dynamics, q0, np.zeros(3), torques, h)[:, :3]
+        reference = held_torque_reference(robot, q0, np.zeros(3), torques, h)[:, :3]
         for max_substep in (2.5e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2):
             if max_substep > h:
                 continue

@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
-from phantom_cosim.sweep import Executor, make_cases, parse_variation, run_sweep
+from phantom_cosim.runs import Executor
+from phantom_cosim.sweep import make_cases, parse_variation, run_sweep
 
 
 def main():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from phantom_cosim.single_fmu import SingleFmu
-from phantom_cosim.model import PhantomDynamics, RobotParameters, pid
+from phantom_cosim.model import PhantomRobot, RobotParameters, pid
 
 L1, L2 = 0.215, 0.170
 KP, KI, KD = np.array([100.0, 200.0, 31.0]), np.array([25.0, 100.0, 14.5]), np.array([6.85, 4.0, 1.85])
@@ -23,7 +23,7 @@ def test_report_gains_are_the_defaults():
 
 
 def test_pure_controller_matches_hand_values():
-    law = pid.CartesianPid(PhantomDynamics(RobotParameters()))
+    law = pid.CartesianPid(PhantomRobot(RobotParameters()))
     force, tau = law.outputs(P_REF, V_REF, P, np.zeros(3), QD)
     assert force == pytest.approx([1.19045, -4.114, -0.00085], abs=1e-12)
     assert force == pytest.approx(FORCE, abs=1e-12)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from phantom_cosim.model import JointLimits, PhantomDynamics, RobotParameters
+from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters
 
-DYNAMICS = PhantomDynamics(RobotParameters())
+ROBOT = PhantomRobot(RobotParameters())
 LIMITS = JointLimits()
 
 
@@ -19,21 +19,21 @@ def random_states(seed, n):
 
 def test_mass_matrix_at_zero_matches_the_published_values():
     # docs/phantom-model.md: M(0) = diag(3.573e-3, 2.426e-3, 0.932e-3) kg.m2
-    assert np.allclose(DYNAMICS.inertia(np.zeros(3)), np.diag([3.573e-3, 2.426e-3, 0.932e-3]),
+    assert np.allclose(ROBOT.inertia(np.zeros(3)), np.diag([3.573e-3, 2.426e-3, 0.932e-3]),
                        rtol=0, atol=1e-6)
 
 
 def test_gravity_coefficients_match_the_published_values():
     # N2 = -0.01630 cos(q2), N3 = -0.07376 sin(q3) N.m
     q = np.array([0.3, 0.0, np.pi / 2])
-    assert DYNAMICS.gravload(q) == pytest.approx([0.0, -0.01630, -0.07376], abs=5e-6)
+    assert ROBOT.gravload(q) == pytest.approx([0.0, -0.01630, -0.07376], abs=5e-6)
 
 
 def test_mass_matrix_is_symmetric_positive_definite_over_the_workspace():
     q, _ = random_states(3, 2000)
     smallest = np.inf
     for qi in q:
-        m = DYNAMICS.inertia(qi)
+        m = ROBOT.inertia(qi)
         assert np.array_equal(m, m.T)
         smallest = min(smallest, np.linalg.eigvalsh(m)[0])
     # docs: smallest eigenvalue about 8.4e-4 kg.m2
@@ -44,8 +44,8 @@ def test_mass_matrix_derivative_minus_twice_coriolis_is_skew_symmetric():
     q, qd = random_states(4, 300)
     eps = 1e-6
     for qi, qdi in zip(q, qd):
-        m_dot = (DYNAMICS.inertia(qi + eps * qdi) - DYNAMICS.inertia(qi - eps * qdi)) / (2 * eps)
-        n = m_dot - 2 * DYNAMICS.coriolis(qi, qdi)
+        m_dot = (ROBOT.inertia(qi + eps * qdi) - ROBOT.inertia(qi - eps * qdi)) / (2 * eps)
+        n = m_dot - 2 * ROBOT.coriolis(qi, qdi)
         assert np.allclose(n + n.T, 0.0, atol=1e-9)
 
 
@@ -53,33 +53,33 @@ def test_gravity_is_the_gradient_of_the_potential():
     q, _ = random_states(5, 200)
     eps = 1e-6
     for qi in q:
-        gradient = [(DYNAMICS.potential_energy(qi + eps * e) - DYNAMICS.potential_energy(qi - eps * e))
+        gradient = [(ROBOT.potential_energy(qi + eps * e) - ROBOT.potential_energy(qi - eps * e))
                     / (2 * eps) for e in np.eye(3)]
-        assert np.allclose(gradient, DYNAMICS.gravload(qi), atol=1e-9)
+        assert np.allclose(gradient, ROBOT.gravload(qi), atol=1e-9)
 
 
 def test_closed_form_accel_equals_the_matrix_solution():
     q, qd = random_states(6, 500)
     tau = np.random.default_rng(7).uniform(-0.3, 0.3, size=(500, 3))
     for qi, qdi, ti in zip(q, qd, tau):
-        expected = np.linalg.solve(DYNAMICS.inertia(qi),
-                                   ti - DYNAMICS.coriolis(qi, qdi) @ qdi - DYNAMICS.gravload(qi))
-        assert np.allclose(DYNAMICS.accel(qi, qdi, ti), expected, rtol=1e-10, atol=1e-10)
+        expected = np.linalg.solve(ROBOT.inertia(qi),
+                                   ti - ROBOT.coriolis(qi, qdi) @ qdi - ROBOT.gravload(qi))
+        assert np.allclose(ROBOT.accel(qi, qdi, ti), expected, rtol=1e-10, atol=1e-10)
 
 
 def test_holding_torque_at_rest_is_the_gravity_load():
     q, _ = random_states(8, 200)
     for qi in q:
-        assert np.allclose(DYNAMICS.accel(qi, np.zeros(3), DYNAMICS.gravload(qi)), 0.0, atol=1e-12)
+        assert np.allclose(ROBOT.accel(qi, np.zeros(3), ROBOT.gravload(qi)), 0.0, atol=1e-12)
 
 
 def test_unforced_frictionless_arm_conserves_energy():
     def energy(x):
         q, qd = x[:3], x[3:]
-        return 0.5 * qd @ DYNAMICS.inertia(q) @ qd + DYNAMICS.potential_energy(q)
+        return 0.5 * qd @ ROBOT.inertia(q) @ qd + ROBOT.potential_energy(q)
 
     x0 = np.array([0.2, 0.1, 0.4, 1.0, -0.5, 0.8])
-    solution = solve_ivp(lambda t, x: np.concatenate([x[3:], DYNAMICS.accel(x[:3], x[3:], np.zeros(3))]),
+    solution = solve_ivp(lambda t, x: np.concatenate([x[3:], ROBOT.accel(x[:3], x[3:], np.zeros(3))]),
                          (0.0, 2.0), x0, method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
     energies = [energy(solution.sol(t)) for t in np.linspace(0.0, 2.0, 201)]
     swing = np.ptp(solution.y[:3], axis=1)
@@ -89,5 +89,18 @@ def test_unforced_frictionless_arm_conserves_energy():
 
 def test_arm_is_over_counterbalanced():
     # docs: with zero torque q2 and q3 drift positive from the zero pose.
-    accel = DYNAMICS.accel(np.array([0.0, 0.0, 0.3]), np.zeros(3), np.zeros(3))
+    accel = ROBOT.accel(np.array([0.0, 0.0, 0.3]), np.zeros(3), np.zeros(3))
     assert accel[1] > 0 and accel[2] > 0
+
+
+def test_k_states_at_once_give_what_each_gives_alone():
+    q, qd = random_states(11, 40)
+    tau = np.random.default_rng(12).uniform(-0.3, 0.3, size=(40, 3))
+    batches = (ROBOT.inertia(q), ROBOT.coriolis(q, qd), ROBOT.gravload(q), ROBOT.accel(q, qd, tau),
+               ROBOT.potential_energy(q))
+    assert [b.shape for b in batches] == [(40, 3, 3), (40, 3, 3), (40, 3), (40, 3), (40,)]
+    for k in range(40):
+        alone = (ROBOT.inertia(q[k]), ROBOT.coriolis(q[k], qd[k]), ROBOT.gravload(q[k]),
+                 ROBOT.accel(q[k], qd[k], tau[k]), ROBOT.potential_energy(q[k]))
+        for batch, single in zip(batches, alone):
+            assert np.allclose(batch[k], single, rtol=1e-13, atol=1e-15)

@@ -23,7 +23,7 @@ from phantom_cosim.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.results import SimulationError, SimulationInterrupted
 from phantom_cosim.system import load_system
 from phantom_cosim.metrics import compute_metrics
-from phantom_cosim.model import ParameterError, PhantomDynamics, RobotParameters
+from phantom_cosim.model import ParameterError, PhantomRobot, RobotParameters
 from phantom_cosim.scenario import ScenarioError, check_task
 
 
@@ -90,8 +90,8 @@ def test_indefinite_mass_matrix_is_refused():
     # parameter set that skipped the range checks (here a negative inertia) is caught.
     params = RobotParameters(Ibexx=-5e-3)
     with pytest.raises(ParameterError, match="mass matrix indefinite: M22 = "):
-        PhantomDynamics(params).check_positive_definite("plant")
-    PhantomDynamics(RobotParameters()).check_positive_definite("plant")
+        PhantomRobot(params).check_positive_definite("plant")
+    PhantomRobot(RobotParameters()).check_positive_definite("plant")
 
 
 def test_parameters_carry_their_range_in_the_model_description(fmus):

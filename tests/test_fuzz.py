@@ -43,8 +43,8 @@ def run_case(system, case_overrides, waypoints):
     """What `phantom-cosim run --param ... --waypoints ...` does, on a 0.05 s run."""
     resolved = resolve_parameters(system, case_overrides)
     if waypoints is not None:
-        _, speed, l1, l2, limits = task_of(system, resolved)
-        resolved = resolve_parameters(system, waypoint_parameters(waypoints, speed, l1, l2, limits) | case_overrides)
+        _, speed, robot, limits = task_of(system, resolved)
+        resolved = resolve_parameters(system, waypoint_parameters(waypoints, speed, robot, limits) | case_overrides)
     check_task(system, resolved)
     return run_system(system, resolved, stop_time=0.05)
 

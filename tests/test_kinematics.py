@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from phantom_cosim.model import JointLimits, RobotParameters, UnreachableError, fkine, ikine, jacob0
+from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters, UnreachableError
 
+ROBOT = PhantomRobot()
 L1, L2 = RobotParameters().l1, RobotParameters().l2
 LIMITS = JointLimits()
 
@@ -23,19 +24,19 @@ def random_joint_angles(rng, n):
 
 
 def test_tip_is_at_the_origin_in_the_zero_pose():
-    assert np.array_equal(fkine([0.0, 0.0, 0.0], L1, L2), np.zeros(3))
+    assert np.array_equal(ROBOT.fkine([0.0, 0.0, 0.0]), np.zeros(3))
 
 
 def test_zero_pose_geometry():
     # q = 0: upper arm along -z from the shoulder, forearm straight down: the shoulder sits at
     # (0, l2, -l1); rotating q2 by +90 deg lifts the elbow to y = l2 + l1 with z = -l1.
-    p = fkine([0.0, math.pi / 2, 0.0], L1, L2)
+    p = ROBOT.fkine([0.0, math.pi / 2, 0.0])
     assert p == pytest.approx([0.0, L1, -L1], abs=1e-15)
 
 
 def test_inverse_kinematics_round_trip():
     q = random_joint_angles(np.random.default_rng(1), 5000)
-    worst = max(np.max(np.abs(ikine(fkine(qi, L1, L2), L1, L2) - qi)) for qi in q)
+    worst = max(np.max(np.abs(ROBOT.ikine(ROBOT.fkine(qi)) - qi)) for qi in q)
     assert worst < 1e-9
 
 
@@ -44,8 +45,8 @@ def test_jacobian_matches_central_differences():
     eps = 1e-6
     for q in random_joint_angles(rng, 200):
         numeric = np.column_stack([
-            (fkine(q + eps * e, L1, L2) - fkine(q - eps * e, L1, L2)) / (2 * eps) for e in np.eye(3)])
-        assert np.allclose(jacob0(q, L1, L2), numeric, atol=1e-9, rtol=0)
+            (ROBOT.fkine(q + eps * e) - ROBOT.fkine(q - eps * e)) / (2 * eps) for e in np.eye(3)])
+        assert np.allclose(ROBOT.jacob0(q), numeric, atol=1e-9, rtol=0)
 
 
 @pytest.mark.parametrize("point, reason", [
@@ -57,19 +58,29 @@ def test_jacobian_matches_central_differences():
 ])
 def test_unreachable_points_are_rejected_with_the_reason(point, reason):
     with pytest.raises(UnreachableError, match=reason) as caught:
-        ikine(point, L1, L2)
+        ROBOT.ikine(point)
     assert caught.value.p == pytest.approx(point, nan_ok=True)
 
 
 def test_point_beyond_the_joint_limits_names_the_limit():
     # Geometrically reachable, but q3 - q2 = 1.3 rad breaks the parallelogram limit 0.95 rad.
-    point = fkine([0.0, 0.3, 1.6], L1, L2)
+    point = ROBOT.fkine([0.0, 0.3, 1.6])
     with pytest.raises(UnreachableError, match=r"parallelogram angle q\[3\] - q\[2\] = 1.3000"):
-        ikine(point, L1, L2)
-    assert ikine(point, L1, L2, limits=None) == pytest.approx([0.0, 0.3, 1.6], abs=1e-12)
+        ROBOT.ikine(point)
+    assert ROBOT.ikine(point, limits=None) == pytest.approx([0.0, 0.3, 1.6], abs=1e-12)
 
 
 def test_single_joint_limit_is_named():
-    point = fkine([0.0, -1.2, -0.39], L1, L2)
+    point = ROBOT.fkine([0.0, -1.2, -0.39])
     with pytest.raises(UnreachableError, match=r"joint q\[2\] = -1.2000 rad is outside its limits \[-1.07, 1.97\]"):
-        ikine(point, L1, L2)
+        ROBOT.ikine(point)
+
+
+def test_k_configurations_at_once_give_what_each_gives_alone():
+    q = random_joint_angles(np.random.default_rng(7), 50)
+    p = ROBOT.fkine(q)
+    assert p.shape == (50, 3) and ROBOT.jacob0(q).shape == (50, 3, 3)
+    for qi, pi, ji in zip(q, p, ROBOT.jacob0(q)):
+        assert np.allclose(pi, ROBOT.fkine(qi), rtol=0, atol=1e-15)
+        assert np.allclose(ji, ROBOT.jacob0(qi), rtol=0, atol=1e-15)
+    assert np.allclose(ROBOT.ikine(p), q, rtol=0, atol=1e-10)

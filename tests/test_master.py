@@ -9,7 +9,9 @@ from phantom_cosim.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.results import SimulationError
 from phantom_cosim.system import SystemDescriptionError, load_system
 from phantom_cosim.metrics import compute_metrics
-from phantom_cosim.model import jacob0
+from phantom_cosim.model import PhantomRobot
+
+ROBOT = PhantomRobot()
 from phantom_cosim.reference import LoopSetup, simulate_continuous, simulate_in_process
 
 # The report (MECH 544 Project III, section 3): mean of p_des - p, and completion time.
@@ -69,7 +71,7 @@ def test_controller_acts_on_the_state_at_t_without_extra_delay(default_run):
     # Every row's F is the PID of that same row's signals: no one-step lag in between.
     q, qd = default_run.vector("plant.q"), default_run.vector("plant.qd")
     e = default_run.vector("planner.p_ref") - default_run.vector("plant.p")
-    rate = default_run.vector("planner.v_ref") - np.array([jacob0(qi, 0.215, 0.170) @ v for qi, v in zip(q, qd)])
+    rate = default_run.vector("planner.v_ref") - np.einsum("kij,kj->ki", ROBOT.jacob0(q), qd)
     integral = np.vstack([np.zeros(3), np.cumsum(e[:-1] * 1e-3, axis=0)])
     expected = np.array([100.0, 200.0, 31.0]) * e + np.array([25.0, 100.0, 14.5]) * integral + kd * rate
     assert np.max(np.abs(default_run.vector("controller.F") - expected)) < 1e-12

@@ -20,7 +20,7 @@ from helpers import MINIMAL_ENVIRONMENT
 from phantom_cosim.fmu_binary import fmi2_headers
 from phantom_cosim.parameters import resolve_parameters
 from phantom_cosim.system import load_system
-from phantom_cosim.model import ROBOT_PARAMETERS, ikine
+from phantom_cosim.model import PhantomRobot
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
 VALGRIND = shutil.which("valgrind")
@@ -137,8 +137,7 @@ def test_outputs_read_in_initialization_mode_are_those_of_the_start(host, system
     speed = 0.08
     waypoints = [(("planner", f"waypoints[{row},{axis + 1}]"), point[axis])
                  for row, point in ((1, first), (2, second)) for axis in range(3)]
-    l1, l2 = ROBOT_PARAMETERS["l1"][0], ROBOT_PARAMETERS["l2"][0]
-    q_start = ikine(first, l1, l2) + np.array([0.01, -0.02, 0.015])  # the tip off the first waypoint
+    q_start = PhantomRobot().ikine(first) + np.array([0.01, -0.02, 0.015])  # the tip off the first waypoint
     completed, rows = run_host(host, write_config(
         system, fmus, tmp_path, "file:///", params=waypoints + [(("planner", "speed"), speed)],
         init_params=[(("plant", f"q_start[{i + 1}]"), q_start[i]) for i in range(3)]), 1)

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from phantom_cosim.single_fmu import SingleFmu
-from phantom_cosim.model import PhantomDynamics, RobotParameters, fkine
+from phantom_cosim.model import PhantomRobot, RobotParameters
 from phantom_cosim.reference import held_torque_reference
 
-DYNAMICS = PhantomDynamics(RobotParameters())
+ROBOT = PhantomRobot(RobotParameters())
 Q_START = np.array([0.1, 0.2, 0.3])
 # 1e-8 rad is 2 nm at the tip, far below anything the closed loop resolves; RK4 with
 # 1 ms sub-steps is expected around 1e-10 rad on this 1 s history (error ~ dt^4).
@@ -24,7 +24,7 @@ def torques(h, n_steps):
 
 def reference_solution(h, n_steps):
     """Angles at each communication point from scipy (DOP853, rtol 1e-12), torque held per step."""
-    return held_torque_reference(DYNAMICS, Q_START, np.zeros(3), torques(h, n_steps), h)[:, :3]
+    return held_torque_reference(ROBOT, Q_START, np.zeros(3), torques(h, n_steps), h)[:, :3]
 
 
 def simulate_plant(path, h, n_steps, **parameters):
@@ -48,7 +48,7 @@ def test_plant_follows_the_reference_for_any_communication_step(fmus, h):
     assert np.ptp(reference, axis=0).max() > 0.1, "the history must move the arm"
     assert np.max(np.abs(angles - reference)) < TOLERANCE_RAD
     for q, p in zip(angles, tips):
-        assert np.allclose(p, fkine(q, DYNAMICS.params.l1, DYNAMICS.params.l2), rtol=0, atol=1e-15)
+        assert np.allclose(p, ROBOT.fkine(q), rtol=0, atol=1e-15)
 
 
 def test_coarse_substeps_are_measurably_worse(fmus):
@@ -63,7 +63,8 @@ def test_start_state_and_parameters_take_effect(fmus):
     fmu = SingleFmu(fmus["plant"], start)
     assert fmu.get_vector("q") == pytest.approx([0.0, 0.4, 0.0])
     assert fmu.get_vector("qd") == pytest.approx([0.0, 0.0, 0.5])
-    assert fmu.get_vector("p") == pytest.approx(fkine([0.0, 0.4, 0.0], 0.2, 0.17))
+    short_arm = PhantomRobot(RobotParameters(l1=0.2, l2=0.17))
+    assert fmu.get_vector("p") == pytest.approx(short_arm.fkine([0.0, 0.4, 0.0]))
     fmu.close()
 
 

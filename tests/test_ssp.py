@@ -8,7 +8,7 @@ import pytest
 from fmpy.ssp.ssd import read_ssd, read_ssv
 
 from phantom_cosim.build import SSP_SOURCE_DIR
-from phantom_cosim.model import LinePath, ikine
+from phantom_cosim.model import LinePath, PhantomRobot, RobotParameters
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}
@@ -85,10 +85,11 @@ def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on
     assert 4 <= n <= 5  # 3-4 segments
     path = LinePath(waypoints, float(planner["speed"]))
     assert 1.8 <= path.end_time <= 2.2
+    robot = PhantomRobot(RobotParameters(l1=PUBLISHED["l1"], l2=PUBLISHED["l2"]))
     for t in np.linspace(0.0, path.end_time, 200):
-        ikine(path.sample(t).p, PUBLISHED["l1"], PUBLISHED["l2"])  # raises if unreachable
+        robot.ikine(path.sample(t).p)  # raises if unreachable
     q_start = [float(plant[f"q_start[{i}]"]) for i in (1, 2, 3)]
-    assert q_start == pytest.approx(ikine(waypoints[0], PUBLISHED["l1"], PUBLISHED["l2"]), abs=1e-12)
+    assert q_start == pytest.approx(robot.ikine(waypoints[0]), abs=1e-12)
     assert all(float(plant[f"qd_start[{i}]"]) == 0.0 for i in (1, 2, 3))
     stop = float(SSD.find("ssd:DefaultExperiment", NS).get("stopTime"))
     assert stop >= path.end_time + 0.5  # room to settle

@@ -9,8 +9,8 @@ import pytest
 
 from helpers import COMMAND
 from phantom_cosim.model import CONTINUOUS_TORQUE
-from phantom_cosim.sweep import (Executor, SweepSpecError, make_cases, parse_variation, read_table,
-                                 run_sweep)
+from phantom_cosim.runs import Executor
+from phantom_cosim.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
 from phantom_cosim.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
 
 STOP = 2.3

@@ -3,7 +3,7 @@
 import numpy as np
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomDynamics, pid
+from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomRobot, pid
 
 # The constants that J(q) and N(q) depend on.
 CONTROLLER_ROBOT_PARAMETERS = ("l1", "l2", "l3", "l5", "l6", "ma", "mc", "mbe", "mdf", "g")
@@ -69,8 +69,8 @@ class CartesianPid(BlockSlave):
         self._stale = True
 
     def initial_outputs(self):
-        dynamics = PhantomDynamics(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
-        self.law = pid.CartesianPid(dynamics, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
+        robot = PhantomRobot(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
+        self.law = pid.CartesianPid(robot, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
         self._stale = True
     def do_step(self, current_time, step_size):
         bad = self.non_finite_input(self.input_names)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, MIN_SUBSTEP, ROBOT_PARAMETERS,
-                                 JointLimits, PhantomDynamics, check_value, fkine, ikine, integrate_held_torque)
+from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, MIN_SUBSTEP,
+                                 JointLimits, PhantomRobot, RobotParameters, check_value, integrate_held_torque)
 
 
 class PhantomPlant(BlockSlave):
@@ -28,7 +28,7 @@ class PhantomPlant(BlockSlave):
         self.p = np.zeros(3)
         # At rest on the default task's first waypoint: the three FMUs with their defaults
         # form the default loop.
-        self.q_start = ikine(DEFAULT_WAYPOINTS[0], ROBOT_PARAMETERS["l1"][0], ROBOT_PARAMETERS["l2"][0])
+        self.q_start = PhantomRobot().ikine(DEFAULT_WAYPOINTS[0])
         self.qd_start = np.zeros(3)
         self.max_substep = 1e-3
         self.q_min = np.array(limits.q_min)
@@ -55,7 +55,7 @@ class PhantomPlant(BlockSlave):
         self.add_real_vector("tau_max", PARAMETER, "actuator torque limit (continuous)", "N.m", minimum=0.0)
         self.add_boolean("saturate_torque", PARAMETER, "clip the applied torque to +-tau_max")
         self.add_robot_parameters()
-        self.dynamics = None
+        self.robot = None
         self.limits = None
         self.outside_joint_limits = False
         self.over_torque = [False, False, False]
@@ -63,7 +63,7 @@ class PhantomPlant(BlockSlave):
     def initial_outputs(self):
         self.q = np.array(self.q_start, dtype=float)
         self.qd = np.array(self.qd_start, dtype=float)
-        self.p = fkine(self.q, self.l1, self.l2)
+        self.p = PhantomRobot(RobotParameters(l1=self.l1, l2=self.l2)).fkine(self.q)
 
     def start(self):
         params = self.robot_parameters()
@@ -78,8 +78,8 @@ class PhantomPlant(BlockSlave):
                         lower_inclusive=False, unit="rad")
         check_value(self.instance_name, "q3_minus_q2_max", self.q3_minus_q2_max, self.q3_minus_q2_min,
                     math.inf, lower_inclusive=False, unit="rad")
-        self.dynamics = PhantomDynamics(params)
-        self.dynamics.check_positive_definite(self.instance_name)
+        self.robot = PhantomRobot(params)
+        self.robot.check_positive_definite(self.instance_name)
         self.limits = JointLimits(tuple(self.q_min), tuple(self.q_max), self.q3_minus_q2_min,
                                   self.q3_minus_q2_max)
         self.initial_outputs()
@@ -99,9 +99,9 @@ class PhantomPlant(BlockSlave):
             self.over_torque[i] = over
         if self.saturate_torque:
             tau = np.clip(tau, -self.tau_max, self.tau_max)
-        self.q, self.qd = integrate_held_torque(self.dynamics, self.q, self.qd, tau,
+        self.q, self.qd = integrate_held_torque(self.robot, self.q, self.qd, tau,
                                                 step_size, self.max_substep)
-        self.p = fkine(self.q, self.dynamics.params.l1, self.dynamics.params.l2)
+        self.p = self.robot.fkine(self.q)
         self._check_joint_limits(current_time + step_size)
         return True
 

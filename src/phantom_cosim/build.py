@@ -23,7 +23,7 @@ DEFAULT_BUILD_DIR = REPOSITORY_DIR / "build"
 SSP_NAME = "PhantomCosim.ssp"
 
 # The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).
-BUNDLED_FILES = ("__init__.py", "fmi_slave.py", "model")
+BUNDLED_FILES = ("__init__.py", "fmi_slave.py", "naming.py", "model")
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,7 @@ def _sources() -> list[Path]:
     files = [path for root in (PACKAGE_DIR / "model", PACKAGE_DIR / "binary", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
              for path in root.rglob("*") if path.is_file() and "__pycache__" not in path.parts]
     return files + [PACKAGE_DIR / name
-                    for name in ("__init__.py", "fmi_slave.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
+                    for name in ("__init__.py", "fmi_slave.py", "naming.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
 
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:

@@ -86,7 +86,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _executor(args):
-    from .sweep import Executor
+    from .runs import Executor
 
     return Executor(workers=args.workers, scheduler=args.scheduler)
 

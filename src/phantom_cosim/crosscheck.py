@@ -14,11 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from .build import BLOCKS, Block
-from .model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath,
-                    PhantomDynamics, RobotParameters, fkine, ikine, jacob0)
+from .model import DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath, PhantomRobot
+from .naming import element_names
 from .reference import held_torque_reference
 
-AXES = (1, 2, 3)
 # Comparison tolerance written to the .opt files: |fmu - ref| <= RelTol * (|ref| + scale), with
 # scale the column's largest magnitude, so that columns crossing zero are compared sensibly.
 REL_TOL = {"PhantomPlant": 1e-6, "CartesianPid": 1e-9, "LinePlanner": 1e-9}
@@ -28,26 +27,22 @@ def cross_check_dir(block: Block) -> Path:
     return block.script.parent / "cross-check"
 
 
-def _vector(name: str) -> list[str]:
-    return [f"{name}[{i}]" for i in AXES]
-
-
 def _plant_reference():
     # Open loop from the plant's default start (at rest on the default task's first waypoint):
     # small torques around the gravity load there, short enough to stay inside the joint
     # limits (the arm is over-counterbalanced and drifts otherwise).
     h, stop = 1e-3, 0.5
     t = np.arange(round(stop / h) + 1) * h
-    dynamics = PhantomDynamics(RobotParameters())
-    q_start = ikine(DEFAULT_WAYPOINTS[0], dynamics.params.l1, dynamics.params.l2)
-    hold = dynamics.gravload(q_start)
+    robot = PhantomRobot()
+    q_start = robot.ikine(DEFAULT_WAYPOINTS[0])
+    hold = robot.gravload(q_start)
     tau = hold + np.column_stack([0.02 * np.sin(4 * t), 0.005 * np.cos(3 * t), -0.003 * np.sin(2 * t)])
-    states = held_torque_reference(dynamics, q_start, np.zeros(3), tau[:-1], h)
+    states = held_torque_reference(robot, q_start, np.zeros(3), tau[:-1], h)
     q, qd = states[:, :3], states[:, 3:]
-    p = np.array([fkine(qi, dynamics.params.l1, dynamics.params.l2) for qi in q])
-    inputs = {"time": t, **dict(zip(_vector("tau"), tau.T))}
-    outputs = {"time": t, **dict(zip(_vector("q"), q.T)), **dict(zip(_vector("qd"), qd.T)),
-               **dict(zip(_vector("p"), p.T))}
+    p = robot.fkine(q)
+    inputs = {"time": t, **dict(zip(element_names("tau"), tau.T))}
+    outputs = {"time": t, **dict(zip(element_names("q"), q.T)), **dict(zip(element_names("qd"), qd.T)),
+               **dict(zip(element_names("p"), p.T))}
     return inputs, outputs, h, stop
 
 
@@ -58,17 +53,18 @@ def _controller_reference():
     v_ref = np.column_stack([0.05 * np.cos(5 * t), 0.005 + 0 * t, -0.06 * np.sin(3 * t)])
     q = np.column_stack([0.1 * np.sin(2 * t), 0.05 + 0.1 * t, 0.3 - 0.05 * t])
     qd = np.column_stack([0.2 * np.cos(2 * t), 0.1 + 0 * t, -0.05 + 0 * t])
-    params = RobotParameters()
-    p = np.array([fkine(qi, params.l1, params.l2) for qi in q]) + 0.001
+    robot = PhantomRobot()
+    p = robot.fkine(q) + 0.001
     error = p_ref - p
     integral = np.vstack([np.zeros(3), np.cumsum(error[:-1] * h, axis=0)])
-    rate = v_ref - np.array([jacob0(qi, params.l1, params.l2) @ vi for qi, vi in zip(q, qd)])
+    jacobian = robot.jacob0(q)
+    rate = v_ref - np.einsum("kij,kj->ki", jacobian, qd)
     force = np.array(REPORT_KP) * error + np.array(REPORT_KI) * integral + np.array(REPORT_KD) * rate
-    tau = np.array([jacob0(qi, params.l1, params.l2).T @ fi for qi, fi in zip(q, force)])
+    tau = np.einsum("kji,kj->ki", jacobian, force)  # J^T F
     inputs = {"time": t}
     for name, values in (("p_ref", p_ref), ("v_ref", v_ref), ("p", p), ("q", q), ("qd", qd)):
-        inputs.update(zip(_vector(name), values.T))
-    outputs = {"time": t, **dict(zip(_vector("F"), force.T)), **dict(zip(_vector("tau"), tau.T))}
+        inputs.update(zip(element_names(name), values.T))
+    outputs = {"time": t, **dict(zip(element_names("F"), force.T)), **dict(zip(element_names("tau"), tau.T))}
     return inputs, outputs, h, stop
 
 
@@ -78,8 +74,8 @@ def _planner_reference():
     path = LinePath(DEFAULT_WAYPOINTS, DEFAULT_SPEED)
     samples = [path.sample(ti) for ti in t]
     outputs = {"time": t,
-               **dict(zip(_vector("p_ref"), np.array([s.p for s in samples]).T)),
-               **dict(zip(_vector("v_ref"), np.array([s.v for s in samples]).T)),
+               **dict(zip(element_names("p_ref"), np.array([s.p for s in samples]).T)),
+               **dict(zip(element_names("v_ref"), np.array([s.v for s in samples]).T)),
                "segment": np.array([s.segment for s in samples], dtype=float),
                "done": np.array([s.done for s in samples], dtype=float)}
     return None, outputs, h, stop

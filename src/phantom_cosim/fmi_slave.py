@@ -16,6 +16,7 @@ from pythonfmu.enums import Fmi2Status
 
 from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, allowed_range
 from phantom_cosim.model.planner import DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME
+from phantom_cosim.naming import element_name
 
 # Unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes).
 UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
@@ -109,7 +110,7 @@ class BlockSlave(Fmi2Slave):
         """Reals ``name[1]``..``name[n]`` over the numpy vector in attribute ``name``."""
         for i in range(len(getattr(self, name))):
             self._register(
-                Real(f"{name}[{i + 1}]", causality=causality,
+                Real(element_name(name, i + 1), causality=causality,
                      description=f"{description}, element {i + 1}",
                      variability=self._variability(causality),
                      getter=lambda i=i: float(getattr(self, name)[i]),
@@ -123,7 +124,7 @@ class BlockSlave(Fmi2Slave):
         for i in range(rows):
             for j in range(columns):
                 self._register(
-                    Real(f"{name}[{i + 1},{j + 1}]", causality=causality,
+                    Real(element_name(name, i + 1, j + 1), causality=causality,
                          description=f"{description}, row {i + 1}, column {j + 1}",
                          variability=self._variability(causality),
                          getter=lambda i=i, j=j: float(getattr(self, name)[i, j]),
@@ -198,7 +199,7 @@ class BlockSlave(Fmi2Slave):
             values = getattr(self, name)
             bad = np.flatnonzero(~np.isfinite(values))
             if len(bad):
-                return f"{name}[{bad[0] + 1}] = {float(values[bad[0]])!r}"
+                return f"{element_name(name, int(bad[0]) + 1)} = {float(values[bad[0]])!r}"
         return None
 
     def discard(self, message: str) -> bool:

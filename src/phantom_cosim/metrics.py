@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import CONTINUOUS_TORQUE, JointLimits
-from .scenario import joint_limits, vector
+from .parameters import joint_limits, parameter_vector
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
@@ -15,7 +15,7 @@ def plant_limits(result) -> tuple[JointLimits, np.ndarray]:
     plant = result.parameters.get("plant", {})
     if "q_min[1]" not in plant:
         return JointLimits(), np.array(CONTINUOUS_TORQUE)
-    return joint_limits(plant), vector(plant, "tau_max")
+    return joint_limits(plant), parameter_vector(plant, "tau_max")
 
 
 def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:

@@ -8,11 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import parameter_values
+from .parameters import parameter_values, parameter_vector, robot_parameters, waypoint_table
 from .system import System
-from .model import (ROBOT_PARAMETERS, CartesianPid, LinePath, PhantomDynamics, RobotParameters,
-                    fkine, integrate_held_torque)
-from .scenario import vector, waypoint_table
+from .model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
 
 
 @dataclass
@@ -20,10 +18,10 @@ class LoopSetup:
     """The blocks of the loop built from the parameter values an .ssp run would use."""
 
     path: LinePath
-    controller_dynamics: PhantomDynamics
+    controller_robot: PhantomRobot
     gains: tuple[np.ndarray, np.ndarray, np.ndarray]
     gravity_compensation: bool
-    plant_dynamics: PhantomDynamics
+    plant_robot: PhantomRobot
     q_start: np.ndarray
     qd_start: np.ndarray
     max_substep: float
@@ -33,22 +31,19 @@ class LoopSetup:
         everything = parameter_values(system, values)
         planner, controller, plant = everything["planner"], everything["controller"], everything["plant"]
 
-        def robot(parameters):
-            return RobotParameters(**{n: parameters[n] for n in ROBOT_PARAMETERS if n in parameters})
-
         return cls(
             path=LinePath(waypoint_table(planner), planner["speed"]),
-            controller_dynamics=PhantomDynamics(robot(controller)),
-            gains=(vector(controller, "Kp"), vector(controller, "Ki"), vector(controller, "Kd")),
+            controller_robot=PhantomRobot(robot_parameters(controller)),
+            gains=tuple(parameter_vector(controller, gain) for gain in ("Kp", "Ki", "Kd")),
             gravity_compensation=bool(controller["gravity_compensation"]),
-            plant_dynamics=PhantomDynamics(robot(plant)),
-            q_start=vector(plant, "q_start"),
-            qd_start=vector(plant, "qd_start"),
+            plant_robot=PhantomRobot(robot_parameters(plant)),
+            q_start=parameter_vector(plant, "q_start"),
+            qd_start=parameter_vector(plant, "qd_start"),
             max_substep=plant["max_substep"],
         )
 
     def controller(self) -> CartesianPid:
-        return CartesianPid(self.controller_dynamics, *self.gains, self.gravity_compensation)
+        return CartesianPid(self.controller_robot, *self.gains, self.gravity_compensation)
 
 
 def simulate_in_process(setup: LoopSetup, times: np.ndarray, on_step=None) -> dict[str, np.ndarray]:
@@ -57,13 +52,13 @@ def simulate_in_process(setup: LoopSetup, times: np.ndarray, on_step=None) -> di
     ``on_step``, when given, is called after every step (the benchmark times steps with it).
     """
     law = setup.controller()
-    plant = setup.plant_dynamics
+    plant = setup.plant_robot
     q, qd = setup.q_start.copy(), setup.qd_start.copy()
     start = times[0]
     rows = {name: np.empty((len(times), 3)) for name in ("p_ref", "v_ref", "p", "q", "qd", "F", "tau")}
     for k, t in enumerate(times):
         reference = setup.path.sample(t - start)
-        p = fkine(q, plant.params.l1, plant.params.l2)
+        p = plant.fkine(q)
         force, tau = law.outputs(reference.p, reference.v, p, q, qd)
         for name, value in (("p_ref", reference.p), ("v_ref", reference.v), ("p", p), ("q", q),
                             ("qd", qd), ("F", force), ("tau", tau)):
@@ -87,14 +82,14 @@ def simulate_continuous(setup: LoopSetup, times: np.ndarray, rtol: float = 1e-10
     from scipy.integrate import solve_ivp
 
     law = setup.controller()
-    plant = setup.plant_dynamics
+    plant = setup.plant_robot
     start = times[0]
 
     def rhs(t, x):
         # The integral is part of the state here; the law reads it from its attribute.
         q, qd, law.integral = x[:3], x[3:6], x[6:]
         reference = setup.path.sample(t - start)
-        p = fkine(q, plant.params.l1, plant.params.l2)
+        p = plant.fkine(q)
         _, tau = law.outputs(reference.p, reference.v, p, q, qd)
         return np.concatenate([qd, plant.accel(q, qd, tau), reference.p - p])
 
@@ -112,13 +107,13 @@ def simulate_continuous(setup: LoopSetup, times: np.ndarray, rtol: float = 1e-10
     return {
         "q": q,
         "qd": states[:, 3:6],
-        "p": np.array([fkine(qi, plant.params.l1, plant.params.l2) for qi in q]),
+        "p": plant.fkine(q),
         "p_ref": np.array([setup.path.sample(t - start).p for t in times]),
     }
 
 
 
-def held_torque_reference(dynamics: PhantomDynamics, q_start, qd_start, torques: np.ndarray, h: float,
+def held_torque_reference(robot: PhantomRobot, q_start, qd_start, torques: np.ndarray, h: float,
                           rtol: float = 1e-12, atol: float = 1e-13) -> np.ndarray:
     """States (q, qd) at each communication point under torques[k] held over step k, by DOP853.
 
@@ -132,8 +127,7 @@ def held_torque_reference(dynamics: PhantomDynamics, q_start, qd_start, torques:
     for k, tau in enumerate(torques):
         def rhs(t, x, tau=tau):
             q, qd = x[:3], x[3:]
-            qdd = np.linalg.solve(dynamics.inertia(q),
-                                  tau - dynamics.coriolis(q, qd) @ qd - dynamics.gravload(q))
+            qdd = np.linalg.solve(robot.inertia(q), tau - robot.coriolis(q, qd) @ qd - robot.gravload(q))
             return np.concatenate([qd, qdd])
 
         x = solve_ivp(rhs, (k * h, (k + 1) * h), x, method="DOP853", rtol=rtol, atol=atol).y[:, -1]

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .naming import element_names
+
 
 @dataclass
 class SimulationResult:
@@ -40,7 +42,7 @@ class SimulationResult:
 
     def vector(self, name: str, n: int = 3) -> np.ndarray:
         """Columns ``name[1]``..``name[n]`` as an (rows, n) array."""
-        return np.column_stack([self[f"{name}[{i + 1}]"] for i in range(n)])
+        return np.column_stack([self[element] for element in element_names(name, n)])
 
     def write_csv(self, path) -> None:
         formats = ["%.17g" if t == "Real" else "%d" for t in self.types]

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, TrajectoryError, UnreachableError, ikine
+from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
+from .naming import element_name
+from .parameters import joint_limits, parameter_values, resolve_parameters, robot_parameters, waypoint_table
 
 SAMPLES_PER_SEGMENT = 50
 
@@ -30,7 +32,7 @@ def parse_waypoints(text: str) -> list[tuple[float, float, float]]:
     return points
 
 
-def check_reachable(waypoints, l1: float, l2: float, limits: JointLimits = JointLimits()) -> None:
+def check_reachable(waypoints, robot: PhantomRobot, limits: JointLimits = JointLimits()) -> None:
     """Raise ScenarioError unless every waypoint, and points along every segment, is reachable.
 
     The error names the waypoint (or segment), its coordinates and the reason.
@@ -38,21 +40,21 @@ def check_reachable(waypoints, l1: float, l2: float, limits: JointLimits = Joint
     points = np.array(waypoints, dtype=float)
     for index, point in enumerate(points, start=1):
         try:
-            ikine(point, l1, l2, limits)
+            robot.ikine(point, limits)
         except UnreachableError as error:
             raise ScenarioError(f"waypoint {index} {error}") from None
     for index in range(len(points) - 1):
         for fraction in np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT + 1)[1:-1]:
             point = points[index] + fraction * (points[index + 1] - points[index])
             try:
-                ikine(point, l1, l2, limits)
+                robot.ikine(point, limits)
             except UnreachableError as error:
                 raise ScenarioError(
                     f"segment {index + 1} (waypoint {index + 1} to {index + 2}) passes through an "
                     f"unreachable {error}") from None
 
 
-def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
+def waypoint_parameters(waypoints, speed: float, robot: PhantomRobot,
                         limits: JointLimits = JointLimits()) -> dict[str, object]:
     """Planner table, speed and a plant start at rest at the IK of the first waypoint."""
     points = np.array(waypoints, dtype=float)
@@ -62,66 +64,47 @@ def waypoint_parameters(waypoints, speed: float, l1: float, l2: float,
         LinePath(points, speed)
     except TrajectoryError as error:
         raise ScenarioError(str(error)) from None
-    check_reachable(points, l1, l2, limits)
-    q_start = ikine(points[0], l1, l2, limits)
+    check_reachable(points, robot, limits)
+    q_start = robot.ikine(points[0], limits)
     overrides: dict[str, object] = {"planner.n_waypoints": len(points), "planner.speed": float(speed)}
     for i, point in enumerate(points):
         for j, value in enumerate(point):
-            overrides[f"planner.waypoints[{i + 1},{j + 1}]"] = float(value)
+            overrides["planner." + element_name("waypoints", i + 1, j + 1)] = float(value)
     for j in range(3):
-        overrides[f"plant.q_start[{j + 1}]"] = float(q_start[j])
-        overrides[f"plant.qd_start[{j + 1}]"] = 0.0
+        overrides["plant." + element_name("q_start", j + 1)] = float(q_start[j])
+        overrides["plant." + element_name("qd_start", j + 1)] = 0.0
     return overrides
 
 
-def vector(parameters: dict, name: str, n: int = 3) -> np.ndarray:
-    """The FMU parameters name[1]..name[n] as an array."""
-    return np.array([parameters[f"{name}[{i + 1}]"] for i in range(n)], dtype=float)
-
-
-def waypoint_table(planner: dict) -> list[list[float]]:
-    """The planner's first n_waypoints rows of waypoints[i,j]."""
-    return [[planner[f"waypoints[{i + 1},{j + 1}]"] for j in range(3)] for i in range(planner["n_waypoints"])]
-
-
-def joint_limits(plant: dict) -> JointLimits:
-    """The plant's joint-limit parameters as JointLimits."""
-    return JointLimits(tuple(vector(plant, "q_min")), tuple(vector(plant, "q_max")),
-                       plant["q3_minus_q2_min"], plant["q3_minus_q2_max"])
-
-
-def task_of(system, values) -> tuple[list, float, float, float, JointLimits] | None:
-    """(waypoints, speed, l1, l2, joint limits) a run will use, if the system is this project's loop."""
-    from .parameters import parameter_values
-
+def task_of(system, values) -> tuple[list, float, PhantomRobot, JointLimits] | None:
+    """(waypoints, speed, the plant's robot, joint limits) a run will use, if the system is this
+    project's loop."""
     if "planner" not in system.components or "plant" not in system.components:
         return None
     everything = parameter_values(system, values)
     planner, plant = everything["planner"], everything["plant"]
     if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
         return None
-    return waypoint_table(planner), planner["speed"], plant["l1"], plant["l2"], joint_limits(plant)
+    return waypoint_table(planner), planner["speed"], PhantomRobot(robot_parameters(plant)), joint_limits(plant)
 
 
 def check_task(system, values) -> None:
     """Refuse, before any FMU runs, a planner path the plant cannot reach."""
     task = task_of(system, values)
     if task is not None:
-        waypoints, _, l1, l2, limits = task
-        check_reachable(waypoints, l1, l2, limits)
+        waypoints, _, robot, limits = task
+        check_reachable(waypoints, robot, limits)
 
 
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):
     """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed
     (the plant then starts at rest on the first waypoint). The task is checked for reachability;
     explicit overrides win over what the waypoints imply."""
-    from .parameters import resolve_parameters
-
     values = resolve_parameters(system, overrides)
     if waypoints is not None or speed is not None:
-        task_waypoints, task_speed, l1, l2, limits = task_of(system, values)
+        task_waypoints, task_speed, robot, limits = task_of(system, values)
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
-                                      task_speed if speed is None else speed, l1, l2, limits)
+                                      task_speed if speed is None else speed, robot, limits)
         values = resolve_parameters(system, implied | dict(overrides))
     check_task(system, values)
     return values

@@ -9,6 +9,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from .fmu_runtime import get_typed, set_typed
+from .naming import element_names
 
 
 class SingleFmu:
@@ -34,15 +35,15 @@ class SingleFmu:
         set_typed(self.fmu, variable.type, variable.valueReference, value)
 
     def set_vector(self, name: str, values) -> None:
-        for i, value in enumerate(values):
-            self.set(f"{name}[{i + 1}]", value)
+        for element, value in zip(element_names(name, len(values)), values):
+            self.set(element, value)
 
     def get(self, name: str):
         variable = self.variables[name]
         return get_typed(self.fmu, variable.type, variable.valueReference)
 
     def get_vector(self, name: str, n: int = 3) -> np.ndarray:
-        return np.array([self.get(f"{name}[{i + 1}]") for i in range(n)])
+        return np.array([self.get(element) for element in element_names(name, n)])
 
     def step(self, current_time: float, h: float) -> None:
         self.fmu.doStep(currentCommunicationPoint=current_time, communicationStepSize=h)

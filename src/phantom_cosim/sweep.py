@@ -1,36 +1,26 @@
-"""Many independent runs of the .ssp: parameter sweeps, executed serially or on Dask.
+"""Parameter sweeps: a grid or a random sample of cases, a resumable table, plots.
 
-A case is a dict of ``component.variable`` overrides (optionally with waypoints); each case
-runs in a worker process (all pythonfmu FMUs of a process share one interpreter, so a
-worker runs one case at a time) and gives one row of metrics. Rows do not depend on where
-or in which order the cases ran.
+Each case is one run of :mod:`phantom_cosim.runs`; its row goes into ``sweep.csv`` as soon as it
+finishes, in any order, serially or on Dask.
 """
 
 from __future__ import annotations
 
 import csv
-import hashlib
 import itertools
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable
 
 import numpy as np
 
-from .master import run_system
-from .parameters import ParameterValueError, find_parameter, parameter_value, resolve_parameters
-from .results import SimulationError
-from .system import SystemDescriptionError, load_system
-from .metrics import compute_metrics
-from .scenario import ScenarioError, task_values
-
-AXES = ("x", "y", "z")
+from .parameters import find_parameter, parameter_value, resolve_parameters
+from .runs import AXES, METRIC_COLUMNS, Executor
+from .system import load_system
 TABLE_NAME = "sweep.csv"
 CASES_NAME = "cases.json"
 
@@ -117,130 +107,6 @@ def make_cases(ssp, variations: list[Variation], random_count: int | None = None
         return [{v.name: v.sample(defaults[v.name], rng) for v in variations} for _ in range(random_count)]
     grids = [v.grid(defaults[v.name]) for v in variations]
     return [dict(zip((v.name for v in variations), combination)) for combination in itertools.product(*grids)]
-
-
-# -- one run ------------------------------------------------------------------------------
-
-def case_values(system, case: dict) -> dict[str, dict[str, object]]:
-    """Parameter values of a case: ``component.variable`` overrides and optionally a task as
-    ``waypoints`` and ``speed``."""
-    case = dict(case)
-    return task_values(system, case, case.pop("waypoints", None), case.pop("speed", None))
-
-
-def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None = None) -> dict:
-    """Simulate one case; returns its row (metrics, or the error that stopped it)."""
-    row: dict = {}
-    try:
-        with load_system(ssp) as system:
-            result = run_system(system, case_values(system, case), stop_time=stop_time, step=step)
-        metrics = compute_metrics(result)
-        row["status"] = "ok"
-        row["error"] = ""
-    except SimulationError as error:
-        metrics = compute_metrics(error.result)
-        row["status"], row["error"] = "failed", str(error)
-    except (ParameterValueError, ScenarioError, SystemDescriptionError) as error:
-        metrics = None
-        row["status"], row["error"] = "refused", str(error)
-    row.update(flatten_metrics(metrics))
-    return row
-
-
-_SSP_CACHE: dict[str, str] = {}
-
-
-def run_case_from_bytes(ssp_bytes: bytes, case: dict, stop_time, step) -> dict:
-    """:func:`run_case` on a worker that may not see the client's files: the .ssp travels
-    as bytes and is written once per worker process."""
-    digest = hashlib.sha256(ssp_bytes).hexdigest()
-    path = _SSP_CACHE.get(digest)
-    if path is None or not os.path.exists(path):
-        folder = tempfile.mkdtemp(prefix="phantom_cosim_worker_")
-        path = os.path.join(folder, f"{digest[:16]}.ssp")
-        with open(path, "wb") as stream:
-            stream.write(ssp_bytes)
-        _SSP_CACHE[digest] = path
-    return run_case(path, case, stop_time, step)
-
-
-METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
-                  + [f"error_mean_{a}_m" for a in AXES] + [f"error_mean_abs_{a}_m" for a in AXES]
-                  + [f"error_max_abs_{a}_m" for a in AXES] + [f"tau_peak_{j}_Nm" for j in (1, 2, 3)]
-                  + ["tau_limit_exceeded", "joint_limit_margin_min_rad", "complete"])
-
-
-def flatten_metrics(metrics: dict | None) -> dict:
-    row = {name: "" for name in METRIC_COLUMNS}
-    if not metrics or "error_mean_m" not in metrics:
-        return row
-    for key, label in (("error_mean_m", "error_mean"), ("error_mean_abs_m", "error_mean_abs"),
-                       ("error_max_abs_m", "error_max_abs")):
-        for axis, value in zip(AXES, metrics[key]):
-            row[f"{label}_{axis}_m"] = value
-    for joint, value in zip((1, 2, 3), metrics["tau_peak_abs_Nm"]):
-        row[f"tau_peak_{joint}_Nm"] = value
-    row["completion_time_s"] = "" if metrics["completion_time_s"] is None else metrics["completion_time_s"]
-    row["trajectory_end_time_s"] = ("" if metrics["trajectory_end_time_s"] is None
-                                    else metrics["trajectory_end_time_s"])
-    row["tau_limit_exceeded"] = any(metrics["tau_limit_exceeded"])
-    row["joint_limit_margin_min_rad"] = metrics["joint_limit_margin_min_rad"]
-    row["complete"] = metrics["complete"]
-    return row
-
-
-# -- executing many runs ------------------------------------------------------------------
-
-class Executor:
-    """Runs cases serially in this process (workers=0) or on Dask (a LocalCluster of worker
-    processes, or an existing scheduler)."""
-
-    def __init__(self, workers: int = 0, scheduler: str | None = None):
-        self.client = None
-        self.cluster = None
-        self._scattered: dict[Path, object] = {}  # .ssp path -> its bytes on the cluster
-        if scheduler is not None or workers > 0:
-            from dask.distributed import Client, LocalCluster
-
-            if scheduler is not None:
-                self.client = Client(scheduler)
-            else:
-                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None)
-                self.client = Client(self.cluster)
-
-    def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
-        """Yield (case index, row) as runs finish."""
-        if self.client is None:
-            for index, case in cases.items():
-                yield index, run_case(ssp, case, stop_time, step)
-            return
-        from dask.distributed import as_completed
-
-        ssp = Path(ssp)
-        if ssp not in self._scattered:
-            self._scattered[ssp] = self.client.scatter(ssp.read_bytes(), broadcast=True)
-        ssp_data = self._scattered[ssp]
-        futures = {self.client.submit(run_case_from_bytes, ssp_data, case, stop_time, step, pure=False): index
-                   for index, case in cases.items()}
-        try:
-            for future in as_completed(futures):
-                yield futures[future], future.result()
-        finally:
-            for future in futures:
-                future.cancel()
-
-    def close(self) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 class Progress:

@@ -24,9 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from .model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
-from .sweep import Executor
+from .naming import element_names
+from .runs import Executor
 
-GAIN_NAMES = [f"controller.{g}[{i}]" for g in ("Kp", "Ki", "Kd") for i in (1, 2, 3)]
+GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
 REPORT_GAINS = np.array(REPORT_KP + REPORT_KI + REPORT_KD)
 LOG_LOWER = np.log(np.array([0.1] * 6 + [1.0] * 3))
 LOG_UPPER = np.log(np.array([20.0] * 9))

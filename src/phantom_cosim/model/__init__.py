@@ -5,19 +5,18 @@ interpreter, so the first FMU to load must bring the whole package into ``sys.mo
 while its unzip folder still exists.
 """
 
-from . import dynamics, integrator, kinematics, parameters, pid, planner  # noqa: F401
-from .dynamics import PhantomDynamics
+from . import integrator, parameters, pid, planner, robot  # noqa: F401
 from .integrator import MIN_SUBSTEP, integrate_held_torque, substep_count
-from .kinematics import UnreachableError, fkine, ikine, jacob0
 from .parameters import (CONTINUOUS_TORQUE, ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
                          allowed_range, check_value)
 from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
+from .robot import PhantomRobot, UnreachableError
 from .planner import (DEFAULT_SPEED, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME, DEFAULT_WAYPOINTS,
                       SWITCH_TIME_TOLERANCE, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample)
 
 __all__ = [
-    "PhantomDynamics", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError", "fkine",
-    "ikine", "jacob0", "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
+    "PhantomRobot", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError",
+    "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
     "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
     "DEFAULT_SPEED", "DEFAULT_START_TIME", "DEFAULT_STEP", "DEFAULT_STOP_TIME", "DEFAULT_WAYPOINTS",
     "SWITCH_TIME_TOLERANCE", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",

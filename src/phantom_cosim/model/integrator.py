@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .dynamics import PhantomDynamics
+from .robot import PhantomRobot
 
 # Shortest sub-step accepted (s). It bounds the work of one communication step (1000 RK4
 # steps per ms); 1 ms sub-steps already sit 25x inside the plant's stated accuracy.
@@ -19,7 +19,7 @@ def substep_count(h: float, max_substep: float) -> int:
     return max(1, math.ceil(h / max_substep * (1.0 - 1e-12)))
 
 
-def integrate_held_torque(dynamics: PhantomDynamics, q, qd, tau, h: float,
+def integrate_held_torque(robot: PhantomRobot, q, qd, tau, h: float,
                           max_substep: float) -> tuple[np.ndarray, np.ndarray]:
     """State (q, qd) after h seconds of constant torque tau, by classic RK4 sub-steps.
 
@@ -30,7 +30,7 @@ def integrate_held_torque(dynamics: PhantomDynamics, q, qd, tau, h: float,
     dt = h / n
     half = 0.5 * dt
     sixth = dt / 6.0
-    accel = dynamics.accel_scalar
+    accel = robot.accel_scalar
     q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
     v1, v2, v3 = float(qd[0]), float(qd[1]), float(qd[2])
     t1, t2, t3 = float(tau[0]), float(tau[1]), float(tau[2])

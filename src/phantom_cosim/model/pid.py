@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dynamics import PhantomDynamics
-from .kinematics import jacob0
+from .robot import PhantomRobot
 
 # The report's hand-tuned gains, per axis x, y, z.
 REPORT_KP = (100.0, 200.0, 31.0)
@@ -21,9 +20,9 @@ class CartesianPid:
     held over each sample period (a sampled-data controller).
     """
 
-    def __init__(self, dynamics: PhantomDynamics, Kp=REPORT_KP, Ki=REPORT_KI, Kd=REPORT_KD,
+    def __init__(self, robot: PhantomRobot, Kp=REPORT_KP, Ki=REPORT_KI, Kd=REPORT_KD,
                  gravity_compensation: bool = False):
-        self.dynamics = dynamics
+        self.robot = robot
         self.Kp = np.array(Kp, dtype=float)
         self.Ki = np.array(Ki, dtype=float)
         self.Kd = np.array(Kd, dtype=float)
@@ -32,14 +31,13 @@ class CartesianPid:
 
     def outputs(self, p_ref, v_ref, p, q, qd) -> tuple[np.ndarray, np.ndarray]:
         """PID force F (N) and joint torque tau (N.m) for the current signals."""
-        params = self.dynamics.params
-        jacobian = jacob0(q, params.l1, params.l2)
+        jacobian = self.robot.jacob0(q)
         error = np.asarray(p_ref, dtype=float) - np.asarray(p, dtype=float)
         error_rate = np.asarray(v_ref, dtype=float) - jacobian @ np.asarray(qd, dtype=float)
         force = self.Kp * error + self.Ki * self.integral + self.Kd * error_rate
         tau = jacobian.T @ force
         if self.gravity_compensation:
-            tau = tau + self.dynamics.gravload(q)
+            tau = tau + self.robot.gravload(q)
         return force, tau
 
     def advance(self, p_ref, p, h: float) -> None:
