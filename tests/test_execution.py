@@ -99,6 +99,29 @@ def test_an_override_holds_an_input_against_its_connection_until_released(ssp, d
     assert gap[700] < 0.2e-3  # and 150 ms after the release the controller has it back
 
 
+def test_tunable_gains_change_between_steps(ssp, default_run):
+    """All nine gains set to 0 at t = 1 s: F = Kp e + Ki int(e) + Kd de/dt is 0 from there on."""
+    def drive(execution):
+        execution.simulate_until(1.0)
+        for gain in ("Kp", "Ki", "Kd"):
+            for i in (1, 2, 3):
+                execution.set(f"controller.{gain}[{i}]", 0.0)
+        assert execution.get("controller.F[1]") == 0.0
+        execution.simulate_until(1.1)
+
+    result = recorded_run(ssp, drive)
+    force = result.vector("controller.F")
+    assert np.array_equal(result.data[:1001], default_run.data[:1001])
+    assert np.all(force[1001:] == 0.0) and np.any(default_run.vector("controller.F")[1001:1101] != 0.0)
+
+
+def test_a_tunable_gain_out_of_its_range_is_refused(ssp):
+    with Execution.from_ssp(ssp) as execution:
+        execution.initialize()
+        with pytest.raises(ParameterValueError, match=r"controller.Kp\[1\] = -1.0 N/m is outside its range"):
+            execution.set("controller.Kp[1]", -1.0)
+
+
 @pytest.mark.parametrize("name, value, message", [
     ("plant.ma", 0.1, "plant.ma is a fixed parameter: only inputs and tunable parameters"),
     ("plant.q[1]", 0.1, "plant.q\\[1\\] is an output variable"),

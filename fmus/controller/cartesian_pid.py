@@ -43,11 +43,13 @@ class CartesianPid(BlockSlave):
         self.add_real_vector("qd", INPUT, "measured joint velocity", "rad/s")
         self.add_real_vector("F", OUTPUT, "PID force on the tip", "N")
         self.add_real_vector("tau", OUTPUT, "joint torque command", "N.m")
-        self.add_real_vector("Kp", PARAMETER, "proportional gain per axis", "N/m", minimum=0.0)
-        self.add_real_vector("Ki", PARAMETER, "integral gain per axis", "N/(m.s)", minimum=0.0)
-        self.add_real_vector("Kd", PARAMETER, "derivative gain per axis", "N.s/m", minimum=0.0)
+        # Tunable: a master may retune between steps (the integral keeps its value).
+        self.add_real_vector("Kp", PARAMETER, "proportional gain per axis", "N/m", minimum=0.0, tunable=True)
+        self.add_real_vector("Ki", PARAMETER, "integral gain per axis", "N/(m.s)", minimum=0.0, tunable=True)
+        self.add_real_vector("Kd", PARAMETER, "derivative gain per axis", "N.s/m", minimum=0.0, tunable=True)
         self.add_boolean("gravity_compensation", PARAMETER, "add the gravity feed-forward N(q) to tau")
         self.add_robot_parameters(CONTROLLER_ROBOT_PARAMETERS)
+        self._gain_references = frozenset(vr for vr, v in self.vars.items() if v.name[:2] in ("Kp", "Ki", "Kd"))
 
     @property
     def F(self):
@@ -67,6 +69,8 @@ class CartesianPid(BlockSlave):
     def set_real(self, vrs, values):
         super().set_real(vrs, values)
         self._stale = True
+        if self.step_mode and not self._gain_references.isdisjoint(vrs):
+            self.law.Kp, self.law.Ki, self.law.Kd = self.Kp.copy(), self.Ki.copy(), self.Kd.copy()
 
     def initial_outputs(self):
         robot = PhantomRobot(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))

@@ -17,7 +17,8 @@ import numpy as np
 
 from .exchange import Exchange, plan_transfers
 from .fmu_runtime import FMI2_FATAL, DeferredInterrupt, FmuInstance
-from .parameters import ParameterValueError, find_parameter, parameter_values, resolve_parameters, typed_value
+from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
+                         typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .system import System, load_system
 
@@ -371,7 +372,9 @@ class Execution:
                 write, position = held
                 write.held[position] = value
             self._held[(component.name, variable.name)] = value
-        elif variable.causality != "parameter" or variable.variability != "tunable":
+        elif variable.causality == "parameter" and variable.variability == "tunable":
+            check_range(component, variable, value)
+        else:
             kind = variable.variability if variable.causality == "parameter" else variable.causality
             raise ParameterValueError(
                 f"{name} is {'an' if kind[0] in 'aeiou' else 'a'} {kind} "

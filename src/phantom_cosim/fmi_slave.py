@@ -92,8 +92,10 @@ class BlockSlave(Fmi2Slave):
             attributes["max"] = _format_real(maximum) if isinstance(variable, Real) else str(int(maximum))
         self._attributes[variable.value_reference] = attributes
 
-    def _variability(self, causality):
-        return Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.continuous
+    def _variability(self, causality, tunable: bool = False):
+        if causality == PARAMETER:
+            return Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        return Fmi2Variability.continuous
 
     def add_real(self, name: str, causality, description: str, unit: str | None = None,
                  minimum: float | None = None, maximum: float | None = None) -> None:
@@ -106,13 +108,15 @@ class BlockSlave(Fmi2Slave):
             unit, minimum, maximum)
 
     def add_real_vector(self, name: str, causality, description: str, unit: str | None = None,
-                        minimum: float | None = None, maximum: float | None = None) -> None:
-        """Reals ``name[1]``..``name[n]`` over the numpy vector in attribute ``name``."""
+                        minimum: float | None = None, maximum: float | None = None,
+                        tunable: bool = False) -> None:
+        """Reals ``name[1]``..``name[n]`` over the numpy vector in attribute ``name``; a tunable
+        parameter may be set between steps."""
         for i in range(len(getattr(self, name))):
             self._register(
                 Real(element_name(name, i + 1), causality=causality,
                      description=f"{description}, element {i + 1}",
-                     variability=self._variability(causality),
+                     variability=self._variability(causality, tunable),
                      getter=lambda i=i: float(getattr(self, name)[i]),
                      setter=lambda value, i=i: getattr(self, name).__setitem__(i, value)),
                 unit, minimum, maximum)

@@ -83,11 +83,11 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
     for component_name, assigned in values.items():
         component = system.components[component_name]
         for name, value in assigned.items():
-            _check_range(component, component.variables[name], value)
+            check_range(component, component.variables[name], value)
     return values
 
 
-def _check_range(component: Component, variable: Variable, value) -> None:
+def check_range(component: Component, variable: Variable, value) -> None:
     if variable.type == "Boolean":
         return
     unit = f" {variable.unit}" if variable.unit else ""
