@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -37,52 +39,74 @@ def _build(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run(args: argparse.Namespace) -> int:
-    from .master import run_system
-    from .parameters import ParameterValueError
-    from .results import SimulationError, SimulationInterrupted
-    from .system import load_system
-    from .metrics import compute_metrics, summary_table
-    from .plots import write_plots
-    from .scenario import ScenarioError, parse_waypoints, task_values
+# Points kept in memory for the plots of a run: every k-th, whatever its length.
+PLOT_POINTS = 20_000
 
-    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+
+def _run(args: argparse.Namespace) -> int:
+    from .execution import MemoryRecorder, check_grid
+    from .fmu_runtime import DeferredInterrupt
+    from .master import output_stride, run_system
+    from .metrics import MetricsObserver, summary_table
+    from .outputs import FolderLock, OutputError, check_folder, prepare_folder, write_atomically
+    from .parameters import ParameterValueError
+    from .plots import write_plots
+    from .results import SimulationError, SimulationInterrupted
+    from .scenario import ScenarioError, parse_waypoints, task_values
+    from .system import load_system
+
     out_dir = args.out
+    try:
+        check_folder(out_dir)
+    except OutputError as error:
+        args.parser.error(str(error))
+    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     with load_system(ssp) as system:
+        step = args.step or system.step
+        stop = args.stop_time or system.stop_time
         try:
             waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
             values = task_values(system, dict(args.param), waypoints, args.speed)
+            check_grid(system.start_time, stop, step)
+            stride = output_stride(args.output_interval, step)
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
-        out_dir.mkdir(parents=True, exist_ok=True)
-        progress = _progress_printer(args.stop_time or system.stop_time) if sys.stderr.isatty() else None
-        failure = None
-        try:
-            result = run_system(system, values, stop_time=args.stop_time, step=args.step,
-                                progress=progress, real_time=args.real_time)
-        except (SimulationError, SimulationInterrupted) as error:
-            failure, result = error, error.result
-    result.write_csv(out_dir / "results.csv")
-    metrics = compute_metrics(result)
-    metrics["ssp"] = str(ssp)
-    metrics["step_s"] = result.step
-    if result.real_time is not None:
-        metrics["real_time"] = result.real_time
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if len(result.time):
-        write_plots(result, out_dir)
-    for message in result.log:
-        print(f"warning: {message}", file=sys.stderr)
-    print(summary_table(metrics))
-    print(f"results in {out_dir}/: results.csv, metrics.json, force.png, tip_position.png, "
-          "joint_angles.png, tracking_error.png")
+        # Every k-th point is kept in memory for the plots, whatever the run's length.
+        rows = math.floor((stop - system.start_time) / step + 1e-9) + 1
+        plotted = MemoryRecorder(every=stride * max(1, math.ceil(rows / stride / PLOT_POINTS)))
+        metrics_observer = MetricsObserver()
+        progress = _progress_printer(stop) if sys.stderr.isatty() else None
+        with FolderLock(prepare_folder(out_dir)):
+            failure, real_time = None, None
+            try:
+                real_time = run_system(
+                    system, values, stop_time=stop, step=step, progress=progress, real_time=args.real_time,
+                    observers=(metrics_observer, plotted), output_interval=args.output_interval,
+                    results_file=out_dir / "results.csv", keep_rows=False).real_time
+            except (SimulationError, SimulationInterrupted) as error:
+                failure, real_time = error, error.result.real_time
+            result = plotted.result(None if failure is None else str(failure))
+            # Signals wait while the outputs are written, so that each of them is whole.
+            with DeferredInterrupt() as held:
+                metrics = metrics_observer.metrics(result.error, result.log)
+                metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step)
+                if real_time is not None:
+                    metrics["real_time"] = real_time
+                write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+                written = ["results.csv", "metrics.json"]
+                if len(result.time):
+                    written += [p.name for p in write_plots(result, out_dir)]
+                for message in result.log:
+                    print(f"warning: {message}", file=sys.stderr)
+                print(summary_table(metrics))
+                print(f"results in {out_dir}/: {', '.join(written)}")
     if isinstance(failure, SimulationInterrupted):
         print(f"phantom-cosim: {failure}; the rows before are written", file=sys.stderr)
-        return 130
+        return 128 + failure.signum
     if failure is not None:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
-    return 0
+    return 128 + held.requested if held.requested else 0
 
 
 def _executor(args):
@@ -180,6 +204,8 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--waypoints", metavar='"x,y,z; x,y,z; ..."',
                      help="task waypoints (m); the plant starts at rest on the first one")
     run.add_argument("--speed", type=_positive("m/s"), metavar="V", help="tip speed along the path (m/s)")
+    run.add_argument("--output-interval", type=_positive("s"), metavar="S",
+                     help="record every S seconds, a whole number of steps (default: every step)")
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
                      help="pace the steps to the wall clock at FACTOR times real time (default 1); "
                           "deadline statistics go to metrics.json and the summary")
@@ -224,12 +250,18 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .outputs import FolderInUse, OutputError
     from .system import SystemDescriptionError
 
+    # Past a file-size limit a write then fails with a message instead of killing the process.
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     args = make_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (BuildError, SystemDescriptionError) as error:
+    except FolderInUse as error:
+        print(f"phantom-cosim: error: {error}", file=sys.stderr)
+        return 2
+    except (BuildError, SystemDescriptionError, OutputError) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

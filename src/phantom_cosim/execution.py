@@ -9,14 +9,18 @@ observer; the steps of all components follow, from t to the next point.
 from __future__ import annotations
 
 import math
+import os
+import signal
 import time
 from array import array
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from .exchange import Exchange, plan_transfers
 from .fmu_runtime import FMI2_FATAL, DeferredInterrupt, FmuInstance
+from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult
@@ -24,6 +28,29 @@ from .system import System, load_system
 
 # A point within this fraction of a step of the grid is on it (as the stop time may be).
 GRID_TOLERANCE = 1e-9
+# Shortest communication step: 1 MHz, a thousand times the report's servo rate.
+MIN_STEP = 1e-6
+# Largest step count the grid start + k h counts exactly (k in a float's 53-bit mantissa).
+MAX_STEPS = 2 ** 53
+
+
+def check_step(step: float) -> None:
+    """Refuse a communication step that is not a finite number of at least MIN_STEP."""
+    if not (math.isfinite(step) and step > 0.0):
+        raise ParameterValueError(f"step = {step!r} s must be a finite number > 0")
+    if step < MIN_STEP:
+        raise ParameterValueError(f"step = {step!r} s is below the shortest step the master takes, {MIN_STEP:g} s")
+
+
+def check_grid(start: float, stop: float, step: float) -> None:
+    """Refuse a run the time grid start + k h cannot carry, before anything starts."""
+    check_step(step)
+    if not (math.isfinite(stop) and stop > start):
+        raise ParameterValueError(f"stop time {stop!r} s must be finite and after the start time {start!r} s")
+    steps = (stop - start) / step
+    if steps > MAX_STEPS:
+        raise ParameterValueError(f"{steps:.3g} steps of {step!r} s to {stop!r} s are more than the time grid "
+                                  f"counts exactly (2^53 = {MAX_STEPS:.3g})")
 
 
 class Observer:
@@ -40,7 +67,8 @@ class Observer:
 
 
 class MemoryRecorder(Observer):
-    """Keeps every point in memory; :meth:`result` gives them as a SimulationResult."""
+    """Keeps every ``every``-th point in memory (none for 0); :meth:`result` gives them as a
+    SimulationResult."""
 
     def __init__(self, every: int = 1):
         self.every = every
@@ -52,7 +80,7 @@ class MemoryRecorder(Observer):
         self._execution = execution
 
     def record(self, t, signals):
-        if self._seen % self.every == 0:
+        if self.every and self._seen % self.every == 0:
             row = np.empty(len(signals) + 1)
             row[0] = t
             row[1:] = signals
@@ -69,31 +97,64 @@ class MemoryRecorder(Observer):
 
 
 class CsvRecorder(Observer):
-    """Writes every point to a CSV file as it comes (``time`` then every output), whole lines."""
+    """Writes every ``every``-th point to a CSV file as it comes: ``time``, then every output.
 
-    def __init__(self, path, flush_every: int = 1000):
-        self.path = path
+    Rows go to ``<name>.partial`` in whole lines, ``flush_every`` rows at a time; when the
+    execution closes (complete or not) the file is renamed to ``path``. If writing fails (a
+    full disk), the file is cut back to the last whole flush and the run stops with an
+    OutputError that names the file; a killed process leaves only the ``.partial`` file.
+    """
+
+    def __init__(self, path, every: int = 1, flush_every: int = 1000):
+        self.path = Path(path)
+        self.partial = self.path.with_name(self.path.name + ".partial")
+        self.every = every
         self.flush_every = flush_every
         self._stream = None
         self._formats: list[str] = []
-        self._rows = 0
+        self._lines: list[str] = []
+        self._seen = 0
+        self._written = 0  # bytes on disk in whole lines
 
     def start(self, execution):
         self._formats = ["%.17g" if t == "Real" else "%d" for t in execution.types]
-        self._stream = open(self.path, "w", encoding="utf-8", newline="\n")
-        self._stream.write(",".join(execution.names) + "\n")
+        try:
+            self._stream = open(self.partial, "wb")
+        except OSError as error:
+            raise OutputError(f"cannot write {self.partial}: {error.strerror}") from None
+        self._lines.append(",".join(execution.names) + "\n")
+        self._write()
 
     def record(self, t, signals):
-        formats = self._formats
-        self._stream.write(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], signals.tolist())])
-                           + "\n")
-        self._rows += 1
-        if self._rows % self.flush_every == 0:
+        if self._seen % self.every == 0:
+            formats = self._formats
+            self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], signals.tolist())])
+                               + "\n")
+            if len(self._lines) >= self.flush_every:
+                self._write()
+        self._seen += 1
+
+    def _write(self) -> None:
+        data = "".join(self._lines).encode("utf-8")
+        self._lines.clear()
+        try:
+            self._stream.write(data)
             self._stream.flush()
+        except OSError as error:
+            self._stream.truncate(self._written)
+            raise OutputError(f"cannot write {self.partial}: {error.strerror or error} (the {self._written} "
+                              "bytes written before are kept)") from None
+        self._written += len(data)
 
     def finish(self, execution, error):
-        if self._stream is not None:
+        if self._stream is None:
+            return
+        try:
+            if self._lines:
+                self._write()
+        finally:
             self._stream.close()
+            os.replace(self.partial, self.path)
 
 
 class ProgressObserver(Observer):
@@ -188,8 +249,7 @@ class Execution:
         self.values = values
         self.start_time = system.start_time if start_time is None else float(start_time)
         self.step_size = system.step if step is None else float(step)
-        if not (math.isfinite(self.step_size) and self.step_size > 0.0):
-            raise ParameterValueError(f"step = {self.step_size!r} s must be a finite number > 0")
+        check_step(self.step_size)
         self.pacer = RealTimePacer(real_time) if real_time is not None else None
         self._timing = timing
         self._owns_system = owns_system
@@ -314,14 +374,17 @@ class Execution:
     def _guard(self, interrupt: DeferredInterrupt, action, *args) -> None:
         """Run one action; turn a failure into SimulationError or SimulationInterrupted."""
         if interrupt.requested:
-            self._fail_interrupted()
+            self._fail_interrupted(interrupt.requested)
         try:
             action(*args)
         except KeyboardInterrupt:
-            self._fail_interrupted()
+            self._fail_interrupted(interrupt.requested or signal.SIGINT)
+        except OutputError as error:
+            self.error = f"at t = {self._time:.6g} s: {error}"
+            raise SimulationError(self.error) from None
         except Exception as error:
             if interrupt.requested:
-                self._fail_interrupted()
+                self._fail_interrupted(interrupt.requested)
             instance = self.instances.get(self._current)
             if instance is not None and getattr(error, "status", None) == FMI2_FATAL:
                 instance.fatal = True
@@ -330,9 +393,10 @@ class Execution:
             self.error = f"{self._current} at t = {self._time:.6g} s: {error}{detail}"
             raise SimulationError(self.error) from error
 
-    def _fail_interrupted(self):
-        self.error = f"interrupted at t = {self._time:.6g} s"
-        raise SimulationInterrupted(self.error)
+    def _fail_interrupted(self, signum: int):
+        name = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
+        self.error = f"interrupted{name} at t = {self._time:.6g} s"
+        raise SimulationInterrupted(self.error, signum=signum)
 
     def _require_running(self) -> None:
         if not self.initialized:

@@ -77,58 +77,85 @@ class FmiFunctions:
 
 
 class DeferredInterrupt:
-    """While installed (main thread only), SIGINT is held until the next step boundary.
+    """While installed (main thread only), SIGINT, SIGTERM and SIGHUP are held until the next
+    step boundary; ``requested`` is the signal that came (0 for none).
 
     A KeyboardInterrupt raised inside an FMU's Python code would fail that FMU's call (an
-    exception there is an fmi2Error), so it waits. A second Ctrl-C interrupts at once.
+    exception there is an fmi2Error), and a default SIGTERM would end the process without its
+    rows, so they wait. A second signal interrupts at once.
     """
 
+    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
     def __init__(self):
-        self.requested = False
-        self._previous = None
+        self.requested = 0
+        self._previous: dict[int, object] = {}
 
     def __enter__(self):
-        if (threading.current_thread() is threading.main_thread()
-                and signal.getsignal(signal.SIGINT) is not None):
-            self._previous = signal.signal(signal.SIGINT, self._request)
+        if threading.current_thread() is threading.main_thread():
+            for signum in self.SIGNALS:
+                if signal.getsignal(signum) is not None:
+                    self._previous[signum] = signal.signal(signum, self._request)
         return self
 
     def _request(self, signum, frame):
         if self.requested:
             raise KeyboardInterrupt
-        self.requested = True
+        self.requested = signum
 
     def __exit__(self, *exc_info):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+        for signum, previous in self._previous.items():
+            signal.signal(signum, previous)
 
 
 class _LogRouter:
-    """The FMU logger of this process: messages go to the log of the instance they name.
+    """The FMU logger of this process: each message goes to the log of the instance it came from.
 
-    pythonfmu's own binary (the FMUs' win64 one) is one shared library for every FMU (soname
-    libpythonfmu-export.so) that calls the logger of the most recently instantiated FMU for
-    every instance's messages; one process-wide callback that dispatches on the instance name
-    puts each message where it belongs with any binary, and stays alive as long as any FMU
-    could call it.
+    Every instance gets its own callback structure whose component environment is a key to its
+    log, so two runs in threads with the same instance names keep their logs apart. pythonfmu's
+    own binary (the FMUs' win64 one) calls the callbacks of the most recently instantiated FMU
+    for every instance; its messages are then matched by instance name instead. The one ctypes
+    logger stays alive as long as any FMU could call it.
     """
 
     def __init__(self):
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        self.logger = fmi2CallbackLoggerTYPE(self._record)
+        self.by_key: dict[int, tuple[str, list[str], object]] = {}  # key -> (name, log, callbacks)
+        self.by_name: dict[str, list[str]] = {}
+        self._next_key = 1
+        self._lock = threading.Lock()
+
+    def register(self, name: str, log: list[str]):
+        """Callbacks for a new instance ``name`` whose messages go to ``log``; returns (key, callbacks)."""
         from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+                               fmi2CallbackFunctions, free)
         from fmpy.logging import addLoggerProxy
 
-        self.logs: dict[str, list[str]] = {}
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._record)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
+        with self._lock:
+            key = self._next_key
+            self._next_key += 1
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = self.logger
+            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            callbacks.componentEnvironment = key
+            addLoggerProxy(byref(callbacks))
+            self.by_key[key] = (name, log, callbacks)
+            self.by_name[name] = log
+        return key, callbacks
+
+    def unregister(self, key: int) -> None:
+        with self._lock:
+            self.by_key.pop(key, None)
 
     def _record(self, environment, instance_name, status, category, message):
         name = instance_name.decode("utf-8", "replace") if instance_name else "?"
         text = message.decode("utf-8", "replace") if message else ""
-        self.logs.setdefault(name, []).append(" ".join(text.split()))
+        entry = self.by_key.get(environment or 0)
+        log = entry[1] if entry is not None and entry[0] == name else self.by_name.setdefault(name, [])
+        log.append(" ".join(text.split()))
 
 
 _LOG_ROUTER: "_LogRouter | None" = None
@@ -148,16 +175,15 @@ class FmuInstance:
         from fmpy import extract
         from fmpy.fmi2 import FMU2Slave
 
-        router = _log_router()
         self.component = component
         self.log: list[str] = []
-        router.logs[component.name] = self.log
+        self._log_key, callbacks = _log_router().register(component.name, self.log)
         self.instantiated = False
         self.fatal = False
         self.unzip_dir = extract(str(component.fmu_path))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=component.model_identifier, instanceName=component.name)
-        self.fmu.instantiate(callbacks=router.callbacks, loggingOn=True)
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self.instantiated = True
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
@@ -186,4 +212,5 @@ class FmuInstance:
             except Exception:
                 pass  # an FMU that reported an error may refuse to terminate; free it anyway
             self.fmu.freeInstance()
+            _log_router().unregister(self._log_key)
         shutil.rmtree(self.unzip_dir, ignore_errors=True)

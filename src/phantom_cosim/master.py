@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-from .execution import Execution, MemoryRecorder, Observer, ProgressObserver
+from .execution import CsvRecorder, Execution, MemoryRecorder, Observer, ProgressObserver, check_grid
+from .metrics import MetricsObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .system import System, load_system
@@ -20,24 +21,41 @@ from .system import System, load_system
 
 def simulate(ssp, stop_time: float | None = None, step: float | None = None,
              parameters: dict[str, object] | None = None, start_time: float | None = None,
-             progress: Callable[[float], None] | None = None, real_time: float | None = None
+             progress: Callable[[float], None] | None = None, real_time: float | None = None,
+             output_interval: float | None = None, results_file=None, keep_rows: bool = True
              ) -> SimulationResult:
     """Run the .ssp with the Gauss-Seidel master; returns every output at every step.
 
     ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
     Times default to the SSD's DefaultExperiment; ``real_time`` paces the steps to the wall
-    clock at that factor. Raises SimulationError, carrying the rows computed so far, when a
-    component fails or a signal becomes non-finite, and SimulationInterrupted, carrying them
-    too, on Ctrl-C.
+    clock at that factor. ``output_interval`` (a multiple of the step) records every k-th
+    point; ``results_file`` streams the rows to a CSV file as they come; with ``keep_rows``
+    false no row is kept in memory (the result then carries ``metrics``, computed on the way),
+    so memory does not grow with the duration. Raises SimulationError, carrying the rows kept
+    so far, when a component fails, a signal becomes non-finite or an output cannot be
+    written, and SimulationInterrupted, carrying them too, on Ctrl-C, SIGTERM or SIGHUP.
     """
     with load_system(ssp) as system:
         values = resolve_parameters(system, parameters)
-        return run_system(system, values, stop_time, step, start_time, progress, real_time=real_time)
+        return run_system(system, values, stop_time, step, start_time, progress, real_time=real_time,
+                          output_interval=output_interval, results_file=results_file, keep_rows=keep_rows)
+
+
+def output_stride(output_interval: float | None, step: float) -> int:
+    """Steps between recorded points: ``output_interval`` must be a whole number of steps."""
+    if output_interval is None:
+        return 1
+    stride = round(output_interval / step)
+    if not (math.isfinite(output_interval) and stride >= 1 and abs(stride * step - output_interval) <= 1e-9 * step):
+        raise ParameterValueError(f"output interval {output_interval!r} s must be a whole number of steps of "
+                                  f"{step!r} s")
+    return stride
 
 
 def run_system(system: System, values: dict[str, dict[str, object]], stop_time=None, step=None,
                start_time=None, progress=None, timing: dict | None = None, real_time: float | None = None,
-               observers: tuple[Observer, ...] = ()) -> SimulationResult:
+               observers: tuple[Observer, ...] = (), output_interval: float | None = None, results_file=None,
+               keep_rows: bool = True) -> SimulationResult:
     """Run a loaded system with resolved parameter values (see :func:`simulate`).
 
     ``timing``, when given, accumulates the seconds spent in each FMU's doStep and in the
@@ -45,23 +63,29 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     """
     execution = Execution(system, values, step, start_time, real_time, timing)
     stop = system.stop_time if stop_time is None else float(stop_time)
-    if not (math.isfinite(stop) and stop > execution.start_time):
-        raise ParameterValueError(f"stop time {stop!r} s must be finite and after the start time "
-                                  f"{execution.start_time!r} s")
-    recorder = execution.add_observer(MemoryRecorder())
+    check_grid(execution.start_time, stop, execution.step_size)
+    stride = output_stride(output_interval, execution.step_size)
+    recorder = execution.add_observer(MemoryRecorder(every=stride if keep_rows else 0))
+    metrics = None if keep_rows else execution.add_observer(MetricsObserver())
+    if results_file is not None:
+        execution.add_observer(CsvRecorder(results_file, every=stride))
     for observer in observers:
         execution.add_observer(observer)
     if progress is not None:
         execution.add_observer(ProgressObserver(progress))
+
+    def result_of(error: str | None) -> SimulationResult:
+        result = recorder.result(error)
+        result.stop_time = stop
+        result.real_time = execution.pacer.statistics() if execution.pacer is not None else None
+        result.metrics = metrics.metrics(error, result.log) if metrics is not None else None
+        return result
+
     try:
         with execution:
             execution.initialize()
             execution.simulate_until(stop)
     except (SimulationError, SimulationInterrupted) as failure:
-        failure.result = recorder.result(str(failure))
-        failure.result.stop_time = stop
+        failure.result = result_of(str(failure))
         raise
-    result = recorder.result()
-    result.stop_time = stop
-    result.real_time = execution.pacer.statistics() if execution.pacer is not None else None
-    return result
+    return result_of(None)

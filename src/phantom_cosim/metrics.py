@@ -5,65 +5,111 @@ from __future__ import annotations
 import numpy as np
 
 from .model import CONTINUOUS_TORQUE, JointLimits
-from .parameters import joint_limits, parameter_vector
+from .execution import Observer
+from .naming import element_names
+from .parameters import joint_limits, parameter_values, parameter_vector
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
 
-def plant_limits(result) -> tuple[JointLimits, np.ndarray]:
+def plant_limits(parameters: dict) -> tuple[JointLimits, np.ndarray]:
     """The joint and torque limits the plant ran with (its defaults when not recorded)."""
-    plant = result.parameters.get("plant", {})
+    plant = parameters.get("plant", {})
     if "q_min[1]" not in plant:
         return JointLimits(), np.array(CONTINUOUS_TORQUE)
     return joint_limits(plant), parameter_vector(plant, "tau_max")
 
 
-def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
-    """Metrics of a master result (complete or partial), as plain JSON-ready values.
+class MetricsAccumulator:
+    """The metrics of a run from its rows, fed in blocks as they come (bounded memory).
 
-    The trajectory lasts until the planner reports ``done``; errors e = p_ref - p are averaged
-    over it. The task completes at the first time the planner is done and after which the tip
-    stays within ``completion_tolerance`` of the last waypoint. Limits are the plant's own
-    parameters (its defaults for a plant that has none).
+    The trajectory lasts until the planner first reports ``done``; errors e = p_ref - p are
+    averaged over it. The task completes at the first time the planner is done and after which
+    the tip stays within ``completion_tolerance`` of the last waypoint. Limits are the plant's
+    own parameters (its defaults for a plant that has none).
     """
-    time = result.time
-    metrics = {"complete": result.complete, "error": result.error, "warnings": list(result.log),
-               "rows": int(len(time)),
-               "end_time_s": float(time[-1]) if len(time) else None,
-               "completion_tolerance_m": completion_tolerance}
-    if not len(time):
-        return metrics
-    p_ref, p = result.vector("planner.p_ref"), result.vector("plant.p")
-    done = result["planner.done"] > 0.5
-    trajectory_end = float(time[np.argmax(done)]) if done.any() else None
-    during = time <= trajectory_end if trajectory_end is not None else np.ones(len(time), bool)
-    error = (p_ref - p)[during]
 
-    completion = None
-    if trajectory_end is not None:
-        away = np.linalg.norm(p - p_ref[-1], axis=1) > completion_tolerance
-        outside = np.flatnonzero(away | ~done)
-        first_inside = outside[-1] + 1 if len(outside) else 0
-        if first_inside < len(time):
-            completion = float(time[first_inside])
-    limits, tau_max = plant_limits(result)
-    q = result.vector("plant.q")
-    margins = np.array([limits.margin(qi) for qi in q])
-    tau_peak = np.abs(result.vector("controller.tau")).max(axis=0)
-    metrics.update({
-        "trajectory_end_time_s": trajectory_end,
-        "completion_time_s": completion,
-        "error_mean_m": error.mean(axis=0).tolist(),
-        "error_mean_abs_m": np.abs(error).mean(axis=0).tolist(),
-        "error_max_abs_m": np.abs(error).max(axis=0).tolist(),
-        "tau_peak_abs_Nm": tau_peak.tolist(),
-        "tau_limit_Nm": tau_max.tolist(),
-        "tau_limit_exceeded": (tau_peak > tau_max).tolist(),
-        "joint_limit_margin_min_rad": float(margins.min()),
-        "joint_limit_margin_min_time_s": float(time[np.argmin(margins)]),
-        "joint_limits_left": bool(margins.min() < 0.0),
-    })
-    return metrics
+    def __init__(self, names: list[str], parameters: dict,
+                 completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE):
+        index = {name: i for i, name in enumerate(names)}
+        self._p_ref = [index[n] for n in element_names("planner.p_ref")]
+        self._p = [index[n] for n in element_names("plant.p")]
+        self._q = [index[n] for n in element_names("plant.q")]
+        self._tau = [index[n] for n in element_names("controller.tau")]
+        self._done = index["planner.done"]
+        self.tolerance = completion_tolerance
+        self.limits, self.tau_max = plant_limits(parameters)
+        self.rows = 0
+        self.end_time: float | None = None
+        self.trajectory_end: float | None = None
+        self.completion: float | None = None  # candidate: the first inside row after the last outside one
+        self._error_sum = np.zeros(3)
+        self._error_abs_sum = np.zeros(3)
+        self._error_abs_max = np.full(3, -np.inf)
+        self._error_rows = 0
+        self._tau_peak = np.zeros(3)
+        self._margin_min = np.inf
+        self._margin_min_time = None
+
+    def add(self, block: np.ndarray) -> None:
+        """Rows (time first, then the columns of ``names``) in time order."""
+        if not len(block):
+            return
+        time = block[:, 0]
+        p_ref, p = block[:, self._p_ref], block[:, self._p]
+        done = block[:, self._done] > 0.5
+        if self.trajectory_end is None:
+            finished = np.flatnonzero(done)
+            during = slice(0, finished[0] + 1) if len(finished) else slice(0, len(block))
+            if len(finished):
+                self.trajectory_end = float(time[finished[0]])
+            error = (p_ref - p)[during]
+            self._error_sum += error.sum(axis=0)
+            self._error_abs_sum += np.abs(error).sum(axis=0)
+            self._error_abs_max = np.maximum(self._error_abs_max, np.abs(error).max(axis=0))
+            self._error_rows += len(error)
+        # After done, p_ref holds the last waypoint.
+        outside = np.flatnonzero((np.linalg.norm(p - p_ref, axis=1) > self.tolerance) | ~done)
+        if len(outside):
+            last = outside[-1]
+            self.completion = float(time[last + 1]) if last + 1 < len(block) else None
+        elif self.completion is None:
+            self.completion = float(time[0])
+        margins = np.array([self.limits.margin(qi) for qi in block[:, self._q]])
+        worst = int(np.argmin(margins))
+        if margins[worst] < self._margin_min:
+            self._margin_min, self._margin_min_time = float(margins[worst]), float(time[worst])
+        self._tau_peak = np.maximum(self._tau_peak, np.abs(block[:, self._tau]).max(axis=0))
+        self.rows += len(block)
+        self.end_time = float(time[-1])
+
+    def metrics(self, complete: bool, error: str | None, log: list[str]) -> dict:
+        """Plain JSON-ready values."""
+        metrics = {"complete": complete, "error": error, "warnings": list(log), "rows": self.rows,
+                   "end_time_s": self.end_time, "completion_tolerance_m": self.tolerance}
+        if not self.rows:
+            return metrics
+        metrics.update({
+            "trajectory_end_time_s": self.trajectory_end,
+            "completion_time_s": self.completion if self.trajectory_end is not None else None,
+            "error_mean_m": (self._error_sum / self._error_rows).tolist(),
+            "error_mean_abs_m": (self._error_abs_sum / self._error_rows).tolist(),
+            "error_max_abs_m": self._error_abs_max.tolist(),
+            "tau_peak_abs_Nm": self._tau_peak.tolist(),
+            "tau_limit_Nm": self.tau_max.tolist(),
+            "tau_limit_exceeded": (self._tau_peak > self.tau_max).tolist(),
+            "joint_limit_margin_min_rad": self._margin_min,
+            "joint_limit_margin_min_time_s": self._margin_min_time,
+            "joint_limits_left": bool(self._margin_min < 0.0),
+        })
+        return metrics
+
+
+def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
+    """Metrics of a master result (complete or partial); see :class:`MetricsAccumulator`."""
+    accumulator = MetricsAccumulator(result.names, result.parameters, completion_tolerance)
+    accumulator.add(result.data)
+    return accumulator.metrics(result.complete, result.error, result.log)
 
 
 def _time_or_not_reached(seconds: float | None) -> str:
@@ -101,3 +147,37 @@ def summary_table(metrics: dict) -> str:
                      f"(worst by {paced['worst_lateness_s'] * 1e6:.0f} us); step start jitter p50 "
                      f"{paced['start_jitter_p50_s'] * 1e6:.1f} us, p99 {paced['start_jitter_p99_s'] * 1e6:.1f} us")
     return "\n".join(lines)
+
+
+class MetricsObserver(Observer):
+    """Computes the metrics while a run goes, in blocks of rows, without keeping the rows."""
+
+    def __init__(self, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE, block_rows: int = 4096):
+        self.completion_tolerance = completion_tolerance
+        self.block_rows = block_rows
+        self.accumulator: MetricsAccumulator | None = None
+        self._block = None
+        self._filled = 0
+
+    def start(self, execution):
+        self.accumulator = MetricsAccumulator(execution.names, parameter_values(execution.system, execution.values),
+                                              self.completion_tolerance)
+        self._block = np.empty((self.block_rows, len(execution.names)))
+
+    def record(self, t, signals):
+        row = self._block[self._filled]
+        row[0] = t
+        row[1:] = signals
+        self._filled += 1
+        if self._filled == self.block_rows:
+            self._flush()
+
+    def _flush(self):
+        self.accumulator.add(self._block[:self._filled])
+        self._filled = 0
+
+    def finish(self, execution, error):
+        self._flush()
+
+    def metrics(self, error: str | None, log: list[str]) -> dict:
+        return self.accumulator.metrics(error is None, error, log)

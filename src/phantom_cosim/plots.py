@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 AXES = ("x", "y", "z")
@@ -26,7 +27,9 @@ def write_plots(result, out_dir: Path) -> list[Path]:
         figure.axes[-1].set_xlabel("time (s)")
         figure.tight_layout()
         path = out_dir / name
-        figure.savefig(path, dpi=110)
+        temporary = path.with_name(f".{name}.partial")
+        figure.savefig(temporary, dpi=110, format="png")
+        os.replace(temporary, path)  # a plot at its name is whole
         plt.close(figure)
         written.append(path)
 

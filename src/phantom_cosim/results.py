@@ -24,6 +24,7 @@ class SimulationResult:
     error: str | None = None
     log: list[str] = field(default_factory=list)
     real_time: dict | None = None  # deadline statistics of a paced run
+    metrics: dict | None = None    # computed during a run that kept no rows
 
     @property
     def complete(self) -> bool:
@@ -61,8 +62,10 @@ class SimulationError(RuntimeError):
 
 
 class SimulationInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a run: it stopped between two steps; ``result`` holds the rows before."""
+    """Ctrl-C, SIGTERM or SIGHUP during a run: it stopped between two steps; ``result`` holds
+    the rows before, ``signum`` the signal."""
 
-    def __init__(self, message: str, result: SimulationResult | None = None):
+    def __init__(self, message: str, result: SimulationResult | None = None, signum: int = 2):
         super().__init__(message)
         self.result = result
+        self.signum = signum

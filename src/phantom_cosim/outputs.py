@@ -1,0 +1,99 @@
+"""The output folder of a run, sweep or tuning: checked first, used by one process at a time,
+and written so that every file at its final name is whole.
+
+A file is written under a temporary name in the same folder and renamed into place, so an
+interruption, a full disk or a concurrent reader never sees it cut. The lock is an
+``fcntl.flock`` on ``.phantom-cosim.lock`` that holds the owner's process id and command.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import os
+import sys
+from pathlib import Path
+
+LOCK_NAME = ".phantom-cosim.lock"
+
+
+class OutputError(RuntimeError):
+    """An output could not be written (the folder is a file or read-only, the disk is full)."""
+
+
+class FolderInUse(OutputError):
+    """Another process is using the output folder."""
+
+
+def check_folder(folder: Path) -> None:
+    """Refuse ``folder`` when it is a file, or when it (or, if it does not exist yet, the
+    folder it would be created in) is not writable. Creates nothing."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"output folder {folder} exists and is not a folder")
+    existing = folder
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"output folder {folder} cannot be created: {existing} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"output folder {folder} is not writable" if existing == folder
+                          else f"output folder {folder} cannot be created: {existing} is not writable")
+
+
+def prepare_folder(folder: Path) -> Path:
+    """Check ``folder`` (see :func:`check_folder`) and create it."""
+    check_folder(folder)
+    try:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OutputError(f"cannot create output folder {folder}: {error.strerror}") from None
+    return Path(folder)
+
+
+class FolderLock:
+    """Exclusive use of an output folder while the lock is held (a context manager)."""
+
+    def __init__(self, folder: Path):
+        self.path = Path(folder) / LOCK_NAME
+        self._stream = None
+
+    def __enter__(self) -> FolderLock:
+        try:
+            stream = open(self.path, "a+", encoding="utf-8")
+        except OSError as error:
+            raise OutputError(f"cannot create the lock file {self.path}: {error.strerror}") from None
+        try:
+            fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            if error.errno not in (errno.EWOULDBLOCK, errno.EACCES):
+                raise
+            stream.seek(0)
+            owner = stream.read().strip() or "another process"
+            stream.close()
+            raise FolderInUse(f"output folder {self.path.parent} is in use by {owner}; wait for it to "
+                              "finish or choose another folder") from None
+        stream.seek(0)
+        stream.truncate()
+        stream.write(f"process {os.getpid()} ({' '.join(os.path.basename(a) for a in sys.argv[:2])})\n")
+        stream.flush()
+        self._stream = stream
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if self._stream is not None:
+            self._stream.close()  # closing releases the lock; the file stays for the next run
+            self._stream = None
+
+
+def write_atomically(path: Path, data: bytes | str) -> None:
+    """Write ``path`` whole or not at all: a temporary name, then a rename."""
+    path = Path(path)
+    temporary = path.with_name(f".{path.name}.partial")
+    try:
+        with open(temporary, "wb") as stream:
+            stream.write(data.encode("utf-8") if isinstance(data, str) else data)
+        os.replace(temporary, path)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
