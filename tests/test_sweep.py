@@ -90,7 +90,7 @@ def test_an_interrupted_sweep_keeps_its_rows_and_resumes(ssp, tmp_path):
     with Executor(0) as serial:
         run_sweep(ssp, CASES, tmp_path / "straight", serial, stop_time=STOP)
     assert (out / "sweep.csv").read_bytes() == (tmp_path / "straight" / "sweep.csv").read_bytes()
-    with pytest.raises(SweepSpecError, match="started with other cases"):
+    with pytest.raises(SweepSpecError, match=r"the sweep there differs in the cases \(--vary/--random/--seed\)"):
         run_sweep(ssp, CASES[:2], out, Executor(0), stop_time=STOP, resume=True)
 
 
@@ -132,3 +132,128 @@ def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
     assert np.isfinite(report["validation"]["tuned_cost"])
     for name in ("tune_progress.png", "tune_validation.png"):
         assert (tmp_path / "t" / name).exists()
+
+
+# -- long sweeps and faults -----------------------------------------------------------------
+
+TWO = CASES[:2]
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"stop_time": STOP + 0.1}, r"differs in --stop-time;"),
+    ({"step": 2e-3}, r"differs in --step;"),
+])
+def test_resume_refuses_other_times_and_says_what_differs(ssp, tmp_path, change, message):
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP)
+        arguments = {"stop_time": STOP, "step": None} | change
+        with pytest.raises(SweepSpecError, match=message):
+            run_sweep(ssp, TWO, tmp_path, serial, resume=True, **arguments)
+
+
+def test_resume_refuses_another_ssp(ssp, tmp_path):
+    from helpers import edited_ssp
+
+    other = edited_ssp(ssp, tmp_path / "other.ssp",
+                       lambda name, data: data.replace(b'value="100.0"', b'value="101.0"') if name.endswith("controller.ssv")
+                       else data)
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path / "out", serial, stop_time=STOP)
+        with pytest.raises(SweepSpecError, match=r"differs in the \.ssp \(by content\)"):
+            run_sweep(other, TWO, tmp_path / "out", serial, stop_time=STOP, resume=True)
+
+
+def test_a_row_cut_short_is_run_again_on_resume(ssp, tmp_path):
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path / "straight", serial, stop_time=STOP)
+        run_sweep(ssp, TWO, tmp_path / "cut", serial, stop_time=STOP)
+        table = tmp_path / "cut" / "sweep.csv"
+        text = table.read_bytes()
+        table.write_bytes(text[:len(text) - 40])  # the last row cut mid-number, as a full disk leaves it
+        counting = InterruptingExecutor(after=100)
+        run_sweep(ssp, TWO, tmp_path / "cut", counting, stop_time=STOP, resume=True)
+    assert counting.ran == 1
+    assert table.read_bytes() == (tmp_path / "straight" / "sweep.csv").read_bytes()
+
+
+def worker_processes(executor):
+    import os
+
+    return executor.client.run(os.getpid)
+
+
+def test_a_run_on_a_worker_that_dies_is_run_again_elsewhere(ssp, tmp_path):
+    import os
+    import signal
+
+    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(4)]
+    with Executor(0) as serial:
+        expected = run_sweep(ssp, cases, tmp_path / "serial", serial, stop_time=4.0)
+    killed = []
+    with Executor(2) as cluster:
+        pids = list(worker_processes(cluster).values())
+
+        def kill_one_worker(row):
+            if not killed:
+                killed.append(pids[0])
+                os.kill(pids[0], signal.SIGKILL)
+
+        rows = run_sweep(ssp, cases, tmp_path / "cluster", cluster, stop_time=4.0, progress=kill_one_worker)
+    assert killed and [r["status"] for r in rows] == ["ok"] * 4
+    assert (tmp_path / "cluster" / "sweep.csv").read_bytes() == (tmp_path / "serial" / "sweep.csv").read_bytes()
+    assert [r["error_mean_z_m"] for r in rows] == [r["error_mean_z_m"] for r in expected]
+
+
+def test_when_the_workers_are_lost_for_good_the_sweep_stops_with_its_rows(ssp, tmp_path):
+    import os
+    import signal
+
+    import dask
+
+    from phantom_cosim.runs import WorkersLost
+
+    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(4)]
+    # No second chance for a run whose worker dies: every loss is final.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with Executor(1) as cluster:
+            pid = next(iter(worker_processes(cluster).values()))
+            with pytest.raises(WorkersLost, match="lost its workers"):
+                run_sweep(ssp, cases, tmp_path, cluster, stop_time=4.0,
+                          progress=lambda row: os.kill(pid, signal.SIGKILL))
+    rows = read_table(tmp_path / "sweep.csv")
+    assert len(rows) >= 1 and all(r["status"] == "ok" for r in rows)
+
+
+def test_a_cluster_sweep_leaves_no_temporary_folder(ssp, tmp_path):
+    import tempfile
+    from pathlib import Path
+
+    before = set(Path(tempfile.gettempdir()).glob("phantom_cosim_worker_*"))
+    with Executor(2) as cluster:
+        run_sweep(ssp, TWO, tmp_path, cluster, stop_time=0.5)
+    assert set(Path(tempfile.gettempdir()).glob("phantom_cosim_worker_*")) == before
+
+
+def test_a_failing_cluster_shutdown_is_reported_not_raised(capsys):
+    class SlowToClose:
+        def close(self):
+            raise TimeoutError("the scheduler did not answer in 30 s")
+
+    executor = Executor(0)
+    executor.client = SlowToClose()
+    executor.close()
+    assert "closing the Dask SlowToClose failed (TimeoutError: the scheduler did not answer in 30 s)" in \
+        capsys.readouterr().err
+
+
+def test_a_second_sweep_in_the_same_folder_is_stopped(ssp, tmp_path):
+    import os
+
+    from phantom_cosim.outputs import FolderLock
+
+    (tmp_path / "s").mkdir()
+    with FolderLock(tmp_path / "s"):
+        completed = subprocess.run(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "0.2",
+                                              "--vary", "controller.Kp[3]=20,60", "--workers", "0"],
+                                   cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert completed.returncode == 2 and f"in use by process {os.getpid()}" in completed.stderr

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import signal
 import sys
 from pathlib import Path
@@ -41,6 +42,14 @@ def _build(args: argparse.Namespace) -> int:
 
 # Points kept in memory for the plots of a run: every k-th, whatever its length.
 PLOT_POINTS = 20_000
+# Size of one results.csv row of the default loop (40 columns at 17 digits), measured: 415 B.
+CSV_BYTES_PER_ROW = 420
+
+
+def _existing_parent(folder: Path) -> Path:
+    while not folder.exists():
+        folder = folder.parent
+    return folder
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -73,6 +82,12 @@ def _run(args: argparse.Namespace) -> int:
             args.parser.error(str(error))
         # Every k-th point is kept in memory for the plots, whatever the run's length.
         rows = math.floor((stop - system.start_time) / step + 1e-9) + 1
+        needed = rows / stride * CSV_BYTES_PER_ROW
+        free = shutil.disk_usage(_existing_parent(out_dir)).free
+        if needed > free:
+            args.parser.error(f"results.csv would need about {needed / 1e9:.3g} GB ({rows // stride} rows) and "
+                              f"{out_dir} has {free / 1e9:.3g} GB free; shorten the run or record less often "
+                              "with --output-interval")
         plotted = MemoryRecorder(every=stride * max(1, math.ceil(rows / stride / PLOT_POINTS)))
         metrics_observer = MetricsObserver()
         progress = _progress_printer(stop) if sys.stderr.isatty() else None
@@ -116,9 +131,15 @@ def _executor(args):
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from .outputs import FolderLock, OutputError, check_folder, prepare_folder
     from .parameters import ParameterValueError
+    from .runs import WorkersLost
     from .sweep import Progress, SweepSpecError, make_cases, parse_variation, run_sweep, write_sweep_plots
 
+    try:
+        check_folder(args.out)
+    except OutputError as error:
+        args.parser.error(str(error))
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     try:
         variations = [parse_variation(text) for text in args.vary]
@@ -130,14 +151,19 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.resume and table.exists():
         done_before = max(0, sum(1 for _ in open(table)) - 1)
     progress = Progress(len(cases), min(done_before, len(cases)))
-    with _executor(args) as executor:
+    resume_command = " ".join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
+    with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
         try:
             rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
                              resume=args.resume, progress=progress.update)
         except SweepSpecError as error:
             args.parser.error(str(error))
+        except WorkersLost as error:
+            print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
+                  f"{resume_command}", file=sys.stderr)
+            return 1
         except KeyboardInterrupt:
-            print(f"\ninterrupted: the finished runs are in {table}; continue with --resume",
+            print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
                   file=sys.stderr)
             return 130
     plots = write_sweep_plots(rows, [v.name for v in variations], args.out)
@@ -150,6 +176,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _tune(args: argparse.Namespace) -> int:
+    from .outputs import FolderLock, OutputError, check_folder, prepare_folder
     from .scenario import ScenarioError, parse_waypoints
     from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
 
@@ -159,7 +186,11 @@ def _tune(args: argparse.Namespace) -> int:
         validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
     except ScenarioError as error:
         args.parser.error(str(error))
-    with _executor(args) as executor:
+    try:
+        check_folder(args.out)
+    except OutputError as error:
+        args.parser.error(str(error))
+    with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step,
                       log=lambda message: print(message, file=sys.stderr))
         before = tuner.evaluate(REPORT_GAINS)

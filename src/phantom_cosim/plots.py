@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
+
+from .outputs import save_figure
 
 AXES = ("x", "y", "z")
 
@@ -26,12 +27,8 @@ def write_plots(result, out_dir: Path) -> list[Path]:
         figure.suptitle(title)
         figure.axes[-1].set_xlabel("time (s)")
         figure.tight_layout()
-        path = out_dir / name
-        temporary = path.with_name(f".{name}.partial")
-        figure.savefig(temporary, dpi=110, format="png")
-        os.replace(temporary, path)  # a plot at its name is whole
+        written.append(save_figure(figure, out_dir / name, dpi=110))
         plt.close(figure)
-        written.append(path)
 
     plt, figure, axes = _figure(3)
     force = result.vector("controller.F")

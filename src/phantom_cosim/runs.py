@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+import sys
 import tempfile
 from pathlib import Path
 from typing import Iterable
@@ -22,6 +24,11 @@ from .scenario import ScenarioError, task_values
 from .system import SystemDescriptionError, load_system
 
 AXES = ("x", "y", "z")
+STATUSES = ("ok", "refused", "failed")
+
+
+class WorkersLost(RuntimeError):
+    """The Dask cluster lost every worker (or its scheduler) before all runs finished."""
 
 
 # -- one run ------------------------------------------------------------------------------
@@ -52,21 +59,17 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
     return row
 
 
-_SSP_CACHE: dict[str, str] = {}
-
-
 def run_case_from_bytes(ssp_bytes: bytes, case: dict, stop_time, step) -> dict:
-    """:func:`run_case` on a worker that may not see the client's files: the .ssp travels
-    as bytes and is written once per worker process."""
-    digest = hashlib.sha256(ssp_bytes).hexdigest()
-    path = _SSP_CACHE.get(digest)
-    if path is None or not os.path.exists(path):
-        folder = tempfile.mkdtemp(prefix="phantom_cosim_worker_")
-        path = os.path.join(folder, f"{digest[:16]}.ssp")
+    """:func:`run_case` on a worker that may not see the client's files: the .ssp travels as
+    bytes, into a temporary folder that is removed after the run."""
+    folder = tempfile.mkdtemp(prefix="phantom_cosim_worker_")
+    try:
+        path = os.path.join(folder, f"{hashlib.sha256(ssp_bytes).hexdigest()[:16]}.ssp")
         with open(path, "wb") as stream:
             stream.write(ssp_bytes)
-        _SSP_CACHE[digest] = path
-    return run_case(path, case, stop_time, step)
+        return run_case(path, case, stop_time, step)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
@@ -126,20 +129,39 @@ class Executor:
         if ssp not in self._scattered:
             self._scattered[ssp] = self.client.scatter(ssp.read_bytes(), broadcast=True)
         ssp_data = self._scattered[ssp]
-        futures = {self.client.submit(run_case_from_bytes, ssp_data, case, stop_time, step, pure=False): index
+        # A run on a worker that dies is moved to another (retries covers errors raised on the
+        # way); when none is left the sweep stops, its finished rows written.
+        from concurrent.futures import CancelledError
+
+        from distributed import KilledWorker
+        from distributed.comm.core import CommClosedError
+
+        futures = {self.client.submit(run_case_from_bytes, ssp_data, case, stop_time, step, pure=False,
+                                      retries=2): index
                    for index, case in cases.items()}
         try:
             for future in as_completed(futures):
-                yield futures[future], future.result()
+                try:
+                    row = future.result()
+                except (CancelledError, KilledWorker, CommClosedError) as error:
+                    raise WorkersLost(f"the Dask cluster lost its workers ({type(error).__name__}: {error})") \
+                        from None
+                yield futures[future], row
         finally:
             for future in futures:
                 future.cancel()
 
     def close(self) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        """Shut the cluster down; a slow or failed shutdown is reported, never raised, since the
+        runs' results are already written."""
+        for part in (self.client, self.cluster):
+            if part is None:
+                continue
+            try:
+                part.close()
+            except Exception as error:
+                print(f"phantom-cosim: warning: closing the Dask {type(part).__name__} failed "
+                      f"({type(error).__name__}: {error}); the results are written", file=sys.stderr)
 
     def __enter__(self):
         return self

@@ -7,6 +7,8 @@ finishes, in any order, serially or on Dask.
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import itertools
 import json
 import math
@@ -19,7 +21,8 @@ from typing import Callable
 import numpy as np
 
 from .parameters import find_parameter, parameter_value, resolve_parameters
-from .runs import AXES, METRIC_COLUMNS, Executor
+from .outputs import save_figure, write_atomically
+from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
 from .system import load_system
 TABLE_NAME = "sweep.csv"
 CASES_NAME = "cases.json"
@@ -148,32 +151,72 @@ def _cell(value):
     return value
 
 
+def sweep_definition(ssp, cases: list[dict], stop_time, step) -> dict:
+    """What a sweep's rows depend on: the .ssp's content, the times and the cases."""
+    return {"ssp_sha256": hashlib.sha256(Path(ssp).read_bytes()).hexdigest(), "stop_time": stop_time,
+            "step": step, "cases": json.loads(json.dumps(cases, sort_keys=True))}
+
+
+DEFINITION_LABELS = {"ssp_sha256": "the .ssp (by content)", "stop_time": "--stop-time", "step": "--step",
+                     "cases": "the cases (--vary/--random/--seed)"}
+
+
+def _finished_rows(table: Path, columns: list[str], count: int) -> dict[int, dict]:
+    """The rows of an earlier table that ran to their end: every column present, a known
+    status and a ``complete`` cell; any other row (cut by a full disk or a kill) runs again."""
+    finished = {}
+    with open(table, newline="") as stream:
+        for row in csv.DictReader(stream):
+            if (None in row or any(row.get(c) is None for c in columns) or row["status"] not in STATUSES
+                    or row["complete"] not in ("True", "False", "")):
+                continue
+            try:
+                index = int(row["run"])
+            except ValueError:
+                continue
+            if 0 <= index < count:
+                finished[index] = row
+    return finished
+
+
+def _write_table(table: Path, columns: list[str], rows: list[dict]) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, columns)
+    writer.writeheader()
+    writer.writerows(rows)
+    write_atomically(table, buffer.getvalue())
+
+
 def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_time=None, step=None,
               resume: bool = False, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every case; rows are appended to ``out_dir/sweep.csv`` as they finish (so an
-    interrupted sweep keeps them), then the table is rewritten in case order.
+    interrupted sweep keeps them), then the table is rewritten, whole, in case order.
 
     With ``resume`` the cases already in the table are not run again (their rows come back as
-    read from the table, as strings); the case list must be the one the table was started with.
+    read from the table, as strings); the .ssp, the times and the cases must be those the
+    table was started with (refused, saying which differ).
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    table, cases_file = out_dir / TABLE_NAME, out_dir / CASES_NAME
+    table, definition_file = out_dir / TABLE_NAME, out_dir / CASES_NAME
     parameter_columns = case_columns(cases)
     columns = ["run"] + parameter_columns + ["status", "error"] + METRIC_COLUMNS
+    definition = sweep_definition(ssp, cases, stop_time, step)
     finished: dict[int, dict] = {}
-    encoded_cases = json.dumps(cases, sort_keys=True)
     if resume and table.exists():
-        if not cases_file.exists() or cases_file.read_text() != encoded_cases:
-            raise SweepSpecError(f"{out_dir}: the sweep there was started with other cases; "
-                                 "use another --out or the same --vary/--random/--seed")
-        with open(table, newline="") as stream:
-            for row in csv.DictReader(stream):
-                finished[int(row["run"])] = row
+        try:
+            earlier = json.loads(definition_file.read_text())
+        except (OSError, ValueError):
+            earlier = {}
+        differing = [label for key, label in DEFINITION_LABELS.items() if earlier.get(key) != definition[key]]
+        if differing:
+            raise SweepSpecError(f"{out_dir}: the sweep there differs in {', '.join(differing)}; use another "
+                                 "--out, or the same arguments to resume")
+        finished = _finished_rows(table, columns, len(cases))
     else:
-        cases_file.write_text(encoded_cases)
-        with open(table, "w", newline="") as stream:
-            csv.DictWriter(stream, columns).writeheader()
+        write_atomically(definition_file, json.dumps(definition))
+    # The table as it stands, whole, before rows are appended to it.
+    _write_table(table, columns, [finished[i] for i in sorted(finished)])
     pending = {i: case for i, case in enumerate(cases) if i not in finished}
     with open(table, "a", newline="") as stream:
         writer = csv.DictWriter(stream, columns)
@@ -185,10 +228,7 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
             if progress is not None:
                 progress(row)
     rows = [finished[i] for i in sorted(finished)]
-    with open(table, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, columns)
-        writer.writeheader()
-        writer.writerows(rows)
+    _write_table(table, columns, rows)
     return rows
 
 
@@ -228,7 +268,7 @@ def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path) ->
         figure.suptitle(f"sweep over {parameter} ({len(ok)} runs ok, {len(rows) - len(ok)} failed)")
         figure.tight_layout()
         path = out_dir / f"sweep_{parameter.replace('[', '_').replace(']', '').replace(',', '_')}.png"
-        figure.savefig(path, dpi=100)
+        save_figure(figure, path, dpi=100)
         plt.close(figure)
         written.append(path)
     return written

@@ -25,6 +25,7 @@ import numpy as np
 
 from .model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
 from .naming import element_names
+from .outputs import save_figure, write_atomically
 from .runs import Executor
 
 GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
@@ -170,7 +171,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
                        "tuned_within_actuator_limits": within_actuator_limits(held_out_after.rows[0]),
                        "report_row": held_out_before.rows[0], "tuned_row": held_out_after.rows[0]},
     }
-    (out_dir / "tune.json").write_text(json.dumps(report, indent=2) + "\n")
+    write_atomically(out_dir / "tune.json", json.dumps(report, indent=2) + "\n")
 
     figure, ax = plt.subplots(figsize=(7, 3.5))
     costs = [e.cost for e in tuner.evaluations]
@@ -182,7 +183,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     ax.grid(True, alpha=0.3)
     ax.legend()
     figure.tight_layout()
-    figure.savefig(out_dir / "tune_progress.png", dpi=100)
+    save_figure(figure, out_dir / "tune_progress.png", dpi=100)
     plt.close(figure)
 
     figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
@@ -197,7 +198,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     axes[-1].set_xlabel("time (s)")
     figure.suptitle("Held-out trajectory: desired minus actual tip position")
     figure.tight_layout()
-    figure.savefig(out_dir / "tune_validation.png", dpi=100)
+    save_figure(figure, out_dir / "tune_validation.png", dpi=100)
     plt.close(figure)
 
     lines = [f"{'gain':<22}{'report':>10}{'tuned':>12}"]
