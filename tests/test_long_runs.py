@@ -3,10 +3,8 @@
 import json
 import os
 import resource
-import shutil
 import signal
 import subprocess
-import sys
 import threading
 import time
 import tracemalloc

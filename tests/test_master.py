@@ -134,7 +134,7 @@ def broken_copy(ssp, tmp_path, old, new):
      r"input controller.p_ref\[1\] is driven 2 times \(planner.p_ref\[1\], planner.p_ref\[2\]\)"),
     ('<ssd:Connector name="tau[1]" kind="input"><ssc:Real unit="N.m"/>',
      '<ssd:Connector name="tau[1]" kind="input"><ssc:Real unit="N"/>',
-     r"unit mismatch, 'N.m' -> 'N'"),
+     r"controller.tau\[1\] -> plant.tau\[1\]: unit 'N.m' \(kg m\^2 s\^-2\) cannot be converted to 'N' \(kg m s\^-2\)"),
     ('<ssd:Connector name="tau[1]" kind="input">', '<ssd:Connector name="tau[1]" kind="inptu">',
      r"Failed to validate SystemStructure.ssd:\nERROR \(line 54.*attribute 'kind'.*'inptu'"),
 ])

@@ -109,7 +109,7 @@ def _run(args: argparse.Namespace) -> int:
                     metrics["real_time"] = real_time
                 write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
                 written = ["results.csv", "metrics.json"]
-                if len(result.time):
+                if len(result.time) and metrics_observer.unavailable is None:
                     written += [p.name for p in write_plots(result, out_dir)]
                 for message in result.log:
                     print(f"warning: {message}", file=sys.stderr)

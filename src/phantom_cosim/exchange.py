@@ -30,7 +30,8 @@ class NonFiniteSignalError(RuntimeError):
     """A NaN or infinite value is about to reach an FMU input."""
 
 
-Transfer = tuple["Variable", int, str]  # destination input, source column, "a.x -> b.y"
+# destination input, source column, "a.x -> b.y", and the end's scale * start + shift
+Transfer = tuple["Variable", int, str, float, float]
 
 
 def plan_transfers(system: System, column_of: dict[tuple[str, str], int]
@@ -43,7 +44,7 @@ def plan_transfers(system: System, column_of: dict[tuple[str, str], int]
         phase = "early" if position[c.start_component] < position[c.end_component] else "late"
         transfers[c.end_component][phase].append(
             (variable, column_of[(c.start_component, c.start_variable)],
-             f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}"))
+             f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}", c.scale, c.shift))
     return transfers
 
 
@@ -53,14 +54,17 @@ class _Write:
     def __init__(self, functions, type_name: str, transfers: list[Transfer]):
         self.function_name = f"fmi2Set{type_name}"
         self.function = functions[self.function_name]
-        self.names = [variable.name for variable, _, _ in transfers]
-        self.vrs = (ctypes.c_uint * len(transfers))(*[v.value_reference for v, _, _ in transfers])
+        self.names = [t[0].name for t in transfers]
+        self.vrs = (ctypes.c_uint * len(transfers))(*[t[0].value_reference for t in transfers])
         self.n = len(transfers)
         self.buffer = (_CTYPES[type_name] * len(transfers))()
         self.view = np.frombuffer(self.buffer, dtype=float if type_name == "Real" else np.intc)
-        self.columns = np.array([column - 1 for _, column, _ in transfers])
-        self.labels = [label for _, _, label in transfers]
+        self.columns = np.array([t[1] - 1 for t in transfers])
+        self.labels = [t[2] for t in transfers]
         self.real = type_name == "Real"
+        self.scale = np.array([t[3] for t in transfers])
+        self.shift = np.array([t[4] for t in transfers])
+        self.transformed = bool(np.any(self.scale != 1.0) or np.any(self.shift != 0.0))
         self.held: dict[int, float] = {}  # position -> value overriding the connection
 
 
@@ -106,6 +110,9 @@ class Exchange:
             view = write.view
             if write.real:
                 np.take(signals, write.columns, out=view)
+                if write.transformed:
+                    view *= write.scale
+                    view += write.shift
                 for position, value in write.held.items():
                     view[position] = value
                 if not math.isfinite(view.sum()):

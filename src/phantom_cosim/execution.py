@@ -24,12 +24,10 @@ from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult
-from .system import System, load_system
+from .system import MIN_STEP, System, load_system
 
 # A point within this fraction of a step of the grid is on it (as the stop time may be).
 GRID_TOLERANCE = 1e-9
-# Shortest communication step: 1 MHz, a thousand times the report's servo rate.
-MIN_STEP = 1e-6
 # Largest step count the grid start + k h counts exactly (k in a float's 53-bit mantissa).
 MAX_STEPS = 2 ** 53
 
@@ -93,7 +91,8 @@ class MemoryRecorder(Observer):
         data = np.array(self._rows) if self._rows else np.empty((0, width))
         return SimulationResult(execution.names, data, execution.types,
                                 parameter_values(execution.system, execution.values), execution.step_size,
-                                execution.start_time, execution.time, error, list(execution.log))
+                                execution.start_time, execution.time, error, list(execution.log),
+                                roles=execution.system.roles)
 
 
 class CsvRecorder(Observer):
@@ -456,8 +455,10 @@ class Execution:
         if held is not None:
             write, position = held
             del write.held[position]
-            column = write.columns[position]
-            self.instances[component.name].set(variable, self.signals[column])
+            value = self.signals[write.columns[position]]
+            if write.real:
+                value = write.scale[position] * value + write.shift[position]
+            self.instances[component.name].set(variable, value)
 
     @property
     def overrides(self) -> dict[str, object]:

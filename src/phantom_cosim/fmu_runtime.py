@@ -183,7 +183,14 @@ class FmuInstance:
         self.unzip_dir = extract(str(component.fmu_path))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=component.model_identifier, instanceName=component.name)
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        try:
+            self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        except Exception:
+            # The FMU's own message says why; fmpy's exception only that it failed.
+            _log_router().unregister(self._log_key)
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            detail = "; ".join(self.log)
+            raise RuntimeError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
         self.instantiated = True
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:

@@ -8,13 +8,13 @@ from .model import CONTINUOUS_TORQUE, JointLimits
 from .execution import Observer
 from .naming import element_names
 from .parameters import joint_limits, parameter_values, parameter_vector
+from .results import MissingRoleError, role_component
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
 
-def plant_limits(parameters: dict) -> tuple[JointLimits, np.ndarray]:
+def plant_limits(plant: dict) -> tuple[JointLimits, np.ndarray]:
     """The joint and torque limits the plant ran with (its defaults when not recorded)."""
-    plant = parameters.get("plant", {})
     if "q_min[1]" not in plant:
         return JointLimits(), np.array(CONTINUOUS_TORQUE)
     return joint_limits(plant), parameter_vector(plant, "tau_max")
@@ -29,16 +29,17 @@ class MetricsAccumulator:
     own parameters (its defaults for a plant that has none).
     """
 
-    def __init__(self, names: list[str], parameters: dict,
+    def __init__(self, names: list[str], parameters: dict, roles: dict[str, str],
                  completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE):
         index = {name: i for i, name in enumerate(names)}
-        self._p_ref = [index[n] for n in element_names("planner.p_ref")]
-        self._p = [index[n] for n in element_names("plant.p")]
-        self._q = [index[n] for n in element_names("plant.q")]
-        self._tau = [index[n] for n in element_names("controller.tau")]
-        self._done = index["planner.done"]
+        planner, controller, plant = (role_component(roles, r) for r in ("planner", "controller", "plant"))
+        self._p_ref = [index[n] for n in element_names(f"{planner}.p_ref")]
+        self._p = [index[n] for n in element_names(f"{plant}.p")]
+        self._q = [index[n] for n in element_names(f"{plant}.q")]
+        self._tau = [index[n] for n in element_names(f"{controller}.tau")]
+        self._done = index[f"{planner}.done"]
         self.tolerance = completion_tolerance
-        self.limits, self.tau_max = plant_limits(parameters)
+        self.limits, self.tau_max = plant_limits(parameters.get(plant, {}))
         self.rows = 0
         self.end_time: float | None = None
         self.trajectory_end: float | None = None
@@ -107,7 +108,7 @@ class MetricsAccumulator:
 
 def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
     """Metrics of a master result (complete or partial); see :class:`MetricsAccumulator`."""
-    accumulator = MetricsAccumulator(result.names, result.parameters, completion_tolerance)
+    accumulator = MetricsAccumulator(result.names, result.parameters, result.roles, completion_tolerance)
     accumulator.add(result.data)
     return accumulator.metrics(result.complete, result.error, result.log)
 
@@ -123,6 +124,8 @@ def summary_table(metrics: dict) -> str:
     end = metrics["end_time_s"]
     lines.append(f"run: {status}, {metrics['rows']} rows" + ("" if end is None else f" to t = {end:.6g} s"))
     if "error_mean_m" not in metrics:
+        if metrics.get("metrics_unavailable"):
+            lines.append(f"no task metrics or plots: {metrics['metrics_unavailable']}")
         return "\n".join(lines)
     lines.append(f"trajectory end: {_time_or_not_reached(metrics['trajectory_end_time_s'])}; task completion "
                  f"(within {metrics['completion_tolerance_m'] * 1e3:g} mm): "
@@ -156,15 +159,25 @@ class MetricsObserver(Observer):
         self.completion_tolerance = completion_tolerance
         self.block_rows = block_rows
         self.accumulator: MetricsAccumulator | None = None
+        self.unavailable: str | None = None
         self._block = None
         self._filled = 0
 
     def start(self, execution):
-        self.accumulator = MetricsAccumulator(execution.names, parameter_values(execution.system, execution.values),
-                                              self.completion_tolerance)
+        self.unavailable = None
+        try:
+            self.accumulator = MetricsAccumulator(execution.names, parameter_values(execution.system, execution.values),
+                                                  execution.system.roles, self.completion_tolerance)
+        except MissingRoleError as error:
+            self.unavailable = str(error)
         self._block = np.empty((self.block_rows, len(execution.names)))
+        self._rows, self._end_time = 0, None
 
     def record(self, t, signals):
+        self._rows += 1
+        self._end_time = t
+        if self.unavailable is not None:
+            return
         row = self._block[self._filled]
         row[0] = t
         row[1:] = signals
@@ -173,11 +186,15 @@ class MetricsObserver(Observer):
             self._flush()
 
     def _flush(self):
-        self.accumulator.add(self._block[:self._filled])
+        if self.accumulator is not None:
+            self.accumulator.add(self._block[:self._filled])
         self._filled = 0
 
     def finish(self, execution, error):
         self._flush()
 
     def metrics(self, error: str | None, log: list[str]) -> dict:
+        if self.accumulator is None:
+            return {"complete": error is None, "error": error, "warnings": list(log), "rows": self._rows,
+                    "end_time_s": self._end_time, "metrics_unavailable": self.unavailable}
         return self.accumulator.metrics(error is None, error, log)

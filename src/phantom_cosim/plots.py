@@ -31,7 +31,7 @@ def write_plots(result, out_dir: Path) -> list[Path]:
         plt.close(figure)
 
     plt, figure, axes = _figure(3)
-    force = result.vector("controller.F")
+    force = result.role_vector("controller", "F")
     for i, ax in enumerate(axes):
         ax.plot(time, force[:, i])
         ax.set_ylabel(f"F{AXES[i]} (N)")
@@ -39,7 +39,7 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     save(plt, figure, "force.png", "Controller force output")
 
     plt, figure, axes = _figure(3)
-    desired, actual = result.vector("planner.p_ref"), result.vector("plant.p")
+    desired, actual = result.role_vector("planner", "p_ref"), result.role_vector("plant", "p")
     for i, ax in enumerate(axes):
         ax.plot(time, desired[:, i] * 1e3, "--", label="desired")
         ax.plot(time, actual[:, i] * 1e3, label="actual")
@@ -49,7 +49,7 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     save(plt, figure, "tip_position.png", "End-effector position, desired and actual")
 
     plt, figure, axes = _figure(1)
-    q = result.vector("plant.q")
+    q = result.role_vector("plant", "q")
     for i in range(3):
         axes[0].plot(time, q[:, i], label=f"q{i + 1}")
     axes[0].set_ylabel("joint angle (rad)")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .parameters import parameter_values, parameter_vector, robot_parameters, waypoint_table
+from .results import role_component
 from .system import System
 from .model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
 
@@ -29,7 +30,8 @@ class LoopSetup:
     @classmethod
     def from_system(cls, system: System, values: dict[str, dict[str, object]]) -> "LoopSetup":
         everything = parameter_values(system, values)
-        planner, controller, plant = everything["planner"], everything["controller"], everything["plant"]
+        planner, controller, plant = (everything[role_component(system.roles, role)]
+                                      for role in ("planner", "controller", "plant"))
 
         return cls(
             path=LinePath(waypoint_table(planner), planner["speed"]),

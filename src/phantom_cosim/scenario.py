@@ -54,9 +54,11 @@ def check_reachable(waypoints, robot: PhantomRobot, limits: JointLimits = JointL
                     f"unreachable {error}") from None
 
 
-def waypoint_parameters(waypoints, speed: float, robot: PhantomRobot,
-                        limits: JointLimits = JointLimits()) -> dict[str, object]:
-    """Planner table, speed and a plant start at rest at the IK of the first waypoint."""
+def waypoint_parameters(waypoints, speed: float, robot: PhantomRobot, limits: JointLimits = JointLimits(),
+                        roles: dict[str, str] | None = None) -> dict[str, object]:
+    """Planner table, speed and a plant start at rest at the IK of the first waypoint, for the
+    components in those roles (by default named planner and plant)."""
+    planner, plant = (roles or {}).get("planner", "planner"), (roles or {}).get("plant", "plant")
     points = np.array(waypoints, dtype=float)
     if not 1 <= len(points) <= WAYPOINT_CAPACITY:
         raise ScenarioError(f"{len(points)} waypoints given; the planner holds 1 to {WAYPOINT_CAPACITY}")
@@ -66,23 +68,24 @@ def waypoint_parameters(waypoints, speed: float, robot: PhantomRobot,
         raise ScenarioError(str(error)) from None
     check_reachable(points, robot, limits)
     q_start = robot.ikine(points[0], limits)
-    overrides: dict[str, object] = {"planner.n_waypoints": len(points), "planner.speed": float(speed)}
+    overrides: dict[str, object] = {f"{planner}.n_waypoints": len(points), f"{planner}.speed": float(speed)}
     for i, point in enumerate(points):
         for j, value in enumerate(point):
-            overrides["planner." + element_name("waypoints", i + 1, j + 1)] = float(value)
+            overrides[f"{planner}.{element_name('waypoints', i + 1, j + 1)}"] = float(value)
     for j in range(3):
-        overrides["plant." + element_name("q_start", j + 1)] = float(q_start[j])
-        overrides["plant." + element_name("qd_start", j + 1)] = 0.0
+        overrides[f"{plant}.{element_name('q_start', j + 1)}"] = float(q_start[j])
+        overrides[f"{plant}.{element_name('qd_start', j + 1)}"] = 0.0
     return overrides
 
 
 def task_of(system, values) -> tuple[list, float, PhantomRobot, JointLimits] | None:
     """(waypoints, speed, the plant's robot, joint limits) a run will use, if the system is this
     project's loop."""
-    if "planner" not in system.components or "plant" not in system.components:
+    roles = system.roles
+    if "planner" not in roles or "plant" not in roles:
         return None
     everything = parameter_values(system, values)
-    planner, plant = everything["planner"], everything["plant"]
+    planner, plant = everything[roles["planner"]], everything[roles["plant"]]
     if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
         return None
     return waypoint_table(planner), planner["speed"], PhantomRobot(robot_parameters(plant)), joint_limits(plant)
@@ -104,7 +107,7 @@ def task_values(system, overrides: dict, waypoints=None, speed: float | None = N
     if waypoints is not None or speed is not None:
         task_waypoints, task_speed, robot, limits = task_of(system, values)
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
-                                      task_speed if speed is None else speed, robot, limits)
+                                      task_speed if speed is None else speed, robot, limits, system.roles)
         values = resolve_parameters(system, implied | dict(overrides))
     check_task(system, values)
     return values

@@ -7,25 +7,39 @@ algebraic loops through direct feedthrough.
 
 from __future__ import annotations
 
+import math
 import shutil
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from xml.etree import ElementTree
 
 from .model import DEFAULT_STEP
 from .parameters import ParameterValueError, parameter_variable, typed_value
+from .units import Unit, UnitError, conversion, fmu_units, parse_units
 
 SSD_NAMESPACES = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "pc": "https://github.com/phantom-cosim/ssp",
 }
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+# The shortest communication step: 1 MHz, a thousand times the report's servo rate.
+MIN_STEP = 1e-6
 TYPES = ("Real", "Integer", "Boolean")
 
 
 class SystemDescriptionError(ValueError):
     """The .ssp cannot be simulated as written; the message names the offending element."""
+
+
+# The parts of the loop that metrics, plots and task checks look for: by the FMU's model name,
+# else by the connectors that part has (inputs, outputs).
+ROLE_MODELS = {"planner": "LinePlanner", "controller": "CartesianPid", "plant": "PhantomPlant"}
+ROLE_CONNECTORS = {"planner": (set(), {"p_ref[1]", "v_ref[1]", "done"}),
+                   "controller": ({"p_ref[1]", "p[1]"}, {"F[1]", "tau[1]"}),
+                   "plant": ({"tau[1]"}, {"q[1]", "p[1]"})}
 
 
 @dataclass
@@ -51,6 +65,7 @@ class Component:
     # output name -> names of the inputs it depends on within the same instant
     feedthrough: dict[str, set[str]]
     bindings: dict[str, object] = field(default_factory=dict)
+    units: dict[str, Unit] = field(default_factory=dict)
 
     def of_causality(self, causality: str) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == causality]
@@ -62,6 +77,9 @@ class Connection:
     start_variable: str
     end_component: str
     end_variable: str
+    # The end gets scale * start + shift: a LinearTransformation, or a change of unit.
+    scale: float = 1.0
+    shift: float = 0.0
 
     def __str__(self) -> str:
         return (f"connection {self.start_component}.{self.start_variable} -> "
@@ -81,6 +99,22 @@ class System:
     step: float
     order: list[str]
 
+    @property
+    def roles(self) -> dict[str, str]:
+        """Role ('planner', 'controller', 'plant') -> component name, for each role that exactly
+        one component's FMU plays (by model identifier, whatever the instance is called)."""
+        roles = {}
+        for role, model in ROLE_MODELS.items():
+            playing = [name for name, c in self.components.items() if c.model_identifier == model]
+            if not playing:
+                inputs, outputs = ROLE_CONNECTORS[role]
+                playing = [name for name, c in self.components.items()
+                           if inputs <= {v.name for v in c.of_causality("input")}
+                           and outputs <= {v.name for v in c.of_causality("output")}]
+            if len(playing) == 1:
+                roles[role] = playing[0]
+        return roles
+
     def close(self) -> None:
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
@@ -91,12 +125,29 @@ class System:
         self.close()
 
 
-def _read_component(name: str, fmu_path: Path) -> Component:
+def _read_component(name: str, fmu_path: Path, source: str) -> Component:
     from fmpy import read_model_description
 
-    description = read_model_description(str(fmu_path))
+    where = f"component {name}: {source}"
+    if not zipfile.is_zipfile(fmu_path):
+        raise SystemDescriptionError(f"{where} is not an FMU (not a zip archive; empty or truncated?)")
+    try:
+        with zipfile.ZipFile(fmu_path) as archive:
+            members = set(archive.namelist())
+            archive.testzip()
+        if "modelDescription.xml" not in members:
+            raise SystemDescriptionError(f"{where} has no modelDescription.xml")
+        description = read_model_description(str(fmu_path))
+    except SystemDescriptionError:
+        raise
+    except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
+        raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {error}") from None
     if description.coSimulation is None:
-        raise SystemDescriptionError(f"component {name}: {fmu_path.name} is not a co-simulation FMU")
+        raise SystemDescriptionError(f"{where} is not a co-simulation FMU")
+    identifier = description.coSimulation.modelIdentifier
+    binary = f"binaries/{_platform()}/{identifier}{_library_suffix()}"
+    if binary not in members:
+        raise SystemDescriptionError(f"{where} has no binary for this platform ({binary})")
     variables = {}
     for v in description.modelVariables:
         if v.type not in TYPES:
@@ -114,8 +165,20 @@ def _read_component(name: str, fmu_path: Path) -> Component:
             feedthrough[unknown.variable.name] = set(inputs)
         else:
             feedthrough[unknown.variable.name] = {d.name for d in unknown.dependencies} & inputs
-    return Component(name, fmu_path, description.guid,
-                     description.coSimulation.modelIdentifier, variables, feedthrough)
+    return Component(name, fmu_path, description.guid, identifier, variables, feedthrough,
+                     units=fmu_units(description))
+
+
+def _platform() -> str:
+    import fmpy
+
+    return fmpy.platform
+
+
+def _library_suffix() -> str:
+    import fmpy
+
+    return fmpy.sharedLibraryExtension
 
 
 def _connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
@@ -133,20 +196,85 @@ def _connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[s
     return connectors
 
 
+def _time_attribute(element, name: str, default=None) -> float | None:
+    text = element.get(name) if element is not None else None
+    if text is None:
+        return default
+    try:
+        return float(text)
+    except ValueError:
+        raise SystemDescriptionError(f"DefaultExperiment {name} = {text!r} is not a number") from None
+
+
 def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float | None]:
+    """Start, stop and step of the DefaultExperiment, checked."""
     experiment = root.find("ssd:DefaultExperiment", SSD_NAMESPACES)
-    if experiment is None:
-        return 0.0, None, None
-    start = float(experiment.get("startTime", 0.0))
-    stop = float(experiment.get("stopTime")) if experiment.get("stopTime") is not None else None
-    master = experiment.find("ssd:Annotations/ssc:Annotation/pc:FixedStepMaster", SSD_NAMESPACES)
-    step = float(master.get("stepSize")) if master is not None else None
+    start = _time_attribute(experiment, "startTime", 0.0)
+    stop = _time_attribute(experiment, "stopTime")
+    master = experiment.find("ssd:Annotations/ssc:Annotation/pc:FixedStepMaster", SSD_NAMESPACES) \
+        if experiment is not None else None
+    step = _time_attribute(master, "stepSize")
+    if not math.isfinite(start):
+        raise SystemDescriptionError(f"DefaultExperiment startTime = {start!r} is not a finite number")
+    if stop is not None and not (math.isfinite(stop) and stop > start):
+        raise SystemDescriptionError(f"DefaultExperiment stopTime = {stop!r} must be a finite number after "
+                                     f"startTime = {start!r}")
+    if step is not None and not (math.isfinite(step) and step >= MIN_STEP):
+        raise SystemDescriptionError(f"FixedStepMaster stepSize = {step!r} must be a finite number of at least "
+                                     f"{MIN_STEP:g} s")
     return start, stop, step
 
 
+def _inside(unzip_dir: Path, source: str, where: str) -> Path:
+    """The file ``source`` names inside the unpacked .ssp; anything outside is refused."""
+    if not source or source.startswith(("/", "\\")) or "\\" in source or "://" in source or \
+            (len(source) > 1 and source[1] == ":"):
+        raise SystemDescriptionError(f"{where}: source {source!r} must be a relative path inside the .ssp")
+    path = (unzip_dir / source).resolve()
+    if not path.is_relative_to(unzip_dir.resolve()):
+        raise SystemDescriptionError(f"{where}: source {source!r} points outside the .ssp")
+    return path
+
+
+TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation",
+                   "EnumerationMappingTransformation")
+
+
+def _connections(system: ElementTree.Element) -> list[Connection]:
+    connections = []
+    for element in system.iterfind("ssd:Connections/ssd:Connection", SSD_NAMESPACES):
+        c = Connection(element.get("startElement"), element.get("startConnector"), element.get("endElement"),
+                       element.get("endConnector"))
+        for transformation in TRANSFORMATIONS:
+            found = element.find(f"ssc:{transformation}", SSD_NAMESPACES)
+            if found is None:
+                continue
+            if transformation != "LinearTransformation":
+                raise SystemDescriptionError(f"{c}: {transformation} is not supported (only LinearTransformation)")
+            try:
+                scale, shift = float(found.get("factor", 1.0)), float(found.get("offset", 0.0))
+            except ValueError:
+                raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be numbers") from None
+            if not (math.isfinite(scale) and math.isfinite(shift)):
+                raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be finite")
+            c = Connection(c.start_component, c.start_variable, c.end_component, c.end_variable, scale, shift)
+        connections.append(c)
+    return connections
+
+
+def _unit(name: str, component: Component, ssd_units: dict[str, Unit], where: str) -> Unit:
+    unit = component.units.get(name) or ssd_units.get(name)
+    if unit is None:
+        raise SystemDescriptionError(f"{where}: unit {name!r} is defined neither in the SSD nor in "
+                                     f"{component.fmu_path.name}")
+    return unit
+
+
 def _check_connections(components: dict[str, Component], connections: list[Connection],
-                       declared: dict) -> None:
+                       declared: dict, ssd_units: dict[str, Unit]) -> list[Connection]:
+    """The connections, checked, each with the unit conversion it needs."""
     drivers: dict[tuple[str, str], list[Connection]] = {}
+    checked = []
     for c in connections:
         ends = ((c.start_component, c.start_variable, "output"), (c.end_component, c.end_variable, "input"))
         for component_name, variable_name, causality in ends:
@@ -165,8 +293,21 @@ def _check_connections(components: dict[str, Component], connections: list[Conne
         _, end_type, end_unit = declared[(c.end_component, c.end_variable)]
         if start_type != end_type:
             raise SystemDescriptionError(f"{c}: type mismatch, {start_type} -> {end_type}")
+        if (c.scale, c.shift) != (1.0, 0.0) and start_type != "Real":
+            raise SystemDescriptionError(f"{c}: a LinearTransformation needs Real connectors, not {start_type}")
         if start_unit != end_unit:
-            raise SystemDescriptionError(f"{c}: unit mismatch, {start_unit!r} -> {end_unit!r}")
+            if start_unit is None or end_unit is None:
+                raise SystemDescriptionError(f"{c}: unit {start_unit!r} -> {end_unit!r}: one end has no unit")
+            if (c.scale, c.shift) != (1.0, 0.0):
+                raise SystemDescriptionError(f"{c}: a LinearTransformation between different units "
+                                             f"({start_unit} -> {end_unit}) is not supported")
+            try:
+                scale, shift = conversion(_unit(start_unit, components[c.start_component], ssd_units, str(c)),
+                                          _unit(end_unit, components[c.end_component], ssd_units, str(c)))
+            except UnitError as error:
+                raise SystemDescriptionError(f"{c}: {error}") from None
+            c = replace(c, scale=scale, shift=shift)
+        checked.append(c)
         drivers.setdefault((c.end_component, c.end_variable), []).append(c)
     for (component_name, variable_name), driving in drivers.items():
         if len(driving) > 1:
@@ -193,6 +334,7 @@ def _check_connections(components: dict[str, Component], connections: list[Conne
             if key not in drivers and variable.name not in component.bindings:
                 raise SystemDescriptionError(
                     f"input {component.name}.{variable.name} is neither connected nor bound to a value")
+    return checked
 
 
 def _evaluation_order(components: dict[str, Component], connections: list[Connection]) -> list[str]:
@@ -215,6 +357,108 @@ def _evaluation_order(components: dict[str, Component], connections: list[Connec
     return order
 
 
+SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
+
+
+def _binding_value(element: ElementTree.Element, variable: Variable, component: Component, units: dict[str, Unit],
+                   where: str):
+    """A parameter set's value for ``variable``, in the variable's type and unit."""
+    kind = element.tag.rsplit("}", 1)[-1]
+    if kind not in ("Real", "Integer", "Boolean"):
+        raise SystemDescriptionError(f"{where}: ssv:{kind} values are not supported")
+    # SSP lets an Integer stand for a Real; any other pair of types is refused.
+    if kind != variable.type and not (kind == "Integer" and variable.type == "Real"):
+        raise SystemDescriptionError(f"{where}: an ssv:{kind} value for a {variable.type} parameter")
+    try:
+        value = typed_value(element.get("value"), kind, where)
+        value = typed_value(value, variable.type, where)
+    except ParameterValueError as error:
+        raise SystemDescriptionError(str(error)) from None
+    unit = element.get("unit")
+    if kind == "Real" and unit is not None and unit != variable.unit:
+        if variable.unit is None:
+            raise SystemDescriptionError(f"{where}: value in {unit!r} for a parameter without unit")
+        source = units.get(unit) or component.units.get(unit)
+        if source is None:
+            raise SystemDescriptionError(f"{where}: unit {unit!r} is defined neither in the parameter set, the SSD "
+                                         f"nor {component.fmu_path.name}")
+        try:
+            scale, shift = conversion(source, _unit(variable.unit, component, units, where))
+        except UnitError as error:
+            raise SystemDescriptionError(f"{where}: {error}") from None
+        value = scale * value + shift
+    return value
+
+
+def _bindings(element: ElementTree.Element, component: Component, unzip_dir: Path, ssd_units: dict[str, Unit]
+              ) -> dict[str, object]:
+    """The values the component's ParameterBindings (files or inline) give, in order; a
+    parameter bound twice is refused."""
+    values: dict[str, object] = {}
+    origin: dict[str, str] = {}
+    for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
+        source = binding.get("source")
+        label = f"component {component.name}, parameter set {source or '(inline)'}"
+        if source is not None:
+            try:
+                parameter_set = ElementTree.parse(_inside(unzip_dir, source, label)).getroot()
+            except (OSError, ElementTree.ParseError) as error:
+                raise SystemDescriptionError(f"{label}: cannot be read: {error}") from None
+        else:
+            parameter_set = binding.find("ssd:ParameterValues/ssv:ParameterSet", SSD_NAMESPACES)
+            if parameter_set is None:
+                continue
+        units = {**ssd_units, **parse_units(parameter_set.find("ssv:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])}
+        # SSP's prefix is prepended to every name of the set before the names are resolved.
+        prefix = binding.get("prefix", "")
+        for parameter in parameter_set.iterfind("ssv:Parameters/ssv:Parameter", SSD_NAMESPACES):
+            name = prefix + parameter.get("name", "")
+            where = f"{label}: {name}"
+            if name in values:
+                raise SystemDescriptionError(f"{where} is bound twice (also in {origin[name]})")
+            try:
+                variable = parameter_variable(component, name, label)
+            except ParameterValueError as error:
+                raise SystemDescriptionError(str(error)) from None
+            typed = [child for child in parameter if child.tag.rsplit("}", 1)[-1] in SSV_TYPES]
+            if len(typed) != 1:
+                raise SystemDescriptionError(f"{where}: expected one typed value")
+            values[name] = _binding_value(typed[0], variable, component, units, where)
+            origin[name] = label
+    return values
+
+
+def _refuse_unsupported(system: ElementTree.Element) -> None:
+    """What of SSP 1.0 the master does not run, refused by name before anything else."""
+    if system is None:
+        raise SystemDescriptionError("SystemStructure.ssd has no System")
+    for unsupported, what in (("ssd:Elements/ssd:System", "a nested system"),
+                              ("ssd:ParameterBindings/ssd:ParameterBinding", "a system-level ParameterBinding"),
+                              ("ssd:Elements/ssd:SignalDictionaryReference", "a SignalDictionaryReference")):
+        found = system.find(unsupported, SSD_NAMESPACES)
+        if found is not None:
+            raise SystemDescriptionError(f"system {system.get('name')}: {what} ({found.get('name') or found.get('source') or ''}) "
+                                         "is not supported: the master runs one flat system of FMU components")
+    for component in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        for binding in component.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
+            if binding.find("ssd:ParameterMapping", SSD_NAMESPACES) is not None:
+                raise SystemDescriptionError(f"component {component.get('name')}, parameter set "
+                                             f"{binding.get('source') or '(inline)'}: ParameterMapping is not supported")
+
+
+def _check_archive(ssp_path: Path) -> None:
+    """Refuse a zip that is not one, or whose member names could land outside its folder."""
+    if not zipfile.is_zipfile(ssp_path):
+        raise SystemDescriptionError(f"{ssp_path.name} is not an .ssp (not a zip archive)")
+    with zipfile.ZipFile(ssp_path) as archive:
+        for name in archive.namelist():
+            if name.startswith(("/", "\\")) or "\\" in name or ".." in name.split("/") or \
+                    (len(name) > 1 and name[1] == ":"):
+                raise SystemDescriptionError(f"{ssp_path.name}: member {name!r} has an absolute or escaping path")
+        if "SystemStructure.ssd" not in archive.namelist():
+            raise SystemDescriptionError(f"{ssp_path.name} has no SystemStructure.ssd")
+
+
 def load_system(ssp_path) -> System:
     """Read, schema-validate and check an .ssp without instantiating any FMU."""
     from fmpy import extract
@@ -223,35 +467,36 @@ def load_system(ssp_path) -> System:
     ssp_path = Path(ssp_path)
     if not ssp_path.is_file():
         raise SystemDescriptionError(f"{ssp_path}: no such .ssp file")
+    _check_archive(ssp_path)
     try:
-        ssd = read_ssd(str(ssp_path))
         with zipfile.ZipFile(ssp_path) as archive:
             root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
+    except ElementTree.ParseError as error:
+        raise SystemDescriptionError(f"{ssp_path.name}: SystemStructure.ssd is not XML: {error}") from None
+    system = root.find("ssd:System", SSD_NAMESPACES)
+    _refuse_unsupported(system)
+    try:
+        read_ssd(str(ssp_path))  # schema validation against the SSP 1.0 XSDs fmpy ships
     except Exception as error:  # fmpy raises bare Exception on schema errors
         raise SystemDescriptionError(f"{ssp_path.name}: {error}") from None
+    ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
     unzip_dir = Path(extract(str(ssp_path)))
     try:
         components = {}
-        for element in ssd.system.elements:
-            fmu_path = unzip_dir / element.source
+        for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
+            name, source = element.get("name"), element.get("source")
+            if name in components:
+                raise SystemDescriptionError(f"component name {name!r} is used twice")
+            if element.get("type", FMU_TYPE) != FMU_TYPE:
+                raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
+                                             f"(only {FMU_TYPE})")
+            fmu_path = _inside(unzip_dir, source, f"component {name}")
             if not fmu_path.is_file():
-                raise SystemDescriptionError(
-                    f"component {element.name}: FMU file {element.source!r} is not in {ssp_path.name}")
-            component = _read_component(element.name, fmu_path)
-            for binding in element.parameterBindings:
-                for parameter_set in binding.parameterValues:
-                    for parameter in parameter_set.parameters:
-                        where = f"component {element.name}, parameter set {binding.source or parameter_set.name}"
-                        try:
-                            variable = parameter_variable(component, parameter.name, where)
-                            component.bindings[parameter.name] = typed_value(
-                                parameter.value, variable.type, f"{where}: {parameter.name}")
-                        except ParameterValueError as error:
-                            raise SystemDescriptionError(str(error)) from None
-            components[element.name] = component
-        connections = [Connection(c.startElement, c.startConnector, c.endElement, c.endConnector)
-                       for c in ssd.system.connections]
-        _check_connections(components, connections, _connector_units(root))
+                raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
+            component = _read_component(name, fmu_path, source)
+            component.bindings = _bindings(element, component, unzip_dir, ssd_units)
+            components[name] = component
+        connections = _check_connections(components, _connections(system), _connector_units(root), ssd_units)
         start, stop, step = _experiment(root)
         return System(ssp_path, unzip_dir, components, connections, start,
                       stop if stop is not None else start + 1.0,

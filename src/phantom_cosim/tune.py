@@ -138,7 +138,7 @@ def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, st
     with load_system(ssp) as system:
         values = task_values(system, dict(zip(GAIN_NAMES, map(float, gains))), waypoints, speed)
         result = run_system(system, values, stop_time=stop_time_of([waypoints], speed), step=step)
-    return result.time, result.vector("planner.p_ref") - result.vector("plant.p")
+    return result.time, result.role_vector("planner", "p_ref") - result.role_vector("plant", "p")
 
 
 def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path) -> str:

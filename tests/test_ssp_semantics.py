@@ -1,0 +1,268 @@
+"""What an .ssp says is honoured or refused by name: each case on an edited copy of the built one."""
+
+import json
+import re
+import zipfile
+
+import numpy as np
+import pytest
+
+from helpers import COMMAND, edited_ssp
+from phantom_cosim import SystemDescriptionError, load_system, resolve_parameters, simulate
+from phantom_cosim.units import Unit, UnitError, conversion
+
+MM = b'<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>'
+KG = b'<ssc:Unit name="kg"><ssc:BaseUnit kg="1"/></ssc:Unit>'
+PLANT_L1 = b'<ssv:Parameter name="l1"><ssv:Real value="0.215" unit="m"/></ssv:Parameter>'
+
+
+def edit(ssp, tmp_path, member, old, new, name="edited.ssp", units=b""):
+    """A copy of ``ssp`` with ``old`` replaced by ``new`` in ``member``; ``units`` are added to
+    the SSD's unit definitions."""
+    def change(path, data):
+        if path == member:
+            assert old in data, f"{old!r} not in {member}"
+            data = data.replace(old, new)
+        if units and path == "SystemStructure.ssd":
+            data = data.replace(b"<ssd:Units>", b"<ssd:Units>" + units)
+        return data
+    return edited_ssp(ssp, tmp_path / name, change)
+
+
+def refused(ssp_path, message):
+    with pytest.raises(SystemDescriptionError, match=message):
+        load_system(ssp_path).close()
+
+
+def tip(result):
+    return result.vector("plant.p")
+
+
+# -- units ----------------------------------------------------------------------------------
+
+def test_a_parameter_value_in_millimetres_runs_as_the_metres_it_means(ssp, tmp_path, default_run):
+    copy = edit(ssp, tmp_path, "resources/plant.ssv", PLANT_L1,
+                b'<ssv:Parameter name="l1"><ssv:Real value="215" unit="mm"/></ssv:Parameter>', units=MM)
+    with load_system(copy) as system:
+        assert resolve_parameters(system)["plant"]["l1"] == pytest.approx(0.215, rel=1e-15)
+    assert np.allclose(tip(simulate(copy)), tip(default_run), rtol=0, atol=1e-12)
+
+
+def test_a_unit_defined_only_in_the_parameter_set_is_used(ssp, tmp_path):
+    copy = edit(ssp, tmp_path, "resources/plant.ssv", b"<ssv:Units>",
+                b'<ssv:Units><ssc:Unit name="cm"><ssc:BaseUnit m="1" factor="0.01"/></ssc:Unit>')
+    copy = edit(copy, tmp_path, "resources/plant.ssv", PLANT_L1,
+                b'<ssv:Parameter name="l1"><ssv:Real value="21.5" unit="cm"/></ssv:Parameter>', name="cm.ssp")
+    with load_system(copy) as system:
+        assert resolve_parameters(system)["plant"]["l1"] == pytest.approx(0.215, rel=1e-15)
+
+
+@pytest.mark.parametrize("value, units, message", [
+    (b'value="0.215" unit="kg"', KG, r"l1: unit 'kg' \(kg\) cannot be converted to 'm' \(m\)"),
+    (b'value="215" unit="mm"', b"", r"l1: unit 'mm' is defined neither in the parameter set, the SSD nor"),
+])
+def test_a_value_in_a_unit_of_another_dimension_or_none_is_refused(ssp, tmp_path, value, units, message):
+    refused(edit(ssp, tmp_path, "resources/plant.ssv", PLANT_L1,
+                 b'<ssv:Parameter name="l1"><ssv:Real ' + value + b"/></ssv:Parameter>", units=units), message)
+
+
+def test_unit_conversion_goes_through_the_base_unit():
+    celsius = Unit("degC", (0, 0, 0, 0, 1, 0, 0, 0), 1.0, 273.15)
+    fahrenheit = Unit("degF", (0, 0, 0, 0, 1, 0, 0, 0), 5 / 9, 273.15 - 32 * 5 / 9)
+    scale, shift = conversion(celsius, fahrenheit)
+    assert scale * 100.0 + shift == pytest.approx(212.0)
+    with pytest.raises(UnitError, match=r"'degC' \(K\) cannot be converted to 'm' \(m\)"):
+        conversion(celsius, Unit("m", (0, 1, 0, 0, 0, 0, 0, 0)))
+
+
+# -- parameter bindings -----------------------------------------------------------------------
+
+def test_an_integer_value_for_a_real_parameter_is_converted(ssp, tmp_path, default_run):
+    copy = edit(ssp, tmp_path, "resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>',
+                b'<ssv:Integer value="100"/>')
+    assert np.array_equal(simulate(copy).data, default_run.data)
+
+
+@pytest.mark.parametrize("member, old, new, message", [
+    ("resources/planner.ssv", b'<ssv:Integer value="4"/>', b'<ssv:Real value="4.0"/>',
+     r"n_waypoints: an ssv:Real value for a Integer parameter"),
+    ("resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>', b'<ssv:Boolean value="true"/>',
+     r"Kp\[1\]: an ssv:Boolean value for a Real parameter"),
+    ("resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>', b'<ssv:String value="100"/>',
+     r"Kp\[1\]: ssv:String values are not supported"),
+    ("resources/plant.ssv", PLANT_L1, PLANT_L1 + PLANT_L1,
+     r"component plant, parameter set resources/plant.ssv: l1 is bound twice"),
+])
+def test_a_binding_of_the_wrong_type_or_bound_twice_is_refused(ssp, tmp_path, member, old, new, message):
+    refused(edit(ssp, tmp_path, member, old, new), message)
+
+
+def test_a_binding_prefix_is_prepended_to_every_name(ssp, tmp_path):
+    inline = (b'<ssd:ParameterBinding prefix="K"><ssd:ParameterValues><ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="gains">'
+              b'<ssv:Parameters><ssv:Parameter name="p[3]"><ssv:Real value="40"/></ssv:Parameter></ssv:Parameters>'
+              b'</ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>')
+    binding = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/controller.ssv"/>'
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", binding, inline)
+    with load_system(copy) as system:
+        assert resolve_parameters(system)["controller"] == {"Kp[3]": 40.0}
+
+
+@pytest.mark.parametrize("old, new, message", [
+    (b"</ssd:Elements>", b'<ssd:System name="inner"><ssd:Elements/></ssd:System></ssd:Elements>',
+     r"a nested system \(inner\) is not supported"),
+    (b"<ssd:Elements>",
+     b'<ssd:ParameterBindings><ssd:ParameterBinding source="resources/plant.ssv" prefix="plant."/>'
+     b"</ssd:ParameterBindings><ssd:Elements>",
+     r"a system-level ParameterBinding \(resources/plant.ssv\) is not supported"),
+    (b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv"/>',
+     b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv">'
+     b'<ssd:ParameterMapping source="resources/map.ssm"/></ssd:ParameterBinding>',
+     r"component plant, parameter set resources/plant.ssv: ParameterMapping is not supported"),
+])
+def test_what_the_master_does_not_run_is_refused_by_name(ssp, tmp_path, old, new, message):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", old, new), message)
+
+
+# -- connection transformations ---------------------------------------------------------------
+
+P_REF_1 = b'<ssd:Connection startElement="planner" startConnector="p_ref[1]" endElement="controller" endConnector="p_ref[1]"/>'
+
+
+def transformed(transformation):
+    return P_REF_1[:-2] + b">" + transformation + b"</ssd:Connection>"
+
+
+def test_a_linear_transformation_offset_moves_the_settled_tip(ssp, tmp_path, default_run):
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", P_REF_1,
+                transformed(b'<ssc:LinearTransformation factor="1" offset="0.005"/>'))
+    moved = simulate(copy)
+    shift = tip(moved)[-1] - tip(default_run)[-1]
+    assert shift[0] == pytest.approx(0.005, abs=0.1e-3) and np.all(np.abs(shift[1:]) < 0.1e-3)
+    assert np.array_equal(moved["planner.p_ref[1]"], default_run["planner.p_ref[1]"])  # the source is unchanged
+
+
+def test_a_linear_transformation_gives_the_end_factor_times_the_start_plus_offset(ssp, tmp_path):
+    from phantom_cosim import Execution
+
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", P_REF_1,
+                transformed(b'<ssc:LinearTransformation factor="2" offset="0.001"/>'))
+    with Execution.from_ssp(copy) as execution:
+        execution.initialize()
+        for _ in range(3):
+            assert execution.get("controller.p_ref[1]") == 2 * execution.get("planner.p_ref[1]") + 0.001
+            execution.step(200)
+
+
+def test_a_mapping_transformation_is_refused_by_name(ssp, tmp_path):
+    mapping = b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation>'
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", P_REF_1, transformed(mapping)),
+            r"planner.p_ref\[1\] -> controller.p_ref\[1\]: BooleanMappingTransformation is not supported")
+
+
+# -- components and the archive ---------------------------------------------------------------
+
+@pytest.mark.parametrize("source, message", [
+    (b"/tmp/PhantomPlant.fmu", r"component plant: source '/tmp/PhantomPlant.fmu' must be a relative path inside"),
+    (b"../../PhantomPlant.fmu", r"component plant: source '../../PhantomPlant.fmu' points outside the .ssp"),
+])
+def test_a_component_source_outside_the_ssp_is_refused(ssp, tmp_path, source, message):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", b'source="resources/PhantomPlant.fmu"',
+                 b'source="' + source + b'"'), message)
+
+
+def test_a_component_name_used_twice_is_refused(ssp, tmp_path):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", b'<ssd:Component name="controller"',
+                 b'<ssd:Component name="planner"'), r"component name 'planner' is used twice")
+
+
+def fmu_edited(ssp, tmp_path, change):
+    """The .ssp with its plant FMU replaced by change(original bytes)."""
+    return edited_ssp(ssp, tmp_path / "broken.ssp",
+                      lambda name, data: change(data) if name == "resources/PhantomPlant.fmu" else data)
+
+
+def without_member(data, drop, replace=None):
+    import io
+
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(data)) as source, zipfile.ZipFile(out, "w") as target:
+        for item in source.infolist():
+            if item.filename.startswith(drop):
+                if replace is not None:
+                    target.writestr(item, replace)
+                continue
+            target.writestr(item, source.read(item.filename))
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda data: b"not a zip at all", r"component plant: resources/PhantomPlant.fmu is not an FMU \(not a zip"),
+    (lambda data: b"", r"component plant: resources/PhantomPlant.fmu is not an FMU"),
+    (lambda data: data[:len(data) // 2], r"component plant: resources/PhantomPlant.fmu is not an FMU"),
+    (lambda data: without_member(data, "modelDescription.xml"), r"resources/PhantomPlant.fmu has no modelDescription.xml"),
+    (lambda data: without_member(data, "modelDescription.xml", b"<fmiModelDescription"),
+     r"resources/PhantomPlant.fmu: modelDescription.xml cannot be read"),
+    (lambda data: without_member(data, "binaries/linux64"),
+     r"resources/PhantomPlant.fmu has no binary for this platform \(binaries/linux64/PhantomPlant.so\)"),
+])
+def test_a_broken_fmu_is_named_with_its_file(ssp, tmp_path, change, message):
+    refused(fmu_edited(ssp, tmp_path, change), message)
+
+
+def cli_run(ssp_path, tmp_path):
+    import subprocess
+
+    return subprocess.run(COMMAND + ["run", "--ssp", str(ssp_path), "--out", "out", "--stop-time", "0.1"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("member, content, message", [
+    ("resources/", None, r"plant at t = 0 s: .*the resource location .* cannot be used: that folder does not exist"),
+    ("resources/phantom_plant.py", b"class PhantomPlant(:\n",
+     r"plant at t = 0 s: fmi2Instantiate failed: .*phantom_plant.py\", line 1 .*SyntaxError: invalid syntax"),
+])
+def test_an_fmu_that_cannot_start_fails_with_its_cause_and_no_crash(ssp, tmp_path, member, content, message):
+    completed = cli_run(fmu_edited(ssp, tmp_path, lambda data: without_member(data, member, content)), tmp_path)
+    assert completed.returncode == 1 and "Traceback" not in completed.stderr, completed.stderr
+    assert re.search(message, completed.stderr), completed.stderr
+
+
+@pytest.mark.parametrize("name", ["/SystemStructure.ssd.bak", "resources\\plant.ssv"])
+def test_an_archive_member_with_an_absolute_or_backslash_path_is_refused(ssp, tmp_path, name):
+    copy = tmp_path / "odd.ssp"
+    copy.write_bytes(ssp.read_bytes())
+    with zipfile.ZipFile(copy, "a") as archive:
+        archive.writestr(name, b"x")
+    refused(copy, r"member .* has an absolute or escaping path")
+
+
+# -- the experiment ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("old, new, message", [
+    (b'stopTime="3"', b'stopTime="NaN"', r"DefaultExperiment stopTime = nan must be a finite number after startTime"),
+    (b'stopTime="3"', b'stopTime="INF"', r"DefaultExperiment stopTime = inf must be a finite number"),
+    (b'stopTime="3"', b'stopTime="-1"', r"DefaultExperiment stopTime = -1.0 must be a finite number after startTime = 0.0"),
+    (b'stepSize="0.001"', b'stepSize="0"', r"FixedStepMaster stepSize = 0.0 must be a finite number of at least 1e-06 s"),
+    (b'stepSize="0.001"', b'stepSize="abc"', r"FixedStepMaster stepSize|stepSize = 'abc' is not a number"),
+    (b'stepSize="0.001"', b'stepSize="1e-300"', r"FixedStepMaster stepSize = 1e-300 must be a finite number"),
+])
+def test_a_bad_experiment_is_refused_with_its_name_and_range(ssp, tmp_path, old, new, message):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", old, new), message)
+
+
+# -- roles --------------------------------------------------------------------------------------
+
+def test_metrics_find_the_parts_by_what_they_are_not_by_their_instance_names(ssp, tmp_path, default_run):
+    def rename(name, data):
+        if name != "SystemStructure.ssd":
+            return data
+        for old, new in ((b'"planner"', '"trajectoire"'.encode()), (b'"controller"', '"régulateur"'.encode())):
+            data = data.replace(old, new)
+        return data
+
+    copy = edited_ssp(ssp, tmp_path / "renamed.ssp", rename)
+    completed = cli_run(copy, tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["tau_peak_abs_Nm"] == pytest.approx(np.abs(default_run.vector("controller.tau")[:101]).max(axis=0))
+    assert (tmp_path / "out" / "tracking_error.png").exists()
