@@ -68,14 +68,27 @@ def test_wiring_is_the_block_diagram():
 
 
 def test_parameter_sets_hold_the_published_values():
-    plant, controller = parameter_set("plant"), parameter_set("controller")
+    plant, controller, robot = parameter_set("plant"), parameter_set("controller"), parameter_set("robot")
     for name, value in PUBLISHED.items():
-        assert float(plant[name]) == value
-        if name in controller:
-            assert float(controller[name]) == value
+        # The constants the controller's model shares with the plant are in robot.ssv, once.
+        assert float((robot if name in robot else plant)[name]) == value
+        assert not (name in robot and (name in plant or name in controller))
+    assert set(robot) == {"l1", "l2", "l3", "l5", "l6", "ma", "mc", "mbe", "mdf", "g"}
     for gain, values in REPORT_GAINS.items():
         assert [float(controller[f"{gain}[{i}]"]) for i in (1, 2, 3)] == list(values)
     assert controller["gravity_compensation"] == "false"
+
+
+def test_one_robot_constant_set_at_system_level_reaches_plant_and_controller(ssp, tmp_path):
+    from helpers import edited_ssp
+    from phantom_cosim import load_system, resolve_parameters
+
+    copy = edited_ssp(ssp, tmp_path / "l1.ssp", lambda name, data: data.replace(
+        b'name="l1"><ssv:Real value="0.215"', b'name="l1"><ssv:Real value="0.22"') if name == "resources/robot.ssv"
+        else data)
+    with load_system(copy) as system:
+        values = resolve_parameters(system)
+    assert values["plant"]["l1"] == values["controller"]["l1"] == 0.22
 
 
 def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on_it():

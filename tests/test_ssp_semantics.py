@@ -13,7 +13,7 @@ from phantom_cosim.units import Unit, UnitError, conversion
 
 MM = b'<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>'
 KG = b'<ssc:Unit name="kg"><ssc:BaseUnit kg="1"/></ssc:Unit>'
-PLANT_L1 = b'<ssv:Parameter name="l1"><ssv:Real value="0.215" unit="m"/></ssv:Parameter>'
+PLANT_L1 = b'<ssv:Parameter name="l1"><ssv:Real value="0.215" unit="m"/></ssv:Parameter>'  # in robot.ssv
 
 
 def edit(ssp, tmp_path, member, old, new, name="edited.ssp", units=b""):
@@ -41,7 +41,7 @@ def tip(result):
 # -- units ----------------------------------------------------------------------------------
 
 def test_a_parameter_value_in_millimetres_runs_as_the_metres_it_means(ssp, tmp_path, default_run):
-    copy = edit(ssp, tmp_path, "resources/plant.ssv", PLANT_L1,
+    copy = edit(ssp, tmp_path, "resources/robot.ssv", PLANT_L1,
                 b'<ssv:Parameter name="l1"><ssv:Real value="215" unit="mm"/></ssv:Parameter>', units=MM)
     with load_system(copy) as system:
         assert resolve_parameters(system)["plant"]["l1"] == pytest.approx(0.215, rel=1e-15)
@@ -49,9 +49,9 @@ def test_a_parameter_value_in_millimetres_runs_as_the_metres_it_means(ssp, tmp_p
 
 
 def test_a_unit_defined_only_in_the_parameter_set_is_used(ssp, tmp_path):
-    copy = edit(ssp, tmp_path, "resources/plant.ssv", b"<ssv:Units>",
+    copy = edit(ssp, tmp_path, "resources/robot.ssv", b"<ssv:Units>",
                 b'<ssv:Units><ssc:Unit name="cm"><ssc:BaseUnit m="1" factor="0.01"/></ssc:Unit>')
-    copy = edit(copy, tmp_path, "resources/plant.ssv", PLANT_L1,
+    copy = edit(copy, tmp_path, "resources/robot.ssv", PLANT_L1,
                 b'<ssv:Parameter name="l1"><ssv:Real value="21.5" unit="cm"/></ssv:Parameter>', name="cm.ssp")
     with load_system(copy) as system:
         assert resolve_parameters(system)["plant"]["l1"] == pytest.approx(0.215, rel=1e-15)
@@ -62,7 +62,7 @@ def test_a_unit_defined_only_in_the_parameter_set_is_used(ssp, tmp_path):
     (b'value="215" unit="mm"', b"", r"l1: unit 'mm' is defined neither in the parameter set, the SSD nor"),
 ])
 def test_a_value_in_a_unit_of_another_dimension_or_none_is_refused(ssp, tmp_path, value, units, message):
-    refused(edit(ssp, tmp_path, "resources/plant.ssv", PLANT_L1,
+    refused(edit(ssp, tmp_path, "resources/robot.ssv", PLANT_L1,
                  b'<ssv:Parameter name="l1"><ssv:Real ' + value + b"/></ssv:Parameter>", units=units), message)
 
 
@@ -90,8 +90,8 @@ def test_an_integer_value_for_a_real_parameter_is_converted(ssp, tmp_path, defau
      r"Kp\[1\]: an ssv:Boolean value for a Real parameter"),
     ("resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>', b'<ssv:String value="100"/>',
      r"Kp\[1\]: ssv:String values are not supported"),
-    ("resources/plant.ssv", PLANT_L1, PLANT_L1 + PLANT_L1,
-     r"component plant, parameter set resources/plant.ssv: l1 is bound twice"),
+    ("resources/robot.ssv", PLANT_L1, PLANT_L1 + PLANT_L1,
+     r"system PhantomLoop, parameter set resources/robot.ssv: plant.l1 is listed twice"),
 ])
 def test_a_binding_of_the_wrong_type_or_bound_twice_is_refused(ssp, tmp_path, member, old, new, message):
     refused(edit(ssp, tmp_path, member, old, new), message)
@@ -104,16 +104,13 @@ def test_a_binding_prefix_is_prepended_to_every_name(ssp, tmp_path):
     binding = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/controller.ssv"/>'
     copy = edit(ssp, tmp_path, "SystemStructure.ssd", binding, inline)
     with load_system(copy) as system:
-        assert resolve_parameters(system)["controller"] == {"Kp[3]": 40.0}
+        controller = resolve_parameters(system)["controller"]
+    assert controller["Kp[3]"] == 40.0 and "Kp[1]" not in controller
 
 
 @pytest.mark.parametrize("old, new, message", [
     (b"</ssd:Elements>", b'<ssd:System name="inner"><ssd:Elements/></ssd:System></ssd:Elements>',
      r"a nested system \(inner\) is not supported"),
-    (b"<ssd:Elements>",
-     b'<ssd:ParameterBindings><ssd:ParameterBinding source="resources/plant.ssv" prefix="plant."/>'
-     b"</ssd:ParameterBindings><ssd:Elements>",
-     r"a system-level ParameterBinding \(resources/plant.ssv\) is not supported"),
     (b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv"/>',
      b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv">'
      b'<ssd:ParameterMapping source="resources/map.ssm"/></ssd:ParameterBinding>',
@@ -256,7 +253,8 @@ def test_metrics_find_the_parts_by_what_they_are_not_by_their_instance_names(ssp
     def rename(name, data):
         if name != "SystemStructure.ssd":
             return data
-        for old, new in ((b'"planner"', '"trajectoire"'.encode()), (b'"controller"', '"régulateur"'.encode())):
+        for old, new in ((b'"planner"', '"trajectoire"'.encode()), (b'"controller"', '"régulateur"'.encode()),
+                         (b'prefix="controller."', 'prefix="régulateur."'.encode())):
             data = data.replace(old, new)
         return data
 
@@ -266,3 +264,15 @@ def test_metrics_find_the_parts_by_what_they_are_not_by_their_instance_names(ssp
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["tau_peak_abs_Nm"] == pytest.approx(np.abs(default_run.vector("controller.tau")[:101]).max(axis=0))
     assert (tmp_path / "out" / "tracking_error.png").exists()
+
+
+def test_a_system_level_binding_takes_precedence_over_the_components_own(ssp, tmp_path):
+    copy = edit(ssp, tmp_path, "resources/plant.ssv", b"<ssv:Parameters>",
+                b'<ssv:Parameters><ssv:Parameter name="l1"><ssv:Real value="0.3"/></ssv:Parameter>')
+    with load_system(copy) as system:
+        assert resolve_parameters(system)["plant"]["l1"] == 0.215  # robot.ssv, bound at system level
+
+
+def test_a_system_level_binding_that_names_no_component_is_refused(ssp, tmp_path):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", b'prefix="plant."', b'prefix="plnat."'),
+            r"system PhantomLoop, parameter set resources/robot.ssv: 'plnat.l1' names no component's parameter")

@@ -390,20 +390,18 @@ def _binding_value(element: ElementTree.Element, variable: Variable, component: 
     return value
 
 
-def _bindings(element: ElementTree.Element, component: Component, unzip_dir: Path, ssd_units: dict[str, Unit]
-              ) -> dict[str, object]:
-    """The values the component's ParameterBindings (files or inline) give, in order; a
-    parameter bound twice is refused."""
-    values: dict[str, object] = {}
-    origin: dict[str, str] = {}
-    for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
+def _parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[str, Unit], label: str):
+    """Each parameter of the owner's ParameterBindings (files or inline), in order, as
+    (where, name with the binding's prefix, typed value element, units). A name listed twice
+    in one parameter set is refused; a later binding overrides an earlier one (SSP 1.0)."""
+    for binding in owner.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
         source = binding.get("source")
-        label = f"component {component.name}, parameter set {source or '(inline)'}"
+        where = f"{label}, parameter set {source or '(inline)'}"
         if source is not None:
             try:
-                parameter_set = ElementTree.parse(_inside(unzip_dir, source, label)).getroot()
+                parameter_set = ElementTree.parse(_inside(unzip_dir, source, where)).getroot()
             except (OSError, ElementTree.ParseError) as error:
-                raise SystemDescriptionError(f"{label}: cannot be read: {error}") from None
+                raise SystemDescriptionError(f"{where}: cannot be read: {error}") from None
         else:
             parameter_set = binding.find("ssd:ParameterValues/ssv:ParameterSet", SSD_NAMESPACES)
             if parameter_set is None:
@@ -411,21 +409,37 @@ def _bindings(element: ElementTree.Element, component: Component, unzip_dir: Pat
         units = {**ssd_units, **parse_units(parameter_set.find("ssv:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])}
         # SSP's prefix is prepended to every name of the set before the names are resolved.
         prefix = binding.get("prefix", "")
+        seen = set()
         for parameter in parameter_set.iterfind("ssv:Parameters/ssv:Parameter", SSD_NAMESPACES):
             name = prefix + parameter.get("name", "")
-            where = f"{label}: {name}"
-            if name in values:
-                raise SystemDescriptionError(f"{where} is bound twice (also in {origin[name]})")
-            try:
-                variable = parameter_variable(component, name, label)
-            except ParameterValueError as error:
-                raise SystemDescriptionError(str(error)) from None
+            if name in seen:
+                raise SystemDescriptionError(f"{where}: {name} is listed twice")
+            seen.add(name)
             typed = [child for child in parameter if child.tag.rsplit("}", 1)[-1] in SSV_TYPES]
             if len(typed) != 1:
-                raise SystemDescriptionError(f"{where}: expected one typed value")
-            values[name] = _binding_value(typed[0], variable, component, units, where)
-            origin[name] = label
-    return values
+                raise SystemDescriptionError(f"{where}: {name}: expected one typed value")
+            yield where, name, typed[0], units
+
+
+def _bind(component: Component, name: str, element, units, where: str) -> None:
+    try:
+        variable = parameter_variable(component, name, where)
+    except ParameterValueError as error:
+        raise SystemDescriptionError(str(error)) from None
+    component.bindings[name] = _binding_value(element, variable, component, units, f"{where}: {name}")
+
+
+def _system_bindings(system: ElementTree.Element, components: dict[str, Component], unzip_dir: Path,
+                     ssd_units: dict[str, Unit]) -> None:
+    """System-level bindings name parameters hierarchically (``component.variable``) and take
+    precedence over the components' own bindings (SSP 1.0)."""
+    label = f"system {system.get('name')}"
+    for where, name, element, units in _parameter_sets(system, unzip_dir, ssd_units, label):
+        component_name, dot, variable_name = name.partition(".")
+        if not dot or component_name not in components:
+            raise SystemDescriptionError(f"{where}: {name!r} names no component's parameter (expected "
+                                         f"COMPONENT.VARIABLE with COMPONENT one of {', '.join(components)})")
+        _bind(components[component_name], variable_name, element, units, where)
 
 
 def _refuse_unsupported(system: ElementTree.Element) -> None:
@@ -433,17 +447,17 @@ def _refuse_unsupported(system: ElementTree.Element) -> None:
     if system is None:
         raise SystemDescriptionError("SystemStructure.ssd has no System")
     for unsupported, what in (("ssd:Elements/ssd:System", "a nested system"),
-                              ("ssd:ParameterBindings/ssd:ParameterBinding", "a system-level ParameterBinding"),
                               ("ssd:Elements/ssd:SignalDictionaryReference", "a SignalDictionaryReference")):
         found = system.find(unsupported, SSD_NAMESPACES)
         if found is not None:
             raise SystemDescriptionError(f"system {system.get('name')}: {what} ({found.get('name') or found.get('source') or ''}) "
                                          "is not supported: the master runs one flat system of FMU components")
-    for component in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
-        for binding in component.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
+    for owner in [system, *system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES)]:
+        label = f"{'system' if owner is system else 'component'} {owner.get('name')}"
+        for binding in owner.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
             if binding.find("ssd:ParameterMapping", SSD_NAMESPACES) is not None:
-                raise SystemDescriptionError(f"component {component.get('name')}, parameter set "
-                                             f"{binding.get('source') or '(inline)'}: ParameterMapping is not supported")
+                raise SystemDescriptionError(f"{label}, parameter set {binding.get('source') or '(inline)'}: "
+                                             "ParameterMapping is not supported")
 
 
 def _check_archive(ssp_path: Path) -> None:
@@ -494,8 +508,10 @@ def load_system(ssp_path) -> System:
             if not fmu_path.is_file():
                 raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
             component = _read_component(name, fmu_path, source)
-            component.bindings = _bindings(element, component, unzip_dir, ssd_units)
+            for where, parameter, value, units in _parameter_sets(element, unzip_dir, ssd_units, f"component {name}"):
+                _bind(component, parameter, value, units, where)
             components[name] = component
+        _system_bindings(system, components, unzip_dir, ssd_units)
         connections = _check_connections(components, _connections(system), _connector_units(root), ssd_units)
         start, stop, step = _experiment(root)
         return System(ssp_path, unzip_dir, components, connections, start,
