@@ -35,8 +35,13 @@ def test_readme_main_command_writes_results_metrics_and_plots(tmp_path):
     for key in ("completion_time_s", "error_mean_m", "error_mean_abs_m", "error_max_abs_m",
                 "tau_peak_abs_Nm", "joint_limit_margin_min_rad"):
         assert key in metrics
+    from PIL import Image
+
+    sizes = set()
     for name in PLOTS:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        sizes.add(Image.open(out / name).size)
+    assert len(sizes) == 1  # every figure has the same three-panel layout
     assert "mean error (mm)" in completed.stdout
 
 
@@ -56,7 +61,7 @@ def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["--param", "controller.Kp[1]"], "is not COMPONENT.VARIABLE=VALUE"),
-    (["--param", "controller.kp[1]=5"], r"did you mean Kp\[1\]"),
+    (["--param", "controller.kp[1]=5"], r"has no parameter 'kp\[1\]'; did you mean Kp\[1\], Kp\[3\], Kp\[2\]\?"),
     (["--step", "-0.001"], "must be a finite number > 0 s"),
     (["--waypoints", "0,0,0.03; 0.5,0,0"], r"waypoint 2 point \(0.5, 0, 0\) m is unreachable: .*workspace shell"),
     (["--waypoints", "0,0,0.03; 0,0.1"], "waypoint 2 '0,0.1': expected x,y,z"),
@@ -67,3 +72,37 @@ def test_bad_arguments_are_usage_errors_without_traceback(ssp, tmp_path, args, m
     assert "Traceback" not in completed.stderr
     assert re.search(message, completed.stderr), completed.stderr
     assert not (tmp_path / "bad").exists()
+
+
+@pytest.mark.parametrize("command", [COMMAND, [__import__("sys").executable, "-m", "phantom_cosim"]])
+def test_version_from_the_script_and_from_python_dash_m(command):
+    from phantom_cosim import __version__
+
+    completed = subprocess.run(command + ["--version"], capture_output=True, text=True, timeout=60)
+    assert completed.returncode == 0 and completed.stdout.strip() == f"phantom-cosim {__version__}"
+
+
+def test_a_closed_pipe_ends_the_command_quietly(ssp, tmp_path):
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.2"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()  # the reader is gone before the summary is written, as with `| head -0`
+    stderr = process.stderr.read().decode()
+    assert process.wait(timeout=300) == 141 and "Traceback" not in stderr and "BrokenPipe" not in stderr
+
+
+def test_without_a_stop_time_the_run_follows_the_task(ssp, tmp_path):
+    # 0.21 m of path at 0.05 m/s end at 4.2 s; one second to settle: 5.2 s, 5201 rows.
+    completed = run(["run", "--ssp", str(ssp), "--out", "out", "--speed", "0.05"], tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["rows"] == 5201 and metrics["end_time_s"] == pytest.approx(5.2)
+    assert metrics["trajectory_end_time_s"] == pytest.approx(4.2)
+
+
+def test_a_new_arm_length_keeps_the_start_on_the_first_waypoint(ssp, tmp_path):
+    completed = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.01", "--param", "plant.l1=0.23"],
+                    tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    with open(tmp_path / "out" / "results.csv", newline="") as stream:
+        first = next(csv.DictReader(stream))
+    assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)

@@ -61,7 +61,7 @@ def _run(args: argparse.Namespace) -> int:
     from .parameters import ParameterValueError
     from .plots import write_plots
     from .results import SimulationError, SimulationInterrupted
-    from .scenario import ScenarioError, parse_waypoints, task_values
+    from .scenario import ScenarioError, parse_waypoints, task_stop_time, task_values
     from .system import load_system
 
     out_dir = args.out
@@ -72,10 +72,10 @@ def _run(args: argparse.Namespace) -> int:
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     with load_system(ssp) as system:
         step = args.step or system.step
-        stop = args.stop_time or system.stop_time
         try:
             waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
             values = task_values(system, dict(args.param), waypoints, args.speed)
+            stop = args.stop_time or task_stop_time(system, values) or system.stop_time
             check_grid(system.start_time, stop, step)
             stride = output_stride(args.output_interval, step)
         except (ParameterValueError, ScenarioError) as error:
@@ -134,7 +134,8 @@ def _sweep(args: argparse.Namespace) -> int:
     from .outputs import FolderLock, OutputError, check_folder, prepare_folder
     from .parameters import ParameterValueError
     from .runs import WorkersLost
-    from .sweep import Progress, SweepSpecError, make_cases, parse_variation, run_sweep, write_sweep_plots
+    from .sweep import (Progress, SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep,
+                        write_sweep_plots)
 
     try:
         check_folder(args.out)
@@ -166,7 +167,8 @@ def _sweep(args: argparse.Namespace) -> int:
             print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
                   file=sys.stderr)
             return 130
-    plots = write_sweep_plots(rows, [v.name for v in variations], args.out)
+    names = [v.name for v in variations]
+    plots = write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
           f"{', '.join(p.name for p in plots) or 'none'}")
@@ -212,23 +214,44 @@ def _progress_printer(stop_time: float):
     return report
 
 
+BUILD_DIR_HELP = "where FMUs and the .ssp are built (default: build/ in the source checkout)"
+
+
+def _command(commands, name: str, summary: str, description: str, examples: str):
+    return commands.add_parser(name, help=summary, description=f"{summary}.\n\n{description}",
+                               epilog="examples:\n" + examples, formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
 def make_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(
         prog="phantom-cosim",
         description="Co-simulation of the PHANToM haptic interface with FMI 2.0 FMUs and SSP.")
+    parser.add_argument("--version", action="version", version=f"phantom-cosim {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
-    build = commands.add_parser("build", help="build the three FMUs and the .ssp into the build folder")
-    build.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
-                       help="output folder (default: %(default)s)")
+    build = _command(commands, "build", "build the three FMUs and the .ssp into the build folder",
+                     "Builds PhantomPlant.fmu, CartesianPid.fmu and LinePlanner.fmu (with their own linux64\n"
+                     "binary) and packs them with ssp/ into PhantomCosim.ssp.",
+                     "  phantom-cosim build\n  phantom-cosim build --build-dir /tmp/fmus")
+    build.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     build.set_defaults(handler=_build)
 
-    run = commands.add_parser(
-        "run", help="simulate the .ssp with the Gauss-Seidel master; write results, metrics, plots")
+    run = _command(
+        commands, "run", "simulate the .ssp with the Gauss-Seidel master; write results, metrics, plots",
+        "Writes results.csv (every output at every step, streamed), metrics.json and the report's\n"
+        "figures to --out. Without --stop-time the run lasts until 1 s after the trajectory's end.\n"
+        "Exit status: 0 done, 1 a component failed (rows kept), 2 bad arguments, 128+n on signal n.",
+        "  phantom-cosim run\n"
+        "  phantom-cosim run --param controller.gravity_compensation=true --out gc\n"
+        "  phantom-cosim run --waypoints \"-0.03,0,0.04; 0.03,0.02,0.05\" --speed 0.05\n"
+        "  phantom-cosim run --stop-time 600 --output-interval 0.01 --real-time")
     run.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
     run.add_argument("--out", type=Path, default=Path("results"),
                      help="output folder (default: %(default)s)")
-    run.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
+    run.add_argument("--stop-time", type=_positive("s"),
+                     help="stop time (s); default: 1 s after the trajectory's end (the SSD's for other systems)")
     run.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")
     run.add_argument("--param", type=_parameter, action="append", default=[],
                      metavar="COMPONENT.VARIABLE=VALUE", help="override a parameter (repeatable)")
@@ -240,11 +263,15 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
                      help="pace the steps to the wall clock at FACTOR times real time (default 1); "
                           "deadline statistics go to metrics.json and the summary")
-    run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
-                     help="where FMUs and the .ssp are built (default: %(default)s)")
+    run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     run.set_defaults(handler=_run, parser=run)
 
-    sweep = commands.add_parser("sweep", help="run a grid or a random sample over parameters")
+    sweep = _command(
+        commands, "sweep", "run a grid or a random sample over parameters",
+        "Each run adds a row of metrics to --out/sweep.csv as it finishes; --resume runs the missing\n"
+        "ones. Runs go to Dask workers on this machine (--workers) or to a --scheduler.",
+        '  phantom-cosim sweep --vary "controller.Kp[3]=20:80:4" --vary "plant.ma=+-20%:3"\n'
+        '  phantom-cosim sweep --vary "plant.l1=0.20:0.23" --random 50 --seed 1 --out sweep-l1')
     sweep.add_argument("--vary", action="append", required=True, metavar="COMPONENT.VARIABLE=SPEC",
                        help="values a,b,c; range low:high[:count]; or +-P%%[:count] of the default "
                             "(count 5 by default); repeat for a grid")
@@ -255,9 +282,12 @@ def make_parser() -> argparse.ArgumentParser:
     _add_common(sweep)
     sweep.set_defaults(handler=_sweep, parser=sweep)
 
-    tune = commands.add_parser("tune", help="search the PID gains (scipy.optimize) on trajectories")
+    tune = _command(
+        commands, "tune", "search the PID gains (scipy.optimize) on trajectories",
+        "Nelder-Mead on the logarithm of the nine gains; writes tune.json and two plots to --out.",
+        "  phantom-cosim tune\n  phantom-cosim tune --max-evaluations 50 --workers 0")
     tune.add_argument("--trajectory", action="append", default=[], metavar='"x,y,z; ..."',
-                      help="a tuning trajectory (repeatable; default: two built-in ones)")
+                      help="a tuning trajectory (repeatable; default: three built-in ones)")
     tune.add_argument("--validate", metavar='"x,y,z; ..."', help="held-out trajectory (default: built-in)")
     tune.add_argument("--speed", type=_positive("m/s"), default=0.1, help="tip speed (default %(default)s m/s)")
     tune.add_argument("--max-evaluations", type=int, default=150, help="cost evaluations (default %(default)s)")
@@ -273,11 +303,10 @@ def _add_common(parser, stop_time: bool = True) -> None:
         parser.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
     parser.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                        help="Dask worker processes on this machine (default %(default)s; 0 runs "
+                        help="Dask worker processes on this machine (default: one per core; 0 runs "
                              "serially in this process)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="send the runs to this Dask scheduler instead")
-    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
-                        help="where FMUs and the .ssp are built (default: %(default)s)")
+    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -288,7 +317,13 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     args = make_parser().parse_args(argv)
     try:
-        return args.handler(args)
+        status = args.handler(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return status
+    except BrokenPipeError:
+        # The reader went away (run | head): say nothing more, as other tools do.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
     except FolderInUse as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 2

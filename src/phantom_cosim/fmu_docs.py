@@ -46,17 +46,27 @@ BEHAVIOUR = {
 }
 
 
+def _number(value) -> str:
+    """A value as a person reads it: 3.14159, 0.38038, 1e-06; anything else (true) as it is."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    try:
+        return f"{float(value):.6g}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
 def _variable_rows(model_description) -> str:
     rows = []
     for v in model_description.modelVariables:
-        cells = [v.name, v.causality, v.type, v.unit or "", "" if v.start is None else str(v.start),
-                 "" if getattr(v, "min", None) is None else str(v.min),
-                 "" if getattr(v, "max", None) is None else str(v.max), v.description or ""]
+        cells = [v.name, v.causality, v.type, v.unit or "", "" if v.start is None else _number(v.start),
+                 "" if getattr(v, "min", None) is None else _number(v.min),
+                 "" if getattr(v, "max", None) is None else _number(v.max), v.description or ""]
         rows.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
     return "\n".join(rows)
 
 
-def _reference_plot(reference_csv: Path, target: Path, model: str) -> None:
+def _reference_plot(reference_csv: Path, target: Path, model: str, units: dict[str, str]) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -71,7 +81,8 @@ def _reference_plot(reference_csv: Path, target: Path, model: str) -> None:
     for ax, (group, names) in zip(axes[:, 0], groups.items()):
         for name in names:
             ax.plot(reference["time"], reference[name], label=name)
-        ax.set_ylabel(group)
+        unit = units.get(names[0])
+        ax.set_ylabel(f"{group} ({unit})" if unit else group)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="small")
     axes[-1, 0].set_xlabel("time (s)")
@@ -88,14 +99,16 @@ def add_documentation(fmu_path: Path, model: str, cross_check_dir: Path, work_di
     description = read_model_description(str(fmu_path))
     python_version = f"{sys.version_info.major}.{sys.version_info.minor}"
     plot = work_dir / f"{model}_reference.png"
-    _reference_plot(cross_check_dir / f"{model}_ref.csv", plot, model)
+    _reference_plot(cross_check_dir / f"{model}_ref.csv", plot, model,
+                    {v.name: v.unit for v in description.modelVariables if v.unit})
     options = (cross_check_dir / f"{model}_ref.opt").read_text().strip().replace("\n", "; ")
     has_inputs = (cross_check_dir / f"{model}_in.csv").exists()
     sources = "\n".join(f"<li>{html.escape(s)}</li>" for s in SOURCES[model])
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{model}</title>
 <style>body{{font-family:sans-serif;max-width:60em;margin:auto}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}</style></head><body>
+td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%;vertical-align:top}}
+td:first-child{{white-space:nowrap}}td:last-child{{min-width:18em}}</style></head><body>
 <h1>{model}</h1>
 <p>{html.escape(description.description or "")}</p>
 <h2>What it does</h2><p>{BEHAVIOUR[model]}</p>

@@ -45,11 +45,14 @@ def typed_value(value, type_name: str, where: str):
 
 def parameter_variable(component: Component, name: str, where: str) -> Variable:
     variable = component.variables.get(name)
-    settable = [v.name for v in component.variables.values() if v.causality in ("parameter", "input")]
     if variable is None or variable.causality not in ("parameter", "input"):
-        same_letters = [n for n in settable if n.lower() == name.lower()]
-        close = same_letters + [n for n in difflib.get_close_matches(name, settable, n=3)
-                                if n not in same_letters]
+        close = []
+        for causality in ("parameter", "input"):  # inputs are suggested only when no parameter is close
+            names = [v.name for v in component.variables.values() if v.causality == causality]
+            same_letters = [n for n in names if n.lower() == name.lower()]
+            close = same_letters + [n for n in difflib.get_close_matches(name, names, n=3) if n not in same_letters]
+            if close:
+                break
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         raise ParameterValueError(f"{where}: {component.name} has no parameter {name!r}{hint}")
     return variable

@@ -9,6 +9,9 @@ from .naming import element_name
 from .parameters import joint_limits, parameter_values, resolve_parameters, robot_parameters, waypoint_table
 
 SAMPLES_PER_SEGMENT = 50
+# A run without a given stop time lasts until this long after the trajectory's end (the default
+# task's 2 s and this make the SSD's 3 s).
+SETTLE_TIME = 1.0
 
 
 class ScenarioError(ValueError):
@@ -99,12 +102,26 @@ def check_task(system, values) -> None:
         check_reachable(waypoints, robot, limits)
 
 
+def task_stop_time(system, values) -> float | None:
+    """The end of the planner's trajectory plus SETTLE_TIME, or None for a system without one."""
+    task = task_of(system, values)
+    if task is None:
+        return None
+    waypoints, speed, _, _ = task
+    return system.start_time + LinePath(waypoints, speed).end_time + SETTLE_TIME
+
+
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):
     """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed
-    (the plant then starts at rest on the first waypoint). The task is checked for reachability;
+    (the plant then starts at rest on the first waypoint, as it does when the overrides change
+    the arm's l1 or l2 without a start of their own). The task is checked for reachability;
     explicit overrides win over what the waypoints imply."""
     values = resolve_parameters(system, overrides)
-    if waypoints is not None or speed is not None:
+    plant = system.roles.get("plant", "plant")
+    # A new arm geometry moves the tip off the first waypoint unless the start moves with it.
+    geometry_changed = any(f"{plant}.{name}" in overrides for name in ("l1", "l2"))
+    start_given = any(key.startswith((f"{plant}.q_start", f"{plant}.qd_start")) for key in overrides)
+    if waypoints is not None or speed is not None or (geometry_changed and not start_given):
         task_waypoints, task_speed, robot, limits = task_of(system, values)
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
                                       task_speed if speed is None else speed, robot, limits, system.roles)

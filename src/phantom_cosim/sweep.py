@@ -237,7 +237,14 @@ def read_table(path: Path) -> list[dict]:
         return list(csv.DictReader(stream))
 
 
-def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path) -> list[Path]:
+def parameter_units(ssp, names: list[str]) -> dict[str, str]:
+    """The unit of each ``component.variable`` (empty for none), as the FMUs declare it."""
+    with load_system(ssp) as system:
+        return {name: find_parameter(system, name)[1].unit or "" for name in names}
+
+
+def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
+                      units: dict[str, str] | None = None) -> list[Path]:
     """For each swept parameter, the mean |error| per axis, completion time and peak torque."""
     import matplotlib
     matplotlib.use("Agg")
@@ -250,21 +257,22 @@ def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path) ->
             x = [float(r[parameter]) for r in ok]
         except (TypeError, ValueError):
             continue  # a non-numeric parameter (a list of waypoints) has no axis
-        figure, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7.5))
+        figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7.5))
         for axis in AXES:
             axes[0].plot(x, [float(r[f"error_mean_abs_{axis}_m"]) * 1e3 for r in ok], "o", label=axis)
         axes[0].set_ylabel("mean |error| (mm)")
-        axes[0].legend()
         axes[1].plot(x, [float(r["completion_time_s"]) if r["completion_time_s"] not in ("", None) else np.nan
                          for r in ok], "o")
         axes[1].set_ylabel("completion (s)")
         for joint in (1, 2, 3):
             axes[2].plot(x, [float(r[f"tau_peak_{joint}_Nm"]) for r in ok], "o", label=f"joint {joint}")
         axes[2].set_ylabel("peak |tau| (N.m)")
-        axes[2].legend()
-        axes[2].set_xlabel(parameter)
+        unit = (units or {}).get(parameter)
+        axes[2].set_xlabel(f"{parameter} ({unit})" if unit else parameter)
         for ax in axes:
             ax.grid(True, alpha=0.3)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")  # beside the points
         figure.suptitle(f"sweep over {parameter} ({len(ok)} runs ok, {len(rows) - len(ok)} failed)")
         figure.tight_layout()
         path = out_dir / f"sweep_{parameter.replace('[', '_').replace(']', '').replace(',', '_')}.png"

@@ -179,9 +179,10 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     ax.semilogy(range(1, len(costs) + 1), np.minimum.accumulate(costs), "-", label="best so far")
     ax.axhline(before.cost, color="gray", linestyle="--", label="report's gains")
     ax.set_xlabel("evaluation")
-    ax.set_ylabel("cost")
+    ax.set_ylabel("cost (mm; +100 per penalty)")
+    ax.set_title("Gain tuning: cost of each evaluation (Nelder-Mead)")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize="small")
     figure.tight_layout()
     save_figure(figure, out_dir / "tune_progress.png", dpi=100)
     plt.close(figure)
@@ -194,7 +195,8 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     for ax, axis in zip(axes, "xyz"):
         ax.set_ylabel(f"e{axis} (mm)")
         ax.grid(True, alpha=0.3)
-    axes[0].legend()
+    for ax in axes:
+        ax.legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time (s)")
     figure.suptitle("Held-out trajectory: desired minus actual tip position")
     figure.tight_layout()
@@ -208,8 +210,15 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     old, new = (tracking_error_mm(e.rows[0]) for e in (held_out_before, held_out_after))
     peaks = ", ".join(f"{float(held_out_after.rows[0][f'tau_peak_{j}_Nm']):.3f}" for j in (1, 2, 3))
     limits = ", ".join(f"{limit:.3f}" for limit in CONTINUOUS_TORQUE)
-    lines.append(f"held-out trajectory: tracking error {old:.4f} mm -> {new:.4f} mm ({old / new:.1f}x lower); "
+    lines.append(f"held-out trajectory: tracking error {old:.4f} mm -> {new:.4f} mm ({_change(old, new)}); "
                  f"peak |tau| {peaks} N.m, limits {limits} N.m"
                  + ("" if within_actuator_limits(held_out_after.rows[0]) else "  OVER THE LIMITS"))
     lines.append(f"results in {out_dir}/: tune.json, tune_progress.png, tune_validation.png")
     return "\n".join(lines)
+
+
+def _change(old: float, new: float) -> str:
+    """'11.1x lower', or 'higher by 1.0 %' when the tuned gains did worse."""
+    if new < old:
+        return f"{old / new:.1f}x lower"
+    return f"higher by {100 * (new - old) / old:.1f} %" if new > old else "unchanged"

@@ -3,7 +3,7 @@
 Kinematics in the frame of the report (MECH 544 Project III, section 2.1): origin at the tip
 when q = 0, x lateral, y up, z toward the user. Dynamics tau = M(q) qdd + C(q, qd) qd + N(q)
 from Cavusoglu, Feygin & Tendick, Presence 11(6), 2002, with the sign of C32 that follows
-from the Christoffel symbols of M (see the project's model document).
+from the Christoffel symbols of M (see docs/phantom-model.md).
 
 Method names follow the Robotics Toolbox (fkine, jacob0, ikine, inertia, coriolis, gravload,
 accel). Every method takes one configuration, shape (3,), or k of them, shape (k, 3), and
