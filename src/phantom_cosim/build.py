@@ -6,7 +6,9 @@ runs in any Python that has numpy, without this project installed.
 
 from __future__ import annotations
 
+import os
 import shutil
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -16,10 +18,23 @@ from .fmu_binary import install_binary
 from .fmu_docs import add_documentation
 
 PACKAGE_DIR = Path(__file__).resolve().parent
-REPOSITORY_DIR = PACKAGE_DIR.parent.parent
-FMU_SOURCE_DIR = REPOSITORY_DIR / "fmus"
-SSP_SOURCE_DIR = REPOSITORY_DIR / "ssp"
-DEFAULT_BUILD_DIR = REPOSITORY_DIR / "build"
+
+
+def _sources_root() -> tuple[Path, bool]:
+    """Where fmus/ and ssp/ are: the source checkout, or (after ``pip install .``) the copy
+    installed under ``<prefix>/share/phantom-cosim``; and whether it is the checkout."""
+    checkout = PACKAGE_DIR.parent.parent
+    if (checkout / "fmus").is_dir() and (checkout / "ssp").is_dir():
+        return checkout, True
+    return Path(sys.prefix) / "share" / "phantom-cosim", False
+
+
+SOURCES_ROOT, IN_CHECKOUT = _sources_root()
+FMU_SOURCE_DIR = SOURCES_ROOT / "fmus"
+SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
+# A checkout builds into its own build/; an installed package into the user's cache.
+DEFAULT_BUILD_DIR = (SOURCES_ROOT / "build" if IN_CHECKOUT else
+                     Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "phantom-cosim" / "build")
 SSP_NAME = "PhantomCosim.ssp"
 
 # The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).
@@ -69,8 +84,8 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
 
     missing = [str(block.script) for block in BLOCKS if not block.script.is_file()]
     if missing:
-        raise BuildError(f"FMU scripts not found: {', '.join(missing)} (the build runs from a "
-                         "source checkout installed with 'pip install -e .')")
+        raise BuildError(f"FMU scripts not found: {', '.join(missing)} (they come with a source checkout "
+                         "or with 'pip install' of the project, under <prefix>/share/phantom-cosim)")
     fmu_dir = Path(build_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
     built = {}

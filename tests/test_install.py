@@ -1,0 +1,30 @@
+"""A plain (not editable) install builds its FMUs and runs, from any folder."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+def test_a_non_editable_install_builds_and_runs_the_default_task(tmp_path):
+    venv = tmp_path / "venv"
+    # The venv sees this Python's packages (numpy, fmpy, ...), so only the project is installed.
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    installed = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-deps",
+                                str(REPOSITORY)], capture_output=True, text=True, timeout=600)
+    if installed.returncode != 0:
+        pytest.fail(f"pip install . failed: {installed.stderr[-2000:]}")
+    where = subprocess.run([str(venv / "bin" / "python"), "-c", "import phantom_cosim; print(phantom_cosim.__file__)"],
+                           capture_output=True, text=True, cwd=tmp_path, check=True).stdout
+    assert where.startswith(str(venv))  # the installed copy, not the checkout
+    work = tmp_path / "work"
+    work.mkdir()
+    completed = subprocess.run([str(venv / "bin" / "phantom-cosim"), "run", "--stop-time", "0.2", "--out", "out"],
+                               cwd=work, capture_output=True, text=True, timeout=600,
+                               env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path / "home")})
+    assert completed.returncode == 0, completed.stderr
+    assert (work / "out" / "results.csv").is_file() and (work / "out" / "tracking_error.png").is_file()
+    assert (tmp_path / "home" / ".cache" / "phantom-cosim" / "build" / "PhantomCosim.ssp").is_file()
