@@ -106,3 +106,13 @@ def test_a_new_arm_length_keeps_the_start_on_the_first_waypoint(ssp, tmp_path):
     with open(tmp_path / "out" / "results.csv", newline="") as stream:
         first = next(csv.DictReader(stream))
     assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)
+
+
+def test_animate_writes_the_arm_following_its_task(ssp, tmp_path):
+    from PIL import Image
+
+    completed = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.5", "--animate"], tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    with Image.open(tmp_path / "out" / "arm.gif") as animation:
+        assert animation.format == "GIF" and animation.n_frames > 10
+    assert (tmp_path / "out" / "arm.png").is_file()

@@ -84,3 +84,12 @@ def test_k_configurations_at_once_give_what_each_gives_alone():
         assert np.allclose(pi, ROBOT.fkine(qi), rtol=0, atol=1e-15)
         assert np.allclose(ji, ROBOT.jacob0(qi), rtol=0, atol=1e-15)
     assert np.allclose(ROBOT.ikine(p), q, rtol=0, atol=1e-10)
+
+
+def test_the_drawn_links_have_the_arm_lengths_and_end_at_the_tip():
+    q = random_joint_angles(np.random.default_rng(3), 20)
+    shoulder, elbow, tip = np.moveaxis(ROBOT.link_points(q), -2, 0)
+    assert np.allclose(np.linalg.norm(elbow - shoulder, axis=1), L1, rtol=0, atol=1e-15)
+    assert np.allclose(np.linalg.norm(tip - elbow, axis=1), L2, rtol=0, atol=1e-15)
+    assert np.allclose(tip, ROBOT.fkine(q), rtol=0, atol=1e-15)
+    assert np.allclose(ROBOT.link_points(q[0]), ROBOT.link_points(q)[0], rtol=0, atol=1e-15)

@@ -109,7 +109,7 @@ def test_cli_sweep_writes_table_plots_and_progress(ssp, tmp_path):
 
 def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     with Executor(2) as cluster:
-        tuner = Tuner(ssp, cluster, log=lambda message: None)
+        tuner = Tuner(ssp, cluster)
         best = tuner.run(max_evaluations=30)
         before = tuner.evaluate(REPORT_GAINS, [DEFAULT_VALIDATION])
         after = tuner.evaluate(best.gains, [DEFAULT_VALIDATION])

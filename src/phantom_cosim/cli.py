@@ -59,7 +59,7 @@ def _run(args: argparse.Namespace) -> int:
     from .metrics import MetricsObserver, summary_table
     from .outputs import FolderLock, OutputError, check_folder, prepare_folder, write_atomically
     from .parameters import ParameterValueError
-    from .plots import write_plots
+    from .plots import write_arm_animation, write_plots
     from .results import SimulationError, SimulationInterrupted
     from .scenario import ScenarioError, parse_waypoints, task_stop_time, task_values
     from .system import load_system
@@ -111,6 +111,8 @@ def _run(args: argparse.Namespace) -> int:
                 written = ["results.csv", "metrics.json"]
                 if len(result.time) and metrics_observer.unavailable is None:
                     written += [p.name for p in write_plots(result, out_dir)]
+                    if args.animate:
+                        written.append(write_arm_animation(result, out_dir).name)
                 for message in result.log:
                     print(f"warning: {message}", file=sys.stderr)
                 print(summary_table(metrics))
@@ -134,8 +136,8 @@ def _sweep(args: argparse.Namespace) -> int:
     from .outputs import FolderLock, OutputError, check_folder, prepare_folder
     from .parameters import ParameterValueError
     from .runs import WorkersLost
-    from .sweep import (Progress, SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep,
-                        write_sweep_plots)
+    from .runs import Progress
+    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
 
     try:
         check_folder(args.out)
@@ -156,7 +158,7 @@ def _sweep(args: argparse.Namespace) -> int:
     with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
         try:
             rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
-                             resume=args.resume, progress=progress.update)
+                             resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
         except SweepSpecError as error:
             args.parser.error(str(error))
         except WorkersLost as error:
@@ -179,6 +181,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def _tune(args: argparse.Namespace) -> int:
     from .outputs import FolderLock, OutputError, check_folder, prepare_folder
+    from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
     from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
 
@@ -193,8 +196,9 @@ def _tune(args: argparse.Namespace) -> int:
     except OutputError as error:
         args.parser.error(str(error))
     with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
+        progress = Progress(args.max_evaluations, unit="evaluations")
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step,
-                      log=lambda message: print(message, file=sys.stderr))
+                      on_evaluation=lambda cost, best: progress.update(detail=f"best cost {best:.4f}"))
         before = tuner.evaluate(REPORT_GAINS)
         best = tuner.run(args.max_evaluations)
         print(write_tuning_report(tuner, before, best, validation, args.out))
@@ -258,6 +262,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--waypoints", metavar='"x,y,z; x,y,z; ..."',
                      help="task waypoints (m); the plant starts at rest on the first one")
     run.add_argument("--speed", type=_positive("m/s"), metavar="V", help="tip speed along the path (m/s)")
+    run.add_argument("--animate", action="store_true", help="also write arm.gif, the arm following its task")
     run.add_argument("--output-interval", type=_positive("s"), metavar="S",
                      help="record every S seconds, a whole number of steps (default: every step)")
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",

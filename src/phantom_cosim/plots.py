@@ -6,6 +6,7 @@ planner's segment corners and a dashed line at the trajectory's end.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ def _events(result) -> tuple[np.ndarray, float | None]:
 
 
 def write_plots(result, out_dir: Path) -> list[Path]:
-    """Write force.png, tip_position.png, joint_angles.png and tracking_error.png."""
+    """Write force.png, tip_position.png, joint_angles.png, tracking_error.png and arm.png."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -66,4 +67,103 @@ def write_plots(result, out_dir: Path) -> list[Path]:
         figure.tight_layout()
         written.append(save_figure(figure, out_dir / name, dpi=110))
         plt.close(figure)
+    written.append(write_arm_figure(result, out_dir))
     return written
+
+
+def _arm_of(result):
+    from .model import PhantomRobot
+    from .parameters import robot_parameters
+
+    return PhantomRobot(robot_parameters(result.parameters.get(result.roles["plant"], {})))
+
+
+def _draw_arm_axes(plt, title: str):
+    figure = plt.figure(figsize=(7, 6.5))
+    ax = figure.add_subplot(projection="3d")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("z (mm)")
+    ax.set_zlabel("y (mm), up")
+    ax.set_title(title)
+    return figure, ax
+
+
+def _links(points):
+    """(x, z, y) in mm for matplotlib's 3D axes, whose third axis is up: y is up here."""
+    return points[..., 0] * 1e3, points[..., 2] * 1e3, points[..., 1] * 1e3
+
+
+def _true_scale(ax, points) -> None:
+    """Equal millimetres on the three axes, around every drawn point."""
+    coordinates = [np.ravel(c) for c in _links(points)]
+    low = np.array([c.min() for c in coordinates]) - 15
+    high = np.array([c.max() for c in coordinates]) + 15
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set_zlim(low[2], high[2])
+    ax.set_box_aspect(high - low)
+
+
+def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
+    """arm.png: the arm's links at evenly spaced instants, with the desired and actual tip paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    arm = _arm_of(result)
+    q = result.role_vector("plant", "q")
+    figure, ax = _draw_arm_axes(plt, "The arm along its task (links at evenly spaced instants)")
+    ax.plot(*_links(result.role_vector("planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
+    ax.plot(*_links(result.role_vector("plant", "p")), color="tab:orange", label="actual tip path")
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, poses))
+    instants = np.linspace(0, len(q) - 1, poses).round().astype(int)
+    for color, k in zip(colors, instants):
+        x, z, y = _links(arm.link_points(q[k]))
+        ax.plot(x, z, y, "o-", color=color, linewidth=2.5, markersize=4, label=f"t = {result.time[k]:.2f} s")
+    _true_scale(ax, arm.link_points(q[instants]))
+    ax.legend(loc="upper left", fontsize="small")
+    figure.tight_layout()
+    path = save_figure(figure, Path(out_dir) / "arm.png", dpi=100)
+    plt.close(figure)
+    return path
+
+
+def write_arm_animation(result, out_dir: Path, frames: int = 80, fps: int = 20) -> Path:
+    """arm.gif: the arm following its task, with the tip's path so far (matplotlib's Pillow writer)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from .outputs import OutputError
+
+    arm = _arm_of(result)
+    q, tip = result.role_vector("plant", "q"), result.role_vector("plant", "p")
+    frames_at = np.linspace(0, len(q) - 1, min(frames, len(q))).round().astype(int)
+    figure, ax = _draw_arm_axes(plt, "")
+    ax.plot(*_links(result.role_vector("planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
+    every = arm.link_points(q[frames_at])
+    _true_scale(ax, every)
+    (links,) = ax.plot([], [], [], "o-", color="tab:green", linewidth=3, label="arm")
+    (path,) = ax.plot([], [], [], color="tab:orange", label="actual tip path")
+    ax.legend(loc="upper left", fontsize="small")
+
+    def draw(frame):
+        k = frames_at[frame]
+        x, z, y = _links(every[frame])
+        links.set_data_3d(x, z, y)
+        path.set_data_3d(*_links(tip[:k + 1]))
+        ax.set_title(f"t = {result.time[k]:.2f} s")
+        return links, path
+
+    target = Path(out_dir) / "arm.gif"
+    temporary = target.with_name(".arm.partial.gif")  # Pillow picks the format by the extension
+    try:
+        FuncAnimation(figure, draw, frames=len(frames_at), blit=False).save(temporary, writer=PillowWriter(fps=fps))
+        os.replace(temporary, target)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        raise OutputError(f"cannot write {target}: {error.strerror or error}") from None
+    finally:
+        plt.close(figure)
+    return target

@@ -9,10 +9,12 @@ where or in which order the cases ran. Sweeps and tuning are built on this.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Iterable
 
@@ -171,3 +173,29 @@ class Executor:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class Progress:
+    """One status line on stderr: items done of the total, failed, elapsed and estimated time
+    left, and an optional detail (sweeps count runs, tuning evaluations)."""
+
+    def __init__(self, total: int, already_done: int = 0, stream=sys.stderr, unit: str = "runs"):
+        self.total, self.done, self.failed = total, already_done, 0
+        self.start, self.started_with = time.monotonic(), already_done
+        self.stream, self.unit = stream, unit
+
+    def update(self, failed: bool = False, detail: str = "") -> None:
+        self.done += 1
+        self.failed += bool(failed)
+        elapsed = time.monotonic() - self.start
+        rate = (self.done - self.started_with) / elapsed if elapsed > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        width = 30
+        filled = int(width * self.done / self.total) if self.total else width
+        bar = "#" * filled + "-" * (width - filled)
+        self.stream.write(f"\r[{bar}] {self.done}/{self.total} {self.unit}, {self.failed} failed, "
+                          f"{elapsed:.0f} s elapsed, {'?' if math.isinf(left) else f'{left:.0f}'} s left"
+                          f"{'; ' + detail if detail else ''} ")
+        if self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()

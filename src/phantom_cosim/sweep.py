@@ -11,9 +11,6 @@ import hashlib
 import io
 import itertools
 import json
-import math
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -110,30 +107,6 @@ def make_cases(ssp, variations: list[Variation], random_count: int | None = None
         return [{v.name: v.sample(defaults[v.name], rng) for v in variations} for _ in range(random_count)]
     grids = [v.grid(defaults[v.name]) for v in variations]
     return [dict(zip((v.name for v in variations), combination)) for combination in itertools.product(*grids)]
-
-
-class Progress:
-    """One status line on stderr: runs done, failed, elapsed and estimated time left."""
-
-    def __init__(self, total: int, already_done: int = 0, stream=sys.stderr):
-        self.total, self.done, self.failed = total, already_done, 0
-        self.start, self.started_with = time.monotonic(), already_done
-        self.stream = stream
-
-    def update(self, row: dict) -> None:
-        self.done += 1
-        self.failed += row["status"] != "ok"
-        elapsed = time.monotonic() - self.start
-        rate = (self.done - self.started_with) / elapsed if elapsed > 0 else 0.0
-        left = (self.total - self.done) / rate if rate > 0 else math.inf
-        width = 30
-        filled = int(width * self.done / self.total) if self.total else width
-        bar = "#" * filled + "-" * (width - filled)
-        self.stream.write(f"\r[{bar}] {self.done}/{self.total} runs, {self.failed} failed, "
-                          f"{elapsed:.0f} s elapsed, {'?' if math.isinf(left) else f'{left:.0f}'} s left ")
-        if self.done == self.total:
-            self.stream.write("\n")
-        self.stream.flush()
 
 
 def case_columns(cases: list[dict]) -> list[str]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -93,11 +94,11 @@ def stop_time_of(trajectories, speed: float) -> float:
 
 class Tuner:
     def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=DEFAULT_SPEED,
-                 step: float | None = None, log=print):
+                 step: float | None = None, on_evaluation: Callable[[float, float], None] | None = None):
         self.ssp, self.executor = Path(ssp), executor
         self.trajectories, self.speed, self.step = trajectories, speed, step
         self.evaluations: list[Evaluation] = []
-        self.log = log
+        self.on_evaluation = on_evaluation  # called with (cost, best cost so far)
 
     def evaluate(self, gains: np.ndarray, trajectories=None) -> Evaluation:
         trajectories = self.trajectories if trajectories is None else trajectories
@@ -112,7 +113,8 @@ class Tuner:
         evaluation = self.evaluate(gains)
         self.evaluations.append(evaluation)
         best = min(e.cost for e in self.evaluations)
-        self.log(f"evaluation {len(self.evaluations)}: cost {evaluation.cost:.4f} (best {best:.4f})")
+        if self.on_evaluation is not None:
+            self.on_evaluation(evaluation.cost, best)
         return evaluation.cost
 
     def run(self, max_evaluations: int = 150) -> Evaluation:

@@ -101,6 +101,17 @@ class PhantomRobot:
             [-s1 * reach, -l1 * c1 * s2, l2 * c1 * c3],
         ], single)
 
+    def link_points(self, q) -> np.ndarray:
+        """Shoulder, elbow and tip positions (m), shape (3, 3) or (k, 3, 3): the upper arm l1
+        from the shoulder at (0, l2, -l1), then the forearm l2 to the tip of :meth:`fkine`."""
+        (q1, q2, q3), single = _columns(q)
+        s1, c1, s2, c2, s3, c3 = _sin_cos((q1, q2, q3), single)
+        l1, l2 = self.params.l1, self.params.l2
+        shoulder = _vector([0.0, l2, -l1], True) if single else np.tile([0.0, l2, -l1], (len(q1), 1))
+        elbow = shoulder + l1 * _vector([s1 * c2, s2, c1 * c2], single)
+        tip = elbow + l2 * _vector([s1 * s3, -c3, c1 * s3], single)
+        return np.stack([shoulder, elbow, tip], axis=-2)
+
     def ikine(self, p, limits: JointLimits | None = JointLimits()) -> np.ndarray:
         """Joint angles reaching tip position p, by the report's geometric solution.
 
