@@ -19,7 +19,7 @@ from typing import Callable
 import numpy as np
 
 from .exchange import Exchange, plan_transfers
-from .fmu_runtime import FMI2_FATAL, DeferredInterrupt, FmuInstance
+from .fmu_runtime import DeferredInterrupt, FmuInstance
 from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
@@ -385,8 +385,8 @@ class Execution:
             if interrupt.requested:
                 self._fail_interrupted(interrupt.requested)
             instance = self.instances.get(self._current)
-            if instance is not None and getattr(error, "status", None) == FMI2_FATAL:
-                instance.fatal = True
+            if instance is not None:
+                instance.status = max(instance.status, getattr(error, "status", 0) or 0)
             log = "; ".join(m for m in (instance.log if instance else []) if m)
             detail = f" (FMU log: {log})" if log else ""
             self.error = f"{self._current} at t = {self._time:.6g} s: {error}{detail}"

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
 # fmi2Status values above this are failures: fmi2Discard, fmi2Error, fmi2Fatal.
 FMI2_WARNING = 1
+FMI2_ERROR = 3
 FMI2_FATAL = 4
 
 
@@ -168,6 +169,16 @@ def _log_router() -> _LogRouter:
     return _LOG_ROUTER
 
 
+def log_callbacks(name: str, log: list[str]):
+    """FMI callbacks for a new instance ``name`` that collect its messages in ``log``;
+    returns (key, callbacks); :func:`release_log` with the key once it is freed."""
+    return _log_router().register(name, log)
+
+
+def release_log(key: int) -> None:
+    _log_router().unregister(key)
+
+
 class FmuInstance:
     """One instantiated FMU with its captured log."""
 
@@ -177,9 +188,9 @@ class FmuInstance:
 
         self.component = component
         self.log: list[str] = []
-        self._log_key, callbacks = _log_router().register(component.name, self.log)
+        self._log_key, callbacks = log_callbacks(component.name, self.log)
         self.instantiated = False
-        self.fatal = False
+        self.status = 0  # the worst fmi2Status a call of this instance returned
         self.unzip_dir = extract(str(component.fmu_path))
         self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=component.model_identifier, instanceName=component.name)
@@ -187,7 +198,7 @@ class FmuInstance:
             self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         except Exception:
             # The FMU's own message says why; fmpy's exception only that it failed.
-            _log_router().unregister(self._log_key)
+            release_log(self._log_key)
             shutil.rmtree(self.unzip_dir, ignore_errors=True)
             detail = "; ".join(self.log)
             raise RuntimeError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
@@ -211,13 +222,15 @@ class FmuInstance:
         return FmiFunctions(self.fmu, self.component.name, timing)
 
     def close(self) -> None:
-        # After fmi2Fatal no further call is allowed (FMI 2.0, 2.1.3): a fatal instance is left
-        # to the process exit.
-        if self.instantiated and not self.fatal:
-            try:
-                self.fmu.terminate()
-            except Exception:
-                pass  # an FMU that reported an error may refuse to terminate; free it anyway
+        # After fmi2Error only fmi2FreeInstance (or a reset) is allowed, after fmi2Fatal nothing
+        # (FMI 2.0, 2.1.3): an instance in error is freed without terminating, a fatal one is
+        # left to the process exit.
+        if self.instantiated and self.status < FMI2_FATAL:
+            if self.status < FMI2_ERROR:
+                try:
+                    self.fmu.terminate()
+                except Exception:
+                    pass  # an FMU that refuses to terminate is freed anyway
             self.fmu.freeInstance()
-            _log_router().unregister(self._log_key)
+            release_log(self._log_key)
         shutil.rmtree(self.unzip_dir, ignore_errors=True)

@@ -8,7 +8,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from .fmu_runtime import get_typed, set_typed
+from .fmu_runtime import get_typed, log_callbacks, release_log, set_typed
 from .naming import element_names
 
 
@@ -23,7 +23,9 @@ class SingleFmu:
         self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.description.coSimulation.modelIdentifier,
                              instanceName=instance_name)
-        self.fmu.instantiate(loggingOn=True)
+        self.log: list[str] = []  # the FMU's messages (warnings), kept out of the terminal
+        self._log_key, callbacks = log_callbacks(instance_name, self.log)
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
         for name, value in (start_values or {}).items():
@@ -51,4 +53,5 @@ class SingleFmu:
     def close(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
+        release_log(self._log_key)
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
