@@ -111,10 +111,6 @@ def test_a_binding_prefix_is_prepended_to_every_name(ssp, tmp_path):
 @pytest.mark.parametrize("old, new, message", [
     (b"</ssd:Elements>", b'<ssd:System name="inner"><ssd:Elements/></ssd:System></ssd:Elements>',
      r"a nested system \(inner\) is not supported"),
-    (b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv"/>',
-     b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/plant.ssv">'
-     b'<ssd:ParameterMapping source="resources/map.ssm"/></ssd:ParameterBinding>',
-     r"component plant, parameter set resources/plant.ssv: ParameterMapping is not supported"),
 ])
 def test_what_the_master_does_not_run_is_refused_by_name(ssp, tmp_path, old, new, message):
     refused(edit(ssp, tmp_path, "SystemStructure.ssd", old, new), message)
@@ -276,3 +272,42 @@ def test_a_system_level_binding_takes_precedence_over_the_components_own(ssp, tm
 def test_a_system_level_binding_that_names_no_component_is_refused(ssp, tmp_path):
     refused(edit(ssp, tmp_path, "SystemStructure.ssd", b'prefix="plant."', b'prefix="plnat."'),
             r"system PhantomLoop, parameter set resources/robot.ssv: 'plnat.l1' names no component's parameter")
+
+
+PLANNER_BINDING = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/planner.ssv"/>'
+
+
+def mapped_planner(ssp, tmp_path, entries: bytes):
+    mapping = (b'<ssd:ParameterMapping><ssm:ParameterMapping '
+               b'xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping" version="1.0">'
+               + entries + b"</ssm:ParameterMapping></ssd:ParameterMapping>")
+    return edit(ssp, tmp_path, "SystemStructure.ssd", PLANNER_BINDING, PLANNER_BINDING[:-2] + b">" + mapping +
+                b"</ssd:ParameterBinding>")
+
+
+def test_a_parameter_mapping_renames_and_transforms_values(ssp, tmp_path):
+    copy = mapped_planner(ssp, tmp_path,
+                          b'<ssm:MappingEntry source="speed" target="speed"><ssc:LinearTransformation factor="0.5"/>'
+                          b'</ssm:MappingEntry>'
+                          b'<ssm:MappingEntry source="n_waypoints" target="n_waypoints"><ssc:IntegerMappingTransformation>'
+                          b'<ssc:MapEntry source="4" target="3"/></ssc:IntegerMappingTransformation></ssm:MappingEntry>'
+                          b'<ssm:MappingEntry source="waypoints[1,1]" target="waypoints[16,1]"/>')
+    with load_system(copy) as system:
+        planner = resolve_parameters(system)["planner"]
+    assert planner["speed"] == 0.105 * 0.5 and planner["n_waypoints"] == 3
+    assert planner["waypoints[16,1]"] == -0.04 and "waypoints[1,1]" not in planner
+
+
+def test_a_mapping_can_replace_the_unit_conversion(ssp, tmp_path):
+    binding = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/robot.ssv" prefix="plant."/>'
+    mapping = (b'<ssd:ParameterMapping><ssm:ParameterMapping '
+               b'xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping" version="1.0">'
+               b'<ssm:MappingEntry source="plant.l1" target="plant.l1" suppressUnitConversion="true">'
+               b'<ssc:LinearTransformation factor="0.002"/></ssm:MappingEntry></ssm:ParameterMapping></ssd:ParameterMapping>')
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", binding, binding[:-2] + b">" + mapping + b"</ssd:ParameterBinding>")
+    copy = edit(copy, tmp_path, "resources/robot.ssv", PLANT_L1,
+                b'<ssv:Parameter name="l1"><ssv:Real value="107.5" unit="mm"/></ssv:Parameter>', name="mm.ssp", units=MM)
+    with load_system(copy) as system:
+        values = resolve_parameters(system)
+    # plant: 107.5 * 0.002 with the mm -> m conversion suppressed; controller: 107.5 mm converted.
+    assert values["plant"]["l1"] == pytest.approx(0.215) and values["controller"]["l1"] == pytest.approx(0.1075)

@@ -22,6 +22,7 @@ SSD_NAMESPACES = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
     "pc": "https://github.com/phantom-cosim/ssp",
 }
 FMU_TYPE = "application/x-fmu-sharedlibrary"
@@ -360,9 +361,65 @@ def _evaluation_order(components: dict[str, Component], connections: list[Connec
 SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
 
+@dataclass(frozen=True)
+class MappingEntry:
+    """One ssm:MappingEntry: the target name and what is done to the value on the way."""
+
+    target: str
+    suppress_unit_conversion: bool = False
+    linear: tuple[float, float] | None = None   # (factor, offset) of a LinearTransformation
+    table: dict | None = None                   # an Integer or Boolean MappingTransformation
+
+
+def _map_value(text: str, kind: str, where: str):
+    try:
+        return typed_value(text, kind, where)
+    except ParameterValueError as error:
+        raise SystemDescriptionError(str(error)) from None
+
+
+def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[str, MappingEntry]:
+    """The binding's ParameterMapping (an .ssm file or inline): source name -> entry."""
+    element = binding.find("ssd:ParameterMapping", SSD_NAMESPACES)
+    if element is None:
+        return {}
+    source = element.get("source")
+    if source:
+        try:
+            mapping = ElementTree.parse(_inside(unzip_dir, source, where)).getroot()
+        except (OSError, ElementTree.ParseError) as error:
+            raise SystemDescriptionError(f"{where}: parameter mapping {source}: cannot be read: {error}") from None
+    else:
+        mapping = element.find("ssm:ParameterMapping", SSD_NAMESPACES)
+        if mapping is None:
+            raise SystemDescriptionError(f"{where}: ParameterMapping has neither a source nor an ssm:ParameterMapping")
+    entries = {}
+    for entry in mapping.iterfind("ssm:MappingEntry", SSD_NAMESPACES):
+        label = f"{where}: mapping {entry.get('source')} -> {entry.get('target')}"
+        linear, table = None, None
+        for child in entry:
+            kind = child.tag.rsplit("}", 1)[-1]
+            if kind == "LinearTransformation":
+                try:
+                    linear = (float(child.get("factor", 1.0)), float(child.get("offset", 0.0)))
+                except ValueError:
+                    raise SystemDescriptionError(f"{label}: factor and offset must be numbers") from None
+            elif kind in ("IntegerMappingTransformation", "BooleanMappingTransformation"):
+                value_kind = "Integer" if kind.startswith("Integer") else "Boolean"
+                table = {_map_value(e.get("source"), value_kind, label): _map_value(e.get("target"), value_kind, label)
+                         for e in child.iterfind("ssc:MapEntry", SSD_NAMESPACES)}
+            elif kind != "Annotations":
+                raise SystemDescriptionError(f"{label}: {kind} is not supported")
+        entries[entry.get("source")] = MappingEntry(entry.get("target"),
+                                                    entry.get("suppressUnitConversion", "false") == "true",
+                                                    linear, table)
+    return entries
+
+
 def _binding_value(element: ElementTree.Element, variable: Variable, component: Component, units: dict[str, Unit],
-                   where: str):
-    """A parameter set's value for ``variable``, in the variable's type and unit."""
+                   where: str, mapped: MappingEntry | None = None):
+    """A parameter set's value for ``variable``, in the variable's type and unit, through the
+    mapping entry's transformation if there is one."""
     kind = element.tag.rsplit("}", 1)[-1]
     if kind not in ("Real", "Integer", "Boolean"):
         raise SystemDescriptionError(f"{where}: ssv:{kind} values are not supported")
@@ -375,7 +432,8 @@ def _binding_value(element: ElementTree.Element, variable: Variable, component: 
     except ParameterValueError as error:
         raise SystemDescriptionError(str(error)) from None
     unit = element.get("unit")
-    if kind == "Real" and unit is not None and unit != variable.unit:
+    suppress = mapped is not None and mapped.suppress_unit_conversion
+    if kind == "Real" and unit is not None and unit != variable.unit and not suppress:
         if variable.unit is None:
             raise SystemDescriptionError(f"{where}: value in {unit!r} for a parameter without unit")
         source = units.get(unit) or component.units.get(unit)
@@ -387,13 +445,20 @@ def _binding_value(element: ElementTree.Element, variable: Variable, component: 
         except UnitError as error:
             raise SystemDescriptionError(f"{where}: {error}") from None
         value = scale * value + shift
+    if mapped is not None and mapped.linear is not None:
+        if variable.type != "Real":
+            raise SystemDescriptionError(f"{where}: a LinearTransformation needs a Real parameter")
+        value = mapped.linear[0] * value + mapped.linear[1]
+    if mapped is not None and mapped.table is not None:
+        value = mapped.table.get(value, value)
     return value
 
 
 def _parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[str, Unit], label: str):
     """Each parameter of the owner's ParameterBindings (files or inline), in order, as
-    (where, name with the binding's prefix, typed value element, units). A name listed twice
-    in one parameter set is refused; a later binding overrides an earlier one (SSP 1.0)."""
+    (where, name, typed value element, units, mapping entry or None): the binding's prefix is
+    prepended to the name, then its ParameterMapping renames and transforms it. A name listed
+    twice in one parameter set is refused; a later binding overrides an earlier one (SSP 1.0)."""
     for binding in owner.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
         source = binding.get("source")
         where = f"{label}, parameter set {source or '(inline)'}"
@@ -409,6 +474,7 @@ def _parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict
         units = {**ssd_units, **parse_units(parameter_set.find("ssv:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])}
         # SSP's prefix is prepended to every name of the set before the names are resolved.
         prefix = binding.get("prefix", "")
+        mapping = _mapping(binding, unzip_dir, where)
         seen = set()
         for parameter in parameter_set.iterfind("ssv:Parameters/ssv:Parameter", SSD_NAMESPACES):
             name = prefix + parameter.get("name", "")
@@ -418,15 +484,16 @@ def _parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict
             typed = [child for child in parameter if child.tag.rsplit("}", 1)[-1] in SSV_TYPES]
             if len(typed) != 1:
                 raise SystemDescriptionError(f"{where}: {name}: expected one typed value")
-            yield where, name, typed[0], units
+            mapped = mapping.get(name)
+            yield where, mapped.target if mapped else name, typed[0], units, mapped
 
 
-def _bind(component: Component, name: str, element, units, where: str) -> None:
+def _bind(component: Component, name: str, element, units, where: str, mapped: MappingEntry | None) -> None:
     try:
         variable = parameter_variable(component, name, where)
     except ParameterValueError as error:
         raise SystemDescriptionError(str(error)) from None
-    component.bindings[name] = _binding_value(element, variable, component, units, f"{where}: {name}")
+    component.bindings[name] = _binding_value(element, variable, component, units, f"{where}: {name}", mapped)
 
 
 def _system_bindings(system: ElementTree.Element, components: dict[str, Component], unzip_dir: Path,
@@ -434,12 +501,12 @@ def _system_bindings(system: ElementTree.Element, components: dict[str, Componen
     """System-level bindings name parameters hierarchically (``component.variable``) and take
     precedence over the components' own bindings (SSP 1.0)."""
     label = f"system {system.get('name')}"
-    for where, name, element, units in _parameter_sets(system, unzip_dir, ssd_units, label):
+    for where, name, element, units, mapped in _parameter_sets(system, unzip_dir, ssd_units, label):
         component_name, dot, variable_name = name.partition(".")
         if not dot or component_name not in components:
             raise SystemDescriptionError(f"{where}: {name!r} names no component's parameter (expected "
                                          f"COMPONENT.VARIABLE with COMPONENT one of {', '.join(components)})")
-        _bind(components[component_name], variable_name, element, units, where)
+        _bind(components[component_name], variable_name, element, units, where, mapped)
 
 
 def _refuse_unsupported(system: ElementTree.Element) -> None:
@@ -452,12 +519,6 @@ def _refuse_unsupported(system: ElementTree.Element) -> None:
         if found is not None:
             raise SystemDescriptionError(f"system {system.get('name')}: {what} ({found.get('name') or found.get('source') or ''}) "
                                          "is not supported: the master runs one flat system of FMU components")
-    for owner in [system, *system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES)]:
-        label = f"{'system' if owner is system else 'component'} {owner.get('name')}"
-        for binding in owner.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NAMESPACES):
-            if binding.find("ssd:ParameterMapping", SSD_NAMESPACES) is not None:
-                raise SystemDescriptionError(f"{label}, parameter set {binding.get('source') or '(inline)'}: "
-                                             "ParameterMapping is not supported")
 
 
 def _check_archive(ssp_path: Path) -> None:
@@ -508,8 +569,9 @@ def load_system(ssp_path) -> System:
             if not fmu_path.is_file():
                 raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
             component = _read_component(name, fmu_path, source)
-            for where, parameter, value, units in _parameter_sets(element, unzip_dir, ssd_units, f"component {name}"):
-                _bind(component, parameter, value, units, where)
+            for where, parameter, value, units, mapped in _parameter_sets(element, unzip_dir, ssd_units,
+                                                                          f"component {name}"):
+                _bind(component, parameter, value, units, where, mapped)
             components[name] = component
         _system_bindings(system, components, unzip_dir, ssd_units)
         connections = _check_connections(components, _connections(system), _connector_units(root), ssd_units)
