@@ -146,10 +146,14 @@ def test_a_linear_transformation_gives_the_end_factor_times_the_start_plus_offse
             execution.step(200)
 
 
-def test_a_mapping_transformation_is_refused_by_name(ssp, tmp_path):
-    mapping = b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation>'
-    refused(edit(ssp, tmp_path, "SystemStructure.ssd", P_REF_1, transformed(mapping)),
-            r"planner.p_ref\[1\] -> controller.p_ref\[1\]: BooleanMappingTransformation is not supported")
+@pytest.mark.parametrize("transformation, message", [
+    (b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation>',
+     r"planner.p_ref\[1\] -> controller.p_ref\[1\]: a mapping transformation needs Integer or Boolean connectors, not Real"),
+    (b'<ssc:EnumerationMappingTransformation><ssc:MapEntry source="a" target="b"/></ssc:EnumerationMappingTransformation>',
+     r"planner.p_ref\[1\] -> controller.p_ref\[1\]: EnumerationMappingTransformation is not supported"),
+])
+def test_a_transformation_the_types_do_not_allow_is_refused_by_name(ssp, tmp_path, transformation, message):
+    refused(edit(ssp, tmp_path, "SystemStructure.ssd", P_REF_1, transformed(transformation)), message)
 
 
 # -- components and the archive ---------------------------------------------------------------
@@ -311,3 +315,65 @@ def test_a_mapping_can_replace_the_unit_conversion(ssp, tmp_path):
         values = resolve_parameters(system)
     # plant: 107.5 * 0.002 with the mm -> m conversion suppressed; controller: 107.5 mm converted.
     assert values["plant"]["l1"] == pytest.approx(0.215) and values["controller"]["l1"] == pytest.approx(0.1075)
+
+
+@pytest.fixture(scope="module")
+def with_echo(ssp, tmp_path_factory):
+    """The .ssp with an EchoBlock (Integer and Boolean inputs) fed by the planner's segment and
+    done through mapping transformations."""
+    from pathlib import Path
+
+    from fmpy import read_model_description
+    from pythonfmu import FmuBuilder
+
+    from phantom_cosim.build import stage_package
+    from phantom_cosim.fmu_binary import install_binary
+
+    work = tmp_path_factory.mktemp("echo")
+    (work / "stage").mkdir()
+    fmu = FmuBuilder.build_FMU(Path(__file__).parent / "echo" / "echo_block.py", dest=work / "EchoBlock.fmu",
+                               project_files=[stage_package(work / "stage")], needsExecutionTool=False)
+    install_binary(fmu, "echo_block", "EchoBlock", read_model_description(str(fmu)).guid)
+    component = (b'<ssd:Component name="echo" type="application/x-fmu-sharedlibrary" source="resources/EchoBlock.fmu">'
+                 b'<ssd:Connectors><ssd:Connector name="n" kind="input"><ssc:Integer/></ssd:Connector>'
+                 b'<ssd:Connector name="flag" kind="input"><ssc:Boolean/></ssd:Connector>'
+                 b'<ssd:Connector name="n_out" kind="output"><ssc:Integer/></ssd:Connector>'
+                 b'<ssd:Connector name="flag_out" kind="output"><ssc:Boolean/></ssd:Connector>'
+                 b'<ssd:Connector name="x_mm" kind="input"><ssc:Real unit="mm"/></ssd:Connector>'
+                 b'<ssd:Connector name="x_mm_out" kind="output"><ssc:Real unit="mm"/></ssd:Connector>'
+                 b"</ssd:Connectors></ssd:Component></ssd:Elements>")
+    connections = (b'<ssd:Connection startElement="planner" startConnector="segment" endElement="echo" endConnector="n">'
+                   b'<ssc:IntegerMappingTransformation><ssc:MapEntry source="1" target="10"/>'
+                   b'<ssc:MapEntry source="2" target="20"/></ssc:IntegerMappingTransformation></ssd:Connection>'
+                   b'<ssd:Connection startElement="planner" startConnector="done" endElement="echo" endConnector="flag">'
+                   b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="false" target="true"/>'
+                   b'<ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation></ssd:Connection>'
+                   b'<ssd:Connection startElement="planner" startConnector="p_ref[1]" endElement="echo" '
+                   b'endConnector="x_mm"/></ssd:Connections>')
+
+    def change(name, data):
+        if name == "SystemStructure.ssd":
+            data = data.replace(b"</ssd:Elements>", component).replace(b"</ssd:Connections>", connections)
+            return data.replace(b"<ssd:Units>", b'<ssd:Units>' + MM)
+        return data
+
+    copy = edited_ssp(ssp, work / "echo.ssp", change)
+    with zipfile.ZipFile(copy, "a") as archive:
+        archive.write(fmu, "resources/EchoBlock.fmu")
+    return copy
+
+
+def test_integer_and_boolean_mapping_transformations_are_applied(with_echo):
+    result = simulate(with_echo, stop_time=2.5)
+    segment, done = result["planner.segment"], result["planner.done"]
+    n_out, flag_out = result["echo.n_out"], result["echo.flag_out"]
+    # The echo shows at row k + 1 what it was given at row k: segments 1 and 2 mapped, 3 passed through.
+    expected_n = np.select([segment == 1, segment == 2], [10, 20], segment)
+    assert np.array_equal(n_out[1:], expected_n[:-1]) and {10, 20, 3} <= set(n_out[1:].astype(int))
+    assert np.array_equal(flag_out[1:], 1 - done[:-1])
+
+
+def test_a_connection_between_units_of_one_dimension_converts(with_echo):
+    result = simulate(with_echo, stop_time=0.5)
+    # planner.p_ref[1] in m reaches echo.x_mm in mm: 1000 times the value, one step later.
+    assert np.allclose(result["echo.x_mm_out"][1:], 1000 * result["planner.p_ref[1]"][:-1], rtol=1e-15, atol=0)

@@ -30,8 +30,9 @@ class NonFiniteSignalError(RuntimeError):
     """A NaN or infinite value is about to reach an FMU input."""
 
 
-# destination input, source column, "a.x -> b.y", and the end's scale * start + shift
-Transfer = tuple["Variable", int, str, float, float]
+# destination input, source column, "a.x -> b.y", the end's scale * start + shift, and an
+# Integer/Boolean mapping {source: target} or None
+Transfer = tuple["Variable", int, str, float, float, "dict | None"]
 
 
 def plan_transfers(system: System, column_of: dict[tuple[str, str], int]
@@ -44,7 +45,8 @@ def plan_transfers(system: System, column_of: dict[tuple[str, str], int]
         phase = "early" if position[c.start_component] < position[c.end_component] else "late"
         transfers[c.end_component][phase].append(
             (variable, column_of[(c.start_component, c.start_variable)],
-             f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}", c.scale, c.shift))
+             f"{c.start_component}.{c.start_variable} -> {c.end_component}.{c.end_variable}", c.scale, c.shift,
+             dict(c.table) if c.table is not None else None))
     return transfers
 
 
@@ -65,6 +67,7 @@ class _Write:
         self.scale = np.array([t[3] for t in transfers])
         self.shift = np.array([t[4] for t in transfers])
         self.transformed = bool(np.any(self.scale != 1.0) or np.any(self.shift != 0.0))
+        self.tables = [(position, t[5]) for position, t in enumerate(transfers) if t[5] is not None]
         self.held: dict[int, float] = {}  # position -> value overriding the connection
 
 
@@ -120,6 +123,8 @@ class Exchange:
                     raise NonFiniteSignalError(f"signal {write.labels[i]} = {float(view[i])!r} is not finite")
             else:
                 view[:] = signals[write.columns]
+                for position, table in write.tables:
+                    view[position] = table.get(int(view[position]), view[position])
                 for position, value in write.held.items():
                     view[position] = value
             check_status(write.function_name, write.function(self.component, write.vrs, write.n, write.buffer))

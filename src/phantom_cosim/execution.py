@@ -458,6 +458,8 @@ class Execution:
             value = self.signals[write.columns[position]]
             if write.real:
                 value = write.scale[position] * value + write.shift[position]
+            elif position in dict(write.tables):
+                value = dict(write.tables)[position].get(int(value), value)
             self.instances[component.name].set(variable, value)
 
     @property

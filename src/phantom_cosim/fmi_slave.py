@@ -18,9 +18,11 @@ from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, al
 from phantom_cosim.model.planner import DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME
 from phantom_cosim.naming import element_name
 
-# Unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes).
-UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
+# Unit name -> FMI 2.0 BaseUnit attributes: exponents of the SI base units, and a factor where
+# the unit is not coherent.
+UNIT_DEFINITIONS: dict[str, dict[str, float]] = {
     "m": {"m": 1},
+    "mm": {"m": 1, "factor": 0.001},
     "rad": {"rad": 1},
     "rad/s": {"rad": 1, "s": -1},
     "m/s": {"m": 1, "s": -1},

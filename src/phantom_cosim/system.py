@@ -81,6 +81,8 @@ class Connection:
     # The end gets scale * start + shift: a LinearTransformation, or a change of unit.
     scale: float = 1.0
     shift: float = 0.0
+    # Or, for Integer and Boolean connectors, a MappingTransformation: (source, target) pairs.
+    table: tuple[tuple[int, int], ...] | None = None
 
     def __str__(self) -> str:
         return (f"connection {self.start_component}.{self.start_variable} -> "
@@ -250,15 +252,21 @@ def _connections(system: ElementTree.Element) -> list[Connection]:
             found = element.find(f"ssc:{transformation}", SSD_NAMESPACES)
             if found is None:
                 continue
+            if transformation in ("IntegerMappingTransformation", "BooleanMappingTransformation"):
+                kind = "Integer" if transformation.startswith("Integer") else "Boolean"
+                pairs = tuple((int(_map_value(e.get("source"), kind, str(c))), int(_map_value(e.get("target"), kind, str(c))))
+                              for e in found.iterfind("ssc:MapEntry", SSD_NAMESPACES))
+                c = replace(c, table=pairs)
+                continue
             if transformation != "LinearTransformation":
-                raise SystemDescriptionError(f"{c}: {transformation} is not supported (only LinearTransformation)")
+                raise SystemDescriptionError(f"{c}: {transformation} is not supported")
             try:
                 scale, shift = float(found.get("factor", 1.0)), float(found.get("offset", 0.0))
             except ValueError:
                 raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be numbers") from None
             if not (math.isfinite(scale) and math.isfinite(shift)):
                 raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be finite")
-            c = Connection(c.start_component, c.start_variable, c.end_component, c.end_variable, scale, shift)
+            c = replace(c, scale=scale, shift=shift)
         connections.append(c)
     return connections
 
@@ -296,6 +304,9 @@ def _check_connections(components: dict[str, Component], connections: list[Conne
             raise SystemDescriptionError(f"{c}: type mismatch, {start_type} -> {end_type}")
         if (c.scale, c.shift) != (1.0, 0.0) and start_type != "Real":
             raise SystemDescriptionError(f"{c}: a LinearTransformation needs Real connectors, not {start_type}")
+        if c.table is not None and start_type not in ("Integer", "Boolean"):
+            raise SystemDescriptionError(f"{c}: a mapping transformation needs Integer or Boolean connectors, "
+                                         f"not {start_type}")
         if start_unit != end_unit:
             if start_unit is None or end_unit is None:
                 raise SystemDescriptionError(f"{c}: unit {start_unit!r} -> {end_unit!r}: one end has no unit")
