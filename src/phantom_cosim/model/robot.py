@@ -66,17 +66,19 @@ class PhantomRobot:
     def __init__(self, params: RobotParameters = RobotParameters()):
         p = params
         self.params = params
+        # Squares as products: ** raises OverflowError where * gives inf (a huge length is a
+        # parameter error to report, not a crash).
         self.A = (4 * p.Iayy + 4 * p.Iazz + 8 * p.Ibaseyy + 4 * p.Ibeyy + 4 * p.Ibezz
                   + 4 * p.Icyy + 4 * p.Iczz + 4 * p.Idfyy + 4 * p.Idfzz
-                  + 4 * p.l1 ** 2 * p.ma + p.l2 ** 2 * p.ma + p.l1 ** 2 * p.mc
-                  + 4 * p.l3 ** 2 * p.mc) / 8
+                  + 4 * p.l1 * p.l1 * p.ma + p.l2 * p.l2 * p.ma + p.l1 * p.l1 * p.mc
+                  + 4 * p.l3 * p.l3 * p.mc) / 8
         self.B = (4 * p.Ibeyy - 4 * p.Ibezz + 4 * p.Icyy - 4 * p.Iczz
-                  + p.l1 ** 2 * (4 * p.ma + p.mc)) / 8
+                  + p.l1 * p.l1 * (4 * p.ma + p.mc)) / 8
         self.D = (4 * p.Iayy - 4 * p.Iazz + 4 * p.Idfyy - 4 * p.Idfzz
-                  - p.l2 ** 2 * p.ma - 4 * p.l3 ** 2 * p.mc) / 8
+                  - p.l2 * p.l2 * p.ma - 4 * p.l3 * p.l3 * p.mc) / 8
         self.E = p.l1 * (p.l2 * p.ma + p.l3 * p.mc)
-        self.M22 = p.Ibexx + p.Icxx + p.l1 ** 2 * p.ma + p.l1 ** 2 * p.mc / 4
-        self.M33 = p.Iaxx + p.Idfxx + p.l2 ** 2 * p.ma / 4 + p.l3 ** 2 * p.mc
+        self.M22 = p.Ibexx + p.Icxx + p.l1 * p.l1 * p.ma + p.l1 * p.l1 * p.mc / 4
+        self.M33 = p.Iaxx + p.Idfxx + p.l2 * p.l2 * p.ma / 4 + p.l3 * p.l3 * p.mc
         self.gravity2 = p.g * (p.l1 * p.ma + p.l5 * p.mbe + p.l1 * p.mc / 2)
         self.gravity3 = p.g * (p.l2 * p.ma / 2 + p.l3 * p.mc - p.l6 * p.mdf)
 
@@ -161,7 +163,7 @@ class PhantomRobot:
         M is block diagonal: M11(q2, q3) and the 2x2 block, whose determinant is smallest,
         M22 M33 - E^2 / 4, when sin(q2 - q3) = +-1. M11 is checked on a 5-degree grid.
         """
-        if not (self.M22 > 0.0 and self.M22 * self.M33 - self.E ** 2 / 4 > 0.0):
+        if not (self.M22 > 0.0 and self.M22 * self.M33 - self.E * self.E / 4 > 0.0):
             raise ParameterError(
                 f"{component}: these parameters make the mass matrix indefinite: M22 = {self.M22:.4g}, "
                 f"M33 = {self.M33:.4g}, coupling E/2 = {self.E / 2:.4g} kg.m2 "
