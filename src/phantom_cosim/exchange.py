@@ -54,6 +54,7 @@ class _Write:
     """One fmi2Set<Type> call: connected inputs of one type and one phase."""
 
     def __init__(self, functions, type_name: str, transfers: list[Transfer]):
+        self.component = functions.component
         self.function_name = f"fmi2Set{type_name}"
         self.function = functions[self.function_name]
         self.names = [t[0].name for t in transfers]
@@ -69,6 +70,25 @@ class _Write:
         self.transformed = bool(np.any(self.scale != 1.0) or np.any(self.shift != 0.0))
         self.tables = [(position, t[5]) for position, t in enumerate(transfers) if t[5] is not None]
         self.held: dict[int, float] = {}  # position -> value overriding the connection
+
+    def send(self, signals: np.ndarray) -> None:
+        """Set the inputs from their sources' columns, transformed, with the held overrides."""
+        view = self.view
+        if self.real:
+            np.take(signals, self.columns, out=view)
+            if self.transformed:
+                view *= self.scale
+                view += self.shift
+        else:
+            view[:] = signals[self.columns]
+            for position, table in self.tables:
+                view[position] = table.get(int(view[position]), view[position])
+        for position, value in self.held.items():
+            view[position] = value
+        if self.real and not math.isfinite(view.sum()):
+            i = int(np.flatnonzero(~np.isfinite(view))[0])
+            raise NonFiniteSignalError(f"signal {self.labels[i]} = {float(view[i])!r} is not finite")
+        check_status(self.function_name, self.function(self.component, self.vrs, self.n, self.buffer))
 
 
 class Exchange:
@@ -110,24 +130,7 @@ class Exchange:
 
     def write(self, phase: str, signals: np.ndarray) -> None:
         for write in self.writes[phase]:
-            view = write.view
-            if write.real:
-                np.take(signals, write.columns, out=view)
-                if write.transformed:
-                    view *= write.scale
-                    view += write.shift
-                for position, value in write.held.items():
-                    view[position] = value
-                if not math.isfinite(view.sum()):
-                    i = int(np.flatnonzero(~np.isfinite(view))[0])
-                    raise NonFiniteSignalError(f"signal {write.labels[i]} = {float(view[i])!r} is not finite")
-            else:
-                view[:] = signals[write.columns]
-                for position, table in write.tables:
-                    view[position] = table.get(int(view[position]), view[position])
-                for position, value in write.held.items():
-                    view[position] = value
-            check_status(write.function_name, write.function(self.component, write.vrs, write.n, write.buffer))
+            write.send(signals)
 
     def step(self, t: float, h: float) -> None:
         check_status("fmi2DoStep", self.do_step(self.component, t, h, 1))

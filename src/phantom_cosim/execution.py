@@ -455,12 +455,7 @@ class Execution:
         if held is not None:
             write, position = held
             del write.held[position]
-            value = self.signals[write.columns[position]]
-            if write.real:
-                value = write.scale[position] * value + write.shift[position]
-            elif position in dict(write.tables):
-                value = dict(write.tables)[position].get(int(value), value)
-            self.instances[component.name].set(variable, value)
+            write.send(self.signals)  # the connection's value (transformed) at once
 
     @property
     def overrides(self) -> dict[str, object]:
