@@ -82,7 +82,7 @@ class Connection:
     scale: float = 1.0
     shift: float = 0.0
     # Or, for Integer and Boolean connectors, a MappingTransformation: (source, target) pairs.
-    table: tuple[tuple[int, int], ...] | None = None
+    table: tuple[tuple[int | bool, int | bool], ...] | None = None
 
     def __str__(self) -> str:
         return (f"connection {self.start_component}.{self.start_variable} -> "
@@ -228,15 +228,48 @@ def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float |
     return start, stop, step
 
 
+def _not_plain_relative(path: str) -> bool:
+    """An absolute path, one with a drive letter or with backslashes: none may name a file of the .ssp."""
+    return path.startswith("/") or "\\" in path or path[1:2] == ":"
+
+
 def _inside(unzip_dir: Path, source: str, where: str) -> Path:
     """The file ``source`` names inside the unpacked .ssp; anything outside is refused."""
-    if not source or source.startswith(("/", "\\")) or "\\" in source or "://" in source or \
-            (len(source) > 1 and source[1] == ":"):
+    if not source or _not_plain_relative(source) or "://" in source:
         raise SystemDescriptionError(f"{where}: source {source!r} must be a relative path inside the .ssp")
     path = (unzip_dir / source).resolve()
     if not path.is_relative_to(unzip_dir.resolve()):
         raise SystemDescriptionError(f"{where}: source {source!r} points outside the .ssp")
     return path
+
+
+def _read_xml(unzip_dir: Path, source: str, where: str) -> ElementTree.Element:
+    """The root element of the XML file ``source`` inside the unpacked .ssp."""
+    try:
+        return ElementTree.parse(_inside(unzip_dir, source, where)).getroot()
+    except (OSError, ElementTree.ParseError) as error:
+        raise SystemDescriptionError(f"{where}: {source} cannot be read: {error}") from None
+
+
+def _linear_transformation(element: ElementTree.Element, where: str) -> tuple[float, float]:
+    """(factor, offset) of an ssc:LinearTransformation, both finite numbers."""
+    try:
+        factor, offset = float(element.get("factor", 1.0)), float(element.get("offset", 0.0))
+    except ValueError:
+        raise SystemDescriptionError(f"{where}: LinearTransformation factor and offset must be numbers") from None
+    if not (math.isfinite(factor) and math.isfinite(offset)):
+        raise SystemDescriptionError(f"{where}: LinearTransformation factor and offset must be finite")
+    return factor, offset
+
+
+def _mapping_table(element: ElementTree.Element, where: str) -> dict:
+    """source -> target of an ssc:IntegerMappingTransformation or BooleanMappingTransformation."""
+    kind = "Integer" if element.tag.endswith("IntegerMappingTransformation") else "Boolean"
+    try:
+        return {typed_value(entry.get("source"), kind, where): typed_value(entry.get("target"), kind, where)
+                for entry in element.iterfind("ssc:MapEntry", SSD_NAMESPACES)}
+    except ParameterValueError as error:
+        raise SystemDescriptionError(str(error)) from None
 
 
 TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation",
@@ -253,20 +286,12 @@ def _connections(system: ElementTree.Element) -> list[Connection]:
             if found is None:
                 continue
             if transformation in ("IntegerMappingTransformation", "BooleanMappingTransformation"):
-                kind = "Integer" if transformation.startswith("Integer") else "Boolean"
-                pairs = tuple((int(_map_value(e.get("source"), kind, str(c))), int(_map_value(e.get("target"), kind, str(c))))
-                              for e in found.iterfind("ssc:MapEntry", SSD_NAMESPACES))
-                c = replace(c, table=pairs)
-                continue
-            if transformation != "LinearTransformation":
+                c = replace(c, table=tuple(_mapping_table(found, str(c)).items()))
+            elif transformation == "LinearTransformation":
+                scale, shift = _linear_transformation(found, str(c))
+                c = replace(c, scale=scale, shift=shift)
+            else:
                 raise SystemDescriptionError(f"{c}: {transformation} is not supported")
-            try:
-                scale, shift = float(found.get("factor", 1.0)), float(found.get("offset", 0.0))
-            except ValueError:
-                raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be numbers") from None
-            if not (math.isfinite(scale) and math.isfinite(shift)):
-                raise SystemDescriptionError(f"{c}: LinearTransformation factor and offset must be finite")
-            c = replace(c, scale=scale, shift=shift)
         connections.append(c)
     return connections
 
@@ -382,13 +407,6 @@ class MappingEntry:
     table: dict | None = None                   # an Integer or Boolean MappingTransformation
 
 
-def _map_value(text: str, kind: str, where: str):
-    try:
-        return typed_value(text, kind, where)
-    except ParameterValueError as error:
-        raise SystemDescriptionError(str(error)) from None
-
-
 def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[str, MappingEntry]:
     """The binding's ParameterMapping (an .ssm file or inline): source name -> entry."""
     element = binding.find("ssd:ParameterMapping", SSD_NAMESPACES)
@@ -396,10 +414,7 @@ def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[
         return {}
     source = element.get("source")
     if source:
-        try:
-            mapping = ElementTree.parse(_inside(unzip_dir, source, where)).getroot()
-        except (OSError, ElementTree.ParseError) as error:
-            raise SystemDescriptionError(f"{where}: parameter mapping {source}: cannot be read: {error}") from None
+        mapping = _read_xml(unzip_dir, source, f"{where}: parameter mapping")
     else:
         mapping = element.find("ssm:ParameterMapping", SSD_NAMESPACES)
         if mapping is None:
@@ -411,14 +426,9 @@ def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[
         for child in entry:
             kind = child.tag.rsplit("}", 1)[-1]
             if kind == "LinearTransformation":
-                try:
-                    linear = (float(child.get("factor", 1.0)), float(child.get("offset", 0.0)))
-                except ValueError:
-                    raise SystemDescriptionError(f"{label}: factor and offset must be numbers") from None
+                linear = _linear_transformation(child, label)
             elif kind in ("IntegerMappingTransformation", "BooleanMappingTransformation"):
-                value_kind = "Integer" if kind.startswith("Integer") else "Boolean"
-                table = {_map_value(e.get("source"), value_kind, label): _map_value(e.get("target"), value_kind, label)
-                         for e in child.iterfind("ssc:MapEntry", SSD_NAMESPACES)}
+                table = _mapping_table(child, label)
             elif kind != "Annotations":
                 raise SystemDescriptionError(f"{label}: {kind} is not supported")
         entries[entry.get("source")] = MappingEntry(entry.get("target"),
@@ -474,10 +484,7 @@ def _parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict
         source = binding.get("source")
         where = f"{label}, parameter set {source or '(inline)'}"
         if source is not None:
-            try:
-                parameter_set = ElementTree.parse(_inside(unzip_dir, source, where)).getroot()
-            except (OSError, ElementTree.ParseError) as error:
-                raise SystemDescriptionError(f"{where}: cannot be read: {error}") from None
+            parameter_set = _read_xml(unzip_dir, source, label)
         else:
             parameter_set = binding.find("ssd:ParameterValues/ssv:ParameterSet", SSD_NAMESPACES)
             if parameter_set is None:
@@ -538,8 +545,7 @@ def _check_archive(ssp_path: Path) -> None:
         raise SystemDescriptionError(f"{ssp_path.name} is not an .ssp (not a zip archive)")
     with zipfile.ZipFile(ssp_path) as archive:
         for name in archive.namelist():
-            if name.startswith(("/", "\\")) or "\\" in name or ".." in name.split("/") or \
-                    (len(name) > 1 and name[1] == ":"):
+            if _not_plain_relative(name) or ".." in name.split("/"):
                 raise SystemDescriptionError(f"{ssp_path.name}: member {name!r} has an absolute or escaping path")
         if "SystemStructure.ssd" not in archive.namelist():
             raise SystemDescriptionError(f"{ssp_path.name} has no SystemStructure.ssd")
