@@ -46,44 +46,45 @@ PLOT_POINTS = 20_000
 CSV_BYTES_PER_ROW = 420
 
 
-def _existing_parent(folder: Path) -> Path:
-    while not folder.exists():
-        folder = folder.parent
-    return folder
+def _check_out(args) -> None:
+    """Refuse an unusable --out before anything runs (exit 2); creates nothing."""
+    from .outputs import OutputError, check_folder
+
+    try:
+        check_folder(args.out)
+    except OutputError as error:
+        args.parser.error(str(error))
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .execution import MemoryRecorder, check_grid
+    from .execution import MemoryRecorder, check_grid, grid_index
     from .fmu_runtime import DeferredInterrupt
     from .master import output_stride, run_system
     from .metrics import MetricsObserver, summary_table
-    from .outputs import FolderLock, OutputError, check_folder, prepare_folder, write_atomically
+    from .outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
     from .parameters import ParameterValueError
     from .plots import write_arm_animation, write_plots
     from .results import SimulationError, SimulationInterrupted
-    from .scenario import ScenarioError, parse_waypoints, task_stop_time, task_values
+    from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
     from .system import load_system
 
     out_dir = args.out
-    try:
-        check_folder(out_dir)
-    except OutputError as error:
-        args.parser.error(str(error))
+    _check_out(args)
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     with load_system(ssp) as system:
         step = args.step or system.step
         try:
             waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
             values = task_values(system, dict(args.param), waypoints, args.speed)
-            stop = args.stop_time or task_stop_time(system, values) or system.stop_time
+            stop = stop_time_for(system, values, args.stop_time)
             check_grid(system.start_time, stop, step)
             stride = output_stride(args.output_interval, step)
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
         # Every k-th point is kept in memory for the plots, whatever the run's length.
-        rows = math.floor((stop - system.start_time) / step + 1e-9) + 1
+        rows = grid_index(system.start_time, stop, step) + 1
         needed = rows / stride * CSV_BYTES_PER_ROW
-        free = shutil.disk_usage(_existing_parent(out_dir)).free
+        free = shutil.disk_usage(existing_ancestor(out_dir)).free
         if needed > free:
             args.parser.error(f"results.csv would need about {needed / 1e9:.3g} GB ({rows // stride} rows) and "
                               f"{out_dir} has {free / 1e9:.3g} GB free; shorten the run or record less often "
@@ -133,16 +134,12 @@ def _executor(args):
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .outputs import FolderLock, OutputError, check_folder, prepare_folder
+    from .outputs import FolderLock, prepare_folder
     from .parameters import ParameterValueError
-    from .runs import WorkersLost
-    from .runs import Progress
+    from .runs import Progress, WorkersLost
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
 
-    try:
-        check_folder(args.out)
-    except OutputError as error:
-        args.parser.error(str(error))
+    _check_out(args)
     ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
     try:
         variations = [parse_variation(text) for text in args.vary]
@@ -180,7 +177,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from .outputs import FolderLock, OutputError, check_folder, prepare_folder
+    from .outputs import FolderLock, prepare_folder
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
     from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
@@ -191,10 +188,7 @@ def _tune(args: argparse.Namespace) -> int:
         validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
     except ScenarioError as error:
         args.parser.error(str(error))
-    try:
-        check_folder(args.out)
-    except OutputError as error:
-        args.parser.error(str(error))
+    _check_out(args)
     with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
         progress = Progress(args.max_evaluations, unit="evaluations")
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step,

@@ -32,6 +32,11 @@ GRID_TOLERANCE = 1e-9
 MAX_STEPS = 2 ** 53
 
 
+def grid_index(start: float, t: float, step: float) -> int:
+    """The last grid point start + k step at or before t (within GRID_TOLERANCE of a step)."""
+    return math.floor((t - start) / step + GRID_TOLERANCE)
+
+
 def check_step(step: float) -> None:
     """Refuse a communication step that is not a finite number of at least MIN_STEP."""
     if not (math.isfinite(step) and step > 0.0):
@@ -335,7 +340,7 @@ class Execution:
         if not (math.isfinite(t) and t >= self._time):
             raise ParameterValueError(f"time {t!r} s must be finite and not before the current time "
                                       f"{self._time!r} s")
-        last_grid_index = math.floor((t - self.start_time) / self.step_size + GRID_TOLERANCE)
+        last_grid_index = grid_index(self.start_time, t, self.step_size)
         with DeferredInterrupt() as interrupt:
             while self._grid_index < last_grid_index:
                 self._guard(interrupt, self._step_to, self.start_time + self.step_size * (self._grid_index + 1),

@@ -25,15 +25,21 @@ class FolderInUse(OutputError):
     """Another process is using the output folder."""
 
 
+def existing_ancestor(folder: Path) -> Path:
+    """``folder`` itself if it exists, else the nearest folder above it that does."""
+    folder = Path(folder)
+    while not folder.exists():
+        folder = folder.parent
+    return folder
+
+
 def check_folder(folder: Path) -> None:
     """Refuse ``folder`` when it is a file, or when it (or, if it does not exist yet, the
     folder it would be created in) is not writable. Creates nothing."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"output folder {folder} exists and is not a folder")
-    existing = folder
-    while not existing.exists():
-        existing = existing.parent
+    existing = existing_ancestor(folder)
     if not existing.is_dir():
         raise OutputError(f"output folder {folder} cannot be created: {existing} is not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):

@@ -22,7 +22,7 @@ from .master import run_system
 from .metrics import compute_metrics
 from .parameters import ParameterValueError
 from .results import SimulationError
-from .scenario import ScenarioError, task_stop_time, task_values
+from .scenario import ScenarioError, stop_time_for, task_values
 from .system import SystemDescriptionError, load_system
 
 AXES = ("x", "y", "z")
@@ -49,8 +49,7 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
         with load_system(ssp) as system:
             values = case_values(system, case)
             # Without a stop time each case follows its own task (its speed and waypoints).
-            stop = stop_time if stop_time is not None else task_stop_time(system, values)
-            result = run_system(system, values, stop_time=stop, step=step)
+            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time), step=step)
         metrics = compute_metrics(result)
         row["status"] = "ok"
         row["error"] = ""

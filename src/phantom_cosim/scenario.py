@@ -102,11 +102,14 @@ def check_task(system, values) -> None:
         check_reachable(waypoints, robot, limits)
 
 
-def task_stop_time(system, values) -> float | None:
-    """The end of the planner's trajectory plus SETTLE_TIME, or None for a system without one."""
+def stop_time_for(system, values, requested: float | None = None) -> float:
+    """``requested`` if given; else the end of the planner's trajectory plus SETTLE_TIME; else,
+    for a system without a planner, the SSD's stop time."""
+    if requested is not None:
+        return requested
     task = task_of(system, values)
     if task is None:
-        return None
+        return system.stop_time
     waypoints, speed, _, _ = task
     return system.start_time + LinePath(waypoints, speed).end_time + SETTLE_TIME
 
