@@ -19,7 +19,6 @@ class CartesianPid(BlockSlave):
     description = ("Cartesian PID trajectory-tracking controller of the PHANToM, with the "
                    "report's gains as defaults and optional gravity feed-forward")
     direct_feedthrough = True
-    input_names = ("p_ref", "v_ref", "p", "q", "qd")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -28,14 +27,13 @@ class CartesianPid(BlockSlave):
         self.p = np.zeros(3)
         self.q = np.zeros(3)
         self.qd = np.zeros(3)
-        self._F = np.zeros(3)
-        self._tau = np.zeros(3)
+        self.F = np.zeros(3)
+        self.tau = np.zeros(3)
         self.Kp = np.array(REPORT_KP)
         self.Ki = np.array(REPORT_KI)
         self.Kd = np.array(REPORT_KD)
         self.gravity_compensation = False
         self.law = None
-        self._stale = True
         self.add_real_vector("p_ref", INPUT, "desired tip position", "m")
         self.add_real_vector("v_ref", INPUT, "desired tip velocity", "m/s")
         self.add_real_vector("p", INPUT, "measured tip position", "m")
@@ -51,37 +49,26 @@ class CartesianPid(BlockSlave):
         self.add_robot_parameters(CONTROLLER_ROBOT_PARAMETERS)
         self._gain_references = frozenset(vr for vr, v in self.vars.items() if v.name[:2] in ("Kp", "Ki", "Kd"))
 
-    @property
-    def F(self):
-        self._refresh()
-        return self._F
-
-    @property
-    def tau(self):
-        self._refresh()
-        return self._tau
-
-    def _refresh(self):
-        if self._stale and self.law is not None:
-            self._F, self._tau = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
-            self._stale = False
+    def refresh_outputs(self):
+        self.F, self.tau = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
+        self.outputs_stale[0] = 0
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)
-        self._stale = True
         if self.step_mode and not self._gain_references.isdisjoint(vrs):
             self.law.Kp, self.law.Ki, self.law.Kd = self.Kp.copy(), self.Ki.copy(), self.Kd.copy()
 
     def initial_outputs(self):
         robot = PhantomRobot(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
         self.law = pid.CartesianPid(robot, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
-        self._stale = True
+        self.outputs_stale[0] = 1
+
     def do_step(self, current_time, step_size):
-        bad = self.non_finite_input(self.input_names)
+        bad = self.non_finite_input()
         if bad is not None:
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
         self.law.advance(self.p_ref, self.p, step_size)
-        self._stale = True
+        self.outputs_stale[0] = 1
         return True
 
     def internal_state(self):
@@ -89,4 +76,4 @@ class CartesianPid(BlockSlave):
 
     def restore_internal_state(self, state):
         self.law.integral = np.array(state["integral"], dtype=float)
-        self._stale = True
+        self.outputs_stale[0] = 1

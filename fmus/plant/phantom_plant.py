@@ -86,7 +86,7 @@ class PhantomPlant(BlockSlave):
         self._check_joint_limits(0.0)
 
     def do_step(self, current_time, step_size):
-        bad = self.non_finite_input(("tau",))
+        bad = self.non_finite_input()
         if bad is not None:
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
         tau = self.tau

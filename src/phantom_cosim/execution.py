@@ -19,7 +19,7 @@ from typing import Callable
 import numpy as np
 
 from .exchange import Exchange, plan_transfers
-from .fmu_runtime import DeferredInterrupt, FmuInstance
+from .fmu_runtime import DeferredInterrupt, FmuInstance, check_status
 from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
@@ -266,6 +266,7 @@ class Execution:
         self.observers: list[Observer] = []
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
+        self._exchange_plan: list[tuple[str, Callable[[], None]]] = []  # (component, call) per point
         self._grid_index = 0
         self._time = self.start_time
         self._current = "?"  # the component being called, for error messages
@@ -323,6 +324,8 @@ class Execution:
         transfers = plan_transfers(self.system, self._column_of)
         self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
                                    self._timing) for name in self.system.order]
+        self._exchange_plan = ([(e.name, action) for e in self.exchanges for action in e.actions("early")]
+                               + [(e.name, action) for e in self.exchanges for action in e.actions("late")])
         self._exchange_and_record()
 
     def step(self, n: int = 1) -> None:
@@ -357,21 +360,16 @@ class Execution:
         h = next_time - t
         for exchange in self.exchanges:
             self._current = exchange.name
-            exchange.step(t, h)
+            check_status("fmi2DoStep", exchange.do_step(exchange.component, t, h, 1))
         self._time = next_time
         if on_grid:
             self._grid_index += 1
         self._exchange_and_record()
 
     def _exchange_and_record(self) -> None:
+        for self._current, action in self._exchange_plan:
+            action()
         signals = self.signals
-        for exchange in self.exchanges:
-            self._current = exchange.name
-            exchange.write("early", signals)
-            exchange.read(signals)
-        for exchange in self.exchanges:
-            self._current = exchange.name
-            exchange.write("late", signals)
         for observer in self.observers:
             observer.record(self._time, signals)
 
@@ -460,7 +458,7 @@ class Execution:
         if held is not None:
             write, position = held
             del write.held[position]
-            write.send(self.signals)  # the connection's value (transformed) at once
+            write.send()  # the connection's value (transformed) at once
 
     @property
     def overrides(self) -> dict[str, object]:

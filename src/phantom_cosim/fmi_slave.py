@@ -3,6 +3,11 @@
 pythonfmu 0.7.0 writes no units, no min/max, no output dependencies and no
 InitialUnknowns; :meth:`BlockSlave.to_xml` adds them to what it generates, leaving the
 value references untouched. This module is bundled into every FMU, next to ``model/``.
+
+Every Real vector input and output lives in one float64 array, the value table (inputs
+first). In step mode the project's FMU binary reads and writes those elements in place,
+without calling Python (see :meth:`BlockSlave.fmi_value_table`); the block's attributes are
+views of that array, and assigning to one copies into it.
 """
 
 from __future__ import annotations
@@ -63,6 +68,22 @@ class BlockSlave(Fmi2Slave):
         self.author = "phantom-cosim"
         self._attributes: dict[int, dict[str, str]] = {}
         self.step_mode = False
+        self._table_vectors: dict[str, tuple[object, list[int]]] = {}  # name -> (causality, vrs)
+        self._table_start: dict[str, int] = {}
+        self.reals = np.zeros(0)
+        self.inputs = self.reals
+        # Set when an input or parameter changes: the outputs of a direct-feedthrough block
+        # must be computed again (refresh_outputs) before they are read.
+        self.outputs_stale = np.ones(1, dtype=np.uint8)
+        self._views: dict[str, np.ndarray] = {}
+
+    def __setattr__(self, name, value):
+        # A table vector keeps its storage: the FMU binary holds a pointer to it.
+        views = self.__dict__.get("_views")
+        if views is not None and name in views:
+            views[name][...] = value
+        else:
+            object.__setattr__(self, name, value)
 
     # -- modes ----------------------------------------------------------------------------
     # A master may read outputs in Initialization Mode (libcosim does, to start its
@@ -74,6 +95,11 @@ class BlockSlave(Fmi2Slave):
     def start(self) -> None:
         """Check the parameters and set the model up for step mode."""
         self.initial_outputs()
+
+    def refresh_outputs(self) -> None:
+        """Compute the outputs that follow the inputs within the instant (direct-feedthrough
+        blocks); clears ``outputs_stale``."""
+        self.outputs_stale[0] = 0
 
     def exit_initialization_mode(self):
         self.start()
@@ -113,15 +139,51 @@ class BlockSlave(Fmi2Slave):
                         minimum: float | None = None, maximum: float | None = None,
                         tunable: bool = False) -> None:
         """Reals ``name[1]``..``name[n]`` over the numpy vector in attribute ``name``; a tunable
-        parameter may be set between steps."""
+        parameter may be set between steps. Inputs and outputs go into the value table."""
+        vrs = []
         for i in range(len(getattr(self, name))):
-            self._register(
-                Real(element_name(name, i + 1), causality=causality,
-                     description=f"{description}, element {i + 1}",
-                     variability=self._variability(causality, tunable),
-                     getter=lambda i=i: float(getattr(self, name)[i]),
-                     setter=lambda value, i=i: getattr(self, name).__setitem__(i, value)),
-                unit, minimum, maximum)
+            variable = Real(element_name(name, i + 1), causality=causality,
+                            description=f"{description}, element {i + 1}",
+                            variability=self._variability(causality, tunable),
+                            getter=lambda i=i: float(getattr(self, name)[i]),
+                            setter=lambda value, i=i: getattr(self, name).__setitem__(i, value))
+            self._register(variable, unit, minimum, maximum)
+            vrs.append(variable.value_reference)
+        if causality in (INPUT, OUTPUT):
+            self._table_vectors[name] = (causality, vrs)
+            self._build_value_table()
+
+    def _build_value_table(self) -> None:
+        """One array for every table vector, inputs first, holding their current values."""
+        values = {name: np.array(getattr(self, name), dtype=float) for name in self._table_vectors}
+        order = sorted(values, key=lambda name: self._table_vectors[name][0] != INPUT)
+        reals = np.empty(sum(len(v) for v in values.values()))
+        views, start = {}, 0
+        for name in order:
+            views[name] = reals[start:start + len(values[name])]
+            views[name][:] = values[name]
+            self._table_start[name] = start
+            start += len(values[name])
+        self.__dict__.update(views)
+        self._views = views
+        self.reals = reals
+        self.inputs = reals[:sum(len(values[n]) for n in order if self._table_vectors[n][0] == INPUT)]
+
+    def fmi_value_table(self):
+        """What the project's FMU binary reads and writes in place in step mode:
+        ``(reals, get_slots, set_slots, outputs_stale, refresh)``. ``get_slots[vr]`` is the
+        position in ``reals`` of a table variable (-1 for any other), ``set_slots`` the same
+        for inputs only; ``refresh`` (None unless direct feedthrough) is called before a read
+        while ``outputs_stale[0]`` is set."""
+        get_slots = np.full(max(self.vars) + 1, -1, dtype=np.intc)
+        set_slots = get_slots.copy()
+        for name, (causality, vrs) in self._table_vectors.items():
+            slots = self._table_start[name] + np.arange(len(vrs))
+            get_slots[vrs] = slots
+            if causality == INPUT:
+                set_slots[vrs] = slots
+        return (self.reals, get_slots, set_slots, self.outputs_stale,
+                self.refresh_outputs if self.direct_feedthrough else None)
 
     def add_real_matrix(self, name: str, causality, description: str, unit: str | None = None,
                         minimum: float | None = None, maximum: float | None = None) -> None:
@@ -180,6 +242,8 @@ class BlockSlave(Fmi2Slave):
     def get_real(self, vrs):
         if not self.step_mode:
             self.initial_outputs()
+        if self.direct_feedthrough and self.outputs_stale[0]:
+            self.refresh_outputs()
         getters = self._accessors(Real, "getter")
         return [getters[vr]() for vr in vrs]
 
@@ -197,16 +261,19 @@ class BlockSlave(Fmi2Slave):
         setters = self._accessors(Real, "setter")
         for vr, value in zip(vrs, values):
             setters[vr](value)
+        self.outputs_stale[0] = 1
 
     # -- run-time checks and internal state ----------------------------------------------
-    def non_finite_input(self, names: tuple[str, ...]) -> str | None:
-        """'name[i] = value' of the first non-finite element among the named input vectors."""
-        for name in names:
+    def non_finite_input(self) -> str | None:
+        """'name[i] = value' of the first non-finite element of the vector inputs, or None."""
+        if math.isfinite(sum(self.inputs.tolist())):  # the common case, in one call
+            return None
+        for name, (causality, _) in self._table_vectors.items():
             values = getattr(self, name)
             bad = np.flatnonzero(~np.isfinite(values))
-            if len(bad):
+            if causality == INPUT and len(bad):
                 return f"{element_name(name, int(bad[0]) + 1)} = {float(values[bad[0]])!r}"
-        return None
+        return None  # finite values whose sum overflows
 
     def discard(self, message: str) -> bool:
         """Log why the step cannot be computed and refuse it (fmi2Discard)."""

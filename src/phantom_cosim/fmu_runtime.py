@@ -8,6 +8,7 @@ a raw call's status.
 
 from __future__ import annotations
 
+import ctypes
 import shutil
 import signal
 import threading
@@ -53,17 +54,29 @@ def get_typed(fmu: FMU2Slave, type_name: str, value_reference: int):
     return bool(fmu.getBoolean([value_reference])[0])
 
 
+# The per-step FMI functions are called through ctypes prototypes without argument
+# conversion: the exchange hands them ctypes objects built once (about 0.3 instead of 0.7 us
+# a call). doStep takes Python floats, so its prototype converts those.
+_UNCONVERTED = ctypes.CFUNCTYPE(ctypes.c_int)
+_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+
+
 class FmiFunctions:
-    """The raw FMI 2.0 functions of one instance, optionally timed (seconds per kind of call)."""
+    """The raw FMI 2.0 functions of one instance, optionally timed (seconds per kind of call).
+
+    Every argument but doStep's times is a ctypes object: ``component`` (a c_void_p), value
+    reference and value arrays or pointers, and sizes as c_size_t.
+    """
 
     def __init__(self, fmu: FMU2Slave, name: str, timing: dict | None):
-        self.component = fmu.component
+        self.component = ctypes.c_void_p(fmu.component)
         self._table = fmu._functions  # fmpy's ctypes function table; read nowhere else
         self._name = name
         self._timing = timing
 
     def __getitem__(self, function_name: str):
-        function = self._table[function_name]
+        prototype = _DO_STEP if function_name == "fmi2DoStep" else _UNCONVERTED
+        function = prototype(ctypes.cast(self._table[function_name], ctypes.c_void_p).value)
         if self._timing is None:
             return function
         key = f"{self._name} {'doStep' if function_name == 'fmi2DoStep' else 'get/set'}"

@@ -11,6 +11,10 @@
  * linked with --no-undefined, so it loads in any process. The interpreter is never finalized:
  * it ends with the process, which keeps every exit order of the host safe.
  *
+ * In step mode the Real vector inputs and outputs of a BlockSlave are read and written in
+ * place in its value table (BlockSlave.fmi_value_table), without the GIL and without a call
+ * into Python; every other value access goes through the slave's get_<type>/set_<type>.
+ *
  * Compiled by phantom_cosim.build with SLAVE_MODULE, SLAVE_CLASS and FMU_GUID defined. */
 #include <Python.h>
 
@@ -35,7 +39,7 @@
 
 /* -- the Python C API, resolved at run time ------------------------------------------------ */
 
-/* Functions every call needs; all exist with these signatures in Python 3.8 to 3.13. */
+/* Functions every call needs; all exist with these signatures in Python 3.9 to 3.13. */
 #define PYTHON_CALLS(X) \
     X(int, Py_IsInitialized, (void)) \
     X(const char *, Py_GetVersion, (void)) \
@@ -47,6 +51,11 @@
     X(PyObject *, PyObject_GetAttrString, (PyObject *, const char *)) \
     X(PyObject *, PyObject_Call, (PyObject *, PyObject *, PyObject *)) \
     X(PyObject *, PyObject_CallObject, (PyObject *, PyObject *)) \
+    X(PyObject *, PyObject_CallNoArgs, (PyObject *)) \
+    X(PyObject *, PyObject_Vectorcall, (PyObject *, PyObject *const *, size_t, PyObject *)) \
+    X(int, PyObject_HasAttrString, (PyObject *, const char *)) \
+    X(int, PyObject_GetBuffer, (PyObject *, Py_buffer *, int)) \
+    X(void, PyBuffer_Release, (Py_buffer *)) \
     X(PyObject *, PyObject_Str, (PyObject *)) \
     X(int, PyObject_IsTrue, (PyObject *)) \
     X(PyObject *, PyUnicode_FromString, (const char *)) \
@@ -66,6 +75,8 @@
     X(int, PySequence_Contains, (PyObject *, PyObject *)) \
     X(PyObject *, PyTuple_New, (Py_ssize_t)) \
     X(int, PyTuple_SetItem, (PyObject *, Py_ssize_t, PyObject *)) \
+    X(Py_ssize_t, PyTuple_Size, (PyObject *)) \
+    X(PyObject *, PyTuple_GetItem, (PyObject *, Py_ssize_t)) \
     X(PyObject *, PyDict_New, (void)) \
     X(int, PyDict_SetItemString, (PyObject *, const char *, PyObject *)) \
     X(PyObject *, PyBytes_FromStringAndSize, (const char *, Py_ssize_t)) \
@@ -102,6 +113,15 @@ typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED } Phas
 static const char *PHASE_NAMES[] = {"instantiated", "initialization mode", "step mode", "terminated",
                                     "failed"};
 
+/* The slave's value table, held from step mode on (BlockSlave.fmi_value_table). */
+enum { TABLE_REALS, TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_STALE, TABLE_BUFFERS };
+
+typedef struct {
+    int held;                       /* the buffers below are acquired */
+    Py_buffer views[TABLE_BUFFERS]; /* double reals[], int get_slots[], int set_slots[], uint8 stale */
+    PyObject *refresh;              /* called before a read while *stale; NULL if never */
+} ValueTable;
+
 typedef struct {
     char *name;
     char *resources;
@@ -112,7 +132,9 @@ typedef struct {
     PyObject *slave_class;
     PyObject *slave;
     PyObject *log_queue;
+    PyObject *do_step; /* the slave's bound do_step */
     PyObject *strings; /* the last fmi2GetString values, alive until the next call */
+    ValueTable table;
 } Instance;
 
 static void emit(const char *instance_name, const fmi2CallbackFunctions *callbacks, int logging_on,
@@ -478,6 +500,8 @@ static PyObject *references(const fmi2ValueReference vr[], size_t n) {
     return list;
 }
 
+static void release_table(Instance *c);
+
 /* Creates the Python slave object (at instantiation and at fmi2Reset). */
 static int create_slave(Instance *c) {
     PyObject *kwargs = PY(PyDict_New)();
@@ -496,15 +520,86 @@ static int create_slave(Instance *c) {
     PY(Py_DecRef)(kwargs);
     if (slave == NULL) return -1;
     PyObject *queue = PY(PyObject_GetAttrString)(slave, "log_queue");
-    if (queue == NULL) {
+    PyObject *do_step = queue ? PY(PyObject_GetAttrString)(slave, "do_step") : NULL;
+    if (do_step == NULL) {
+        if (queue) PY(Py_DecRef)(queue);
         PY(Py_DecRef)(slave);
         return -1;
     }
+    release_table(c);
     if (c->slave) PY(Py_DecRef)(c->slave);
     if (c->log_queue) PY(Py_DecRef)(c->log_queue);
+    if (c->do_step) PY(Py_DecRef)(c->do_step);
     c->slave = slave;
     c->log_queue = queue;
+    c->do_step = do_step;
     return 0;
+}
+
+/* -- the value table ----------------------------------------------------------------------- */
+
+static void release_table(Instance *c) {
+    if (!c->table.held) return;
+    for (int i = 0; i < TABLE_BUFFERS; ++i) PY(PyBuffer_Release)(&c->table.views[i]);
+    if (c->table.refresh) PY(Py_DecRef)(c->table.refresh);
+    memset(&c->table, 0, sizeof c->table);
+}
+
+/* Takes the slave's value table, if it has one; -1 (logged) if it is malformed. */
+static int acquire_table(Instance *c) {
+    if (!PY(PyObject_HasAttrString)(c->slave, "fmi_value_table")) return 0;
+    PyObject *table = call(c, "fmi_value_table", NULL);
+    if (table == NULL) return -1;
+    static const char *formats[TABLE_BUFFERS] = {"d", "i", "i", "B"};
+    static const Py_ssize_t sizes[TABLE_BUFFERS] = {sizeof(double), sizeof(int), sizeof(int), 1};
+    const char *problem = PY(PyTuple_Size)(table) == TABLE_BUFFERS + 1 ? NULL : "it is not a 5-tuple";
+    int acquired = 0;
+    for (; problem == NULL && acquired < TABLE_BUFFERS; ++acquired) {
+        Py_buffer *view = &c->table.views[acquired];
+        if (PY(PyObject_GetBuffer)(PY(PyTuple_GetItem)(table, acquired), view,
+                                   PyBUF_CONTIG | PyBUF_FORMAT) != 0) {
+            PY(PyErr_Clear)();
+            problem = "an item is not a writable contiguous array";
+            break;
+        }
+        if (view->itemsize != sizes[acquired] || strcmp(view->format, formats[acquired]) != 0) {
+            problem = "an item has the wrong element type";
+            ++acquired;
+            break;
+        }
+    }
+    if (problem == NULL && c->table.views[TABLE_STALE].len < 1) problem = "the stale flag is empty";
+    /* Every slot must lie inside reals[]: the table is then safe to index without checks. */
+    Py_ssize_t n_reals = c->table.views[TABLE_REALS].len / (Py_ssize_t)sizeof(double);
+    for (int k = TABLE_GET_SLOTS; problem == NULL && k <= TABLE_SET_SLOTS; ++k) {
+        const int *slot = c->table.views[k].buf;
+        for (Py_ssize_t i = 0; i < c->table.views[k].len / (Py_ssize_t)sizeof(int); ++i)
+            if (slot[i] < -1 || slot[i] >= n_reals) problem = "a slot lies outside the value array";
+    }
+    PyObject *refresh = problem == NULL ? PY(PyTuple_GetItem)(table, TABLE_BUFFERS) : NULL;
+    if (problem != NULL) {
+        for (int i = 0; i < acquired; ++i) PY(PyBuffer_Release)(&c->table.views[i]);
+        memset(&c->table, 0, sizeof c->table);
+        PY(Py_DecRef)(table);
+        logf_instance(c, fmi2Error, "%s: fmi_value_table() of %s is malformed: %s", c->name, SLAVE_CLASS, problem);
+        return -1;
+    }
+    if (refresh != py.none) {
+        PY(Py_IncRef)(refresh);
+        c->table.refresh = refresh;
+    }
+    c->table.held = 1;
+    PY(Py_DecRef)(table);
+    return 0;
+}
+
+/* Whether every vr[] has a slot in one slot array. */
+static int table_covers(const Py_buffer *slots, const fmi2ValueReference vr[], size_t nvr) {
+    const int *slot = slots->buf;
+    size_t n = (size_t)slots->len / sizeof(int);
+    for (size_t i = 0; i < nvr; ++i)
+        if (vr[i] >= n || slot[vr[i]] < 0) return 0;
+    return 1;
 }
 
 /* -- resource locations -------------------------------------------------------------------- */
@@ -584,7 +679,8 @@ fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, s
 }
 
 static void release_python_objects(Instance *c) {
-    PyObject **objects[] = {&c->slave, &c->log_queue, &c->strings, &c->slave_class};
+    release_table(c);
+    PyObject **objects[] = {&c->slave, &c->log_queue, &c->do_step, &c->strings, &c->slave_class};
     for (size_t i = 0; i < sizeof objects / sizeof *objects; ++i) {
         if (*objects[i]) PY(Py_DecRef)(*objects[i]);
         *objects[i] = NULL;
@@ -736,6 +832,10 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component component) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
     BEGIN("fmi2ExitInitializationMode", c->phase == INITIALIZATION)
     status = simple_call(c, "fmi2ExitInitializationMode", "exit_initialization_mode", NULL);
+    if (status == fmi2OK && !c->table.held && acquire_table(c) != 0) {
+        c->phase = FAILED;
+        status = fmi2Error;
+    }
     if (status == fmi2OK) c->phase = STEPPING;
     END
 }
@@ -758,8 +858,11 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
     BEGIN("fmi2DoStep", c->phase == STEPPING)
-    PyObject *result = call(c, "do_step", tuple_of(2, PY(PyFloat_FromDouble)(currentCommunicationPoint),
-                                                  PY(PyFloat_FromDouble)(communicationStepSize)));
+    PyObject *args[2] = {PY(PyFloat_FromDouble)(currentCommunicationPoint),
+                         PY(PyFloat_FromDouble)(communicationStepSize)};
+    PyObject *result = PY(PyObject_Vectorcall)(c->do_step, args, 2, NULL);
+    PY(Py_DecRef)(args[0]);
+    PY(Py_DecRef)(args[1]);
     if (result == NULL) {
         status = fail(c, "fmi2DoStep");
     } else {
@@ -778,8 +881,8 @@ fmi2Status fmi2CancelStep(fmi2Component component) {
 
 /* Values: get_<type>(vrs) returns a list; set_<type>(vrs, values). */
 #define GETTER(Type, type_name, ctype, convert)                                                   \
-    fmi2Status fmi2Get##Type(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,   \
-                             ctype value[]) {                                                      \
+    static fmi2Status python_get_##type_name(fmi2Component component, const fmi2ValueReference vr[], \
+                                              size_t nvr, ctype value[]) {                         \
         BEGIN("fmi2Get" #Type, c->phase != FAILED)                                                \
         if (nvr == 0) { END }                                                                      \
         PyObject *list = call(c, "get_" #type_name, tuple_of(1, references(vr, nvr)));             \
@@ -798,8 +901,8 @@ fmi2Status fmi2CancelStep(fmi2Component component) {
     }
 
 #define SETTER(Type, type_name, ctype, convert)                                                   \
-    fmi2Status fmi2Set##Type(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,   \
-                             const ctype value[]) {                                                \
+    static fmi2Status python_set_##type_name(fmi2Component component, const fmi2ValueReference vr[], \
+                                              size_t nvr, const ctype value[]) {                   \
         BEGIN("fmi2Set" #Type, c->phase != FAILED && c->phase != TERMINATED)                      \
         if (nvr == 0) { END }                                                                      \
         PyObject *values = PY(PyList_New)((Py_ssize_t)nvr);                                        \
@@ -826,6 +929,55 @@ SETTER(Real, real, fmi2Real, PY(PyFloat_FromDouble)(value[i]))
 SETTER(Integer, integer, fmi2Integer, PY(PyLong_FromLong)(value[i]))
 SETTER(Boolean, boolean, fmi2Boolean, PY(PyBool_FromLong)(value[i]))
 SETTER(String, string, fmi2String, PY(PyUnicode_FromString)(value[i] ? value[i] : ""))
+
+/* In step mode, with the interpreter still there and every vr in the table. */
+static int through_table(const Instance *c, int slots, const fmi2ValueReference vr[], size_t nvr) {
+    return c != NULL && c->phase == STEPPING && c->table.held && table_covers(&c->table.views[slots], vr, nvr) &&
+           PY(Py_IsInitialized)();
+}
+
+fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    Instance *c = component;
+    if (!through_table(c, TABLE_GET_SLOTS, vr, nvr))
+        return python_get_real(component, vr, nvr, value);
+    if (c->table.refresh && *(unsigned char *)c->table.views[TABLE_STALE].buf) {
+        PyGILState_STATE gil = PY(PyGILState_Ensure)();
+        PyObject *result = PY(PyObject_CallNoArgs)(c->table.refresh);
+        fmi2Status status = result ? fmi2OK : fail(c, "fmi2GetReal");
+        if (result) PY(Py_DecRef)(result);
+        flush_log(c);
+        PY(PyGILState_Release)(gil);
+        if (status != fmi2OK) return status;
+    }
+    const double *reals = c->table.views[TABLE_REALS].buf;
+    const int *slot = c->table.views[TABLE_GET_SLOTS].buf;
+    for (size_t i = 0; i < nvr; ++i) value[i] = reals[slot[vr[i]]];
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                       const fmi2Real value[]) {
+    Instance *c = component;
+    if (!through_table(c, TABLE_SET_SLOTS, vr, nvr))
+        return python_set_real(component, vr, nvr, value);
+    double *reals = c->table.views[TABLE_REALS].buf;
+    const int *slot = c->table.views[TABLE_SET_SLOTS].buf;
+    for (size_t i = 0; i < nvr; ++i) reals[slot[vr[i]]] = value[i];
+    *(unsigned char *)c->table.views[TABLE_STALE].buf = 1;
+    return fmi2OK;
+}
+
+#define PYTHON_ONLY(Type, type_name, ctype)                                                         \
+    fmi2Status fmi2Get##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, ctype value[]) { \
+        return python_get_##type_name(c, vr, nvr, value);                                          \
+    }                                                                                              \
+    fmi2Status fmi2Set##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,          \
+                             const ctype value[]) {                                                \
+        return python_set_##type_name(c, vr, nvr, value);                                          \
+    }
+PYTHON_ONLY(Integer, integer, fmi2Integer)
+PYTHON_ONLY(Boolean, boolean, fmi2Boolean)
+PYTHON_ONLY(String, string, fmi2String)
 
 /* FMU states are the slave's state objects (a dict), held as Python references. */
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *state) {
