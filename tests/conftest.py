@@ -23,3 +23,18 @@ def default_run(ssp):
     from phantom_cosim.master import simulate
 
     return simulate(ssp)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def unpack_cache(tmp_path_factory):
+    """The suite's unpacked archives go to a folder of its own, not the user's cache."""
+    import os
+
+    folder = tmp_path_factory.mktemp("cache")
+    previous = os.environ.get("PHANTOM_COSIM_CACHE")
+    os.environ["PHANTOM_COSIM_CACHE"] = str(folder)
+    yield folder
+    if previous is None:
+        del os.environ["PHANTOM_COSIM_CACHE"]
+    else:
+        os.environ["PHANTOM_COSIM_CACHE"] = previous

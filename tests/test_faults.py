@@ -180,7 +180,7 @@ def test_a_failing_fmu_is_reported_and_earlier_rows_are_kept(faulty_ssp, unzip_r
     result = caught.value.result
     assert result.time[-1] == pytest.approx(last_row) and len(result.time) == round(last_row / 1e-3) + 1
     assert np.all(np.isfinite(result.data))
-    assert list(unzip_root.iterdir()) == []  # the FMUs' unzip folders are gone
+    assert list(unzip_root.iterdir()) == []  # nothing left in the temporary folder
 
 
 def test_cli_writes_partial_results_and_marks_them_incomplete(faulty_ssp, tmp_path):

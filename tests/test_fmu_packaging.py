@@ -94,3 +94,16 @@ def test_the_slave_classes_also_run_under_pythonfmus_own_binary(fmus, component,
         assert completed.stdout.strip(), completed.stderr[-2000:]
         results.append(json.loads(completed.stdout.strip().splitlines()[-1]))
     assert results[0] == results[1]
+
+
+def test_instantiating_an_fmu_leaves_sys_path_as_it_was(fmus):
+    """The bundled package is on sys.path only while the slave module is imported: left there,
+    it would shadow the host's own phantom_cosim in processes the host spawns (Dask workers
+    inherit sys.path) and those would miss the modules the FMUs do not bundle."""
+    from phantom_cosim.single_fmu import SingleFmu
+
+    before = list(sys.path)
+    fmu = SingleFmu(fmus["plant"])
+    fmu.step(0.0, 1e-3)
+    assert sys.path == before
+    fmu.close()

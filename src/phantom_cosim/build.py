@@ -6,7 +6,6 @@ runs in any Python that has numpy, without this project installed.
 
 from __future__ import annotations
 
-import os
 import shutil
 import sys
 import tempfile
@@ -14,6 +13,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from .cache import cache_root
 from .fmu_binary import install_binary
 from .fmu_docs import add_documentation
 
@@ -33,8 +33,7 @@ SOURCES_ROOT, IN_CHECKOUT = _sources_root()
 FMU_SOURCE_DIR = SOURCES_ROOT / "fmus"
 SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
 # A checkout builds into its own build/; an installed package into the user's cache.
-DEFAULT_BUILD_DIR = (SOURCES_ROOT / "build" if IN_CHECKOUT else
-                     Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "phantom-cosim" / "build")
+DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "build"
 SSP_NAME = "PhantomCosim.ssp"
 
 # The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).

@@ -9,7 +9,6 @@ a raw call's status.
 from __future__ import annotations
 
 import ctypes
-import shutil
 import signal
 import threading
 import time
@@ -196,23 +195,22 @@ class FmuInstance:
     """One instantiated FMU with its captured log."""
 
     def __init__(self, component: Component):
-        from fmpy import extract
         from fmpy.fmi2 import FMU2Slave
+
+        from .cache import unpacked
 
         self.component = component
         self.log: list[str] = []
         self._log_key, callbacks = log_callbacks(component.name, self.log)
         self.instantiated = False
         self.status = 0  # the worst fmi2Status a call of this instance returned
-        self.unzip_dir = extract(str(component.fmu_path))
-        self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=self.unzip_dir,
+        self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
                              modelIdentifier=component.model_identifier, instanceName=component.name)
         try:
             self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         except Exception:
             # The FMU's own message says why; fmpy's exception only that it failed.
             release_log(self._log_key)
-            shutil.rmtree(self.unzip_dir, ignore_errors=True)
             detail = "; ".join(self.log)
             raise RuntimeError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
         self.instantiated = True
@@ -246,4 +244,3 @@ class FmuInstance:
                     pass  # an FMU that refuses to terminate is freed anyway
             self.fmu.freeInstance()
             release_log(self._log_key)
-        shutil.rmtree(self.unzip_dir, ignore_errors=True)

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from .cache import unpacked
 from .fmu_runtime import get_typed, log_callbacks, release_log, set_typed
 from .naming import element_names
 
@@ -18,9 +17,8 @@ class SingleFmu:
     def __init__(self, path, start_values: dict | None = None, start_time: float = 0.0,
                  instance_name: str = "block"):
         self.description = read_model_description(path)
-        self.unzip_dir = extract(path)
         self.variables = {v.name: v for v in self.description.modelVariables}
-        self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzip_dir,
+        self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=str(unpacked(path)),
                              modelIdentifier=self.description.coSimulation.modelIdentifier,
                              instanceName=instance_name)
         self.log: list[str] = []  # the FMU's messages (warnings), kept out of the terminal
@@ -54,4 +52,3 @@ class SingleFmu:
         self.fmu.terminate()
         self.fmu.freeInstance()
         release_log(self._log_key)
-        shutil.rmtree(self.unzip_dir, ignore_errors=True)

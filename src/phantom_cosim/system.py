@@ -7,13 +7,14 @@ algebraic loops through direct feedthrough.
 
 from __future__ import annotations
 
+import copy
 import math
-import shutil
 import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from xml.etree import ElementTree
 
+from .cache import file_digest, unpacked
 from .model import DEFAULT_STEP
 from .parameters import ParameterValueError, parameter_variable, typed_value
 from .units import Unit, UnitError, conversion, fmu_units, parse_units
@@ -119,7 +120,7 @@ class System:
         return roles
 
     def close(self) -> None:
-        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+        """Nothing to release: the unpacked folder belongs to the cache (:mod:`phantom_cosim.cache`)."""
 
     def __enter__(self) -> "System":
         return self
@@ -551,14 +552,35 @@ def _check_archive(ssp_path: Path) -> None:
             raise SystemDescriptionError(f"{ssp_path.name} has no SystemStructure.ssd")
 
 
-def load_system(ssp_path) -> System:
-    """Read, schema-validate and check an .ssp without instantiating any FMU."""
-    from fmpy import extract
-    from fmpy.ssp.ssd import read_ssd
+# SHA-256 of an .ssp -> the System read from it, for the last few .ssp files of this process.
+_READ: dict[str, System] = {}
+_READ_KEPT = 8
 
+
+def load_system(ssp_path) -> System:
+    """Read, schema-validate and check an .ssp without instantiating any FMU.
+
+    An .ssp with the same content as one read before in this process is not read again: the
+    caller gets its own copy of that System.
+    """
     ssp_path = Path(ssp_path)
     if not ssp_path.is_file():
         raise SystemDescriptionError(f"{ssp_path}: no such .ssp file")
+    digest = file_digest(ssp_path)
+    known = _READ.get(digest)
+    if known is None:
+        known = _read_system(ssp_path)
+        _READ[digest] = known
+        while len(_READ) > _READ_KEPT:
+            del _READ[next(iter(_READ))]
+    system = copy.deepcopy(known)
+    system.ssp_path = ssp_path
+    return system
+
+
+def _read_system(ssp_path: Path) -> System:
+    from fmpy.ssp.ssd import read_ssd
+
     _check_archive(ssp_path)
     try:
         with zipfile.ZipFile(ssp_path) as archive:
@@ -572,31 +594,27 @@ def load_system(ssp_path) -> System:
     except Exception as error:  # fmpy raises bare Exception on schema errors
         raise SystemDescriptionError(f"{ssp_path.name}: {error}") from None
     ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
-    unzip_dir = Path(extract(str(ssp_path)))
-    try:
-        components = {}
-        for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
-            name, source = element.get("name"), element.get("source")
-            if name in components:
-                raise SystemDescriptionError(f"component name {name!r} is used twice")
-            if element.get("type", FMU_TYPE) != FMU_TYPE:
-                raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
-                                             f"(only {FMU_TYPE})")
-            fmu_path = _inside(unzip_dir, source, f"component {name}")
-            if not fmu_path.is_file():
-                raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
-            component = _read_component(name, fmu_path, source)
-            for where, parameter, value, units, mapped in _parameter_sets(element, unzip_dir, ssd_units,
-                                                                          f"component {name}"):
-                _bind(component, parameter, value, units, where, mapped)
-            components[name] = component
-        _system_bindings(system, components, unzip_dir, ssd_units)
-        connections = _check_connections(components, _connections(system), _connector_units(root), ssd_units)
-        start, stop, step = _experiment(root)
-        return System(ssp_path, unzip_dir, components, connections, start,
-                      stop if stop is not None else start + 1.0,
-                      step if step is not None else DEFAULT_STEP,
-                      _evaluation_order(components, connections))
-    except BaseException:
-        shutil.rmtree(unzip_dir, ignore_errors=True)
-        raise
+    unzip_dir = unpacked(ssp_path)
+    components = {}
+    for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        name, source = element.get("name"), element.get("source")
+        if name in components:
+            raise SystemDescriptionError(f"component name {name!r} is used twice")
+        if element.get("type", FMU_TYPE) != FMU_TYPE:
+            raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
+                                         f"(only {FMU_TYPE})")
+        fmu_path = _inside(unzip_dir, source, f"component {name}")
+        if not fmu_path.is_file():
+            raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
+        component = _read_component(name, fmu_path, source)
+        for where, parameter, value, units, mapped in _parameter_sets(element, unzip_dir, ssd_units,
+                                                                      f"component {name}"):
+            _bind(component, parameter, value, units, where, mapped)
+        components[name] = component
+    _system_bindings(system, components, unzip_dir, ssd_units)
+    connections = _check_connections(components, _connections(system), _connector_units(root), ssd_units)
+    start, stop, step = _experiment(root)
+    return System(ssp_path, unzip_dir, components, connections, start,
+                  stop if stop is not None else start + 1.0,
+                  step if step is not None else DEFAULT_STEP,
+                  _evaluation_order(components, connections))

@@ -733,16 +733,26 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->phase = INSTANTIATED;
 
     PyGILState_STATE gil = PY(PyGILState_Ensure)();
-    /* The bundled code goes first on sys.path, once, as pythonfmu's own binary does. */
+    /* The bundled code goes first on sys.path while the slave module is imported, as with
+     * pythonfmu's own binary, and is taken off again: the host's later imports, and processes
+     * it spawns (they inherit sys.path), must not find the bundled copy of the package. The
+     * slave's own later imports of its package still work through the package's __path__. */
     PyObject *sys = PY(PyImport_ImportModule)("sys");
     PyObject *path = sys ? PY(PyObject_GetAttrString)(sys, "path") : NULL;
     PyObject *folder = PY(PyUnicode_FromString)(resources);
-    int ok = path != NULL && folder != NULL;
-    if (ok && PY(PySequence_Contains)(path, folder) == 0) ok = PY(PyList_Insert)(path, 0, folder) == 0;
+    int ok = path != NULL && folder != NULL, inserted = 0;
+    if (ok && PY(PySequence_Contains)(path, folder) == 0) ok = inserted = PY(PyList_Insert)(path, 0, folder) == 0;
+    PyObject *module = ok ? PY(PyImport_ImportModule)(SLAVE_MODULE) : NULL;
+    /* By identity and without running Python code: an import error may be pending. */
+    for (Py_ssize_t i = 0; inserted && i < PY(PyList_Size)(path); ++i) {
+        if (PY(PyList_GetItem)(path, i) == folder) {
+            PY(PyList_SetSlice)(path, i, i + 1, NULL);
+            inserted = 0;
+        }
+    }
     if (folder) PY(Py_DecRef)(folder);
     if (path) PY(Py_DecRef)(path);
     if (sys) PY(Py_DecRef)(sys);
-    PyObject *module = ok ? PY(PyImport_ImportModule)(SLAVE_MODULE) : NULL;
     if (module) {
         c->slave_class = PY(PyObject_GetAttrString)(module, SLAVE_CLASS);
         PY(Py_DecRef)(module);

@@ -1,0 +1,80 @@
+"""Archives (.ssp, .fmu) unpacked once per content, into the user's cache.
+
+A folder is named by the SHA-256 of the archive, so an unchanged file is never unpacked
+twice and a changed one never reuses a stale folder. A folder is complete or absent: it is
+unpacked beside its final name and renamed into place. The cache keeps the MAX_ENTRIES most
+recently used folders; older ones go once nobody has used them for IDLE_BEFORE_REMOVAL.
+Set PHANTOM_COSIM_CACHE to put the cache elsewhere; deleting it is always safe.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+MAX_ENTRIES = 64
+IDLE_BEFORE_REMOVAL = 600.0  # s: a folder this recently used may still be read by a run
+
+_digests: dict[tuple[str, int, int], str] = {}  # (path, size, mtime_ns) -> SHA-256
+
+
+def cache_root() -> Path:
+    """PHANTOM_COSIM_CACHE, else $XDG_CACHE_HOME/phantom-cosim, else ~/.cache/phantom-cosim."""
+    configured = os.environ.get("PHANTOM_COSIM_CACHE")
+    if configured:
+        return Path(configured)
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "phantom-cosim"
+
+
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file, remembered for this process while its size and mtime stay."""
+    info = path.stat()
+    key = (str(path.resolve()), info.st_size, info.st_mtime_ns)
+    digest = _digests.get(key)
+    if digest is None:
+        with open(path, "rb") as stream:
+            digest = hashlib.file_digest(stream, "sha256").hexdigest()
+        _digests[key] = digest
+    return digest
+
+
+def unpacked(archive) -> Path:
+    """The folder holding the unpacked contents of zip ``archive`` (made on first use)."""
+    archive = Path(archive)
+    folder = cache_root() / "unpacked" / file_digest(archive)
+    if folder.is_dir():
+        os.utime(folder)  # marks it recently used
+        return folder
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f".{folder.name[:16]}-", dir=folder.parent))
+    try:
+        with zipfile.ZipFile(archive) as source:
+            source.extractall(work)
+        try:
+            os.rename(work, folder)
+        except OSError:
+            if not folder.is_dir():  # not another process that got there first
+                raise
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    _remove_least_recently_used(folder.parent)
+    return folder
+
+
+def _remove_least_recently_used(parent: Path) -> None:
+    entries = []
+    for entry in parent.iterdir():
+        try:
+            entries.append((entry.stat().st_mtime, entry))
+        except FileNotFoundError:
+            continue  # removed by another process meanwhile
+    entries.sort(reverse=True)
+    now = time.time()
+    for used, entry in entries[MAX_ENTRIES:]:
+        if now - used > IDLE_BEFORE_REMOVAL:
+            shutil.rmtree(entry, ignore_errors=True)

@@ -1,0 +1,58 @@
+"""Archives unpacked once per content, and .ssp files read once per content."""
+
+import os
+import time
+import zipfile
+
+import pytest
+
+from phantom_cosim import cache
+from phantom_cosim.system import load_system
+
+
+def make_zip(path, text):
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("folder/file.txt", text)
+    return path
+
+
+@pytest.fixture
+def cache_root(tmp_path, monkeypatch):
+    monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_an_archive_is_unpacked_once_and_a_changed_one_again(tmp_path, cache_root):
+    archive = make_zip(tmp_path / "a.zip", "one")
+    first = cache.unpacked(archive)
+    assert (first / "folder" / "file.txt").read_text() == "one"
+    inode = (first / "folder" / "file.txt").stat().st_ino
+    assert cache.unpacked(archive) == first
+    assert (first / "folder" / "file.txt").stat().st_ino == inode  # not unpacked again
+    time.sleep(0.01)
+    make_zip(archive, "two")  # same name, new content
+    second = cache.unpacked(archive)
+    assert second != first and (second / "folder" / "file.txt").read_text() == "two"
+    assert (first / "folder" / "file.txt").read_text() == "one"  # a run may still use it
+
+
+def test_the_least_recently_used_idle_folders_are_removed(tmp_path, cache_root, monkeypatch):
+    monkeypatch.setattr(cache, "MAX_ENTRIES", 2)
+    folders = [cache.unpacked(make_zip(tmp_path / f"{i}.zip", str(i))) for i in range(3)]
+    assert all(f.is_dir() for f in folders)  # all recently used: none removed yet
+    old = time.time() - 2 * cache.IDLE_BEFORE_REMOVAL
+    os.utime(folders[0], (old, old))
+    os.utime(folders[1], (old + 1, old + 1))
+    cache.unpacked(make_zip(tmp_path / "3.zip", "3"))
+    assert not folders[0].exists() and not folders[1].exists() and folders[2].is_dir()
+
+
+def test_a_system_read_before_is_a_copy_of_its_own(ssp, tmp_path):
+    first = load_system(ssp)
+    first.components["plant"].bindings["ma"] = 1.0
+    second = load_system(ssp)
+    assert second.components["plant"].bindings.get("ma") != 1.0
+    copy = tmp_path / "same.ssp"
+    copy.write_bytes(ssp.read_bytes())
+    third = load_system(copy)
+    assert third.ssp_path == copy and third.unzip_dir == second.unzip_dir
