@@ -224,14 +224,16 @@ def test_when_the_workers_are_lost_for_good_the_sweep_stops_with_its_rows(ssp, t
     assert len(rows) >= 1 and all(r["status"] == "ok" for r in rows)
 
 
-def test_a_cluster_sweep_leaves_no_temporary_folder(ssp, tmp_path):
-    import tempfile
-    from pathlib import Path
+def test_cluster_workers_store_the_ssp_once_in_the_cache(ssp, tmp_path, unpack_cache):
+    import hashlib
 
-    before = set(Path(tempfile.gettempdir()).glob("phantom_cosim_worker_*"))
     with Executor(2) as cluster:
         run_sweep(ssp, TWO, tmp_path, cluster, stop_time=0.5)
-    assert set(Path(tempfile.gettempdir()).glob("phantom_cosim_worker_*")) == before
+        run_sweep(ssp, TWO, tmp_path / "again", cluster, stop_time=0.5)
+    received = unpack_cache / "received"
+    stored = received / f"{hashlib.sha256(ssp.read_bytes()).hexdigest()}.ssp"
+    assert stored.read_bytes() == ssp.read_bytes()
+    assert not list(received.glob(".received-*"))  # no partial file left
 
 
 def test_a_failing_cluster_shutdown_is_reported_not_raised(capsys):

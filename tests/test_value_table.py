@@ -95,3 +95,22 @@ def test_a_value_table_pointing_outside_its_values_is_refused(bad_table_fmu, tmp
         fmu.getReal([0])
     fmu.freeInstance()
     release_log(key)
+
+
+def test_integer_and_boolean_outputs_follow_the_path_and_a_restored_state(fmus):
+    """Two 10 mm segments at 0.1 m/s: segment 1 until 0.1 s, segment 2 until 0.2 s, then done."""
+    planner = SingleFmu(fmus["planner"], {"n_waypoints": 3, "speed": 0.1,
+                                          **{f"waypoints[{i},{j}]": v for i, row in enumerate(
+                                              [(0.0, 0.0, 0.05), (0.01, 0.0, 0.05), (0.01, 0.01, 0.05)], 1)
+                                             for j, v in enumerate(row, 1)}})
+    seen, h = {}, 0.01
+    for k in range(25):
+        if k == 12:
+            saved = planner.fmu.getFMUstate()
+        planner.step(k * h, h)
+        seen[round((k + 1) * h, 6)] = (planner.get("segment"), planner.get("done"))
+    assert seen[0.05] == (1, False) and seen[0.15] == (2, False) and seen[0.25] == (2, True)
+    planner.fmu.setFMUstate(saved)  # back to t = 0.12 s
+    assert (planner.get("segment"), planner.get("done")) == (2, False)
+    planner.fmu.freeFMUstate(saved)
+    planner.close()

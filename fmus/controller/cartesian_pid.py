@@ -50,7 +50,7 @@ class CartesianPid(BlockSlave):
         self._gain_references = frozenset(vr for vr, v in self.vars.items() if v.name[:2] in ("Kp", "Ki", "Kd"))
 
     def refresh_outputs(self):
-        self.F, self.tau = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
+        self.F[:], self.tau[:] = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
         self.outputs_stale[0] = 0
 
     def set_real(self, vrs, values):

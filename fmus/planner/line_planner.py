@@ -52,5 +52,5 @@ class LinePlanner(BlockSlave):
 
     def _sample(self, time):
         reference = self.path.sample(time - self.start_time)
-        self.p_ref, self.v_ref = reference.p, reference.v
+        self.p_ref[:], self.v_ref[:] = reference.p, reference.v
         self.segment, self.done = reference.segment, reference.done

@@ -57,6 +57,7 @@ class PhantomPlant(BlockSlave):
         self.add_robot_parameters()
         self.robot = None
         self.limits = None
+        self._torque_limits = []
         self.outside_joint_limits = False
         self.over_torque = [False, False, False]
 
@@ -78,6 +79,7 @@ class PhantomPlant(BlockSlave):
                         lower_inclusive=False, unit="rad")
         check_value(self.instance_name, "q3_minus_q2_max", self.q3_minus_q2_max, self.q3_minus_q2_min,
                     math.inf, lower_inclusive=False, unit="rad")
+        self._torque_limits = self.tau_max.tolist()
         self.robot = PhantomRobot(params)
         self.robot.check_positive_definite(self.instance_name)
         self.limits = JointLimits(tuple(self.q_min), tuple(self.q_max), self.q3_minus_q2_min,
@@ -90,18 +92,16 @@ class PhantomPlant(BlockSlave):
         if bad is not None:
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
         tau = self.tau
-        for i in range(3):
-            over = bool(abs(tau[i]) > self.tau_max[i])
+        for i, (value, limit) in enumerate(zip(tau.tolist(), self._torque_limits)):
+            over = abs(value) > limit
             if over and not self.over_torque[i]:
-                self.warn(f"torque tau[{i + 1}] = {tau[i]:.4g} N.m at t = {current_time:.6g} s exceeds the "
-                          f"actuator limit {self.tau_max[i]:.4g} N.m"
-                          + (" (clipped)" if self.saturate_torque else ""))
+                self.warn(f"torque tau[{i + 1}] = {value:.4g} N.m at t = {current_time:.6g} s exceeds the "
+                          f"actuator limit {limit:.4g} N.m" + (" (clipped)" if self.saturate_torque else ""))
             self.over_torque[i] = over
         if self.saturate_torque:
             tau = np.clip(tau, -self.tau_max, self.tau_max)
-        self.q, self.qd = integrate_held_torque(self.robot, self.q, self.qd, tau,
-                                                step_size, self.max_substep)
-        self.p = self.robot.fkine(self.q)
+        self.q[:], self.qd[:] = integrate_held_torque(self.robot, self.q, self.qd, tau, step_size, self.max_substep)
+        self.p[:] = self.robot.fkine(self.q)
         self._check_joint_limits(current_time + step_size)
         return True
 

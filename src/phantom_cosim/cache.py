@@ -1,10 +1,12 @@
-"""Archives (.ssp, .fmu) unpacked once per content, into the user's cache.
+"""Archives (.ssp, .fmu) unpacked once per content, and files received as bytes (a
+worker's .ssp) stored once per content, in the user's cache.
 
-A folder is named by the SHA-256 of the archive, so an unchanged file is never unpacked
-twice and a changed one never reuses a stale folder. A folder is complete or absent: it is
-unpacked beside its final name and renamed into place. The cache keeps the MAX_ENTRIES most
-recently used folders; older ones go once nobody has used them for IDLE_BEFORE_REMOVAL.
-Set PHANTOM_COSIM_CACHE to put the cache elsewhere; deleting it is always safe.
+An entry is named by the SHA-256 of its content, so an unchanged file is never unpacked or
+written twice and a changed one never reuses a stale entry. An entry is complete or absent:
+it is made beside its final name and renamed into place. Each part of the cache keeps its
+MAX_ENTRIES most recently used entries; older ones go once nobody has used them for
+IDLE_BEFORE_REMOVAL. Set PHANTOM_COSIM_CACHE to put the cache elsewhere; deleting it is
+always safe.
 """
 
 from __future__ import annotations
@@ -66,6 +68,25 @@ def unpacked(archive) -> Path:
     return folder
 
 
+def stored(data: bytes, suffix: str) -> Path:
+    """A file in the cache holding ``data`` (written on first use)."""
+    path = cache_root() / "received" / f"{hashlib.sha256(data).hexdigest()}{suffix}"
+    if path.is_file():
+        os.utime(path)
+        return path
+    path.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, partial = tempfile.mkstemp(prefix=".received-", dir=path.parent)
+    try:
+        with os.fdopen(descriptor, "wb") as stream:
+            stream.write(data)
+        os.replace(partial, path)
+    finally:
+        if os.path.exists(partial):
+            os.unlink(partial)
+    _remove_least_recently_used(path.parent)
+    return path
+
+
 def _remove_least_recently_used(parent: Path) -> None:
     entries = []
     for entry in parent.iterdir():
@@ -77,4 +98,7 @@ def _remove_least_recently_used(parent: Path) -> None:
     now = time.time()
     for used, entry in entries[MAX_ENTRIES:]:
         if now - used > IDLE_BEFORE_REMOVAL:
-            shutil.rmtree(entry, ignore_errors=True)
+            if entry.is_dir():
+                shutil.rmtree(entry, ignore_errors=True)
+            else:
+                entry.unlink(missing_ok=True)

@@ -19,7 +19,7 @@ from typing import Callable
 import numpy as np
 
 from .exchange import Exchange, plan_transfers
-from .fmu_runtime import DeferredInterrupt, FmuInstance, check_status
+from .fmu_runtime import DeferredInterrupt, FmuInstance, InstancePool, check_status
 from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
@@ -244,11 +244,13 @@ class Execution:
     that value against its connection until ``release``; on a parameter it needs a tunable one.
     Failures raise SimulationError (a component failed, or a signal became non-finite) and
     SimulationInterrupted (Ctrl-C, between steps); the observers keep what came before.
+    With a ``pool``, the FMU instances come from it and go back to it, reset, when the
+    execution closes, instead of being instantiated and freed.
     """
 
     def __init__(self, system: System, values: dict[str, dict[str, object]], step: float | None = None,
                  start_time: float | None = None, real_time: float | None = None,
-                 timing: dict | None = None, owns_system: bool = False):
+                 timing: dict | None = None, owns_system: bool = False, pool: InstancePool | None = None):
         self.system = system
         self.values = values
         self.start_time = system.start_time if start_time is None else float(start_time)
@@ -257,6 +259,8 @@ class Execution:
         self.pacer = RealTimePacer(real_time) if real_time is not None else None
         self._timing = timing
         self._owns_system = owns_system
+        self._pool = pool
+        self._final_log: list[str] | None = None  # the log as it was when the execution closed
         # Column layout: time, then every output of every component, in SSD order.
         outputs = [(name, v) for name, c in system.components.items() for v in c.of_causality("output")]
         self.names = ["time"] + [f"{name}.{v.name}" for name, v in outputs]
@@ -294,6 +298,8 @@ class Execution:
 
     @property
     def log(self) -> list[str]:
+        if self._final_log is not None:
+            return self._final_log
         return [message for name in self.system.order if name in self.instances
                 for message in self.instances[name].log]
 
@@ -319,7 +325,8 @@ class Execution:
     def _instantiate(self) -> None:
         for name in self.system.order:
             self._current = name
-            self.instances[name] = FmuInstance(self.system.components[name])
+            component = self.system.components[name]
+            self.instances[name] = self._pool.take(component) if self._pool else FmuInstance(component)
             self.instances[name].initialize(self.start_time, self.values[name])
         transfers = plan_transfers(self.system, self._column_of)
         self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
@@ -477,9 +484,13 @@ class Execution:
             for observer in self.observers:
                 observer.finish(self, self.error)
         finally:
+            self._final_log = self.log
             for name in self.system.order:
                 if name in self.instances:
-                    self.instances[name].close()
+                    if self._pool is not None:
+                        self._pool.give(self.instances[name])
+                    else:
+                        self.instances[name].close()
             if self._owns_system:
                 self.system.close()
 

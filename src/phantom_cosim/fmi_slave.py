@@ -7,7 +7,8 @@ value references untouched. This module is bundled into every FMU, next to ``mod
 Every Real vector input and output lives in one float64 array, the value table (inputs
 first). In step mode the project's FMU binary reads and writes those elements in place,
 without calling Python (see :meth:`BlockSlave.fmi_value_table`); the block's attributes are
-views of that array, and assigning to one copies into it.
+views of that array, and assigning to one copies into it. Integer and Boolean outputs stay
+plain attributes, mirrored into an int array on every assignment, which the binary reads.
 """
 
 from __future__ import annotations
@@ -75,15 +76,21 @@ class BlockSlave(Fmi2Slave):
         # Set when an input or parameter changes: the outputs of a direct-feedthrough block
         # must be computed again (refresh_outputs) before they are read.
         self.outputs_stale = np.ones(1, dtype=np.uint8)
+        self.integers = np.zeros(0, dtype=np.intc)  # mirrors of the Integer and Boolean outputs
+        self._integer_vrs: dict[str, int] = {}       # mirrored name -> its vr
         self._views: dict[str, np.ndarray] = {}
+        self._mirrors: dict[str, int] = {}           # mirrored name -> position in integers
 
     def __setattr__(self, name, value):
         # A table vector keeps its storage: the FMU binary holds a pointer to it.
         views = self.__dict__.get("_views")
         if views is not None and name in views:
             views[name][...] = value
-        else:
-            object.__setattr__(self, name, value)
+            return
+        object.__setattr__(self, name, value)
+        mirrors = self.__dict__.get("_mirrors")
+        if mirrors is not None and name in mirrors:
+            self.integers[mirrors[name]] = value
 
     # -- modes ----------------------------------------------------------------------------
     # A master may read outputs in Initialization Mode (libcosim does, to start its
@@ -169,21 +176,31 @@ class BlockSlave(Fmi2Slave):
         self.reals = reals
         self.inputs = reals[:sum(len(values[n]) for n in order if self._table_vectors[n][0] == INPUT)]
 
+    def _mirror(self, name: str, variable) -> None:
+        """Keep an Integer or Boolean output in ``integers`` too (see __setattr__)."""
+        self._integer_vrs[name] = variable.value_reference
+        self._mirrors = {n: i for i, n in enumerate(self._integer_vrs)}
+        self.integers = np.array([int(getattr(self, n)) for n in self._integer_vrs], dtype=np.intc)
+
     def fmi_value_table(self):
         """What the project's FMU binary reads and writes in place in step mode:
-        ``(reals, get_slots, set_slots, outputs_stale, refresh)``. ``get_slots[vr]`` is the
-        position in ``reals`` of a table variable (-1 for any other), ``set_slots`` the same
-        for inputs only; ``refresh`` (None unless direct feedthrough) is called before a read
-        while ``outputs_stale[0]`` is set."""
+        ``(reals, get_slots, set_slots, outputs_stale, refresh, integers, integer_slots)``.
+        ``get_slots[vr]`` is the position in ``reals`` of a table variable (-1 for any other),
+        ``set_slots`` the same for inputs only; ``refresh`` (None unless direct feedthrough) is
+        called before a read while ``outputs_stale[0]`` is set; ``integer_slots[vr]`` is the
+        position in ``integers`` of a mirrored Integer or Boolean output."""
         get_slots = np.full(max(self.vars) + 1, -1, dtype=np.intc)
         set_slots = get_slots.copy()
+        integer_slots = get_slots.copy()
         for name, (causality, vrs) in self._table_vectors.items():
             slots = self._table_start[name] + np.arange(len(vrs))
             get_slots[vrs] = slots
             if causality == INPUT:
                 set_slots[vrs] = slots
+        for name, vr in self._integer_vrs.items():
+            integer_slots[vr] = self._mirrors[name]
         return (self.reals, get_slots, set_slots, self.outputs_stale,
-                self.refresh_outputs if self.direct_feedthrough else None)
+                self.refresh_outputs if self.direct_feedthrough else None, self.integers, integer_slots)
 
     def add_real_matrix(self, name: str, causality, description: str, unit: str | None = None,
                         minimum: float | None = None, maximum: float | None = None) -> None:
@@ -202,19 +219,21 @@ class BlockSlave(Fmi2Slave):
     def add_integer(self, name: str, causality, description: str,
                     minimum: int | None = None, maximum: int | None = None) -> None:
         variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
-        self._register(
-            Integer(name, causality=causality, description=description, variability=variability,
-                    getter=lambda: int(getattr(self, name)),
-                    setter=lambda value: setattr(self, name, int(value))),
-            None, minimum, maximum)
+        variable = Integer(name, causality=causality, description=description, variability=variability,
+                           getter=lambda: int(getattr(self, name)),
+                           setter=lambda value: setattr(self, name, int(value)))
+        self._register(variable, None, minimum, maximum)
+        if causality == OUTPUT:
+            self._mirror(name, variable)
 
     def add_boolean(self, name: str, causality, description: str) -> None:
         variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
-        self._register(
-            Boolean(name, causality=causality, description=description, variability=variability,
-                    getter=lambda: bool(getattr(self, name)),
-                    setter=lambda value: setattr(self, name, bool(value))),
-            None, None, None)
+        variable = Boolean(name, causality=causality, description=description, variability=variability,
+                           getter=lambda: bool(getattr(self, name)),
+                           setter=lambda value: setattr(self, name, bool(value)))
+        self._register(variable, None, None, None)
+        if causality == OUTPUT:
+            self._mirror(name, variable)
 
     def add_robot_parameters(self, names=tuple(ROBOT_PARAMETERS)) -> None:
         """Parameters for the named robot constants, with defaults and physical ranges."""

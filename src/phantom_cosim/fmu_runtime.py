@@ -223,6 +223,19 @@ class FmuInstance:
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
+    def reset(self) -> bool:
+        """Back to the instantiated state for another run (fmi2Terminate, fmi2Reset), with an
+        empty log; False if the instance failed before or refuses."""
+        if not self.instantiated or self.status >= FMI2_ERROR:
+            return False
+        try:
+            self.fmu.terminate()
+            self.fmu.reset()
+        except Exception:
+            return False
+        self.log.clear()
+        return True
+
     def set(self, variable: Variable, value) -> None:
         set_typed(self.fmu, variable.type, variable.value_reference, value)
 
@@ -244,3 +257,45 @@ class FmuInstance:
                     pass  # an FMU that refuses to terminate is freed anyway
             self.fmu.freeInstance()
             release_log(self._log_key)
+
+
+class InstancePool:
+    """FMU instances kept between the runs of one process and reset for the next (fmi2Reset).
+
+    A process that runs many cases of one .ssp (a sweep or tuning worker) instantiates each
+    FMU once: the binary, fmpy's function table and the slave's module are loaded once. An
+    instance is matched by its FMU's content, GUID and instance name.
+    """
+
+    KEPT = 2  # idle instances kept per FMU and instance name
+
+    def __init__(self):
+        self._idle: dict[tuple[str, str, str], list[FmuInstance]] = {}
+        self._lock = threading.Lock()
+
+    @staticmethod
+    def _key(component: Component) -> tuple[str, str, str]:
+        from .cache import file_digest
+
+        return file_digest(component.fmu_path), component.guid, component.name
+
+    def take(self, component: Component) -> FmuInstance:
+        """An idle instance of the component's FMU, or a new one."""
+        with self._lock:
+            idle = self._idle.get(self._key(component))
+            instance = idle.pop() if idle else None
+        if instance is None:
+            return FmuInstance(component)
+        instance.component = component
+        return instance
+
+    def give(self, instance: FmuInstance) -> None:
+        """Keep a finished instance for the next run, reset; free it if it failed or is not needed."""
+        key = self._key(instance.component)
+        with self._lock:
+            wanted = len(self._idle.get(key, ())) < self.KEPT
+        if wanted and instance.reset():
+            with self._lock:
+                self._idle.setdefault(key, []).append(instance)
+        else:
+            instance.close()

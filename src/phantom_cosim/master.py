@@ -10,13 +10,16 @@ stamps each result row with the time its values hold.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from .execution import CsvRecorder, Execution, MemoryRecorder, Observer, ProgressObserver, check_grid
 from .metrics import MetricsObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .system import System, load_system
+
+if TYPE_CHECKING:
+    from .fmu_runtime import InstancePool
 
 
 def simulate(ssp, stop_time: float | None = None, step: float | None = None,
@@ -55,13 +58,14 @@ def output_stride(output_interval: float | None, step: float) -> int:
 def run_system(system: System, values: dict[str, dict[str, object]], stop_time=None, step=None,
                start_time=None, progress=None, timing: dict | None = None, real_time: float | None = None,
                observers: tuple[Observer, ...] = (), output_interval: float | None = None, results_file=None,
-               keep_rows: bool = True) -> SimulationResult:
+               keep_rows: bool = True, pool: InstancePool | None = None) -> SimulationResult:
     """Run a loaded system with resolved parameter values (see :func:`simulate`).
 
     ``timing``, when given, accumulates the seconds spent in each FMU's doStep and in the
-    FMUs' get/set calls (for the benchmark); ``observers`` see every point as well.
+    FMUs' get/set calls (for the benchmark); ``observers`` see every point as well; ``pool``
+    lends the FMU instances and takes them back, reset, for the next run.
     """
-    execution = Execution(system, values, step, start_time, real_time, timing)
+    execution = Execution(system, values, step, start_time, real_time, timing, pool=pool)
     stop = system.stop_time if stop_time is None else float(stop_time)
     check_grid(execution.start_time, stop, execution.step_size)
     stride = output_stride(output_interval, execution.step_size)

@@ -8,16 +8,14 @@ where or in which order the cases ran. Sweeps and tuning are built on this.
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
-import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Iterable
 
+from .cache import stored
+from .fmu_runtime import InstancePool
 from .master import run_system
 from .metrics import compute_metrics
 from .parameters import ParameterValueError
@@ -42,6 +40,10 @@ def case_values(system, case: dict) -> dict[str, dict[str, object]]:
     return task_values(system, case, case.pop("waypoints", None), case.pop("speed", None))
 
 
+# The FMU instances of this process's runs, reset between them: a worker loads each FMU once.
+RUN_POOL = InstancePool()
+
+
 def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None = None) -> dict:
     """Simulate one case; returns its row (metrics, or the error that stopped it)."""
     row: dict = {}
@@ -49,7 +51,8 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
         with load_system(ssp) as system:
             values = case_values(system, case)
             # Without a stop time each case follows its own task (its speed and waypoints).
-            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time), step=step)
+            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time), step=step,
+                                pool=RUN_POOL)
         metrics = compute_metrics(result)
         row["status"] = "ok"
         row["error"] = ""
@@ -65,15 +68,8 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
 
 def run_case_from_bytes(ssp_bytes: bytes, case: dict, stop_time, step) -> dict:
     """:func:`run_case` on a worker that may not see the client's files: the .ssp travels as
-    bytes, into a temporary folder that is removed after the run."""
-    folder = tempfile.mkdtemp(prefix="phantom_cosim_worker_")
-    try:
-        path = os.path.join(folder, f"{hashlib.sha256(ssp_bytes).hexdigest()[:16]}.ssp")
-        with open(path, "wb") as stream:
-            stream.write(ssp_bytes)
-        return run_case(path, case, stop_time, step)
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
+    bytes, into the worker's cache, written once per content."""
+    return run_case(stored(ssp_bytes, ".ssp"), case, stop_time, step)
 
 
 METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]

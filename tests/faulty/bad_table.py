@@ -21,6 +21,7 @@ class BadTable(BlockSlave):
         return True
 
     def fmi_value_table(self):
-        reals, get_slots, set_slots, stale, refresh = super().fmi_value_table()
+        table = super().fmi_value_table()
+        reals, get_slots = table[0], table[1]
         get_slots[get_slots >= 0] += len(reals)
-        return reals, get_slots, set_slots, stale, refresh
+        return table

@@ -114,11 +114,13 @@ static const char *PHASE_NAMES[] = {"instantiated", "initialization mode", "step
                                     "failed"};
 
 /* The slave's value table, held from step mode on (BlockSlave.fmi_value_table). */
-enum { TABLE_REALS, TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_STALE, TABLE_BUFFERS };
+enum { TABLE_REALS, TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_STALE, TABLE_INTEGERS, TABLE_INTEGER_SLOTS,
+       TABLE_BUFFERS };
 
 typedef struct {
     int held;                       /* the buffers below are acquired */
-    Py_buffer views[TABLE_BUFFERS]; /* double reals[], int get_slots[], int set_slots[], uint8 stale */
+    /* double reals[], int get_slots[], int set_slots[], uint8 stale, int integers[], int integer_slots[] */
+    Py_buffer views[TABLE_BUFFERS];
     PyObject *refresh;              /* called before a read while *stale; NULL if never */
 } ValueTable;
 
@@ -550,13 +552,16 @@ static int acquire_table(Instance *c) {
     if (!PY(PyObject_HasAttrString)(c->slave, "fmi_value_table")) return 0;
     PyObject *table = call(c, "fmi_value_table", NULL);
     if (table == NULL) return -1;
-    static const char *formats[TABLE_BUFFERS] = {"d", "i", "i", "B"};
-    static const Py_ssize_t sizes[TABLE_BUFFERS] = {sizeof(double), sizeof(int), sizeof(int), 1};
-    const char *problem = PY(PyTuple_Size)(table) == TABLE_BUFFERS + 1 ? NULL : "it is not a 5-tuple";
+    /* The tuple: reals, get_slots, set_slots, stale, refresh, integers, integer_slots. */
+    static const int positions[TABLE_BUFFERS] = {0, 1, 2, 3, 5, 6};
+    static const char *formats[TABLE_BUFFERS] = {"d", "i", "i", "B", "i", "i"};
+    static const Py_ssize_t sizes[TABLE_BUFFERS] = {sizeof(double), sizeof(int), sizeof(int), 1, sizeof(int),
+                                                   sizeof(int)};
+    const char *problem = PY(PyTuple_Size)(table) == TABLE_BUFFERS + 1 ? NULL : "it is not a 7-tuple";
     int acquired = 0;
     for (; problem == NULL && acquired < TABLE_BUFFERS; ++acquired) {
         Py_buffer *view = &c->table.views[acquired];
-        if (PY(PyObject_GetBuffer)(PY(PyTuple_GetItem)(table, acquired), view,
+        if (PY(PyObject_GetBuffer)(PY(PyTuple_GetItem)(table, positions[acquired]), view,
                                    PyBUF_CONTIG | PyBUF_FORMAT) != 0) {
             PY(PyErr_Clear)();
             problem = "an item is not a writable contiguous array";
@@ -569,14 +574,16 @@ static int acquire_table(Instance *c) {
         }
     }
     if (problem == NULL && c->table.views[TABLE_STALE].len < 1) problem = "the stale flag is empty";
-    /* Every slot must lie inside reals[]: the table is then safe to index without checks. */
-    Py_ssize_t n_reals = c->table.views[TABLE_REALS].len / (Py_ssize_t)sizeof(double);
-    for (int k = TABLE_GET_SLOTS; problem == NULL && k <= TABLE_SET_SLOTS; ++k) {
-        const int *slot = c->table.views[k].buf;
-        for (Py_ssize_t i = 0; i < c->table.views[k].len / (Py_ssize_t)sizeof(int); ++i)
-            if (slot[i] < -1 || slot[i] >= n_reals) problem = "a slot lies outside the value array";
+    /* Every slot must lie inside its value array: the table is then safe to index without checks. */
+    static const int slot_arrays[3] = {TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_INTEGER_SLOTS};
+    for (int k = 0; problem == NULL && k < 3; ++k) {
+        int values = slot_arrays[k] == TABLE_INTEGER_SLOTS ? TABLE_INTEGERS : TABLE_REALS;
+        Py_ssize_t n_values = c->table.views[values].len / c->table.views[values].itemsize;
+        const int *slot = c->table.views[slot_arrays[k]].buf;
+        for (Py_ssize_t i = 0; i < c->table.views[slot_arrays[k]].len / (Py_ssize_t)sizeof(int); ++i)
+            if (slot[i] < -1 || slot[i] >= n_values) problem = "a slot lies outside the value array";
     }
-    PyObject *refresh = problem == NULL ? PY(PyTuple_GetItem)(table, TABLE_BUFFERS) : NULL;
+    PyObject *refresh = problem == NULL ? PY(PyTuple_GetItem)(table, 4) : NULL;
     if (problem != NULL) {
         for (int i = 0; i < acquired; ++i) PY(PyBuffer_Release)(&c->table.views[i]);
         memset(&c->table, 0, sizeof c->table);
@@ -977,17 +984,33 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
     return fmi2OK;
 }
 
-#define PYTHON_ONLY(Type, type_name, ctype)                                                         \
-    fmi2Status fmi2Get##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, ctype value[]) { \
-        return python_get_##type_name(c, vr, nvr, value);                                          \
-    }                                                                                              \
-    fmi2Status fmi2Set##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,          \
-                             const ctype value[]) {                                                \
-        return python_set_##type_name(c, vr, nvr, value);                                          \
+/* Integer and Boolean outputs are read from their mirrors (fmi2Boolean is an int too); every
+ * other Integer, Boolean or String access goes through Python. */
+#define MIRRORED(Type, type_name, ctype)                                                            \
+    fmi2Status fmi2Get##Type(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,    \
+                             ctype value[]) {                                                       \
+        Instance *c = component;                                                                    \
+        if (!through_table(c, TABLE_INTEGER_SLOTS, vr, nvr))                                        \
+            return python_get_##type_name(component, vr, nvr, value);                               \
+        const int *integers = c->table.views[TABLE_INTEGERS].buf;                                   \
+        const int *slot = c->table.views[TABLE_INTEGER_SLOTS].buf;                                  \
+        for (size_t i = 0; i < nvr; ++i) value[i] = integers[slot[vr[i]]];                          \
+        return fmi2OK;                                                                              \
+    }                                                                                               \
+    fmi2Status fmi2Set##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,           \
+                             const ctype value[]) {                                                 \
+        return python_set_##type_name(c, vr, nvr, value);                                           \
     }
-PYTHON_ONLY(Integer, integer, fmi2Integer)
-PYTHON_ONLY(Boolean, boolean, fmi2Boolean)
-PYTHON_ONLY(String, string, fmi2String)
+MIRRORED(Integer, integer, fmi2Integer)
+MIRRORED(Boolean, boolean, fmi2Boolean)
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    return python_get_string(c, vr, nvr, value);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    return python_set_string(c, vr, nvr, value);
+}
 
 /* FMU states are the slave's state objects (a dict), held as Python references. */
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *state) {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -65,6 +66,11 @@ class LinePath:
         self.durations = lengths / speed
         self.switch_times = np.concatenate([[0.0], np.cumsum(self.durations)])
         self.velocities = np.diff(points, axis=0) / self.durations[:, None]
+        # The same numbers as Python floats: sample() runs once per step, and numpy's per-call
+        # overhead on 3-vectors costs more than the arithmetic (the results are the same bits).
+        self._switch_list = self.switch_times.tolist()
+        self._waypoint_rows = self.waypoints.tolist()
+        self._velocity_rows = self.velocities.tolist()
 
     @property
     def n_segments(self) -> int:
@@ -72,24 +78,28 @@ class LinePath:
 
     @property
     def end_time(self) -> float:
-        return float(self.switch_times[-1])
+        return self._switch_list[-1]
 
     def snapped(self, t: float) -> float:
         """t, or the switch time (or end time) within SWITCH_TIME_TOLERANCE of it."""
-        i = int(np.searchsorted(self.switch_times, t))
+        switches = self._switch_list
+        i = bisect.bisect_left(switches, t)
         tolerance = SWITCH_TIME_TOLERANCE * max(1.0, abs(t))
         for j in (i - 1, i):
-            if 0 <= j < len(self.switch_times) and abs(t - self.switch_times[j]) <= tolerance:
-                return float(self.switch_times[j])
+            if 0 <= j < len(switches) and abs(t - switches[j]) <= tolerance:
+                return switches[j]
         return t
 
     def sample(self, t: float) -> TrajectorySample:
         """Reference position and velocity at time t (s)."""
         t = self.snapped(t)
-        if self.n_segments == 0 or t >= self.end_time:
+        if self.n_segments == 0 or t >= self._switch_list[-1]:
             return TrajectorySample(self.waypoints[-1].copy(), np.zeros(3), self.n_segments, True)
         if t < 0.0:
             return TrajectorySample(self.waypoints[0].copy(), np.zeros(3), 1, False)
-        i = int(np.searchsorted(self.switch_times, t, side="right")) - 1
-        p = self.waypoints[i] + self.velocities[i] * (t - self.switch_times[i])
-        return TrajectorySample(p, self.velocities[i].copy(), i + 1, False)
+        i = bisect.bisect_right(self._switch_list, t) - 1
+        elapsed = t - self._switch_list[i]
+        start, velocity = self._waypoint_rows[i], self._velocity_rows[i]
+        p = np.array([start[0] + velocity[0] * elapsed, start[1] + velocity[1] * elapsed,
+                      start[2] + velocity[2] * elapsed])
+        return TrajectorySample(p, np.array(velocity), i + 1, False)

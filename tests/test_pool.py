@@ -1,0 +1,53 @@
+"""Instances reused between runs (fmi2Reset) give the runs that fresh instances give."""
+
+import numpy as np
+
+from phantom_cosim.execution import Execution
+from phantom_cosim.fmu_runtime import InstancePool
+from phantom_cosim.master import run_system, simulate
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.results import SimulationError
+from phantom_cosim.system import load_system
+
+STOP = 0.6
+
+
+def test_a_pooled_run_is_bit_identical_to_a_fresh_one_and_reuses_the_instances(ssp):
+    # A tiny torque limit makes the plant log a warning: the log must survive the reset too.
+    changed = {"controller.Kp[1]": 150.0, "plant.tau_max[2]": 1e-3}
+    fresh = simulate(ssp, stop_time=STOP, parameters=changed)
+    pool = InstancePool()
+    with load_system(ssp) as system:
+        first = Execution(system, resolve_parameters(system), pool=pool)
+        first.initialize()
+        first.simulate_until(0.3)
+        first.close()
+        values = resolve_parameters(system, changed)
+        second = Execution(system, values, pool=pool)
+        second.initialize()
+        assert all(second.instances[n] is first.instances[n] for n in system.order)
+        second.close()
+        pooled = run_system(system, values, stop_time=STOP, pool=pool)
+    assert np.array_equal(pooled.data, fresh.data)
+    assert pooled.log == fresh.log and any("exceeds the actuator limit" in m for m in fresh.log)
+
+
+def test_an_instance_that_failed_is_not_reused_and_the_next_run_is_unaffected(ssp):
+    pool = InstancePool()
+    with load_system(ssp) as system:
+        refused = resolve_parameters(system, {"plant.max_substep": 1e-3})
+        refused["plant"]["tau_max[1]"] = -1.0  # refused by the plant when it leaves initialization mode
+        execution = Execution(system, refused, pool=pool)
+        try:
+            execution.initialize()
+            raise AssertionError("the plant accepted tau_max[1] = -1")
+        except SimulationError as error:
+            assert "tau_max[1]" in str(error)
+        failed = execution.instances["plant"]
+        execution.close()
+        after = run_system(system, resolve_parameters(system), stop_time=STOP, pool=pool)
+        reused = Execution(system, resolve_parameters(system), pool=pool)
+        reused.initialize()
+        assert reused.instances["plant"] is not failed
+        reused.close()
+    assert np.array_equal(after.data, simulate(ssp, stop_time=STOP).data)
