@@ -5,25 +5,36 @@
 Runs the default task (2 s at a 1 ms communication step) with (1) this project's master,
 (2) fmpy's simulate_ssp, (3) libcosimpy, (4) the in-process loop without FMUs; prints wall
 time, real-time factor, median and 99th-percentile macro-step cost and the ratios; then the
-master's step broken down by FMU call, how the cost grows with duration and step, and the
-plant's doStep cost against its accuracy for each sub-step setting. Medians of the repeats.
+whole call from the .ssp file (simulate() against simulate_ssp, in this process and each in
+a fresh interpreter), the cost of single FMI calls through pythonfmu's binary and the
+project's, the master's step broken down by FMU call, how the cost grows with duration and
+step, and the plant's doStep cost against its accuracy for each sub-step setting. Medians of
+the repeats.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from datetime import date
+from pathlib import Path
 
 import numpy as np
+# Imported before any FMU runs here: a slave's import of pythonfmu would otherwise bring in the
+# copy bundled in the FMU, which has no binaries to build FMUs with.
+from pythonfmu import FmuBuilder
 
 from accuracy import plant_settings
-from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.build import BLOCKS, DEFAULT_BUILD_DIR, build_all, stage_package
 from phantom_cosim import interop
 from phantom_cosim.interop import fmpy_parameter_set
-from phantom_cosim.master import run_system
+from phantom_cosim.master import run_system, simulate
 from phantom_cosim.parameters import resolve_parameters
 from phantom_cosim.system import load_system
 from phantom_cosim.reference import LoopSetup, simulate_in_process
@@ -89,6 +100,71 @@ RUNNERS = {"project master": run_master, "fmpy simulate_ssp": run_fmpy, "libcosi
            "in-process loop": run_in_process}
 
 
+# Each whole call in a fresh interpreter: its start, its imports, reading the .ssp, every
+# instantiation and the run. Both read the FMUs unpacked before (fmpy unpacks them each time).
+FRESH_PROJECT = "from phantom_cosim.master import simulate; import sys; simulate(sys.argv[1], stop_time=2.0)"
+FRESH_FMPY = """
+import json, sys
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import Parameter, ParameterSet
+values = json.loads(sys.argv[2])
+parameters = ParameterSet(name="p", parameters=[Parameter(name=k, value=v) for k, v in values.items()])
+simulate_ssp(sys.argv[1], start_time=0.0, stop_time=2.0, step_size=1e-3, parameter_set=parameters)
+"""
+
+
+def whole_calls(system, values, repeats: int) -> None:
+    """simulate() against fmpy's simulate_ssp from the .ssp file, set-up included."""
+    import fmpy.ssp.simulation as fmpy_ssp
+
+    path = str(system.ssp_path)
+    flat = {f"{c}.{n}": v for c, assigned in values.items() for n, v in assigned.items()}
+    walls = {"in this process": ([], []), "fresh interpreter": ([], [])}
+    for _ in range(repeats):
+        begin = time.perf_counter()
+        simulate(path, stop_time=STOP)
+        middle = time.perf_counter()
+        fmpy_ssp.simulate_ssp(path, start_time=system.start_time, stop_time=STOP, step_size=STEP,
+                              parameter_set=fmpy_parameter_set(values))
+        walls["in this process"][0].append(middle - begin)
+        walls["in this process"][1].append(time.perf_counter() - middle)
+        for code, args, column in ((FRESH_PROJECT, [path], 0), (FRESH_FMPY, [path, json.dumps(flat)], 1)):
+            begin = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code, *args], check=True)
+            walls["fresh interpreter"][column].append(time.perf_counter() - begin)
+    print(f"\nwhole call from the .ssp file, {STOP:g} s task, set-up included (medians of {repeats}):")
+    print("| where | simulate() (s) | fmpy simulate_ssp (s) | fmpy / simulate() |")
+    print("|---|---|---|---|")
+    for where, (ours, theirs) in walls.items():
+        mine, fmpy_wall = statistics.median(ours), statistics.median(theirs)
+        print(f"| {where} | {mine:.3f} | {fmpy_wall:.3f} | {fmpy_wall / mine:.2f} |")
+
+
+def fmi_call_floor() -> None:
+    """Single FMI calls into the LinePlanner through pythonfmu's binary and the project's."""
+    block = next(b for b in BLOCKS if b.component == "planner")
+    with tempfile.TemporaryDirectory() as work:
+        stage = Path(work) / "stage"
+        stage.mkdir()
+        pythonfmu_fmu = FmuBuilder.build_FMU(block.script, dest=Path(work) / block.fmu_name,
+                                             project_files=[stage_package(stage)], needsExecutionTool=False)
+        completed = subprocess.run([sys.executable, str(Path(__file__).with_name("fmi_floor.py")),
+                                    str(pythonfmu_fmu), str(DEFAULT_BUILD_DIR / "fmus" / block.fmu_name)],
+                                   capture_output=True, text=True)
+    if completed.returncode != 0:
+        raise RuntimeError(f"fmi_floor.py failed:\n{completed.stderr[-3000:]}")
+    report = json.loads(completed.stdout.strip().splitlines()[-1])
+    loop = report.pop("loop")
+    ours, theirs = report["project binary"], report["pythonfmu binary"]
+    print(f"\none FMI call from Python through ctypes, LinePlanner in step mode (us; the Python loop "
+          f"around each call, {loop:.2f} us, subtracted):")
+    print("| call | pythonfmu binary | project binary | pythonfmu / project |")
+    print("|---|---|---|---|")
+    for call in theirs:
+        a, b = theirs[call] - loop, ours[call] - loop
+        print(f"| {call} | {a:.2f} | {b:.2f} | {a / b:.1f} |")
+
+
 def summarize(clocks):
     walls = [c.stamps[-1] - c.stamps[0] for c in clocks]
     costs = np.concatenate([c.costs() for c in clocks])
@@ -117,6 +193,10 @@ def main():
         for name, (wall, median, p99) in stats.items():
             print(f"| {name} | {wall:.3f} | {STOP / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "
                   f"| {wall / fmpy_wall:.2f} | {wall / loop_wall:.2f} |")
+        master_median, loop_median = stats["project master"][1], stats["in-process loop"][1]
+        print(f"step median, project master / in-process loop: {master_median / loop_median:.2f}")
+        whole_calls(system, values, args.repeats)
+        fmi_call_floor()
 
         timings, steps = [], int(STOP / STEP)
         for _ in range(args.repeats):
