@@ -1,10 +1,13 @@
-"""Sweep speed-up with 1 and 2 Dask worker processes, measured side by side in one run.
+"""Sweep speed with 1 and 2 Dask worker processes, and what reusing the FMU instances saves,
+measured side by side in one run.
 
     python benchmarks/bench_sweep.py [--runs 16] [--repeats 3]
 
 The same cases (a grid over controller.Kp[3] and plant.ma, the default task to 2.5 s) run
 serially in this process, on a LocalCluster of 1 worker and of 2 workers; cluster start-up is
-timed separately. Medians of the repeats.
+timed separately. Then the same runs in this process with the FMU instances kept between runs
+and reset (what every run does now) against instantiating and freeing them for every run.
+Medians of the repeats.
 """
 
 from __future__ import annotations
@@ -17,8 +20,33 @@ import time
 from pathlib import Path
 
 from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
-from phantom_cosim.runs import Executor
+from phantom_cosim.fmu_runtime import InstancePool
+from phantom_cosim.master import run_system
+from phantom_cosim.runs import Executor, case_values
 from phantom_cosim.sweep import make_cases, parse_variation, run_sweep
+from phantom_cosim.system import load_system
+
+STOP = 2.5
+
+
+def pool_against_fresh(ssp: Path, cases: list[dict], repeats: int) -> None:
+    """Seconds per run with instances reset between runs and with new instances per run."""
+    pool = InstancePool()
+    walls = {"instances kept and reset (fmi2Reset)": [], "instantiated and freed per run": []}
+    with load_system(ssp) as system:
+        values = [case_values(system, case) for case in cases]
+        run_system(system, values[0], stop_time=STOP, pool=pool)  # fills the pool
+        for _ in range(repeats):
+            for label, lender in zip(walls, (pool, None)):
+                begin = time.perf_counter()
+                for assigned in values:
+                    run_system(system, assigned, stop_time=STOP, pool=lender)
+                walls[label].append((time.perf_counter() - begin) / len(values))
+    print(f"\n{len(cases)} runs in this process, seconds per run:")
+    print("| instances | s per run |")
+    print("|---|---|")
+    for label, values in walls.items():
+        print(f"| {label} | {statistics.median(values):.4f} |")
 
 
 def main():
@@ -30,7 +58,7 @@ def main():
     per_axis = max(1, args.runs // 2)
     cases = make_cases(ssp, [parse_variation(f"controller.Kp[3]=20:80:{per_axis}"),
                              parse_variation("plant.ma=+-20%:2")])
-    print(f"{len(cases)} runs of 2.5 s at h = 1 ms; {os.cpu_count()} cores; {args.repeats} repeats, medians")
+    print(f"{len(cases)} runs of {STOP:g} s at h = 1 ms; {os.cpu_count()} cores; {args.repeats} repeats, medians")
     walls = {"serial (this process)": [], "1 worker": [], "2 workers": []}
     startup = {"1 worker": [], "2 workers": []}
     for _ in range(args.repeats):
@@ -41,15 +69,16 @@ def main():
                 if workers:
                     startup[label].append(ready - begin)
                 with tempfile.TemporaryDirectory() as out:
-                    run_sweep(ssp, cases, Path(out), executor, stop_time=2.5)
+                    run_sweep(ssp, cases, Path(out), executor, stop_time=STOP)
                 walls[label].append(time.perf_counter() - ready)
     base = statistics.median(walls["1 worker"])
-    print("| executor | sweep wall (s) | cluster start (s) | speed-up vs 1 worker |")
-    print("|---|---|---|---|")
+    print("| executor | sweep wall (s) | runs per second | cluster start (s) | speed-up vs 1 worker |")
+    print("|---|---|---|---|---|")
     for label, values in walls.items():
         wall = statistics.median(values)
         start = f"{statistics.median(startup[label]):.2f}" if label in startup else "-"
-        print(f"| {label} | {wall:.2f} | {start} | {base / wall:.2f} |")
+        print(f"| {label} | {wall:.2f} | {len(cases) / wall:.1f} | {start} | {base / wall:.2f} |")
+    pool_against_fresh(ssp, cases, args.repeats)
 
 
 if __name__ == "__main__":
