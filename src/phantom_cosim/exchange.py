@@ -88,19 +88,20 @@ class _Write:
         self.transformed = bool(np.any(self.scale != 1.0) or np.any(self.shift != 0.0))
         self.tables = [(position, t[5]) for position, t in enumerate(transfers) if t[5] is not None]
         self.held: dict[int, float] = {}  # position -> value overriding the connection
-        # (vr pointer, count, value pointer, source values, first position) per direct call
+        # (vr pointer, count, value pointer, source values, first position, first column) per
+        # direct call
         self.direct = []
         if self.real and not self.transformed:
             for first, length in _runs(list(self.columns)):
                 column = int(self.columns[first])
                 self.direct.append((ctypes.byref(self.vrs, 4 * first), ctypes.c_size_t(length),
                                     ctypes.c_void_p(signals.ctypes.data + 8 * column),
-                                    signals[column:column + length], first))
+                                    signals[column:column + length], first, column))
 
     def send(self) -> None:
         """Set the inputs from their sources' columns, transformed, with the held overrides."""
         if self.direct and not self.held:
-            for vrs, n, values, source, first in self.direct:
+            for vrs, n, values, source, first, _ in self.direct:
                 if not math.isfinite(sum(source.tolist())):
                     self._refuse_non_finite(source, first)
                 check_status(self.function_name, self.function(self.component, vrs, n, values))
@@ -121,11 +122,14 @@ class _Write:
             self._refuse_non_finite(view, 0)
         check_status(self.function_name, self.function(self.component, self.vrs, self.n, self.buffer))
 
+    def non_finite_error(self, position: int, value: float) -> NonFiniteSignalError:
+        return NonFiniteSignalError(f"signal {self.labels[position]} = {value!r} is not finite")
+
     def _refuse_non_finite(self, values: np.ndarray, first: int):
         bad = np.flatnonzero(~np.isfinite(values))
         if len(bad):
             i = int(bad[0])
-            raise NonFiniteSignalError(f"signal {self.labels[first + i]} = {float(values[i])!r} is not finite")
+            raise self.non_finite_error(first + i, float(values[i]))
 
 
 class Exchange:

@@ -24,6 +24,7 @@ from .outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult
+from .step_plan import StepPlan
 from .system import MIN_STEP, System, load_system
 
 # A point within this fraction of a step of the grid is on it (as the stop time may be).
@@ -271,6 +272,7 @@ class Execution:
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
         self._exchange_plan: list[tuple[str, Callable[[], None]]] = []  # (component, call) per point
+        self.step_plan: StepPlan | None = None  # the same calls made natively, when they can be
         self._grid_index = 0
         self._time = self.start_time
         self._current = "?"  # the component being called, for error messages
@@ -333,6 +335,7 @@ class Execution:
                                    self._timing) for name in self.system.order]
         self._exchange_plan = ([(e.name, action) for e in self.exchanges for action in e.actions("early")]
                                + [(e.name, action) for e in self.exchanges for action in e.actions("late")])
+        self.step_plan = StepPlan.of(self._exchange_plan, self.exchanges, self.signals)
         self._exchange_and_record()
 
     def step(self, n: int = 1) -> None:
@@ -365,17 +368,29 @@ class Execution:
         if self.pacer is not None:
             self.pacer.wait_until(t)
         h = next_time - t
-        for exchange in self.exchanges:
-            self._current = exchange.name
-            check_status("fmi2DoStep", exchange.do_step(exchange.component, t, h, 1))
+        if self.step_plan is not None:
+            failure = self.step_plan.step(t, h)
+            if failure is not None:
+                self._current, error = failure
+                raise error
+        else:
+            for exchange in self.exchanges:
+                self._current = exchange.name
+                check_status("fmi2DoStep", exchange.do_step(exchange.component, t, h, 1))
         self._time = next_time
         if on_grid:
             self._grid_index += 1
         self._exchange_and_record()
 
     def _exchange_and_record(self) -> None:
-        for self._current, action in self._exchange_plan:
-            action()
+        if self.step_plan is not None and not self._held:
+            failure = self.step_plan.exchange()
+            if failure is not None:
+                self._current, error = failure
+                raise error
+        else:
+            for self._current, action in self._exchange_plan:
+                action()
         signals = self.signals
         for observer in self.observers:
             observer.record(self._time, signals)

@@ -61,22 +61,27 @@ def python_location_text() -> str:
     return "\n".join(lines) + "\n"
 
 
-def compile_binary(module: str, class_name: str, guid: str, target: Path) -> Path:
-    """Compile the binary for one FMU (its slave module, class and GUID) into ``target``."""
+def compile_library(source: Path, target: Path, flags: list[str], libraries: list[str], what: str) -> Path:
+    """Compile one C file into the shared library ``target`` with $CC (default gcc)."""
     compiler = shlex.split(os.environ.get("CC", "gcc"))
     if shutil.which(compiler[0]) is None:
-        raise CompilerError(f"no C compiler '{compiler[0]}' to build the FMU binary (set CC or install gcc)")
+        raise CompilerError(f"no C compiler '{compiler[0]}' to build {what} (set CC or install gcc)")
+    command = [*compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Wno-format-truncation",
+               "-fvisibility=hidden", *flags, "-o", str(target), str(source), *libraries]
+    completed = subprocess.run(command, capture_output=True, text=True)
+    if completed.returncode != 0:
+        raise CompilerError(f"compiling {what} failed:\n{shlex.join(command)}\n{completed.stderr}")
+    return target
+
+
+def compile_binary(module: str, class_name: str, guid: str, target: Path) -> Path:
+    """Compile the binary for one FMU (its slave module, class and GUID) into ``target``."""
     include = Path(sysconfig.get_paths()["include"])
     if not (include / "Python.h").is_file():
         raise CompilerError(f"Python.h not found in {include}: install this Python's development headers")
-    command = [*compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Wno-format-truncation",
-               "-fvisibility=hidden", f"-I{include}", f"-I{fmi2_headers()}",
-               f'-DSLAVE_MODULE="{module}"', f'-DSLAVE_CLASS="{class_name}"', f'-DFMU_GUID="{guid}"',
-               "-o", str(target), str(SOURCE), "-Wl,--no-undefined", "-ldl", "-lpthread"]
-    completed = subprocess.run(command, capture_output=True, text=True)
-    if completed.returncode != 0:
-        raise CompilerError(f"compiling the {class_name} binary failed:\n{shlex.join(command)}\n{completed.stderr}")
-    return target
+    return compile_library(SOURCE, target, [f"-I{include}", f"-I{fmi2_headers()}", f'-DSLAVE_MODULE="{module}"',
+                                            f'-DSLAVE_CLASS="{class_name}"', f'-DFMU_GUID="{guid}"'],
+                           ["-Wl,--no-undefined", "-ldl", "-lpthread"], f"the {class_name} binary")
 
 
 def install_binary(fmu_path: Path, module: str, class_name: str, guid: str) -> None:

@@ -1,0 +1,156 @@
+"""The master's per-step FMI calls made by one native call each (``binary/step_plan.c``).
+
+When every transfer of the exchange is a plain copy (no transformation, mapping or held
+override, outputs with consecutive columns, untimed calls), the exchange at a communication
+point and the doSteps to the next are one call into C each instead of about a dozen ctypes
+calls with Python around them. The calls, their order, their arguments and the errors are
+those of the Python exchange, which runs whenever the plan cannot (and is what it is built
+from). The library is compiled on first use into the cache with the C compiler the FMU build
+uses; without a compiler the Python exchange runs.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+from fmpy.fmi1 import FMICallException
+
+from .cache import cache_root
+
+SOURCE = Path(__file__).with_name("binary") / "step_plan.c"
+READ_REAL, READ_INTEGER, WRITE_REAL = 0, 1, 2
+
+
+class _Action(ctypes.Structure):
+    _fields_ = [("op", ctypes.c_int), ("function", ctypes.c_void_p), ("component", ctypes.c_void_p),
+                ("vrs", ctypes.c_void_p), ("n", ctypes.c_size_t), ("column", ctypes.c_size_t),
+                ("integers", ctypes.c_void_p)]
+
+
+_library: ctypes.CDLL | None = None
+_unavailable: str | None = None  # why the library cannot be had in this process
+
+
+def library() -> ctypes.CDLL | None:
+    """The compiled step plan (compiled into the cache once per source), or None without a
+    C compiler (``unavailable()`` says why)."""
+    global _library, _unavailable
+    if _library is None and _unavailable is None:
+        from .fmu_binary import CompilerError, compile_library
+
+        source = SOURCE.read_bytes()
+        target = cache_root() / "compiled" / f"step_plan-{hashlib.sha256(source).hexdigest()[:16]}.so"
+        try:
+            if not target.is_file():
+                target.parent.mkdir(parents=True, exist_ok=True)
+                descriptor, partial = tempfile.mkstemp(prefix=".step_plan-", suffix=".so", dir=target.parent)
+                os.close(descriptor)
+                try:
+                    compile_library(SOURCE, Path(partial), [], ["-lm"], "the master's step plan")
+                    os.replace(partial, target)
+                finally:
+                    if os.path.exists(partial):
+                        os.unlink(partial)
+            loaded = ctypes.CDLL(str(target))
+        except (CompilerError, OSError) as error:
+            _unavailable = str(error)
+            return None
+        loaded.phantom_run_actions.argtypes = [ctypes.POINTER(_Action), ctypes.c_int, ctypes.c_void_p,
+                                               ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_int)]
+        loaded.phantom_do_steps.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_double,
+                                            ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
+        _library = loaded
+    return _library
+
+
+def unavailable() -> str | None:
+    return _unavailable
+
+
+def _address(function) -> int | None:
+    """The C address of a raw ctypes FMI function; None for a Python wrapper (a timed call)."""
+    if not isinstance(function, ctypes._CFuncPtr):
+        return None
+    return ctypes.cast(function, ctypes.c_void_p).value
+
+
+class StepPlan:
+    """The exchange and the doSteps of an execution as two native calls. The buffers and
+    functions the actions point to belong to the exchanges, which live as long as the plan."""
+
+    def __init__(self, native, actions: list[tuple], owners: list[tuple], steps: list[tuple], signals):
+        self._run_actions, self._do_steps = native.phantom_run_actions, native.phantom_do_steps
+        self._actions = (_Action * len(actions))(*[_Action(*a) for a in actions])
+        self._count = len(actions)
+        self._owners = owners  # (component, FMI function name, write or None) per action
+        self._signals = ctypes.c_void_p(signals.ctypes.data)
+        self._signal_values = signals
+        self._step_names = [name for name, _, _ in steps]
+        self._step_functions = (ctypes.c_void_p * len(steps))(*[address for _, address, _ in steps])
+        self._step_components = (ctypes.c_void_p * len(steps))(*[component for _, _, component in steps])
+        self._status, self._position = ctypes.c_int(), ctypes.c_int()
+
+    @classmethod
+    def of(cls, exchange_plan, exchanges, signals) -> StepPlan | None:
+        """The plan of these exchanges, or None when any call cannot be made natively."""
+        native = library()
+        if native is None:
+            return None
+        actions, owners = [], []
+        for name, action in exchange_plan:
+            target = action.__self__
+            if action.__name__ == "send":
+                address = _address(target.function)
+                if address is None or not target.direct:
+                    return None
+                base = ctypes.addressof(target.vrs)
+                for _, n, _, _, first, column in target.direct:
+                    actions.append((WRITE_REAL, address, target.component.value, base + 4 * first, n.value, column,
+                                    None))
+                    owners.append((name, target.function_name, target, first))
+            else:
+                for function_name, function, vrs, n, destination, view, columns in target.reads:
+                    address = _address(function)
+                    if address is None:
+                        return None
+                    if view is None:  # Real outputs straight into the signal vector
+                        column = (destination.value - signals.ctypes.data) // 8
+                        actions.append((READ_REAL, address, target.component.value, ctypes.addressof(vrs),
+                                        n.value, column, None))
+                    elif isinstance(columns, slice) and function_name != "fmi2GetReal":
+                        actions.append((READ_INTEGER, address, target.component.value, ctypes.addressof(vrs),
+                                        n.value, columns.start, ctypes.addressof(destination)))
+                    else:
+                        return None
+                    owners.append((name, function_name, None, 0))
+        steps = []
+        for exchange in exchanges:
+            address = _address(exchange.do_step)
+            if address is None:
+                return None
+            steps.append((exchange.name, address, exchange.component.value))
+        return cls(native, actions, owners, steps, signals)
+
+    def exchange(self) -> tuple[str, Exception] | None:
+        """The exchange at the current point; (component, error) if a call failed."""
+        failed = self._run_actions(self._actions, self._count, self._signals, ctypes.byref(self._status),
+                                   ctypes.byref(self._position))
+        if failed < 0:
+            return None
+        name, function_name, write, first = self._owners[failed]
+        if self._status.value < 0:
+            column = self._actions[failed].column + self._position.value
+            return name, write.non_finite_error(first + self._position.value, float(self._signal_values[column]))
+        return name, FMICallException(function_name, self._status.value)
+
+    def step(self, t: float, h: float) -> tuple[str, Exception] | None:
+        """The doSteps from t over h; (component, error) if one failed."""
+        failed = self._do_steps(self._step_functions, self._step_components, len(self._step_names), t, h,
+                                ctypes.byref(self._status))
+        if failed < 0:
+            return None
+        return self._step_names[failed], FMICallException("fmi2DoStep", self._status.value)

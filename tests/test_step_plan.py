@@ -1,0 +1,60 @@
+"""The per-step FMI calls made natively (step_plan.c) against the same calls made from Python."""
+
+import numpy as np
+
+from phantom_cosim import step_plan
+from phantom_cosim.execution import Execution, MemoryRecorder
+from phantom_cosim.parameters import resolve_parameters
+from phantom_cosim.system import load_system
+
+STOP = 0.8
+
+
+def run(ssp, native: bool, changes=None, timing=None):
+    with load_system(ssp) as system:
+        execution = Execution(system, resolve_parameters(system, changes), timing=timing)
+        recorder = execution.add_observer(MemoryRecorder())
+        with execution:
+            execution.initialize()
+            if not native:
+                execution.step_plan = None
+            plan = execution.step_plan
+            execution.simulate_until(STOP)
+        return recorder.result().data, plan
+
+
+def test_the_default_loop_runs_natively_and_gives_the_bits_of_the_python_exchange(ssp):
+    native, plan = run(ssp, native=True, changes={"controller.gravity_compensation": True})
+    python, _ = run(ssp, native=False, changes={"controller.gravity_compensation": True})
+    assert plan is not None, step_plan.unavailable()
+    assert np.array_equal(native, python)
+
+
+def test_timed_calls_go_through_python(ssp):
+    timing = {}
+    _, plan = run(ssp, native=True, timing=timing)
+    assert plan is None and timing["plant doStep"] > 0
+
+
+def test_an_override_runs_through_python_and_the_plan_resumes_after_release(ssp):
+    with Execution.from_ssp(ssp) as execution:
+        execution.initialize()
+        execution.simulate_until(0.1)
+        execution.set("plant.tau[2]", 0.0)
+        execution.simulate_until(0.15)
+        held = execution.get("plant.tau[2]")
+        execution.release("plant.tau[2]")
+        execution.simulate_until(0.2)
+        released = execution.get("plant.tau[2]")
+        controller_tau = execution.get("controller.tau[2]")
+    assert held == 0.0 and released == controller_tau != 0.0
+
+
+def test_without_a_compiler_the_python_exchange_runs(ssp, tmp_path, monkeypatch):
+    monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "empty-cache"))
+    monkeypatch.setenv("CC", "no-such-compiler")
+    monkeypatch.setattr(step_plan, "_library", None)
+    monkeypatch.setattr(step_plan, "_unavailable", None)
+    data, plan = run(ssp, native=True)
+    assert plan is None and "no C compiler 'no-such-compiler'" in step_plan.unavailable()
+    assert np.array_equal(data, run(ssp, native=False)[0])
