@@ -76,7 +76,7 @@ class MetricsAccumulator:
             self.completion = float(time[last + 1]) if last + 1 < len(block) else None
         elif self.completion is None:
             self.completion = float(time[0])
-        margins = np.array([self.limits.margin(qi) for qi in block[:, self._q]])
+        margins = self.limits.margin(block[:, self._q])
         worst = int(np.argmin(margins))
         if margins[worst] < self._margin_min:
             self._margin_min, self._margin_min_time = float(margins[worst]), float(time[worst])

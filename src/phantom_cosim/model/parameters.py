@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 # name -> (default, unit, description); lengths l5/l6 are signed offsets, the others positive.
 ROBOT_PARAMETERS: dict[str, tuple[float, str, str]] = {
     "l1": (0.215, "m", "upper arm length"),
@@ -131,12 +133,12 @@ class JointLimits:
                     f"[{self.q3_minus_q2_min:g}, {self.q3_minus_q2_max:g}] rad")
         return None
 
-    def margin(self, q) -> float:
-        """Smallest distance (rad) of q to any limit; negative when a limit is exceeded."""
-        coupling = q[2] - q[1]
-        return min(
-            min(q[i] - self.q_min[i] for i in range(3)),
-            min(self.q_max[i] - q[i] for i in range(3)),
-            coupling - self.q3_minus_q2_min,
-            self.q3_minus_q2_max - coupling,
-        )
+    def margin(self, q):
+        """Smallest distance (rad) of q to any limit, negative when a limit is exceeded; q is one
+        configuration (3,) or k of them (k, 3), giving a float or k of them."""
+        q = np.asarray(q, dtype=float)
+        coupling = q[..., 2] - q[..., 1]
+        distances = np.stack([q[..., i] - self.q_min[i] for i in range(3)]
+                             + [self.q_max[i] - q[..., i] for i in range(3)]
+                             + [coupling - self.q3_minus_q2_min, self.q3_minus_q2_max - coupling], axis=-1)
+        return distances.min(axis=-1)
