@@ -106,7 +106,7 @@ class PhantomPlant(BlockSlave):
         return True
 
     def _check_joint_limits(self, time):
-        violation = self.limits.violation(self.q)
+        violation = self.limits.violation(self.q.tolist())
         if violation is not None and not self.outside_joint_limits:
             self.warn(f"at t = {time:.6g} s the arm leaves its joint limits: {violation}")
         self.outside_joint_limits = violation is not None

@@ -35,7 +35,7 @@ def _columns(q):
     """(q1, q2, q3) as floats for one configuration, as arrays over k; and whether it was one."""
     q = np.asarray(q, dtype=float)
     if q.shape == (3,):
-        return (float(q[0]), float(q[1]), float(q[2])), True
+        return tuple(q.tolist()), True
     if q.ndim != 2 or q.shape[1] != 3:
         raise ValueError(f"expected shape (3,) or (k, 3), got {q.shape}")
     return (q[:, 0], q[:, 1], q[:, 2]), False
