@@ -56,3 +56,16 @@ def test_a_system_read_before_is_a_copy_of_its_own(ssp, tmp_path):
     copy.write_bytes(ssp.read_bytes())
     third = load_system(copy)
     assert third.ssp_path == copy and third.unzip_dir == second.unzip_dir
+
+
+def test_a_run_after_the_cache_lost_its_folders_unpacks_them_again(ssp, tmp_path, monkeypatch):
+    import shutil
+
+    from phantom_cosim.master import simulate
+
+    monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))
+    first = simulate(ssp, stop_time=0.05)
+    shutil.rmtree(tmp_path / "cache")  # someone cleared the cache between two runs
+    again = simulate(ssp, stop_time=0.05)
+    assert (again.data == first.data).all()
+    assert any((tmp_path / "cache" / "unpacked").iterdir())

@@ -22,7 +22,8 @@ from pathlib import Path
 MAX_ENTRIES = 64
 IDLE_BEFORE_REMOVAL = 600.0  # s: a folder this recently used may still be read by a run
 
-_digests: dict[tuple[str, int, int], str] = {}  # (path, size, mtime_ns) -> SHA-256
+# (path, inode, size, mtime_ns, ctime_ns) -> SHA-256; any write to the file changes its ctime
+_digests: dict[tuple[str, int, int, int, int], str] = {}
 
 
 def cache_root() -> Path:
@@ -34,9 +35,9 @@ def cache_root() -> Path:
 
 
 def file_digest(path: Path) -> str:
-    """SHA-256 of a file, remembered for this process while its size and mtime stay."""
+    """SHA-256 of a file, remembered for this process while the file is not written to."""
     info = path.stat()
-    key = (str(path.resolve()), info.st_size, info.st_mtime_ns)
+    key = (str(path.resolve()), info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
     digest = _digests.get(key)
     if digest is None:
         with open(path, "rb") as stream:
