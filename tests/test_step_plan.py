@@ -1,6 +1,7 @@
 """The per-step FMI calls made natively (step_plan.c) against the same calls made from Python."""
 
 import numpy as np
+import pytest
 
 from phantom_cosim import step_plan
 from phantom_cosim.execution import Execution, MemoryRecorder
@@ -55,6 +56,7 @@ def test_without_a_compiler_the_python_exchange_runs(ssp, tmp_path, monkeypatch)
     monkeypatch.setenv("CC", "no-such-compiler")
     monkeypatch.setattr(step_plan, "_library", None)
     monkeypatch.setattr(step_plan, "_unavailable", None)
-    data, plan = run(ssp, native=True)
+    with pytest.warns(RuntimeWarning, match="no C compiler 'no-such-compiler'"):
+        data, plan = run(ssp, native=True)
     assert plan is None and "no C compiler 'no-such-compiler'" in step_plan.unavailable()
     assert np.array_equal(data, run(ssp, native=False)[0])

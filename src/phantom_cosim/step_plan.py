@@ -6,7 +6,7 @@ point and the doSteps to the next are one call into C each instead of about a do
 calls with Python around them. The calls, their order, their arguments and the errors are
 those of the Python exchange, which runs whenever the plan cannot (and is what it is built
 from). The library is compiled on first use into the cache with the C compiler the FMU build
-uses; without a compiler the Python exchange runs.
+uses; without a compiler the Python exchange runs (a RuntimeWarning says so, once).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import ctypes
 import hashlib
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
@@ -58,6 +59,8 @@ def library() -> ctypes.CDLL | None:
             loaded = ctypes.CDLL(str(target))
         except (CompilerError, OSError) as error:
             _unavailable = str(error)
+            warnings.warn(f"the master's native step plan is not available, so it makes its FMI calls from "
+                          f"Python (slower, same results): {error}", RuntimeWarning, stacklevel=2)
             return None
         loaded.phantom_run_actions.argtypes = [ctypes.POINTER(_Action), ctypes.c_int, ctypes.c_void_p,
                                                ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_int)]
