@@ -21,6 +21,7 @@ from pathlib import Path
 from fmpy.fmi1 import FMICallException
 
 from .cache import cache_root
+from .exchange import Exchange
 
 SOURCE = Path(__file__).with_name("binary") / "step_plan.c"
 READ_REAL, READ_INTEGER, WRITE_REAL = 0, 1, 2
@@ -89,7 +90,7 @@ class StepPlan:
         self._run_actions, self._do_steps = native.phantom_run_actions, native.phantom_do_steps
         self._actions = (_Action * len(actions))(*[_Action(*a) for a in actions])
         self._count = len(actions)
-        self._owners = owners  # (component, FMI function name, write or None) per action
+        self._owners = owners  # (component, FMI function name, write or None, its first position) per action
         self._signals = ctypes.c_void_p(signals.ctypes.data)
         self._signal_values = signals
         self._step_names = [name for name, _, _ in steps]
@@ -105,8 +106,8 @@ class StepPlan:
             return None
         actions, owners = [], []
         for name, action in exchange_plan:
-            target = action.__self__
-            if action.__name__ == "send":
+            target = action.__self__  # an Exchange's read, or a write's send
+            if not isinstance(target, Exchange):
                 address = _address(target.function)
                 if address is None or not target.direct:
                     return None
