@@ -113,8 +113,13 @@ class Executor:
             if scheduler is not None:
                 self.client = Client(scheduler)
             else:
-                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None)
+                import dask
+
+                # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
+                # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
+                with dask.config.set({"distributed.worker.profile.enabled": False}):
+                    self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                dashboard_address=None)
                 self.client = Client(self.cluster)
 
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
