@@ -69,3 +69,14 @@ def test_a_run_after_the_cache_lost_its_folders_unpacks_them_again(ssp, tmp_path
     again = simulate(ssp, stop_time=0.05)
     assert (again.data == first.data).all()
     assert any((tmp_path / "cache" / "unpacked").iterdir())
+
+
+def test_stored_bytes_are_written_once_and_old_files_removed(tmp_path, cache_root, monkeypatch):
+    monkeypatch.setattr(cache, "MAX_ENTRIES", 1)
+    first = cache.stored(b"one", ".ssp")
+    inode = first.stat().st_ino
+    assert cache.stored(b"one", ".ssp") == first and first.stat().st_ino == inode  # not written again
+    old = time.time() - 2 * cache.IDLE_BEFORE_REMOVAL
+    os.utime(first, (old, old))
+    second = cache.stored(b"two", ".ssp")
+    assert second.read_bytes() == b"two" and not first.exists()
