@@ -947,10 +947,11 @@ SETTER(Integer, integer, fmi2Integer, PY(PyLong_FromLong)(value[i]))
 SETTER(Boolean, boolean, fmi2Boolean, PY(PyBool_FromLong)(value[i]))
 SETTER(String, string, fmi2String, PY(PyUnicode_FromString)(value[i] ? value[i] : ""))
 
-/* In step mode, with the interpreter still there and every vr in the table. */
+/* In step mode, with the interpreter still there (checked before the table's memory is touched)
+ * and every vr in the table. */
 static int through_table(const Instance *c, int slots, const fmi2ValueReference vr[], size_t nvr) {
-    return c != NULL && c->phase == STEPPING && c->table.held && table_covers(&c->table.views[slots], vr, nvr) &&
-           PY(Py_IsInitialized)();
+    return c != NULL && c->phase == STEPPING && c->table.held && PY(Py_IsInitialized)() &&
+           table_covers(&c->table.views[slots], vr, nvr);
 }
 
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
