@@ -218,20 +218,19 @@ class BlockSlave(Fmi2Slave):
 
     def add_integer(self, name: str, causality, description: str,
                     minimum: int | None = None, maximum: int | None = None) -> None:
-        variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
-        variable = Integer(name, causality=causality, description=description, variability=variability,
-                           getter=lambda: int(getattr(self, name)),
-                           setter=lambda value: setattr(self, name, int(value)))
-        self._register(variable, None, minimum, maximum)
-        if causality == OUTPUT:
-            self._mirror(name, variable)
+        self._add_discrete(Integer, int, name, causality, description, minimum, maximum)
 
     def add_boolean(self, name: str, causality, description: str) -> None:
+        self._add_discrete(Boolean, bool, name, causality, description, None, None)
+
+    def _add_discrete(self, kind: type, convert, name: str, causality, description: str,
+                      minimum: int | None, maximum: int | None) -> None:
+        """An Integer or Boolean ``kind`` in attribute ``name``; an output is mirrored too."""
         variability = Fmi2Variability.fixed if causality == PARAMETER else Fmi2Variability.discrete
-        variable = Boolean(name, causality=causality, description=description, variability=variability,
-                           getter=lambda: bool(getattr(self, name)),
-                           setter=lambda value: setattr(self, name, bool(value)))
-        self._register(variable, None, None, None)
+        variable = kind(name, causality=causality, description=description, variability=variability,
+                        getter=lambda: convert(getattr(self, name)),
+                        setter=lambda value: setattr(self, name, convert(value)))
+        self._register(variable, None, minimum, maximum)
         if causality == OUTPUT:
             self._mirror(name, variable)
 
@@ -258,28 +257,39 @@ class BlockSlave(Fmi2Slave):
             self.__dict__[f"_{attribute}_{kind.__name__}"] = table
         return table
 
-    def get_real(self, vrs):
+    def _outputs_current(self) -> None:
+        """Before a read: outputs from the parameters and inputs before step mode, and those of
+        a direct-feedthrough block computed again after an input changed."""
         if not self.step_mode:
             self.initial_outputs()
         if self.direct_feedthrough and self.outputs_stale[0]:
             self.refresh_outputs()
+
+    def get_real(self, vrs):
+        self._outputs_current()
         getters = self._accessors(Real, "getter")
         return [getters[vr]() for vr in vrs]
 
     def get_integer(self, vrs):
-        if not self.step_mode:
-            self.initial_outputs()
+        self._outputs_current()
         return super().get_integer(vrs)
 
     def get_boolean(self, vrs):
-        if not self.step_mode:
-            self.initial_outputs()
+        self._outputs_current()
         return super().get_boolean(vrs)
 
     def set_real(self, vrs, values):
         setters = self._accessors(Real, "setter")
         for vr, value in zip(vrs, values):
             setters[vr](value)
+        self.outputs_stale[0] = 1
+
+    def set_integer(self, vrs, values):
+        super().set_integer(vrs, values)
+        self.outputs_stale[0] = 1
+
+    def set_boolean(self, vrs, values):
+        super().set_boolean(vrs, values)
         self.outputs_stale[0] = 1
 
     # -- run-time checks and internal state ----------------------------------------------

@@ -954,19 +954,24 @@ static int through_table(const Instance *c, int slots, const fmi2ValueReference 
            table_covers(&c->table.views[slots], vr, nvr);
 }
 
+/* A direct-feedthrough slave's outputs computed again (with the GIL) if an input changed. */
+static fmi2Status refresh_if_stale(Instance *c, const char *function) {
+    if (!c->table.refresh || !*(unsigned char *)c->table.views[TABLE_STALE].buf) return fmi2OK;
+    PyGILState_STATE gil = PY(PyGILState_Ensure)();
+    PyObject *result = PY(PyObject_CallNoArgs)(c->table.refresh);
+    fmi2Status status = result ? fmi2OK : fail(c, function);
+    if (result) PY(Py_DecRef)(result);
+    flush_log(c);
+    PY(PyGILState_Release)(gil);
+    return status;
+}
+
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Instance *c = component;
     if (!through_table(c, TABLE_GET_SLOTS, vr, nvr))
         return python_get_real(component, vr, nvr, value);
-    if (c->table.refresh && *(unsigned char *)c->table.views[TABLE_STALE].buf) {
-        PyGILState_STATE gil = PY(PyGILState_Ensure)();
-        PyObject *result = PY(PyObject_CallNoArgs)(c->table.refresh);
-        fmi2Status status = result ? fmi2OK : fail(c, "fmi2GetReal");
-        if (result) PY(Py_DecRef)(result);
-        flush_log(c);
-        PY(PyGILState_Release)(gil);
-        if (status != fmi2OK) return status;
-    }
+    fmi2Status status = refresh_if_stale(c, "fmi2GetReal");
+    if (status != fmi2OK) return status;
     const double *reals = c->table.views[TABLE_REALS].buf;
     const int *slot = c->table.views[TABLE_GET_SLOTS].buf;
     for (size_t i = 0; i < nvr; ++i) value[i] = reals[slot[vr[i]]];
@@ -993,6 +998,8 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
         Instance *c = component;                                                                    \
         if (!through_table(c, TABLE_INTEGER_SLOTS, vr, nvr))                                        \
             return python_get_##type_name(component, vr, nvr, value);                               \
+        fmi2Status status = refresh_if_stale(c, "fmi2Get" #Type);                                   \
+        if (status != fmi2OK) return status;                                                        \
         const int *integers = c->table.views[TABLE_INTEGERS].buf;                                   \
         const int *slot = c->table.views[TABLE_INTEGER_SLOTS].buf;                                  \
         for (size_t i = 0; i < nvr; ++i) value[i] = integers[slot[vr[i]]];                          \
