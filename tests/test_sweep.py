@@ -233,7 +233,7 @@ def test_cluster_workers_store_the_ssp_once_in_the_cache(ssp, tmp_path, unpack_c
     received = unpack_cache / "received"
     stored = received / f"{hashlib.sha256(ssp.read_bytes()).hexdigest()}.ssp"
     assert stored.read_bytes() == ssp.read_bytes()
-    assert not list(received.glob(".received-*"))  # no partial file left
+    assert not list(received.glob(".*"))  # no partial file left
 
 
 def test_a_failing_cluster_shutdown_is_reported_not_raised(capsys):

@@ -75,15 +75,10 @@ def stored(data: bytes, suffix: str) -> Path:
     if path.is_file():
         os.utime(path)
         return path
+    from .outputs import write_atomically
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, partial = tempfile.mkstemp(prefix=".received-", dir=path.parent)
-    try:
-        with os.fdopen(descriptor, "wb") as stream:
-            stream.write(data)
-        os.replace(partial, path)
-    finally:
-        if os.path.exists(partial):
-            os.unlink(partial)
+    write_atomically(path, data)
     _remove_least_recently_used(path.parent)
     return path
 

@@ -12,6 +12,7 @@ import errno
 import fcntl
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 LOCK_NAME = ".phantom-cosim.lock"
@@ -93,15 +94,19 @@ class FolderLock:
 
 
 def write_atomically(path: Path, data: bytes | str) -> None:
-    """Write ``path`` whole or not at all: a temporary name, then a rename."""
+    """Write ``path`` whole or not at all: a temporary name of this writer's own, then a rename
+    (so processes writing the same file at once each rename a whole one)."""
     path = Path(path)
-    temporary = path.with_name(f".{path.name}.partial")
+    temporary = None
     try:
-        with open(temporary, "wb") as stream:
+        descriptor, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+        temporary = Path(name)
+        with os.fdopen(descriptor, "wb") as stream:
             stream.write(data.encode("utf-8") if isinstance(data, str) else data)
         os.replace(temporary, path)
     except OSError as error:
-        temporary.unlink(missing_ok=True)
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
         raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
 
 
