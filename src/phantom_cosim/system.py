@@ -573,7 +573,8 @@ def load_system(ssp_path) -> System:
         _READ[digest] = known
         while len(_READ) > _READ_KEPT:
             del _READ[next(iter(_READ))]
-    unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost it)
+    else:
+        unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost it)
     system = copy.deepcopy(known)
     system.ssp_path = ssp_path
     return system
