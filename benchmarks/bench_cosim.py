@@ -101,7 +101,8 @@ RUNNERS = {"project master": run_master, "fmpy simulate_ssp": run_fmpy, "libcosi
 
 
 # Each whole call in a fresh interpreter: its start, its imports, reading the .ssp, every
-# instantiation and the run. Both read the FMUs unpacked before (fmpy unpacks them each time).
+# instantiation and the run. The project's finds the FMUs unpacked in its cache; fmpy unpacks
+# them each time. The fmpy child builds its parameter set itself, so it never imports the project.
 FRESH_PROJECT = "from phantom_cosim.master import simulate; import sys; simulate(sys.argv[1], stop_time=2.0)"
 FRESH_FMPY = """
 import json, sys
