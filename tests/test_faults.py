@@ -12,12 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
-from pythonfmu import FmuBuilder
 
 from helpers import COMMAND, edited_ssp
-from phantom_cosim.build import FMU_SOURCE_DIR, stage_package
-from phantom_cosim.fmu_binary import install_binary
+from phantom_cosim.build import FMU_SOURCE_DIR, build_block_fmu
 from phantom_cosim.master import simulate
 from phantom_cosim.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.results import SimulationError, SimulationInterrupted
@@ -150,11 +147,8 @@ def test_leaving_the_joint_limits_is_logged_and_reported(ssp):
 def faulty_ssp(ssp, tmp_path_factory):
     """The .ssp with its plant replaced by FaultyPlant (same interface, fails on demand)."""
     work = tmp_path_factory.mktemp("faulty")
-    package = stage_package(work)
-    fmu = FmuBuilder.build_FMU(Path(__file__).parent / "faulty" / "faulty_plant.py", dest=work / "FaultyPlant.fmu",
-                               project_files=[package, FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
-                               needsExecutionTool=False)
-    install_binary(fmu, "faulty_plant", "FaultyPlant", read_model_description(str(fmu)).guid)
+    fmu = build_block_fmu([Path(__file__).parent / "faulty" / "faulty_plant.py", FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
+                          "FaultyPlant", work / "FaultyPlant.fmu")
     return edited_ssp(ssp, work / "faulty.ssp",
                       lambda name, data: Path(fmu).read_bytes() if name.endswith("PhantomPlant.fmu") else data)
 

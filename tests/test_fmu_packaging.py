@@ -10,36 +10,27 @@ from fmpy.validation import validate_fmu
 
 COMPONENTS = ["planner", "controller", "plant"]
 
-# Run with -I; a finder refuses `phantom_cosim` from anywhere but an FMU unzip folder, so
-# an installed (editable or not) copy of the project cannot be used by accident.
+# Run with -I; a finder refuses the project's package `phantom_cosim`, so an installed
+# (editable or not) copy of the project cannot be used by accident: the FMU runs its own
+# bundled package, `phantom_cosim_<digest>`.
 ISOLATED_RUN = textwrap.dedent("""
-    import importlib.machinery, json, sys, tempfile
+    import json, sys, tempfile
     from pathlib import Path
 
     unzip_root = str(Path(tempfile.gettempdir()).resolve())
 
-    class OnlyFromFmu:
+    class NoProject:
         def find_spec(self, fullname, path=None, target=None):
-            if fullname != "phantom_cosim":
-                return None
-            for entry in sys.path:
-                if entry and str(Path(entry).resolve()).startswith(unzip_root):
-                    spec = importlib.machinery.PathFinder.find_spec(fullname, [entry])
-                    if spec is not None:
-                        return spec
-            raise ModuleNotFoundError("phantom_cosim is not importable outside an FMU")
+            if fullname == "phantom_cosim":
+                raise ModuleNotFoundError("the project's package is not importable here")
+            return None
 
-    sys.meta_path.insert(0, OnlyFromFmu())
-    try:
-        import phantom_cosim
-        sys.exit("phantom_cosim was importable before any FMU was loaded")
-    except ModuleNotFoundError:
-        pass
-
+    sys.meta_path.insert(0, NoProject())
     from fmpy import simulate_fmu
     result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=0.01)
+    bundled = [m.__file__ for name, m in sys.modules.items() if name.startswith("phantom_cosim_") and "." not in name]
     print(json.dumps({"rows": len(result), "last": [float(v) for v in result[-1]],
-                      "module": sys.modules["phantom_cosim"].__file__, "unzip_root": unzip_root}))
+                      "modules": bundled, "unzip_root": unzip_root}))
 """)
 
 
@@ -54,7 +45,7 @@ def test_fmu_runs_where_the_project_is_not_importable(fmus, component, tmp_path)
     assert completed.returncode == 0, completed.stderr
     report = json.loads(completed.stdout.strip().splitlines()[-1])
     assert report["rows"] == 11
-    assert report["module"].startswith(str(unzip_root.resolve()))
+    assert len(report["modules"]) == 1 and report["modules"][0].startswith(str(unzip_root.resolve()))
     assert all(v == v for v in report["last"])  # no NaN
 
 

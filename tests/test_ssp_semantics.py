@@ -179,12 +179,14 @@ def fmu_edited(ssp, tmp_path, change):
 
 
 def without_member(data, drop, replace=None):
+    """The FMU ``data`` without the members whose names match the pattern ``drop`` (from their
+    start), or with ``replace`` as their content."""
     import io
 
     out = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(data)) as source, zipfile.ZipFile(out, "w") as target:
         for item in source.infolist():
-            if item.filename.startswith(drop):
+            if re.match(drop, item.filename):
                 if replace is not None:
                     target.writestr(item, replace)
                 continue
@@ -215,7 +217,7 @@ def cli_run(ssp_path, tmp_path):
 
 @pytest.mark.parametrize("member, content, message", [
     ("resources/", None, r"plant at t = 0 s: .*the resource location .* cannot be used: that folder does not exist"),
-    ("resources/phantom_plant.py", b"class PhantomPlant(:\n",
+    (r"resources/phantom_cosim_\w+/phantom_plant.py", b"class PhantomPlant(:\n",
      r"plant at t = 0 s: fmi2Instantiate failed: .*phantom_plant.py\", line 1 .*SyntaxError: invalid syntax"),
 ])
 def test_an_fmu_that_cannot_start_fails_with_its_cause_and_no_crash(ssp, tmp_path, member, content, message):
@@ -323,17 +325,10 @@ def with_echo(ssp, tmp_path_factory):
     done through mapping transformations."""
     from pathlib import Path
 
-    from fmpy import read_model_description
-    from pythonfmu import FmuBuilder
-
-    from phantom_cosim.build import stage_package
-    from phantom_cosim.fmu_binary import install_binary
+    from phantom_cosim.build import build_block_fmu
 
     work = tmp_path_factory.mktemp("echo")
-    (work / "stage").mkdir()
-    fmu = FmuBuilder.build_FMU(Path(__file__).parent / "echo" / "echo_block.py", dest=work / "EchoBlock.fmu",
-                               project_files=[stage_package(work / "stage")], needsExecutionTool=False)
-    install_binary(fmu, "echo_block", "EchoBlock", read_model_description(str(fmu)).guid)
+    fmu = build_block_fmu([Path(__file__).parent / "echo" / "echo_block.py"], "EchoBlock", work / "EchoBlock.fmu")
     component = (b'<ssd:Component name="echo" type="application/x-fmu-sharedlibrary" source="resources/EchoBlock.fmu">'
                  b'<ssd:Connectors><ssd:Connector name="n" kind="input"><ssc:Integer/></ssd:Connector>'
                  b'<ssd:Connector name="flag" kind="input"><ssc:Boolean/></ssd:Connector>'

@@ -62,7 +62,8 @@ def test_serialized_state_continues_in_a_fresh_instance(fmus, component, drive):
 
 
 def test_rollback_would_fail_without_the_integral(fmus):
-    # The controller's integral is not a variable: restoring only the variables is not enough.
+    # The controller's integral is not a variable: a controller whose variables are the same at
+    # t1 but whose history differs (zero error until then) continues differently.
     fmu = SingleFmu(fmus["controller"])
     drive_controller(fmu, 30, 0)
     saved = fmu.fmu.getFMUstate()
@@ -70,8 +71,14 @@ def test_rollback_would_fail_without_the_integral(fmus):
     drive_controller(fmu, 10, 40)           # the integral moves on
     fmu.fmu.setFMUstate(saved)
     assert np.array_equal(drive_controller(fmu, 10, 30), first)
-    assert not np.array_equal(drive_controller(fmu, 10, 30), first)  # no restore: it differs
     fmu.close()
+    other = SingleFmu(fmus["controller"], instance_name="other")
+    for k in range(30):
+        other.set_vector("p_ref", CONTROLLER_INPUTS["p"])
+        other.set_vector("p", CONTROLLER_INPUTS["p"])
+        other.step(k * H, H)
+    assert not np.array_equal(drive_controller(other, 10, 30), first)
+    other.close()
 
 
 def test_capability_flags_are_declared(fmus):

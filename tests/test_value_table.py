@@ -7,10 +7,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from pythonfmu import FmuBuilder
 
-from phantom_cosim.build import stage_package
-from phantom_cosim.fmu_binary import install_binary
+from phantom_cosim.build import build_block_fmu
 from phantom_cosim.model import REPORT_KD, REPORT_KP
 from phantom_cosim.single_fmu import SingleFmu
 
@@ -68,10 +66,7 @@ def test_after_reset_the_table_holds_the_new_instances_values(fmus):
 @pytest.fixture(scope="module")
 def bad_table_fmu(tmp_path_factory):
     work = tmp_path_factory.mktemp("bad_table")
-    fmu = FmuBuilder.build_FMU(Path(__file__).parent / "faulty" / "bad_table.py", dest=work / "BadTable.fmu",
-                               project_files=[stage_package(work)], needsExecutionTool=False)
-    install_binary(fmu, "bad_table", "BadTable", read_model_description(str(fmu)).guid)
-    return fmu
+    return build_block_fmu([Path(__file__).parent / "faulty" / "bad_table.py"], "BadTable", work / "BadTable.fmu")
 
 
 def test_a_value_table_pointing_outside_its_values_is_refused(bad_table_fmu, tmp_path):
@@ -91,8 +86,8 @@ def test_a_value_table_pointing_outside_its_values_is_refused(bad_table_fmu, tmp
     with pytest.raises(FMICallException):
         fmu.exitInitializationMode()
     assert log == ["bad: fmi_value_table() of BadTable is malformed: a slot lies outside the value array"]
-    with pytest.raises(FMICallException):  # the instance can only be reset or freed now
-        fmu.getReal([0])
+    with pytest.raises(FMICallException):  # in the error state: no step, only reset, free, restore
+        fmu.doStep(0.0, 1e-3)
     fmu.freeInstance()
     release_log(key)
 

@@ -1,9 +1,11 @@
 """FMU `CartesianPid`: per-axis Cartesian PID on the tip error, force mapped by J^T."""
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
-from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import REPORT_KD, REPORT_KI, REPORT_KP, PhantomRobot, pid
+from phantom_cosim.model import (DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME, REPORT_KD, REPORT_KI,
+                                 REPORT_KP, ROBOT_PARAMETERS, PhantomRobot, RobotParameters, allowed_range, pid)
+from phantom_cosim.runtime import INPUT, OUTPUT, PARAMETER, BlockSlave
 
 # The constants that J(q) and N(q) depend on.
 CONTROLLER_ROBOT_PARAMETERS = ("l1", "l2", "l3", "l5", "l6", "ma", "mc", "mbe", "mdf", "g")
@@ -19,6 +21,8 @@ class CartesianPid(BlockSlave):
     description = ("Cartesian PID trajectory-tracking controller of the PHANToM, with the "
                    "report's gains as defaults and optional gravity feed-forward")
     direct_feedthrough = True
+    default_experiment = DefaultExperiment(start_time=DEFAULT_START_TIME, stop_time=DEFAULT_STOP_TIME,
+                                           step_size=DEFAULT_STEP)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -46,20 +50,20 @@ class CartesianPid(BlockSlave):
         self.add_real_vector("Ki", PARAMETER, "integral gain per axis", "N/(m.s)", minimum=0.0, tunable=True)
         self.add_real_vector("Kd", PARAMETER, "derivative gain per axis", "N.s/m", minimum=0.0, tunable=True)
         self.add_boolean("gravity_compensation", PARAMETER, "add the gravity feed-forward N(q) to tau")
-        self.add_robot_parameters(CONTROLLER_ROBOT_PARAMETERS)
-        self._gain_references = frozenset(vr for vr, v in self.vars.items() if v.name[:2] in ("Kp", "Ki", "Kd"))
+        for name in CONTROLLER_ROBOT_PARAMETERS:
+            default, unit, description = ROBOT_PARAMETERS[name]
+            setattr(self, name, default)
+            self.add_real(name, PARAMETER, description, unit, *allowed_range(name)[:2])
 
     def refresh_outputs(self):
         self.F[:], self.tau[:] = self.law.outputs(self.p_ref, self.v_ref, self.p, self.q, self.qd)
         self.outputs_stale[0] = 0
 
-    def set_real(self, vrs, values):
-        super().set_real(vrs, values)
-        if self.step_mode and not self._gain_references.isdisjoint(vrs):
-            self.law.Kp, self.law.Ki, self.law.Kd = self.Kp.copy(), self.Ki.copy(), self.Kd.copy()
-
     def initial_outputs(self):
-        robot = PhantomRobot(self.robot_parameters(CONTROLLER_ROBOT_PARAMETERS))
+        robot = PhantomRobot(RobotParameters(**{name: getattr(self, name) for name in CONTROLLER_ROBOT_PARAMETERS})
+                             .validated(self.instance_name))
+        # The law holds the gain arrays themselves: a gain set between steps, or restored with
+        # an FMU state, is the one the next output uses.
         self.law = pid.CartesianPid(robot, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
         self.outputs_stale[0] = 1
 

@@ -3,10 +3,11 @@
 import math
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
-from phantom_cosim.fmi_slave import OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath,
-                                 check_value)
+from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME,
+                                 DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath, check_value)
+from phantom_cosim.runtime import OUTPUT, PARAMETER, BlockSlave
 
 
 class LinePlanner(BlockSlave):
@@ -14,6 +15,8 @@ class LinePlanner(BlockSlave):
 
     description = ("Trajectory generator of the PHANToM task: straight segments through "
                    "n_waypoints waypoints at a constant speed, holding the last waypoint")
+    default_experiment = DefaultExperiment(start_time=DEFAULT_START_TIME, stop_time=DEFAULT_STOP_TIME,
+                                           step_size=DEFAULT_STEP)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -46,6 +49,7 @@ class LinePlanner(BlockSlave):
                     lower_inclusive=False, unit="m/s")
         self.path = LinePath(self.waypoints[:self.n_waypoints], self.speed)
         self._sample(self.start_time)
+
     def do_step(self, current_time, step_size):
         self._sample(current_time + step_size)
         return True
@@ -54,3 +58,9 @@ class LinePlanner(BlockSlave):
         reference = self.path.sample(time - self.start_time)
         self.p_ref[:], self.v_ref[:] = reference.p, reference.v
         self.segment, self.done = reference.segment, reference.done
+
+    def internal_state(self):
+        return {"start_time": self.start_time}
+
+    def restore_internal_state(self, state):
+        self.start_time = float(state["start_time"])

@@ -3,10 +3,12 @@
 import math
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
-from phantom_cosim.fmi_slave import INPUT, OUTPUT, PARAMETER, BlockSlave
-from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_WAYPOINTS, MIN_SUBSTEP,
-                                 JointLimits, PhantomRobot, RobotParameters, check_value, integrate_held_torque)
+from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME,
+                                 DEFAULT_WAYPOINTS, MIN_SUBSTEP, ROBOT_PARAMETERS, JointLimits, PhantomRobot,
+                                 RobotParameters, allowed_range, check_value, integrate_held_torque)
+from phantom_cosim.runtime import INPUT, OUTPUT, PARAMETER, BlockSlave
 
 
 class PhantomPlant(BlockSlave):
@@ -18,6 +20,9 @@ class PhantomPlant(BlockSlave):
 
     description = ("PHANToM Premium 1.5 arm dynamics (Cavusoglu et al. 2002); the input "
                    "torque is held over each communication step and integrated by RK4 sub-steps")
+    # The .ssp's experiment: a tool that takes any of the three FMUs' gets the same run.
+    default_experiment = DefaultExperiment(start_time=DEFAULT_START_TIME, stop_time=DEFAULT_STOP_TIME,
+                                           step_size=DEFAULT_STEP)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -54,7 +59,9 @@ class PhantomPlant(BlockSlave):
                       "rad", minimum=-math.pi, maximum=math.pi)
         self.add_real_vector("tau_max", PARAMETER, "actuator torque limit (continuous)", "N.m", minimum=0.0)
         self.add_boolean("saturate_torque", PARAMETER, "clip the applied torque to +-tau_max")
-        self.add_robot_parameters()
+        for name, (default, unit, description) in ROBOT_PARAMETERS.items():
+            setattr(self, name, default)
+            self.add_real(name, PARAMETER, description, unit, *allowed_range(name)[:2])
         self.robot = None
         self.limits = None
         self._torque_limits = []
@@ -67,7 +74,8 @@ class PhantomPlant(BlockSlave):
         self.p = PhantomRobot(RobotParameters(l1=self.l1, l2=self.l2)).fkine(self.q)
 
     def start(self):
-        params = self.robot_parameters()
+        params = RobotParameters(**{name: getattr(self, name) for name in ROBOT_PARAMETERS}).validated(
+            self.instance_name)
         check_value(self.instance_name, "max_substep", self.max_substep, MIN_SUBSTEP, math.inf, unit="s")
         for name in ("q_start", "qd_start", "q_min", "q_max"):
             for i, value in enumerate(getattr(self, name)):

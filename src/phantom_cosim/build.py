@@ -13,6 +13,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from .bundle import RUNTIME_PARTS
 from .cache import cache_root
 from .fmu_binary import install_binary
 from .fmu_docs import add_documentation
@@ -36,8 +37,8 @@ SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
 DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "build"
 SSP_NAME = "PhantomCosim.ssp"
 
-# The parts of the package an FMU needs at run time (no master, no CLI, no fmpy).
-BUNDLED_FILES = ("__init__.py", "fmi_slave.py", "naming.py", "model")
+# pythonfmu's copy of the package, for its own binary (the FMUs' win64 one).
+BUNDLED_FILES = ("__init__.py", *RUNTIME_PARTS)
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,8 @@ class BuildError(RuntimeError):
 
 
 def stage_package(destination: Path) -> Path:
-    """Copy the parts of the package an FMU needs into destination/phantom_cosim."""
+    """Copy the parts of the package an FMU needs into destination/phantom_cosim, as pythonfmu's
+    binary imports them."""
     package = destination / "phantom_cosim"
     package.mkdir()
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
@@ -76,11 +78,22 @@ def stage_package(destination: Path) -> Path:
     return package
 
 
-def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
-    """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path."""
+def build_block_fmu(scripts: list[Path], class_name: str, destination: Path) -> Path:
+    """One FMU of a BlockSlave class defined in ``scripts[0]`` (which may import the other
+    scripts), with the project's linux64 binary."""
     from fmpy import read_model_description
     from pythonfmu import FmuBuilder
 
+    with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
+        path = Path(FmuBuilder.build_FMU(
+            scripts[0], dest=destination, project_files=[stage_package(Path(stage)), *scripts[1:]],
+            needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
+    install_binary(path, scripts, class_name, read_model_description(str(path)).guid)
+    return path
+
+
+def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
+    """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path."""
     missing = [str(block.script) for block in BLOCKS if not block.script.is_file()]
     if missing:
         raise BuildError(f"FMU scripts not found: {', '.join(missing)} (they come with a source checkout "
@@ -88,14 +101,10 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     fmu_dir = Path(build_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
     built = {}
-    with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
-        package = stage_package(Path(stage))
+    with tempfile.TemporaryDirectory(prefix="phantom_cosim_docs_") as work:
         for block in BLOCKS:
-            path = Path(FmuBuilder.build_FMU(
-                block.script, dest=fmu_dir / block.fmu_name, project_files=[package],
-                needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
-            install_binary(path, block.script.stem, block.model, read_model_description(str(path)).guid)
-            add_documentation(path, block.model, block.script.parent / "cross-check", Path(stage))
+            path = build_block_fmu([block.script], block.model, fmu_dir / block.fmu_name)
+            add_documentation(path, block.model, block.script.parent / "cross-check", Path(work))
             built[block.component] = path
     return built
 
@@ -117,10 +126,11 @@ def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
 
 def _sources() -> list[Path]:
     """Every file a build output depends on: bundled code, FMU scripts, references, SSP, builder."""
-    files = [path for root in (PACKAGE_DIR / "model", PACKAGE_DIR / "binary", FMU_SOURCE_DIR, SSP_SOURCE_DIR)
-             for path in root.rglob("*") if path.is_file() and "__pycache__" not in path.parts]
+    roots = [PACKAGE_DIR / part for part in (*RUNTIME_PARTS, "binary")] + [FMU_SOURCE_DIR, SSP_SOURCE_DIR]
+    files = [path for root in roots for path in ([root] if root.is_file() else root.rglob("*"))
+             if path.is_file() and "__pycache__" not in path.parts]
     return files + [PACKAGE_DIR / name
-                    for name in ("__init__.py", "fmi_slave.py", "naming.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
+                    for name in ("__init__.py", "bundle.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
 
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:

@@ -1,11 +1,14 @@
-"""The FMUs' own linux64 binary: compiled from ``binary/fmi2_python.c`` at build time.
+"""The FMUs' own linux64 binary: compiled from ``binary/fmi2/*.c`` at build time, with the
+FMU's code bundled under a package name of its own build (:mod:`phantom_cosim.bundle`).
 
 pythonfmu 0.7.0's binary needs libpython preloaded and PYTHONHOME/PYTHONPATH set by hand in a
 host that is not a Python process, strips only ``file://`` from the resource location, and
 releases its interpreter guard twice at exit. The project's binary replaces it on linux64: it
 finds the Python named in ``resources/python.txt`` (written here from the building Python),
-accepts every file URI form, and never finalizes the interpreter. The win64 binary stays
-pythonfmu's.
+starts it once per process whichever FMU comes first, enforces FMI 2.0's state machine, and
+never finalizes the interpreter. The win64 binary stays pythonfmu's, and with it pythonfmu's
+copy of the code (``resources/phantom_cosim`` and the script), which the linux64 binary never
+imports.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import sysconfig
 import tempfile
 from pathlib import Path
 
-SOURCE = Path(__file__).resolve().parent / "binary" / "fmi2_python.c"
+SOURCE_DIR = Path(__file__).resolve().parent / "binary" / "fmi2"
 PYTHON_LOCATION_FILE = "python.txt"
 
 
@@ -61,41 +64,64 @@ def python_location_text() -> str:
     return "\n".join(lines) + "\n"
 
 
-def compile_library(source: Path, target: Path, flags: list[str], libraries: list[str], what: str) -> Path:
-    """Compile one C file into the shared library ``target`` with $CC (default gcc)."""
+# The binaries build without a warning under these and gcc -fanalyzer (a test checks, with
+# -Werror; a build does not fail on a warning a newer compiler adds).
+WARNINGS = ["-Wall", "-Wextra"]
+
+
+def compile_library(sources: list[Path], target: Path, flags: list[str], libraries: list[str], what: str) -> Path:
+    """Compile C files into the shared library ``target`` with $CC (default gcc)."""
     compiler = shlex.split(os.environ.get("CC", "gcc"))
     if shutil.which(compiler[0]) is None:
         raise CompilerError(f"no C compiler '{compiler[0]}' to build {what} (set CC or install gcc)")
-    command = [*compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Wno-format-truncation",
-               "-fvisibility=hidden", *flags, "-o", str(target), str(source), *libraries]
+    command = [*compiler, "-shared", "-fPIC", "-O2", *WARNINGS, "-fvisibility=hidden", *flags,
+               "-o", str(target), *map(str, sources), *libraries]
     completed = subprocess.run(command, capture_output=True, text=True)
     if completed.returncode != 0:
         raise CompilerError(f"compiling {what} failed:\n{shlex.join(command)}\n{completed.stderr}")
     return target
 
 
-def compile_binary(module: str, class_name: str, guid: str, target: Path) -> Path:
-    """Compile the binary for one FMU (its slave module, class and GUID) into ``target``."""
+def binary_flags(module: str, class_name: str, guid: str) -> list[str]:
+    """The compiler flags of one FMU's binary: headers, its slave module, class and GUID."""
     include = Path(sysconfig.get_paths()["include"])
     if not (include / "Python.h").is_file():
         raise CompilerError(f"Python.h not found in {include}: install this Python's development headers")
-    return compile_library(SOURCE, target, [f"-I{include}", f"-I{fmi2_headers()}", f'-DSLAVE_MODULE="{module}"',
-                                            f'-DSLAVE_CLASS="{class_name}"', f'-DFMU_GUID="{guid}"'],
-                           ["-Wl,--no-undefined", "-ldl", "-lpthread"], f"the {class_name} binary")
+    return [f"-I{include}", f"-I{fmi2_headers()}", f'-DSLAVE_MODULE="{module}"', f'-DSLAVE_CLASS="{class_name}"',
+            f'-DFMU_GUID="{guid}"']
 
 
-def install_binary(fmu_path: Path, module: str, class_name: str, guid: str) -> None:
-    """Replace the FMU's linux64 binary with the project's and add resources/python.txt."""
+BINARY_LIBRARIES = ["-Wl,--no-undefined", "-ldl", "-lpthread", "-lm"]
+
+
+def compile_binary(module: str, class_name: str, guid: str, target: Path) -> Path:
+    """Compile the binary for one FMU (its slave module, class and GUID) into ``target``."""
+    return compile_library(sorted(SOURCE_DIR.glob("*.c")), target, binary_flags(module, class_name, guid),
+                           BINARY_LIBRARIES, f"the {class_name} binary")
+
+
+def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: str) -> str:
+    """Replace the FMU's linux64 binary with the project's, bundle the runtime, the model and
+    ``scripts`` (the first defines ``class_name``) under a package of their own, and add
+    resources/python.txt; returns the package's name."""
     import zipfile
 
+    from .bundle import bundle_files, package_name
+
+    files = bundle_files(scripts)
+    package = package_name(files)
     binary_name = f"binaries/linux64/{class_name}.so"
+    replaced = (binary_name, f"resources/{PYTHON_LOCATION_FILE}")
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_binary_") as work:
-        binary = compile_binary(module, class_name, guid, Path(work) / f"{class_name}.so")
+        binary = compile_binary(f"{package}.{scripts[0].stem}", class_name, guid, Path(work) / f"{class_name}.so")
         rewritten = Path(work) / "rewritten.fmu"
         with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
             for item in source.infolist():
-                if item.filename not in (binary_name, f"resources/{PYTHON_LOCATION_FILE}"):
+                if item.filename not in replaced and not item.filename.startswith(f"resources/{package}/"):
                     target.writestr(item, source.read(item.filename))
             target.write(binary, binary_name)
             target.writestr(f"resources/{PYTHON_LOCATION_FILE}", python_location_text())
+            for name, data in sorted(files.items()):
+                target.writestr(f"resources/{package}/{name}", data)
         shutil.move(rewritten, fmu_path)
+    return package

@@ -2,7 +2,7 @@
 step: the project's FMUs have no such inputs, and the master's mapping transformations and unit
 conversions need them."""
 
-from phantom_cosim.fmi_slave import INPUT, OUTPUT, BlockSlave
+from phantom_cosim.runtime import INPUT, OUTPUT, BlockSlave
 
 
 class EchoBlock(BlockSlave):

@@ -3,7 +3,7 @@ it instead of reading and writing outside the array."""
 
 import numpy as np
 
-from phantom_cosim.fmi_slave import INPUT, OUTPUT, BlockSlave
+from phantom_cosim.runtime import INPUT, OUTPUT, BlockSlave
 
 
 class BadTable(BlockSlave):

@@ -23,9 +23,11 @@ class CartesianPid:
     def __init__(self, robot: PhantomRobot, Kp=REPORT_KP, Ki=REPORT_KI, Kd=REPORT_KD,
                  gravity_compensation: bool = False):
         self.robot = robot
-        self.Kp = np.array(Kp, dtype=float)
-        self.Ki = np.array(Ki, dtype=float)
-        self.Kd = np.array(Kd, dtype=float)
+        # The gain arrays given are kept, not copied: changing them in place retunes the law
+        # (an FMU's tunable gains are such arrays).
+        self.Kp = np.asarray(Kp, dtype=float)
+        self.Ki = np.asarray(Ki, dtype=float)
+        self.Kd = np.asarray(Kd, dtype=float)
         self.gravity_compensation = bool(gravity_compensation)
         self.integral = np.zeros(3)
 

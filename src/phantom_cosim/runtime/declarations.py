@@ -1,12 +1,13 @@
-"""Base class of the project's pythonfmu FMUs: vector variables, units, ranges, structure.
+"""Declaring variables (scalars, vectors, matrices, Integer and Boolean) and writing the
+complete model description.
 
-pythonfmu 0.7.0 writes no units, no min/max, no output dependencies and no
-InitialUnknowns; :meth:`BlockSlave.to_xml` adds them to what it generates, leaving the
-value references untouched. This module is bundled into every FMU, next to ``model/``.
+pythonfmu 0.7.0 writes no units, no min/max, no output dependencies and no InitialUnknowns;
+:meth:`Declarations.to_xml` adds them to what it generates, leaving the value references
+untouched.
 
 Every Real vector input and output lives in one float64 array, the value table (inputs
 first). In step mode the project's FMU binary reads and writes those elements in place,
-without calling Python (see :meth:`BlockSlave.fmi_value_table`); the block's attributes are
+without calling Python (see :meth:`Declarations.fmi_value_table`); the block's attributes are
 views of that array, and assigning to one copies into it. Integer and Boolean outputs stay
 plain attributes, mirrored into an int array on every assignment, which the binary reads.
 """
@@ -14,15 +15,13 @@ plain attributes, mirrored into an int array on every assignment, which the bina
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
-from pythonfmu.enums import Fmi2Status
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
 
-from phantom_cosim.model.parameters import ROBOT_PARAMETERS, RobotParameters, allowed_range
-from phantom_cosim.model.planner import DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME
-from phantom_cosim.naming import element_name
+from ..naming import element_name
 
 # Unit name -> FMI 2.0 BaseUnit attributes: exponents of the SI base units, and a factor where
 # the unit is not coherent.
@@ -48,27 +47,33 @@ INPUT = Fmi2Causality.input
 OUTPUT = Fmi2Causality.output
 
 
+@dataclass(frozen=True)
+class Declared:
+    """What the FMI rules need of one variable: its name, causality, variability and range."""
+
+    name: str
+    causality: object
+    variability: object
+    minimum: float = -math.inf
+    maximum: float = math.inf
+
+
 def _format_real(value: float) -> str:
     return f"{value:.16g}"
 
 
-class BlockSlave(Fmi2Slave):
-    """Fmi2Slave with helpers for indexed variables and a complete model description.
+class Declarations:
+    """Variable declaration and the model description of a BlockSlave (a mixin over Fmi2Slave).
 
     Subclasses set ``direct_feedthrough``: True when every output depends on every input
-    within the same instant (the controller), False when outputs depend on the state only.
+    within the same instant (a controller), False when outputs depend on the state only.
     """
 
     direct_feedthrough = False
-    # One experiment for every FMU, the .ssp's: a tool that takes any FMU's gets the same run.
-    default_experiment = DefaultExperiment(start_time=DEFAULT_START_TIME, stop_time=DEFAULT_STOP_TIME,
-                                           step_size=DEFAULT_STEP)
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.author = "phantom-cosim"
+    def _init_declarations(self) -> None:
         self._attributes: dict[int, dict[str, str]] = {}
-        self.step_mode = False
+        self.declared: dict[int, Declared] = {}
         self._table_vectors: dict[str, tuple[object, list[int]]] = {}  # name -> (causality, vrs)
         self._table_start: dict[str, int] = {}
         self.reals = np.zeros(0)
@@ -92,26 +97,6 @@ class BlockSlave(Fmi2Slave):
         if mirrors is not None and name in mirrors:
             self.integers[mirrors[name]] = value
 
-    # -- modes ----------------------------------------------------------------------------
-    # A master may read outputs in Initialization Mode (libcosim does, to start its
-    # connections): until step mode they are computed from the parameters and inputs as
-    # they are at that read.
-    def initial_outputs(self) -> None:
-        """Set the outputs from the current parameters and inputs, before step mode."""
-
-    def start(self) -> None:
-        """Check the parameters and set the model up for step mode."""
-        self.initial_outputs()
-
-    def refresh_outputs(self) -> None:
-        """Compute the outputs that follow the inputs within the instant (direct-feedthrough
-        blocks); clears ``outputs_stale``."""
-        self.outputs_stale[0] = 0
-
-    def exit_initialization_mode(self):
-        self.start()
-        self.step_mode = True
-
     # -- registration -------------------------------------------------------------------
     def _register(self, variable, unit: str | None, minimum: float | None,
                   maximum: float | None) -> None:
@@ -121,11 +106,16 @@ class BlockSlave(Fmi2Slave):
             if unit not in UNIT_DEFINITIONS:
                 raise KeyError(f"unit {unit!r} is not declared in UNIT_DEFINITIONS")
             attributes["unit"] = unit
-        if minimum is not None and math.isfinite(minimum):
-            attributes["min"] = _format_real(minimum) if isinstance(variable, Real) else str(int(minimum))
-        if maximum is not None and math.isfinite(maximum):
-            attributes["max"] = _format_real(maximum) if isinstance(variable, Real) else str(int(maximum))
+        lower = minimum if minimum is not None and math.isfinite(minimum) else -math.inf
+        upper = maximum if maximum is not None and math.isfinite(maximum) else math.inf
+        integral = not isinstance(variable, Real)
+        if math.isfinite(lower):
+            attributes["min"] = str(int(lower)) if integral else _format_real(lower)
+        if math.isfinite(upper):
+            attributes["max"] = str(int(upper)) if integral else _format_real(upper)
         self._attributes[variable.value_reference] = attributes
+        self.declared[variable.value_reference] = Declared(variable.name, variable.causality,
+                                                           variable.variability, lower, upper)
 
     def _variability(self, causality, tunable: bool = False):
         if causality == PARAMETER:
@@ -233,102 +223,6 @@ class BlockSlave(Fmi2Slave):
         self._register(variable, None, minimum, maximum)
         if causality == OUTPUT:
             self._mirror(name, variable)
-
-    def add_robot_parameters(self, names=tuple(ROBOT_PARAMETERS)) -> None:
-        """Parameters for the named robot constants, with defaults and physical ranges."""
-        for name in names:
-            default, unit, description = ROBOT_PARAMETERS[name]
-            setattr(self, name, default)
-            lower, upper, _ = allowed_range(name)
-            self.add_real(name, PARAMETER, description, unit, minimum=lower, maximum=upper)
-
-    def robot_parameters(self, names=tuple(ROBOT_PARAMETERS)) -> RobotParameters:
-        """The robot parameters as set by the importer, checked against their ranges."""
-        values = {name: getattr(self, name) for name in names}
-        return RobotParameters(**values).validated(self.instance_name)
-
-    # -- value access ---------------------------------------------------------------------
-    # pythonfmu's own get_real/set_real check every variable's type on every call; these
-    # look the accessor up in a table built once (an unknown or mistyped vr raises KeyError).
-    def _accessors(self, kind: type, attribute: str) -> dict:
-        table = self.__dict__.get(f"_{attribute}_{kind.__name__}")
-        if table is None:
-            table = {vr: getattr(v, attribute) for vr, v in self.vars.items() if isinstance(v, kind)}
-            self.__dict__[f"_{attribute}_{kind.__name__}"] = table
-        return table
-
-    def _outputs_current(self) -> None:
-        """Before a read: outputs from the parameters and inputs before step mode, and those of
-        a direct-feedthrough block computed again after an input changed."""
-        if not self.step_mode:
-            self.initial_outputs()
-        if self.direct_feedthrough and self.outputs_stale[0]:
-            self.refresh_outputs()
-
-    def get_real(self, vrs):
-        self._outputs_current()
-        getters = self._accessors(Real, "getter")
-        return [getters[vr]() for vr in vrs]
-
-    def get_integer(self, vrs):
-        self._outputs_current()
-        return super().get_integer(vrs)
-
-    def get_boolean(self, vrs):
-        self._outputs_current()
-        return super().get_boolean(vrs)
-
-    def set_real(self, vrs, values):
-        setters = self._accessors(Real, "setter")
-        for vr, value in zip(vrs, values):
-            setters[vr](value)
-        self.outputs_stale[0] = 1
-
-    def set_integer(self, vrs, values):
-        super().set_integer(vrs, values)
-        self.outputs_stale[0] = 1
-
-    def set_boolean(self, vrs, values):
-        super().set_boolean(vrs, values)
-        self.outputs_stale[0] = 1
-
-    # -- run-time checks and internal state ----------------------------------------------
-    def non_finite_input(self) -> str | None:
-        """'name[i] = value' of the first non-finite element of the vector inputs, or None."""
-        if math.isfinite(sum(self.inputs.tolist())):  # the common case, in one call
-            return None
-        for name, (causality, _) in self._table_vectors.items():
-            values = getattr(self, name)
-            bad = np.flatnonzero(~np.isfinite(values))
-            if causality == INPUT and len(bad):
-                return f"{element_name(name, int(bad[0]) + 1)} = {float(values[bad[0]])!r}"
-        return None  # finite values whose sum overflows
-
-    def discard(self, message: str) -> bool:
-        """Log why the step cannot be computed and refuse it (fmi2Discard)."""
-        self.log(f"{self.instance_name}: {message}", Fmi2Status.discard)
-        return False
-
-    def warn(self, message: str) -> None:
-        self.log(f"{self.instance_name}: {message}", Fmi2Status.warning)
-
-    def internal_state(self) -> dict:
-        """State that is not a variable (JSON-serialisable); saved with the FMU state."""
-        return {}
-
-    def restore_internal_state(self, state: dict) -> None:
-        pass
-
-    def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["__internal__"] = self.internal_state()
-        return state
-
-    def _set_fmu_state(self, state):
-        state = dict(state)
-        internal = state.pop("__internal__", {})
-        super()._set_fmu_state(state)
-        self.restore_internal_state(internal)
 
     # -- model description --------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:

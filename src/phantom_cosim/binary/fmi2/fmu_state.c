@@ -1,0 +1,195 @@
+/* FMU states: what the slave saves (every variable, its internal state, its mode) and what the
+ * binary adds: which FMU saved it, its phase, its time and the last doStep status. A state, or
+ * serialized state, of another FMU is refused before anything of it is used. */
+#include "fmu_state.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define STATE_MAGIC "phantom-cosim FMU state, v1"
+enum { MAGIC_SIZE = 32, GUID_SIZE = 64 };
+
+typedef struct {
+    char magic[MAGIC_SIZE];
+    char guid[GUID_SIZE];
+    Phase phase;
+    double time;
+    fmi2Status last_step;
+    PyObject *variables; /* the slave's _get_fmu_state() */
+} SavedState;
+
+/* Serialized: the header fields in this order (native byte order: a serialized state is for
+ * the platform that wrote it), then the slave's state as JSON. */
+typedef struct {
+    char magic[MAGIC_SIZE];
+    char guid[GUID_SIZE];
+    int32_t phase;
+    int32_t last_step;
+    double time;
+    uint64_t length;
+} SerializedHeader;
+
+static int is_ours(const SavedState *state) {
+    return state != NULL && memcmp(state->magic, STATE_MAGIC, sizeof STATE_MAGIC) == 0;
+}
+
+/* Why `state` cannot be used by this FMU, or NULL. */
+static const char *foreign(const char *magic, const char *guid) {
+    if (memcmp(magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
+    if (strncmp(guid, FMU_GUID, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
+    return NULL;
+}
+
+static fmi2Status refuse(Instance *c, const char *function, const char *why) {
+    log_instance(c, fmi2Error, "%s: %s: the state cannot be used: %s (this is %s, GUID %s)", c->name, function, why,
+                 SLAVE_CLASS, FMU_GUID);
+    c->phase = IN_ERROR;
+    return fmi2Error;
+}
+
+fmi2Status save_state(Instance *c, fmi2FMUstate *state) {
+    SavedState *saved = *state;
+    if (saved != NULL && !is_ours(saved)) return refuse(c, "fmi2GetFMUstate", "the state to overwrite is not one");
+    PyObject *variables = call_slave(c, "_get_fmu_state", NULL);
+    if (variables == NULL) return fail(c, "fmi2GetFMUstate");
+    if (saved == NULL) {
+        saved = calloc(1, sizeof *saved);
+        if (saved == NULL) {
+            PY(Py_DecRef)(variables);
+            log_instance(c, fmi2Error, "%s: fmi2GetFMUstate: out of memory", c->name);
+            return fmi2Error;
+        }
+        memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
+        strncpy(saved->guid, FMU_GUID, GUID_SIZE - 1);
+    } else {
+        PY(Py_DecRef)(saved->variables);
+    }
+    saved->phase = c->phase;
+    saved->time = c->time;
+    saved->last_step = c->last_step;
+    saved->variables = variables;
+    *state = saved;
+    return fmi2OK;
+}
+
+/* Puts the slave and the instance in the saved phase, time and values. */
+static fmi2Status restore(Instance *c, const char *function, PyObject *variables, Phase phase, double time,
+                          fmi2Status last_step) {
+    PY(Py_IncRef)(variables);
+    PyObject *result = call_slave(c, "_set_fmu_state", tuple_of(1, variables));
+    if (result == NULL) return fail(c, function);
+    PY(Py_DecRef)(result);
+    if ((phase == STEP_COMPLETE || phase == STEP_FAILED) && !c->table.held && acquire_table(c) != 0) {
+        c->phase = IN_ERROR;
+        return fmi2Error;
+    }
+    c->phase = phase;
+    c->time = time;
+    c->last_step = last_step;
+    return fmi2OK;
+}
+
+fmi2Status restore_state(Instance *c, fmi2FMUstate state) {
+    const SavedState *saved = state;
+    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
+    if (why != NULL) return refuse(c, "fmi2SetFMUstate", why);
+    return restore(c, "fmi2SetFMUstate", saved->variables, saved->phase, saved->time, saved->last_step);
+}
+
+fmi2Status free_state(Instance *c, fmi2FMUstate *state) {
+    if (state == NULL || *state == NULL) return fmi2OK;
+    SavedState *saved = *state;
+    const char *why = foreign(saved->magic, saved->guid);
+    if (why != NULL) return refuse(c, "fmi2FreeFMUstate", why);
+    PY(Py_DecRef)(saved->variables);
+    memset(saved->magic, 0, sizeof saved->magic); /* a second free is then refused, not a crash */
+    free(saved);
+    *state = NULL;
+    return fmi2OK;
+}
+
+/* The slave's part as JSON bytes (a new reference), or NULL with an exception. */
+static PyObject *json_of(Instance *c, const SavedState *saved) {
+    PY(Py_IncRef)(saved->variables);
+    return call_slave(c, "_fmu_state_to_bytes", tuple_of(1, saved->variables));
+}
+
+fmi2Status serialized_size(Instance *c, fmi2FMUstate state, size_t *size) {
+    const SavedState *saved = state;
+    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
+    if (why != NULL) return refuse(c, "fmi2SerializedFMUstateSize", why);
+    PyObject *bytes = json_of(c, saved);
+    char *data;
+    Py_ssize_t length;
+    if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, &data, &length) != 0) {
+        if (bytes) PY(Py_DecRef)(bytes);
+        return fail(c, "fmi2SerializedFMUstateSize");
+    }
+    *size = sizeof(SerializedHeader) + (size_t)length;
+    PY(Py_DecRef)(bytes);
+    return fmi2OK;
+}
+
+fmi2Status serialize_state(Instance *c, fmi2FMUstate state, fmi2Byte serialized[], size_t size) {
+    const SavedState *saved = state;
+    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
+    if (why != NULL) return refuse(c, "fmi2SerializeFMUstate", why);
+    PyObject *bytes = json_of(c, saved);
+    char *data;
+    Py_ssize_t length;
+    if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, &data, &length) != 0) {
+        if (bytes) PY(Py_DecRef)(bytes);
+        return fail(c, "fmi2SerializeFMUstate");
+    }
+    fmi2Status status = fmi2OK;
+    if (sizeof(SerializedHeader) + (size_t)length != size) {
+        log_instance(c, fmi2Error, "%s: fmi2SerializeFMUstate: the buffer holds %zu bytes, the state needs %zu "
+                     "(from fmi2SerializedFMUstateSize)", c->name, size, sizeof(SerializedHeader) + (size_t)length);
+        status = fmi2Error;
+    } else {
+        SerializedHeader header;
+        memset(&header, 0, sizeof header);
+        memcpy(header.magic, saved->magic, MAGIC_SIZE);
+        memcpy(header.guid, saved->guid, GUID_SIZE);
+        header.phase = (int32_t)saved->phase;
+        header.last_step = (int32_t)saved->last_step;
+        header.time = saved->time;
+        header.length = (uint64_t)length;
+        memcpy(serialized, &header, sizeof header);
+        memcpy(serialized + sizeof header, data, (size_t)length);
+    }
+    PY(Py_DecRef)(bytes);
+    return status;
+}
+
+fmi2Status deserialize_state(Instance *c, const fmi2Byte serialized[], size_t size, fmi2FMUstate *state) {
+    SerializedHeader header;
+    if (serialized == NULL || size < sizeof header) return refuse(c, "fmi2DeSerializeFMUstate", "it is too short");
+    memcpy(&header, serialized, sizeof header);
+    const char *why = foreign(header.magic, header.guid);
+    if (why == NULL && header.length != size - sizeof header) why = "its size is not the size it records";
+    static const Phase phases[] = {INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_FAILED, TERMINATED};
+    int known_phase = 0;
+    for (size_t i = 0; i < sizeof phases / sizeof *phases; ++i) known_phase |= header.phase == (int32_t)phases[i];
+    if (why == NULL && !known_phase) why = "its phase is not one a state is saved in";
+    if (why != NULL) return refuse(c, "fmi2DeSerializeFMUstate", why);
+    PyObject *json = PY(PyBytes_FromStringAndSize)(serialized + sizeof header, (Py_ssize_t)header.length);
+    PyObject *variables = json ? call_slave(c, "_fmu_state_from_bytes", tuple_of(1, json)) : NULL;
+    if (variables == NULL) return fail(c, "fmi2DeSerializeFMUstate");
+    SavedState *saved = *state != NULL && is_ours(*state) ? *state : calloc(1, sizeof *saved);
+    if (saved == NULL) {
+        PY(Py_DecRef)(variables);
+        log_instance(c, fmi2Error, "%s: fmi2DeSerializeFMUstate: out of memory", c->name);
+        return fmi2Error;
+    }
+    if (saved == *state) PY(Py_DecRef)(saved->variables);
+    memcpy(saved->magic, header.magic, MAGIC_SIZE);
+    memcpy(saved->guid, header.guid, GUID_SIZE);
+    saved->phase = (Phase)header.phase;
+    saved->last_step = (fmi2Status)header.last_step;
+    saved->time = header.time;
+    saved->variables = variables;
+    *state = saved;
+    return fmi2OK;
+}

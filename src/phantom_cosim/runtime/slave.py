@@ -1,0 +1,70 @@
+"""BlockSlave: the base class of the project's FMUs, and the modes it goes through."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Status
+
+from ..naming import element_name
+from .access import Refusal, ValueAccess
+from .declarations import INPUT, OUTPUT, PARAMETER, Declarations
+from .state import BlockState
+
+__all__ = ["BlockSlave", "INPUT", "OUTPUT", "PARAMETER", "Refusal"]
+
+
+class BlockSlave(BlockState, ValueAccess, Declarations, Fmi2Slave):
+    """Fmi2Slave with indexed variables, a complete model description, FMI 2.0's rules on
+    setting values and a complete state.
+
+    A block overrides :meth:`initial_outputs`, :meth:`start`, ``do_step``, and for a direct-
+    feedthrough block :meth:`refresh_outputs`.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.author = "phantom-cosim"
+        self.step_mode = False
+        self._init_declarations()
+
+    # A master may read outputs in Initialization Mode (libcosim does, to start its
+    # connections): until step mode they are computed from the parameters and inputs as
+    # they are at that read.
+    def initial_outputs(self) -> None:
+        """Set the outputs from the current parameters and inputs, before step mode."""
+
+    def start(self) -> None:
+        """Check the parameters and set the model up for step mode."""
+        self.initial_outputs()
+
+    def refresh_outputs(self) -> None:
+        """Compute the outputs that follow the inputs within the instant (direct-feedthrough
+        blocks); clears ``outputs_stale``."""
+        self.outputs_stale[0] = 0
+
+    def exit_initialization_mode(self):
+        self.start()
+        self.step_mode = True
+
+    # -- run-time checks ----------------------------------------------------------------
+    def non_finite_input(self) -> str | None:
+        """'name[i] = value' of the first non-finite element of the vector inputs, or None."""
+        if math.isfinite(sum(self.inputs.tolist())):  # the common case, in one call
+            return None
+        for name, (causality, _) in self._table_vectors.items():
+            values = getattr(self, name)
+            bad = np.flatnonzero(~np.isfinite(values))
+            if causality == INPUT and len(bad):
+                return f"{element_name(name, int(bad[0]) + 1)} = {float(values[bad[0]])!r}"
+        return None  # finite values whose sum overflows
+
+    def discard(self, message: str) -> bool:
+        """Log why the step cannot be computed and refuse it (fmi2Discard)."""
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.discard)
+        return False
+
+    def warn(self, message: str) -> None:
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.warning)
