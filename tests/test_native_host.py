@@ -40,8 +40,8 @@ def host(tmp_path_factory):
     if shutil.which("gcc") is None:
         pytest.skip("no C compiler")
     binary = tmp_path_factory.mktemp("host") / "host"
-    subprocess.run(["gcc", "-O1", "-Wall", f"-I{fmi2_headers()}", "-o", str(binary), str(HOST_SOURCE), "-ldl"],
-                   check=True)
+    subprocess.run(["gcc", "-O1", "-Wall", f"-I{fmi2_headers()}", "-o", str(binary), str(HOST_SOURCE), "-ldl",
+                    "-lpthread"], check=True)
     return binary
 
 
@@ -81,8 +81,9 @@ def write_config(system, fmus, folder: Path, form: str, params=(), init_params=(
     return config
 
 
-def run_host(host, config, steps, time_mode="integer", free="in-order", env=None, prefix=()):
-    completed = subprocess.run([*prefix, str(host), str(config), str(steps), repr(STEP), time_mode, free],
+def run_host(host, config, steps, time_mode="integer", free="in-order", env=None, prefix=(), threads=False):
+    completed = subprocess.run([*prefix, str(host), str(config), str(steps), repr(STEP), time_mode, free,
+                                *(["threads"] if threads else [])],
                                capture_output=True, text=True, timeout=600, env=env or MINIMAL_ENVIRONMENT)
     rows = {}
     for line in completed.stdout.splitlines():
@@ -116,6 +117,39 @@ def test_native_host_runs_the_loop_with_no_environment_and_matches_the_master(
     # The master steps by t[k+1] - t[k], which differs from h in the last bits; with that step
     # the host gives the same bits (checked), with h it stays within round-off (3.7e-15 m).
     assert np.abs(native - ours).max() <= 1e-12
+
+
+def with_second_instance(config: Path, system, name: str) -> Path:
+    """The host's configuration plus a second, unconnected instance of component ``name``'s FMU
+    (same binary, same resources), whose first output is recorded too."""
+    loaded, _ = system
+    lines = config.read_text().splitlines()
+    fields = next(line for line in lines if line.startswith(f"fmu\t{name}\t")).split("\t")
+    fields[1] = f"{name}2"
+    first_output = next(v for v in loaded.components[name].variables.values() if v.causality == "output")
+    lines[len(loaded.order):len(loaded.order)] = ["\t".join(fields)]
+    lines.append(f"record\t{name}2\t{first_output.value_reference}")
+    config.write_text("\n".join(lines) + "\n")
+    return config
+
+
+@pytest.mark.parametrize("second", [None, "plant"])
+def test_fmus_instantiated_at_once_from_threads_run_and_match_the_serial_run_bit_for_bit(
+        host, system, fmus, tmp_path, second):
+    """A process without Python: the FMUs (and, with ``second``, two instances of one FMU) are
+    instantiated from threads released together by a barrier, so their binaries race to start
+    Python; each instance is then stepped from its own thread."""
+    config = write_config(system, fmus, tmp_path, "file:///")
+    if second:
+        config = with_second_instance(config, system, second)
+    steps = 100
+    completed, serial = run_host(host, config, steps)
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    for attempt in range(20):
+        completed, threaded = run_host(host, config, steps, threads=True)
+        assert completed.returncode == 0, (attempt, completed.returncode, completed.stderr[-3000:])
+        assert threaded.keys() == serial.keys()
+        assert all(np.array_equal(threaded[k], serial[k]) for k in serial), attempt
 
 
 def test_time_added_up_as_t_plus_h_gives_the_integer_time_run(host, system, fmus, tmp_path):
