@@ -17,7 +17,8 @@ from .declarations import OUTPUT, PARAMETER
 
 
 class Refusal(ValueError):
-    """A call the FMI rules forbid; the binary logs the message alone, with fmi2Error."""
+    """A call the FMI rules forbid; the binary logs the message after the instance and the
+    function, with fmi2Error."""
 
     fmi_refusal = True
 
@@ -46,7 +47,7 @@ class ValueAccess:
         getters = self._accessors(kind, "getter")
         unknown = [vr for vr in vrs if vr not in getters]
         if unknown:
-            raise Refusal(f"{self.instance_name}: no {kind.__name__} variable has value reference {unknown[0]}")
+            raise Refusal(f"no {kind.__name__} variable has value reference {unknown[0]}")
         self._outputs_current()
         return [getters[vr]() for vr in vrs]
 
@@ -83,7 +84,7 @@ class ValueAccess:
         for vr, value in zip(vrs, values):
             why = self.settable(vr, kind, value)
             if why is not None:
-                raise Refusal(f"{self.instance_name}: {why}")
+                raise Refusal(why)
         setters = self._accessors(kind, "setter")
         for vr, value in zip(vrs, values):
             setters[vr](value)

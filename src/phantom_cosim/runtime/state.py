@@ -33,7 +33,7 @@ class BlockState:
         names = {v.name for v in self.vars.values()}
         if not isinstance(saved, dict) or set(saved) != names:
             missing = sorted(names - set(saved or ()))[:3]
-            raise Refusal(f"{self.instance_name}: the FMU state is not one of this FMU's "
+            raise Refusal(f"the FMU state is not one of this FMU's "
                           f"(missing {', '.join(missing) or 'nothing'}; "
                           f"unknown {', '.join(sorted(set(saved or ()) - names)[:3]) or 'nothing'})")
         parameters = [v for v in self.vars.values() if v.causality == PARAMETER]

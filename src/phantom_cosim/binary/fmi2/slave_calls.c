@@ -164,7 +164,7 @@ fmi2Status fail(Instance *c, const char *function) {
     int refusal = 0;
     char *detail = describe_exception(&refusal);
     flush_log(c);
-    if (refusal) log_instance(c, fmi2Error, "%s: %s", function, detail ? detail : "refused");
+    if (refusal) log_instance(c, fmi2Error, "%s: %s: %s", c->name, function, detail ? detail : "refused");
     else log_instance(c, fmi2Error, "%s: %s failed: %s", c->name, function, detail ? detail : "out of memory");
     free(detail);
     c->phase = IN_ERROR;
