@@ -32,6 +32,59 @@ def drive_plant(fmu, steps, start):
     return np.array(outputs)
 
 
+def drive_planner(fmu, steps, start):
+    outputs = []
+    for k in range(start, start + steps):
+        fmu.step(k * H, H)
+        outputs.append(np.concatenate([fmu.get_vector("p_ref"), fmu.get_vector("v_ref"),
+                                       [fmu.get("segment"), fmu.get("done")]]))
+    return np.array(outputs)
+
+
+def retune(name, value):
+    def disturb(fmu, drive):
+        fmu.set(name, value)
+        drive(fmu, 10, 30)
+    return disturb
+
+
+def other_torque(fmu, drive):
+    for k in range(30, 40):
+        fmu.set_vector("tau", [0.3, 0.2, -0.1])
+        fmu.step(k * H, H)
+
+
+def steps_on(fmu, drive):
+    drive(fmu, 900, 30)  # the planner moves on to another segment
+
+
+DISTURBANCES = {f"controller-{gain}[{i}]": ("controller", drive_controller, retune(f"{gain}[{i}]", value))
+                for gain, value in (("Kp", 1000.0), ("Ki", 500.0), ("Kd", 40.0)) for i in (1, 2, 3)}
+DISTURBANCES.update({"plant-torque": ("plant", drive_plant, other_torque),
+                     "planner-time": ("planner", drive_planner, steps_on)})
+
+
+@pytest.mark.parametrize("component, drive, disturb", DISTURBANCES.values(), ids=DISTURBANCES.keys())
+def test_a_restored_state_continues_as_if_nothing_had_happened(fmus, component, drive, disturb):
+    """Save, change a tunable parameter or the state, step, restore: the continuation is the
+    undisturbed one bit for bit, in the same instance and in a fresh one from the serialized state."""
+    fmu = SingleFmu(fmus[component], instance_name="saved")
+    drive(fmu, 30, 0)
+    saved = fmu.fmu.getFMUstate()
+    blob = fmu.fmu.serializeFMUstate(saved)
+    undisturbed = drive(fmu, 20, 30)
+    fmu.fmu.setFMUstate(saved)
+    disturb(fmu, drive)
+    fmu.fmu.setFMUstate(saved)
+    assert np.array_equal(drive(fmu, 20, 30), undisturbed)
+    fmu.fmu.freeFMUstate(saved)
+    fmu.close()
+    fresh = SingleFmu(fmus[component], instance_name="fresh")
+    fresh.fmu.setFMUstate(fresh.fmu.deSerializeFMUstate(blob))
+    assert np.array_equal(drive(fresh, 20, 30), undisturbed)
+    fresh.close()
+
+
 @pytest.mark.parametrize("component, drive, start", [
     ("controller", drive_controller, {}),
     ("plant", drive_plant, {"q_start[2]": 0.1, "q_start[3]": 0.3}),
