@@ -6,8 +6,10 @@ environment (no PYTHON* variables, no LD_PRELOAD), for every resource URI form F
 allows and every order of freeing the instances.
 """
 
+import re
 import shutil
 import subprocess
+import sys
 import urllib.parse
 import zipfile
 from pathlib import Path
@@ -17,7 +19,7 @@ import pytest
 
 from helpers import MINIMAL_ENVIRONMENT
 
-from phantom_cosim.fmu_binary import fmi2_headers
+from phantom_cosim.fmu_binary import SOURCE_DIR, fmi2_headers
 from phantom_cosim.parameters import resolve_parameters
 from phantom_cosim.system import load_system
 from phantom_cosim.model import PhantomRobot
@@ -209,11 +211,64 @@ def test_without_a_usable_python_instantiation_fails_with_a_message(host, system
     assert "PHANTOM_COSIM_LIBPYTHON" in completed.stderr and "resources/python.txt" in completed.stderr
 
 
+OTHER_PYTHON = Path("/root/.pyenv/versions/3.10.13/lib/libpython3.10.so.1.0")
+
+
+@pytest.mark.skipif(not OTHER_PYTHON.is_file(), reason="no libpython3.10 (pyenv's 3.10.13) on this machine")
+def test_a_python_library_of_another_version_is_named_with_its_version(host, system, fmus, tmp_path):
+    completed, _ = run_host(host, write_config(system, fmus, tmp_path, "file:///"), 1,
+                            env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_LIBPYTHON": str(OTHER_PYTHON)})
+    assert completed.returncode == 4, completed.stderr[-3000:]
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    assert f"{OTHER_PYTHON} is Python 3.10.13, but this FMU can start only Python {version}" in completed.stderr
+
+
+def test_a_library_without_pythons_none_object_is_named_in_words(host, system, fmus, tmp_path):
+    """Every function the binary calls, but not the data symbol _Py_NoneStruct."""
+    names = re.findall(r"X\([^,]+,\s*(\w+),", (SOURCE_DIR / "python_api.h").read_text())
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    stub = tmp_path / "almost_python.c"
+    stub.write_text("".join(f"void {name}(void) {{}}\n" for name in names if name != "Py_GetVersion")
+                    + f'const char *Py_GetVersion(void) {{ return "{version}.0 (stub)"; }}\n')
+    library = tmp_path / "libalmost_python.so"
+    subprocess.run(["gcc", "-shared", "-fPIC", "-o", str(library), str(stub)], check=True)
+    completed, _ = run_host(host, write_config(system, fmus, tmp_path, "file:///"), 1,
+                            env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_LIBPYTHON": str(library)})
+    assert completed.returncode == 4, completed.stderr[-3000:]
+    assert "does not export Python's None object (_Py_NoneStruct): it is not a Python library" in completed.stderr
+
+
+def test_an_fmu_whose_python_lost_its_site_folders_says_what_it_recorded_and_what_is_missing(
+        host, system, fmus, tmp_path):
+    """As an FMU built in a virtual environment that was removed: its recorded site folder is
+    gone, and the Python it starts (a home with the standard library only) has no numpy."""
+    config = write_config(system, fmus, tmp_path, "file:///")
+    removed = tmp_path / "removed-venv" / "lib" / "site-packages"
+    for python_txt in tmp_path.glob("*/resources/python.txt"):
+        lines = [line for line in python_txt.read_text().splitlines() if not line.startswith("path")]
+        python_txt.write_text("\n".join(lines + [f"path = {removed}"]) + "\n")
+    # A Python home of this version without site-packages: the standard library, linked.
+    real_stdlib = Path(sys.base_prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"
+    home = tmp_path / "bare-home"
+    stdlib = home / "lib" / real_stdlib.name
+    stdlib.mkdir(parents=True)
+    for entry in real_stdlib.iterdir():
+        if entry.name != "site-packages":
+            (stdlib / entry.name).symlink_to(entry)
+    completed, _ = run_host(host, config, 1, env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_PYTHONHOME": str(home)})
+    assert completed.returncode == 4, completed.stderr[-3000:]
+    assert "No module named 'numpy'" in completed.stderr
+    assert f"site folders: {removed} (MISSING)" in completed.stderr
+    assert f"home {home} (present)" in completed.stderr
+    assert "PHANTOM_COSIM_PYTHONPATH" in completed.stderr, completed.stderr
+
+
 @pytest.mark.parametrize("location, message", [
     ("http://example.org/resources", "it is not a file URI"),
     ("file://otherhost/tmp", "it names a file on another host"),
     ("file:///nonexistent/resources", "that folder does not exist"),
     ("file:///tmp/%zz", "'%' that is not followed by two hexadecimal digits"),
+    ("file:///tmp%00/evil", "it holds %00, which no file name can contain"),
 ])
 def test_a_bad_resource_location_fails_with_a_message(host, system, fmus, tmp_path, location, message):
     config = write_config(system, fmus, tmp_path, "file:///")

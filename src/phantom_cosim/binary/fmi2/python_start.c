@@ -171,7 +171,7 @@ char *python_location_report(const char *resources) {
         free_location(&where);
         return NULL;
     }
-    char *report = text_format("The FMU names this Python: library %s (%s), home %s (%s), site folders:",
+    char *report = text_format("This FMU looks for Python at: library %s (%s), home %s (%s), site folders:",
                                where.library ? where.library : "(none)", where.library ? exists(where.library) : "-",
                                where.home ? where.home : "(none)", where.home ? exists(where.home) : "-");
     char *paths = where.paths ? strdup(where.paths) : NULL;
