@@ -75,16 +75,20 @@ def test_the_fmu_runs_its_bundled_model_not_the_one_the_process_imported(fmus):
     assert len(sabotaged["modules"]) == 1
 
 
-def test_a_python_host_that_loads_an_fmu_first_can_still_import_the_project(fmus):
+def test_a_python_host_that_loads_an_fmu_first_can_still_import_the_project_and_pythonfmu(fmus):
     """fmpy unpacks the FMU into a temporary folder and deletes it after the run; the project's
-    package must still be the installed one."""
+    package and pythonfmu (which the FMU carries too) must still be the installed ones."""
+    import pythonfmu
+
+    import phantom_cosim
     report = run_python(textwrap.dedent("""
         import json, sys
         from fmpy import simulate_fmu
         simulate_fmu(sys.argv[1], stop_time=0.01)
-        loaded_before = "phantom_cosim" in sys.modules
-        import phantom_cosim.master
-        print(json.dumps({"loaded_before": loaded_before, "master": phantom_cosim.master.__file__}))
+        loaded_before = sorted(name for name in ("phantom_cosim", "pythonfmu") if name in sys.modules)
+        import phantom_cosim.master, pythonfmu
+        print(json.dumps({"loaded_before": loaded_before, "project": phantom_cosim.__file__,
+                          "pythonfmu": pythonfmu.__file__}))
     """), fmus["plant"])
-    assert report["loaded_before"] is False
-    assert "site-packages" in report["master"] or "/src/phantom_cosim/" in report["master"]
+    assert report["loaded_before"] == []
+    assert report["project"] == phantom_cosim.__file__ and report["pythonfmu"] == pythonfmu.__file__

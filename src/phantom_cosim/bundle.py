@@ -2,12 +2,13 @@
 scripts, as one package named after a digest of that code.
 
 Python keeps the first module it imported under a name, so code bundled under a shared name
-(``phantom_cosim``, ``phantom_plant``) would run the installed project's copy in the master's
-process, the first build's copy after a rebuild, and would shadow the project in a host that
-loads an FMU first. Under ``phantom_cosim_<digest>`` any number of builds and the installed
-project coexist; builds of the same code share one name, which is harmless. The scripts and
-the runtime import each other by absolute names (``phantom_cosim.runtime``, ``phantom_plant``);
-here those imports become relative ones inside the stamped package.
+(``phantom_cosim``, ``phantom_plant``, ``pythonfmu``) would run the installed project's copy in
+the master's process, the first build's copy after a rebuild, and would shadow the project (or
+the host's pythonfmu) in a host that loads an FMU first. Under ``phantom_cosim_<digest>`` any
+number of builds and the installed project coexist; builds of the same code share one name,
+which is harmless. The scripts, the runtime and pythonfmu import each other by absolute names
+(``phantom_cosim.runtime``, ``phantom_plant``, ``pythonfmu``); here those imports become
+relative ones inside the stamped package, which carries the building pythonfmu's slave side.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ class BundleError(RuntimeError):
 
 
 CARRIED = {Path(part).stem for part in RUNTIME_PARTS}
+# pythonfmu's modules an FMU runs (not its command line, CSV builder or deployment tools).
+PYTHONFMU_LEFT_OUT = ("__main__.py", "csvbuilder.py", "deploy.py")
 
 
 def _relative_imports(source: str, depth: int, local: set[str], where: str) -> str:
@@ -44,13 +47,15 @@ def _relative_imports(source: str, depth: int, local: set[str], where: str) -> s
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             roots = [alias.name.split(".")[0] for alias in node.names]
-            if PROJECT_PACKAGE in roots or local.intersection(roots):
+            if PROJECT_PACKAGE in roots or "pythonfmu" in roots or local.intersection(roots):
                 raise BundleError(f"{where}, line {node.lineno}: write 'from ... import ...' for the "
                                   "project's modules: a plain 'import' cannot be made relative")
         if not isinstance(node, ast.ImportFrom) or node.level or node.module is None:
             continue
         root, _, rest = node.module.partition(".")
-        if root == PROJECT_PACKAGE:
+        if root == "pythonfmu":
+            module = node.module
+        elif root == PROJECT_PACKAGE:
             if rest and rest.split(".")[0] not in CARRIED:
                 raise BundleError(f"{where}, line {node.lineno}: {node.module} is not carried by an FMU "
                                   f"(only {', '.join(RUNTIME_PARTS)} and the FMU's scripts are)")
@@ -69,10 +74,15 @@ def _relative_imports(source: str, depth: int, local: set[str], where: str) -> s
 
 
 def bundle_files(scripts: list[Path]) -> dict[str, bytes]:
-    """Relative path inside the bundled package -> contents: the runtime, the model, the
-    scripts (each at the package's root) and an ``__init__.py`` saying what it is."""
+    """Relative path inside the bundled package -> contents: the runtime, the model, pythonfmu's
+    slave side, the scripts (each at the package's root) and an ``__init__.py`` saying what it is."""
+    import pythonfmu
+
     local = {script.stem for script in scripts}
     sources: dict[str, str] = {}
+    for file in sorted(Path(pythonfmu.__file__).parent.glob("*.py")):
+        if file.name not in PYTHONFMU_LEFT_OUT:
+            sources[f"pythonfmu/{file.name}"] = file.read_text(encoding="utf-8")
     for part in RUNTIME_PARTS:
         path = PACKAGE_DIR / part
         for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:

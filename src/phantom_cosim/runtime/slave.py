@@ -37,7 +37,8 @@ class BlockSlave(BlockState, ValueAccess, Declarations, Fmi2Slave):
         """Set the outputs from the current parameters and inputs, before step mode."""
 
     def start(self) -> None:
-        """Check the parameters and set the model up for step mode."""
+        """Check the parameters and set the model up for step mode; a ValueError says which
+        values cannot be used."""
         self.initial_outputs()
 
     def refresh_outputs(self) -> None:
@@ -46,7 +47,12 @@ class BlockSlave(BlockState, ValueAccess, Declarations, Fmi2Slave):
         self.outputs_stale[0] = 0
 
     def exit_initialization_mode(self):
-        self.start()
+        try:
+            self.start()
+        except ValueError as error:
+            # Parameter values the model cannot run with: the message names them; where in
+            # the bundled code that was found would only add a path.
+            raise Refusal(str(error)) from None
         self.step_mode = True
 
     # -- run-time checks ----------------------------------------------------------------
