@@ -41,6 +41,10 @@ static const char *foreign(const char *magic, const char *guid) {
     return NULL;
 }
 
+static const char *unusable(const SavedState *state) {
+    return state == NULL ? "it is NULL" : foreign(state->magic, state->guid);
+}
+
 static fmi2Status refuse(Instance *c, const char *function, const char *why) {
     log_instance(c, fmi2Error, "%s: %s: the state cannot be used: %s (this is %s, GUID %s)", c->name, function, why,
                  SLAVE_CLASS, FMU_GUID);
@@ -92,7 +96,7 @@ static fmi2Status restore(Instance *c, const char *function, PyObject *variables
 
 fmi2Status restore_state(Instance *c, fmi2FMUstate state) {
     const SavedState *saved = state;
-    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
+    const char *why = unusable(saved);
     if (why != NULL) return refuse(c, "fmi2SetFMUstate", why);
     return restore(c, "fmi2SetFMUstate", saved->variables, saved->phase, saved->time, saved->last_step);
 }
@@ -100,7 +104,7 @@ fmi2Status restore_state(Instance *c, fmi2FMUstate state) {
 fmi2Status free_state(Instance *c, fmi2FMUstate *state) {
     if (state == NULL || *state == NULL) return fmi2OK;
     SavedState *saved = *state;
-    const char *why = foreign(saved->magic, saved->guid);
+    const char *why = unusable(saved);
     if (why != NULL) return refuse(c, "fmi2FreeFMUstate", why);
     PY(Py_DecRef)(saved->variables);
     memset(saved->magic, 0, sizeof saved->magic); /* a second free is then refused, not a crash */
@@ -109,40 +113,44 @@ fmi2Status free_state(Instance *c, fmi2FMUstate *state) {
     return fmi2OK;
 }
 
-/* The slave's part as JSON bytes (a new reference), or NULL with an exception. */
-static PyObject *json_of(Instance *c, const SavedState *saved) {
+/* The slave's part of `state` as JSON bytes (a new reference) with their data and length; NULL
+ * with the refusal or failure of `function` logged in `status`. */
+static PyObject *state_json(Instance *c, const char *function, fmi2FMUstate state, char **data, Py_ssize_t *length,
+                            fmi2Status *status) {
+    const SavedState *saved = state;
+    const char *why = unusable(saved);
+    if (why != NULL) {
+        *status = refuse(c, function, why);
+        return NULL;
+    }
     PY(Py_IncRef)(saved->variables);
-    return call_slave(c, "_fmu_state_to_bytes", tuple_of(1, saved->variables));
+    PyObject *bytes = call_slave(c, "_fmu_state_to_bytes", tuple_of(1, saved->variables));
+    if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, data, length) != 0) {
+        if (bytes) PY(Py_DecRef)(bytes);
+        *status = fail(c, function);
+        return NULL;
+    }
+    return bytes;
 }
 
 fmi2Status serialized_size(Instance *c, fmi2FMUstate state, size_t *size) {
-    const SavedState *saved = state;
-    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
-    if (why != NULL) return refuse(c, "fmi2SerializedFMUstateSize", why);
-    PyObject *bytes = json_of(c, saved);
     char *data;
     Py_ssize_t length;
-    if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, &data, &length) != 0) {
-        if (bytes) PY(Py_DecRef)(bytes);
-        return fail(c, "fmi2SerializedFMUstateSize");
-    }
+    fmi2Status status = fmi2OK;
+    PyObject *bytes = state_json(c, "fmi2SerializedFMUstateSize", state, &data, &length, &status);
+    if (bytes == NULL) return status;
     *size = sizeof(SerializedHeader) + (size_t)length;
     PY(Py_DecRef)(bytes);
     return fmi2OK;
 }
 
 fmi2Status serialize_state(Instance *c, fmi2FMUstate state, fmi2Byte serialized[], size_t size) {
-    const SavedState *saved = state;
-    const char *why = saved == NULL ? "it is NULL" : foreign(saved->magic, saved->guid);
-    if (why != NULL) return refuse(c, "fmi2SerializeFMUstate", why);
-    PyObject *bytes = json_of(c, saved);
     char *data;
     Py_ssize_t length;
-    if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, &data, &length) != 0) {
-        if (bytes) PY(Py_DecRef)(bytes);
-        return fail(c, "fmi2SerializeFMUstate");
-    }
     fmi2Status status = fmi2OK;
+    PyObject *bytes = state_json(c, "fmi2SerializeFMUstate", state, &data, &length, &status);
+    if (bytes == NULL) return status;
+    const SavedState *saved = state;
     if (sizeof(SerializedHeader) + (size_t)length != size) {
         log_instance(c, fmi2Error, "%s: fmi2SerializeFMUstate: the buffer holds %zu bytes, the state needs %zu "
                      "(from fmi2SerializedFMUstateSize)", c->name, size, sizeof(SerializedHeader) + (size_t)length);
