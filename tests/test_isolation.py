@@ -92,3 +92,16 @@ def test_a_python_host_that_loads_an_fmu_first_can_still_import_the_project_and_
     """), fmus["plant"])
     assert report["loaded_before"] == []
     assert report["project"] == phantom_cosim.__file__ and report["pythonfmu"] == pythonfmu.__file__
+
+
+def test_bundled_imports_become_relative_and_keep_their_lines():
+    from phantom_cosim.bundle import BundleError, _relative_imports
+
+    source = 'label = "ü"; from phantom_cosim.model import (a,\n    b)  # ü\nfrom phantom_plant import P\nimport os\n'
+    rewritten = _relative_imports(source, 1, {"phantom_plant"}, "model/x.py")
+    assert rewritten.splitlines() == ['label = "ü"; from ..model import a, b', "  # ü",
+                                      "from ..phantom_plant import P", "import os"]
+    with pytest.raises(BundleError, match="a plain 'import' cannot be made relative"):
+        _relative_imports("import phantom_cosim.model\n", 0, set(), "x.py")
+    with pytest.raises(BundleError, match="phantom_cosim.master is not carried by an FMU"):
+        _relative_imports("from phantom_cosim.master import simulate\n", 0, set(), "x.py")

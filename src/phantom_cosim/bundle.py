@@ -39,7 +39,8 @@ def _relative_imports(source: str, depth: int, local: set[str], where: str) -> s
     made relative to the root of the bundled package, from a module ``depth`` folders below it.
     Line numbers stay (a traceback names the source's lines)."""
     tree = ast.parse(source, where)
-    lines = source.splitlines(keepends=True)
+    data = source.encode("utf-8")  # the parser's columns count UTF-8 bytes
+    lines = data.splitlines(keepends=True)
     offsets = [0]
     for line in lines:
         offsets.append(offsets[-1] + len(line))
@@ -67,10 +68,10 @@ def _relative_imports(source: str, depth: int, local: set[str], where: str) -> s
         relative = ast.ImportFrom(module=module, names=node.names, level=depth + 1)
         start = offsets[node.lineno - 1] + node.col_offset
         end = offsets[node.end_lineno - 1] + node.end_col_offset
-        edits.append((start, end, ast.unparse(relative) + "\n" * (node.end_lineno - node.lineno)))
+        edits.append((start, end, (ast.unparse(relative) + "\n" * (node.end_lineno - node.lineno)).encode()))
     for start, end, text in sorted(edits, reverse=True):
-        source = source[:start] + text + source[end:]
-    return source
+        data = data[:start] + text + data[end:]
+    return data.decode("utf-8")
 
 
 def bundle_files(scripts: list[Path]) -> dict[str, bytes]:
