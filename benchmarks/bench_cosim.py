@@ -31,13 +31,13 @@ import numpy as np
 from pythonfmu import FmuBuilder
 
 from accuracy import plant_settings
-from phantom_cosim.build import BLOCKS, DEFAULT_BUILD_DIR, build_all, stage_package
-from phantom_cosim import interop
-from phantom_cosim.interop import fmpy_parameter_set
-from phantom_cosim.master import run_system, simulate
-from phantom_cosim.parameters import resolve_parameters
-from phantom_cosim.system import load_system
-from phantom_cosim.reference import LoopSetup, simulate_in_process
+from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, build_all, stage_package
+from phantom_cosim.master import interop
+from phantom_cosim.master.interop import fmpy_parameter_set
+from phantom_cosim.master.run import run_system, simulate
+from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.system import load_system
+from phantom_cosim.app.reference import LoopSetup, simulate_in_process
 
 STOP, STEP = 2.0, 1e-3
 
@@ -103,7 +103,7 @@ RUNNERS = {"project master": run_master, "fmpy simulate_ssp": run_fmpy, "libcosi
 # Each whole call in a fresh interpreter: its start, its imports, reading the .ssp, every
 # instantiation and the run. The project's finds the FMUs unpacked in its cache; fmpy unpacks
 # them each time. The fmpy child builds its parameter set itself, so it never imports the project.
-FRESH_PROJECT = "from phantom_cosim.master import simulate; import sys; simulate(sys.argv[1], stop_time=2.0)"
+FRESH_PROJECT = "from phantom_cosim.master.run import simulate; import sys; simulate(sys.argv[1], stop_time=2.0)"
 FRESH_FMPY = """
 import json, sys
 from fmpy.ssp.simulation import simulate_ssp

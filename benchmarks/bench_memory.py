@@ -19,12 +19,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
 
 
 def peak_of_run(ssp: Path, stop: float) -> tuple[float, float, int]:
     out = Path(tempfile.mkdtemp(prefix="phantom_cosim_bench_memory_"))
-    command = [sys.executable, "-m", "phantom_cosim.cli", "run", "--ssp", str(ssp), "--out", str(out),
+    command = [sys.executable, "-m", "phantom_cosim.app.cli", "run", "--ssp", str(ssp), "--out", str(out),
                "--stop-time", repr(stop)]
     try:
         begin = time.perf_counter()

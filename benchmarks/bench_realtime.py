@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from phantom_cosim import Execution, StepTimer
-from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
 
 
 def stepping_wall(ssp, stop: float, factor: float | None) -> tuple[float, dict | None, np.ndarray]:

@@ -23,7 +23,7 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from phantom_cosim.cache import unpacked
-from phantom_cosim.fmu_runtime import FmiFunctions
+from phantom_cosim.master.instances import FmiFunctions
 
 ROUNDS, CALLS = 7, 2000
 

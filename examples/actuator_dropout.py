@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from phantom_cosim import Execution, MemoryRecorder
-from phantom_cosim.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
 
 DROP_START, DROP_END, STOP = 0.5, 0.55, 1.5
 

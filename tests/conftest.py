@@ -1,6 +1,6 @@
 import pytest
 
-from phantom_cosim.build import build_fmus
+from phantom_cosim.fmu.build import build_fmus
 
 
 @pytest.fixture(scope="session")
@@ -12,7 +12,7 @@ def fmus(tmp_path_factory):
 @pytest.fixture(scope="session")
 def ssp(fmus, tmp_path_factory):
     """The .ssp packed from ssp/ and the freshly built FMUs."""
-    from phantom_cosim.build import build_ssp
+    from phantom_cosim.fmu.build import build_ssp
 
     return build_ssp(next(iter(fmus.values())).parent.parent, fmus)
 
@@ -20,7 +20,7 @@ def ssp(fmus, tmp_path_factory):
 @pytest.fixture(scope="session")
 def default_run(ssp):
     """The default task with the report's gains, no gravity compensation (one run per session)."""
-    from phantom_cosim.master import simulate
+    from phantom_cosim.master.run import simulate
 
     return simulate(ssp)
 

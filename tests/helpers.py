@@ -6,7 +6,7 @@ import zipfile
 from pathlib import Path
 
 _SCRIPT = Path(sys.executable).parent / "phantom-cosim"
-COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.cli"]
+COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "phantom_cosim.app.cli"]
 # What a login shell gives a native host: no PYTHONHOME, PYTHONPATH or LD_PRELOAD.
 MINIMAL_ENVIRONMENT = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root"), "LANG": "C.UTF-8"}
 

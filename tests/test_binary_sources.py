@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from phantom_cosim.fmu_binary import BINARY_LIBRARIES, SOURCE_DIR, WARNINGS, binary_flags
+from phantom_cosim.compiler import WARNINGS
+from phantom_cosim.fmu.binary import BINARY_LIBRARIES, SOURCE_DIR, binary_flags
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
 

@@ -7,7 +7,7 @@ import zipfile
 import pytest
 
 from phantom_cosim import cache
-from phantom_cosim.system import load_system
+from phantom_cosim.master.system import load_system
 
 
 def make_zip(path, text):
@@ -61,7 +61,7 @@ def test_a_system_read_before_is_a_copy_of_its_own(ssp, tmp_path):
 def test_a_run_after_the_cache_lost_its_folders_unpacks_them_again(ssp, tmp_path, monkeypatch):
     import shutil
 
-    from phantom_cosim.master import simulate
+    from phantom_cosim.master.run import simulate
 
     monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))
     first = simulate(ssp, stop_time=0.05)

@@ -5,8 +5,8 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from phantom_cosim.build import BLOCKS
-from phantom_cosim.crosscheck import compare_with_reference
+from phantom_cosim.fmu.build import BLOCKS
+from phantom_cosim.app.crosscheck import compare_with_reference
 
 # SI base-unit exponents, written out independently of the code.
 EXPECTED_UNITS = {
@@ -84,7 +84,7 @@ def test_fresh_fmu_matches_its_reference_result(fmus, block):
 
 def test_every_fmu_declares_the_default_experiment_of_the_ssp(fmus, ssp):
     """A tool that takes the experiment from any one FMU runs what the .ssp runs."""
-    from phantom_cosim.system import load_system
+    from phantom_cosim.master.system import load_system
 
     with load_system(ssp) as system:
         expected = (system.start_time, system.stop_time, system.step)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from phantom_cosim.single_fmu import SingleFmu
+from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.model import PhantomRobot, RobotParameters, pid
 
 L1, L2 = 0.215, 0.170

@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 
 from helpers import COMMAND, edited_ssp
-from phantom_cosim.build import FMU_SOURCE_DIR, build_block_fmu
-from phantom_cosim.master import simulate
-from phantom_cosim.parameters import ParameterValueError, resolve_parameters
-from phantom_cosim.results import SimulationError, SimulationInterrupted
-from phantom_cosim.system import load_system
-from phantom_cosim.metrics import compute_metrics
+from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
+from phantom_cosim.master.run import simulate
+from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.master.results import SimulationError, SimulationInterrupted
+from phantom_cosim.master.system import load_system
+from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomRobot, RobotParameters
-from phantom_cosim.scenario import ScenarioError, check_task
+from phantom_cosim.app.scenario import ScenarioError, check_task
 
 
 
@@ -116,7 +116,7 @@ def test_leaving_the_torque_limit_is_logged_and_reported(ssp, tmp_path):
 
 
 def test_saturation_clips_the_applied_torque(fmus):
-    from phantom_cosim.single_fmu import SingleFmu
+    from phantom_cosim.master.single_fmu import SingleFmu
 
     def after(tau, **parameters):
         fmu = SingleFmu(fmus["plant"], parameters)
@@ -233,7 +233,7 @@ def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):
 def test_the_plant_discards_a_step_with_a_non_finite_torque(ssp):
     from fmpy.fmi1 import FMICallException
 
-    from phantom_cosim.fmu_runtime import FmuInstance  # the master's log capture
+    from phantom_cosim.master.instances import FmuInstance  # the master's log capture
     with load_system(ssp) as system:
         instance = FmuInstance(system.components["plant"])
         instance.initialize(0.0, {})

@@ -70,7 +70,7 @@ def test_the_slave_classes_also_run_under_pythonfmus_own_binary(fmus, component,
     from fmpy import read_model_description
     from pythonfmu import FmuBuilder
 
-    from phantom_cosim.build import BLOCKS, stage_package
+    from phantom_cosim.fmu.build import BLOCKS, stage_package
 
     block = next(b for b in BLOCKS if b.component == component)
     stage = tmp_path / "stage"
@@ -91,7 +91,7 @@ def test_instantiating_an_fmu_leaves_sys_path_as_it_was(fmus):
     """The bundled package is on sys.path only while the slave module is imported: left there,
     it would shadow the host's own phantom_cosim in processes the host spawns (Dask workers
     inherit sys.path) and those would miss the modules the FMUs do not bundle."""
-    from phantom_cosim.single_fmu import SingleFmu
+    from phantom_cosim.master.single_fmu import SingleFmu
 
     before = list(sys.path)
     fmu = SingleFmu(fmus["plant"])

@@ -7,11 +7,11 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from phantom_cosim.master import run_system
-from phantom_cosim.parameters import ParameterValueError, resolve_parameters
-from phantom_cosim.results import SimulationError
-from phantom_cosim.system import load_system
-from phantom_cosim.scenario import ScenarioError, check_task, task_of, waypoint_parameters
+from phantom_cosim.master.run import run_system
+from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.system import load_system
+from phantom_cosim.app.scenario import ScenarioError, check_task, task_of, waypoint_parameters
 
 from phantom_cosim.model import ROBOT_PARAMETERS
 

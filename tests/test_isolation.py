@@ -11,11 +11,11 @@ import textwrap
 
 import pytest
 
-from phantom_cosim.build import FMU_SOURCE_DIR, build_block_fmu
+from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
 
 STEP_PLANT = textwrap.dedent("""
     import json, sys
-    from phantom_cosim.single_fmu import SingleFmu
+    from phantom_cosim.master.single_fmu import SingleFmu
 
     def tip_after_steps(path, name):
         fmu = SingleFmu(path, instance_name=name)
@@ -86,7 +86,7 @@ def test_a_python_host_that_loads_an_fmu_first_can_still_import_the_project_and_
         from fmpy import simulate_fmu
         simulate_fmu(sys.argv[1], stop_time=0.01)
         loaded_before = sorted(name for name in ("phantom_cosim", "pythonfmu") if name in sys.modules)
-        import phantom_cosim.master, pythonfmu
+        import phantom_cosim.master.run, pythonfmu
         print(json.dumps({"loaded_before": loaded_before, "project": phantom_cosim.__file__,
                           "pythonfmu": pythonfmu.__file__}))
     """), fmus["plant"])
@@ -95,7 +95,7 @@ def test_a_python_host_that_loads_an_fmu_first_can_still_import_the_project_and_
 
 
 def test_bundled_imports_become_relative_and_keep_their_lines():
-    from phantom_cosim.bundle import BundleError, _relative_imports
+    from phantom_cosim.fmu.bundle import BundleError, _relative_imports
 
     source = 'label = "ü"; from phantom_cosim.model import (a,\n    b)  # ü\nfrom phantom_plant import P\nimport os\n'
     rewritten = _relative_imports(source, 1, {"phantom_plant"}, "model/x.py")
@@ -103,5 +103,5 @@ def test_bundled_imports_become_relative_and_keep_their_lines():
                                       "from ..phantom_plant import P", "import os"]
     with pytest.raises(BundleError, match="a plain 'import' cannot be made relative"):
         _relative_imports("import phantom_cosim.model\n", 0, set(), "x.py")
-    with pytest.raises(BundleError, match="phantom_cosim.master is not carried by an FMU"):
-        _relative_imports("from phantom_cosim.master import simulate\n", 0, set(), "x.py")
+    with pytest.raises(BundleError, match="phantom_cosim.master.run is not carried by an FMU"):
+        _relative_imports("from phantom_cosim.master.run import simulate\n", 0, set(), "x.py")

@@ -52,7 +52,7 @@ def test_a_streamed_run_allocates_the_same_whatever_its_length(ssp, tmp_path):
 
 
 def test_a_run_that_keeps_no_rows_reports_its_metrics(ssp, default_run, tmp_path):
-    from phantom_cosim.metrics import compute_metrics
+    from phantom_cosim.app.metrics import compute_metrics
 
     streamed = simulate(ssp, results_file=tmp_path / "r.csv", keep_rows=False)
     assert len(streamed.time) == 0

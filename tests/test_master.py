@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 
 from helpers import edited_ssp
-from phantom_cosim.master import run_system, simulate
-from phantom_cosim.parameters import ParameterValueError, resolve_parameters
-from phantom_cosim.results import SimulationError
-from phantom_cosim.system import SystemDescriptionError, load_system
-from phantom_cosim.metrics import compute_metrics
+from phantom_cosim.master.run import run_system, simulate
+from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
+from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.system import SystemDescriptionError, load_system
+from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import PhantomRobot
 
 ROBOT = PhantomRobot()
-from phantom_cosim.reference import LoopSetup, simulate_continuous, simulate_in_process
+from phantom_cosim.app.reference import LoopSetup, simulate_continuous, simulate_in_process
 
 # The report (MECH 544 Project III, section 3): mean of p_des - p, and completion time.
 REPORT_MEAN_ERROR = np.array([-3.3548e-4, -2.8519e-4, -0.0020])

@@ -8,10 +8,10 @@ speed v = 0.105 m/s and h = 1 ms that shifts the tip by at most about 2 h v = 0.
 import numpy as np
 import pytest
 
-from phantom_cosim.interop import run_fmpy_ssp, run_libcosim
-from phantom_cosim.master import run_system
-from phantom_cosim.parameters import resolve_parameters
-from phantom_cosim.system import load_system
+from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
+from phantom_cosim.master.run import run_system
+from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.system import load_system
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STEP = 1e-3

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from phantom_cosim.single_fmu import SingleFmu
+from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.model import DEFAULT_SPEED, DEFAULT_WAYPOINTS, LinePath, TrajectoryError
 
 WAYPOINTS = np.array([[0.0, 0.0, 0.0], [0.03, 0.04, 0.0], [0.03, 0.04, 0.06], [0.0, 0.0, 0.06]])

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from phantom_cosim.execution import Execution
-from phantom_cosim.fmu_runtime import InstancePool
-from phantom_cosim.master import run_system, simulate
-from phantom_cosim.parameters import resolve_parameters
-from phantom_cosim.results import SimulationError
-from phantom_cosim.system import load_system
+from phantom_cosim.master.execution import Execution
+from phantom_cosim.master.instances import InstancePool
+from phantom_cosim.master.run import run_system, simulate
+from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.system import load_system
 
 STOP = 0.6
 

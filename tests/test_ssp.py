@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd, read_ssv
 
-from phantom_cosim.build import SSP_SOURCE_DIR
+from phantom_cosim.fmu.build import SSP_SOURCE_DIR
 from phantom_cosim.model import LinePath, PhantomRobot, RobotParameters
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

@@ -9,7 +9,7 @@ import pytest
 
 from helpers import COMMAND, edited_ssp
 from phantom_cosim import SystemDescriptionError, load_system, resolve_parameters, simulate
-from phantom_cosim.units import Unit, UnitError, conversion
+from phantom_cosim.master.units import Unit, UnitError, conversion
 
 MM = b'<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>'
 KG = b'<ssc:Unit name="kg"><ssc:BaseUnit kg="1"/></ssc:Unit>'
@@ -325,7 +325,7 @@ def with_echo(ssp, tmp_path_factory):
     done through mapping transformations."""
     from pathlib import Path
 
-    from phantom_cosim.build import build_block_fmu
+    from phantom_cosim.fmu.build import build_block_fmu
 
     work = tmp_path_factory.mktemp("echo")
     fmu = build_block_fmu([Path(__file__).parent / "echo" / "echo_block.py"], "EchoBlock", work / "EchoBlock.fmu")

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from phantom_cosim.master import simulate
-from phantom_cosim.single_fmu import SingleFmu
+from phantom_cosim.master.run import simulate
+from phantom_cosim.master.single_fmu import SingleFmu
 
 H = 1e-3
 CONTROLLER_INPUTS = {"p_ref": [0.01, -0.02, 0.005], "v_ref": [0.1, 0.0, -0.05], "p": [0.002, 0.001, -0.001],

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from phantom_cosim import step_plan
-from phantom_cosim.execution import Execution, MemoryRecorder
-from phantom_cosim.parameters import resolve_parameters
-from phantom_cosim.system import load_system
+from phantom_cosim.master import step_plan
+from phantom_cosim.master.execution import Execution, MemoryRecorder
+from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.system import load_system
 
 STOP = 0.8
 

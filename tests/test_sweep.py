@@ -9,9 +9,9 @@ import pytest
 
 from helpers import COMMAND
 from phantom_cosim.model import CONTINUOUS_TORQUE
-from phantom_cosim.runs import Executor
-from phantom_cosim.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
-from phantom_cosim.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
+from phantom_cosim.app.runs import Executor
+from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
+from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
 
 STOP = 2.3
 
@@ -210,7 +210,7 @@ def test_when_the_workers_are_lost_for_good_the_sweep_stops_with_its_rows(ssp, t
 
     import dask
 
-    from phantom_cosim.runs import WorkersLost
+    from phantom_cosim.app.runs import WorkersLost
 
     cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(4)]
     # No second chance for a run whose worker dies: every loss is final.

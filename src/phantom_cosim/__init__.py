@@ -7,12 +7,13 @@ every FMU, so the master's names below are imported only when first used.
 __version__ = "0.1.0"
 
 _PUBLIC = {
-    "Execution": "execution", "Observer": "execution", "MemoryRecorder": "execution",
-    "CsvRecorder": "execution", "ProgressObserver": "execution", "StepTimer": "execution",
-    "simulate": "master", "run_system": "master",
-    "load_system": "system", "SystemDescriptionError": "system",
-    "resolve_parameters": "parameters", "ParameterValueError": "parameters",
-    "SimulationResult": "results", "SimulationError": "results", "SimulationInterrupted": "results",
+    "Execution": "master.execution", "Observer": "master.execution", "MemoryRecorder": "master.execution",
+    "CsvRecorder": "master.execution", "ProgressObserver": "master.execution", "StepTimer": "master.execution",
+    "simulate": "master.run", "run_system": "master.run",
+    "load_system": "master.system", "SystemDescriptionError": "master.system",
+    "resolve_parameters": "master.parameters", "ParameterValueError": "master.parameters",
+    "SimulationResult": "master.results", "SimulationError": "master.results",
+    "SimulationInterrupted": "master.results",
 }
 __all__ = ["__version__", *_PUBLIC]
 

@@ -1,4 +1,4 @@
-"""The master's per-step FMI calls made by one native call each (``binary/step_plan.c``).
+"""The master's per-step FMI calls made by one native call each (``step_plan.c``).
 
 When every transfer of the exchange is a plain copy (no transformation, mapping or held
 override, outputs with consecutive columns, untimed calls), the exchange at a communication
@@ -20,10 +20,10 @@ from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
 
-from .cache import cache_root
+from ..cache import cache_root
 from .exchange import Exchange
 
-SOURCE = Path(__file__).with_name("binary") / "step_plan.c"
+SOURCE = Path(__file__).with_name("step_plan.c")
 READ_REAL, READ_INTEGER, WRITE_REAL = 0, 1, 2
 
 
@@ -42,7 +42,7 @@ def library() -> ctypes.CDLL | None:
     C compiler (``unavailable()`` says why)."""
     global _library, _unavailable
     if _library is None and _unavailable is None:
-        from .fmu_binary import CompilerError, compile_library
+        from ..compiler import CompilerError, compile_library
 
         source = SOURCE.read_bytes()
         target = cache_root() / "compiled" / f"step_plan-{hashlib.sha256(source).hexdigest()[:16]}.so"

@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .fmu_runtime import check_status
+from .instances import check_status
 
 if TYPE_CHECKING:
-    from .fmu_runtime import FmuInstance
+    from .instances import FmuInstance
     from .system import System, Variable
 
 _CTYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}

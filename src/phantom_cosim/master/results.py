@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .naming import element_names
+from ..naming import element_names
 
 
 @dataclass

@@ -13,13 +13,13 @@ import math
 from typing import TYPE_CHECKING, Callable
 
 from .execution import CsvRecorder, Execution, MemoryRecorder, Observer, ProgressObserver, check_grid
-from .metrics import MetricsObserver
+from ..app.metrics import MetricsObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .system import System, load_system
 
 if TYPE_CHECKING:
-    from .fmu_runtime import InstancePool
+    from .instances import InstancePool
 
 
 def simulate(ssp, stop_time: float | None = None, step: float | None = None,

@@ -8,10 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import parameter_values, parameter_vector, robot_parameters, waypoint_table
-from .results import role_component
-from .system import System
-from .model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
+from ..master.parameters import parameter_values, parameter_vector, robot_parameters, waypoint_table
+from ..master.results import role_component
+from ..master.system import System
+from ..model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
 
 
 @dataclass

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .outputs import save_figure
+from ..outputs import save_figure
 
 AXES = ("x", "y", "z")
 
@@ -72,8 +72,8 @@ def write_plots(result, out_dir: Path) -> list[Path]:
 
 
 def _arm_of(result):
-    from .model import PhantomRobot
-    from .parameters import robot_parameters
+    from ..model import PhantomRobot
+    from ..master.parameters import robot_parameters
 
     return PhantomRobot(robot_parameters(result.parameters.get(result.roles["plant"], {})))
 
@@ -135,7 +135,7 @@ def write_arm_animation(result, out_dir: Path, frames: int = 80, fps: int = 20) 
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from .outputs import OutputError
+    from ..outputs import OutputError
 
     arm = _arm_of(result)
     q, tip = result.role_vector("plant", "q"), result.role_vector("plant", "p")

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .bundle import RUNTIME_PARTS
-from .cache import cache_root
-from .fmu_binary import install_binary
-from .fmu_docs import add_documentation
+from ..cache import cache_root
+from .binary import install_binary
+from .docs import add_documentation
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim
 
 
 def _sources_root() -> tuple[Path, bool]:
@@ -126,11 +126,10 @@ def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
 
 def _sources() -> list[Path]:
     """Every file a build output depends on: bundled code, FMU scripts, references, SSP, builder."""
-    roots = [PACKAGE_DIR / part for part in (*RUNTIME_PARTS, "binary")] + [FMU_SOURCE_DIR, SSP_SOURCE_DIR]
+    roots = [PACKAGE_DIR / part for part in (*RUNTIME_PARTS, "fmu")] + [FMU_SOURCE_DIR, SSP_SOURCE_DIR]
     files = [path for root in roots for path in ([root] if root.is_file() else root.rglob("*"))
              if path.is_file() and "__pycache__" not in path.parts]
-    return files + [PACKAGE_DIR / name
-                    for name in ("__init__.py", "bundle.py", "build.py", "fmu_binary.py", "fmu_docs.py")]
+    return files + [PACKAGE_DIR / "__init__.py"]
 
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:

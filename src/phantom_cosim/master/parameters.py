@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import ROBOT_PARAMETERS, JointLimits, RobotParameters
-from .naming import element_name, element_names
+from ..model import ROBOT_PARAMETERS, JointLimits, RobotParameters
+from ..naming import element_name, element_names
 
 if TYPE_CHECKING:
     from .system import Component, System, Variable

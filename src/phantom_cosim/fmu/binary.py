@@ -1,5 +1,5 @@
-"""The FMUs' own linux64 binary: compiled from ``binary/fmi2/*.c`` at build time, with the
-FMU's code bundled under a package name of its own build (:mod:`phantom_cosim.bundle`).
+"""The FMUs' own linux64 binary: compiled from ``fmu/fmi2/*.c`` at build time, with the
+FMU's code bundled under a package name of its own build (:mod:`phantom_cosim.fmu.bundle`).
 
 pythonfmu 0.7.0's binary needs libpython preloaded and PYTHONHOME/PYTHONPATH set by hand in a
 host that is not a Python process, strips only ``file://`` from the resource location, and
@@ -13,22 +13,17 @@ imports.
 
 from __future__ import annotations
 
-import os
-import shlex
 import shutil
 import site
-import subprocess
 import sys
 import sysconfig
 import tempfile
 from pathlib import Path
 
-SOURCE_DIR = Path(__file__).resolve().parent / "binary" / "fmi2"
+from ..compiler import CompilerError, compile_library
+
+SOURCE_DIR = Path(__file__).resolve().parent / "fmi2"
 PYTHON_LOCATION_FILE = "python.txt"
-
-
-class CompilerError(RuntimeError):
-    """The FMU binary could not be compiled."""
 
 
 def fmi2_headers() -> Path:
@@ -62,24 +57,6 @@ def python_location_text() -> str:
     for key, values in python_location().items():
         lines += [f"{key} = {value}" for value in values]
     return "\n".join(lines) + "\n"
-
-
-# The binaries build without a warning under these and gcc -fanalyzer (a test checks, with
-# -Werror; a build does not fail on a warning a newer compiler adds).
-WARNINGS = ["-Wall", "-Wextra"]
-
-
-def compile_library(sources: list[Path], target: Path, flags: list[str], libraries: list[str], what: str) -> Path:
-    """Compile C files into the shared library ``target`` with $CC (default gcc)."""
-    compiler = shlex.split(os.environ.get("CC", "gcc"))
-    if shutil.which(compiler[0]) is None:
-        raise CompilerError(f"no C compiler '{compiler[0]}' to build {what} (set CC or install gcc)")
-    command = [*compiler, "-shared", "-fPIC", "-O2", *WARNINGS, "-fvisibility=hidden", *flags,
-               "-o", str(target), *map(str, sources), *libraries]
-    completed = subprocess.run(command, capture_output=True, text=True)
-    if completed.returncode != 0:
-        raise CompilerError(f"compiling {what} failed:\n{shlex.join(command)}\n{completed.stderr}")
-    return target
 
 
 def binary_flags(module: str, class_name: str, guid: str) -> list[str]:

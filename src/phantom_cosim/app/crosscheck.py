@@ -2,7 +2,7 @@
 
 ``fmus/<block>/cross-check/`` holds ``<Model>_in.csv`` (inputs, for FMUs that have some),
 ``<Model>_ref.csv`` and ``<Model>_ref.opt`` (StartTime, StopTime, StepSize, RelTol).
-Regenerate them with ``python -m phantom_cosim.crosscheck``; the references come from
+Regenerate them with ``python -m phantom_cosim.app.crosscheck``; the references come from
 scipy (plant), the PID formula (controller) and the line equation (planner), not from the
 FMUs.
 """
@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .build import BLOCKS, Block
-from .model import DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath, PhantomRobot
-from .naming import element_names
+from ..fmu.build import BLOCKS, Block
+from ..model import DEFAULT_SPEED, DEFAULT_WAYPOINTS, REPORT_KD, REPORT_KI, REPORT_KP, LinePath, PhantomRobot
+from ..naming import element_names
 from .reference import held_torque_reference
 
 # Comparison tolerance written to the .opt files: |fmu - ref| <= RelTol * (|ref| + scale), with
@@ -123,7 +123,7 @@ def simulate_like_reference(block: Block, fmu_path: Path) -> np.ndarray:
     """
     from fmpy.util import read_csv
 
-    from .single_fmu import SingleFmu
+    from ..master.single_fmu import SingleFmu
 
     options = read_options(block)
     folder = cross_check_dir(block)

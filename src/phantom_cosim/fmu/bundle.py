@@ -17,9 +17,9 @@ import ast
 import hashlib
 from pathlib import Path
 
-from . import __version__
+from .. import __version__
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim
 # The parts of the project an FMU needs at run time (no master, no CLI, no fmpy).
 RUNTIME_PARTS = ("naming.py", "runtime", "model")
 PROJECT_PACKAGE = "phantom_cosim"

@@ -6,9 +6,9 @@ import numpy as np
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from .cache import unpacked
-from .fmu_runtime import get_typed, log_callbacks, release_log, set_typed
-from .naming import element_names
+from ..cache import unpacked
+from .instances import get_typed, log_callbacks, release_log, set_typed
+from ..naming import element_names
 
 
 class SingleFmu:

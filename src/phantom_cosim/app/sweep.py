@@ -1,6 +1,6 @@
 """Parameter sweeps: a grid or a random sample of cases, a resumable table, plots.
 
-Each case is one run of :mod:`phantom_cosim.runs`; its row goes into ``sweep.csv`` as soon as it
+Each case is one run of :mod:`phantom_cosim.app.runs`; its row goes into ``sweep.csv`` as soon as it
 finishes, in any order, serially or on Dask.
 """
 
@@ -17,10 +17,10 @@ from typing import Callable
 
 import numpy as np
 
-from .parameters import find_parameter, parameter_value, resolve_parameters
-from .outputs import save_figure, write_atomically
+from ..master.parameters import find_parameter, parameter_value, resolve_parameters
+from ..outputs import save_figure, write_atomically
 from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
-from .system import load_system
+from ..master.system import load_system
 TABLE_NAME = "sweep.csv"
 CASES_NAME = "cases.json"
 

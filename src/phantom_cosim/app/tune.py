@@ -24,9 +24,9 @@ from typing import Callable
 
 import numpy as np
 
-from .model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
-from .naming import element_names
-from .outputs import save_figure, write_atomically
+from ..model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
+from ..naming import element_names
+from ..outputs import save_figure, write_atomically
 from .runs import Executor
 
 GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
@@ -133,8 +133,8 @@ def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
 
 def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, step):
     """Time and p_ref - p of one in-process run (for the plot)."""
-    from .master import run_system
-    from .system import load_system
+    from ..master.run import run_system
+    from ..master.system import load_system
     from .scenario import task_values
 
     with load_system(ssp) as system:

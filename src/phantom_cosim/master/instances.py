@@ -1,7 +1,7 @@
 """The FMU runtime of the master: instances, their logs, raw FMI calls, Ctrl-C between steps.
 
 Built on fmpy's FMU2Slave. The per-step calls go straight to the FMI functions on
-preallocated ctypes buffers (see :mod:`phantom_cosim.exchange`); :class:`FmiFunctions` is the
+preallocated ctypes buffers (see :mod:`phantom_cosim.master.exchange`); :class:`FmiFunctions` is the
 one place that reaches into fmpy for them, and :func:`check_status` the one place that judges
 a raw call's status.
 """
@@ -197,7 +197,7 @@ class FmuInstance:
     def __init__(self, component: Component):
         from fmpy.fmi2 import FMU2Slave
 
-        from .cache import unpacked
+        from ..cache import unpacked
 
         self.component = component
         self.log: list[str] = []
@@ -275,7 +275,7 @@ class InstancePool:
 
     @staticmethod
     def _key(component: Component) -> tuple[str, str, str]:
-        from .cache import file_digest
+        from ..cache import file_digest
 
         return file_digest(component.fmu_path), component.guid, component.name
 

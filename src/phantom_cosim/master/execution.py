@@ -2,7 +2,7 @@
 
 Time runs on the grid t_k = start + k h, with an integer k; ``simulate_until(t)`` may end
 between two grid points with one shorter step, and the next step returns to the grid. Each
-communication point is exchanged (see :mod:`phantom_cosim.exchange`) and then handed to every
+communication point is exchanged (see :mod:`phantom_cosim.master.exchange`) and then handed to every
 observer; the steps of all components follow, from t to the next point.
 """
 
@@ -19,8 +19,8 @@ from typing import Callable
 import numpy as np
 
 from .exchange import Exchange, plan_transfers
-from .fmu_runtime import DeferredInterrupt, FmuInstance, InstancePool, check_status
-from .outputs import OutputError
+from .instances import DeferredInterrupt, FmuInstance, InstancePool, check_status
+from ..outputs import OutputError
 from .parameters import (ParameterValueError, check_range, find_parameter, parameter_values, resolve_parameters,
                          typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult

@@ -14,14 +14,14 @@ import time
 from pathlib import Path
 from typing import Iterable
 
-from .cache import stored
-from .fmu_runtime import InstancePool
-from .master import run_system
+from ..cache import stored
+from ..master.instances import InstancePool
+from ..master.run import run_system
 from .metrics import compute_metrics
-from .parameters import ParameterValueError
-from .results import SimulationError
+from ..master.parameters import ParameterValueError
+from ..master.results import SimulationError
 from .scenario import ScenarioError, stop_time_for, task_values
-from .system import SystemDescriptionError, load_system
+from ..master.system import SystemDescriptionError, load_system
 
 AXES = ("x", "y", "z")
 STATUSES = ("ok", "refused", "failed")

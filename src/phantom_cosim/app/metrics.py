@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import CONTINUOUS_TORQUE, JointLimits
-from .execution import Observer
-from .naming import element_names
-from .parameters import joint_limits, parameter_values, parameter_vector
-from .results import MissingRoleError, role_component
+from ..model import CONTINUOUS_TORQUE, JointLimits
+from ..master.execution import Observer
+from ..naming import element_names
+from ..master.parameters import joint_limits, parameter_values, parameter_vector
+from ..master.results import MissingRoleError, role_component
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 

@@ -11,7 +11,7 @@ import signal
 import sys
 from pathlib import Path
 
-from .build import DEFAULT_BUILD_DIR, BuildError, build_all
+from ..fmu.build import DEFAULT_BUILD_DIR, BuildError, build_all
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -48,7 +48,7 @@ CSV_BYTES_PER_ROW = 420
 
 def _check_out(args) -> None:
     """Refuse an unusable --out before anything runs (exit 2); creates nothing."""
-    from .outputs import OutputError, check_folder
+    from ..outputs import OutputError, check_folder
 
     try:
         check_folder(args.out)
@@ -57,16 +57,16 @@ def _check_out(args) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .execution import MemoryRecorder, check_grid, grid_index
-    from .fmu_runtime import DeferredInterrupt
-    from .master import output_stride, run_system
+    from ..master.execution import MemoryRecorder, check_grid, grid_index
+    from ..master.instances import DeferredInterrupt
+    from ..master.run import output_stride, run_system
     from .metrics import MetricsObserver, summary_table
-    from .outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
-    from .parameters import ParameterValueError
+    from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
+    from ..master.parameters import ParameterValueError
     from .plots import write_arm_animation, write_plots
-    from .results import SimulationError, SimulationInterrupted
+    from ..master.results import SimulationError, SimulationInterrupted
     from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
-    from .system import load_system
+    from ..master.system import load_system
 
     out_dir = args.out
     _check_out(args)
@@ -134,8 +134,8 @@ def _executor(args):
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .outputs import FolderLock, prepare_folder
-    from .parameters import ParameterValueError
+    from ..outputs import FolderLock, prepare_folder
+    from ..master.parameters import ParameterValueError
     from .runs import Progress, WorkersLost
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
 
@@ -177,7 +177,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from .outputs import FolderLock, prepare_folder
+    from ..outputs import FolderLock, prepare_folder
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
     from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
@@ -221,7 +221,7 @@ def _command(commands, name: str, summary: str, description: str, examples: str)
 
 
 def make_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from .. import __version__
 
     parser = argparse.ArgumentParser(
         prog="phantom-cosim",
@@ -309,8 +309,8 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .outputs import FolderInUse, OutputError
-    from .system import SystemDescriptionError
+    from ..outputs import FolderInUse, OutputError
+    from ..master.system import SystemDescriptionError
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from xml.etree import ElementTree
 
-from .cache import file_digest, unpacked
-from .model import DEFAULT_STEP
+from ..cache import file_digest, unpacked
+from ..model import DEFAULT_STEP
 from .parameters import ParameterValueError, parameter_variable, typed_value
 from .units import Unit, UnitError, conversion, fmu_units, parse_units
 

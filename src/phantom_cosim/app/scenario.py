@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
-from .naming import element_name
-from .parameters import joint_limits, parameter_values, resolve_parameters, robot_parameters, waypoint_table
+from ..model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
+from ..naming import element_name
+from ..master.parameters import joint_limits, parameter_values, resolve_parameters, robot_parameters, waypoint_table
 
 SAMPLES_PER_SEGMENT = 50
 # A run without a given stop time lasts until this long after the trajectory's end (the default
