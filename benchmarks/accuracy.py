@@ -20,7 +20,7 @@ from phantom_cosim.fmu.build import build_fmus, build_ssp
 from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters
 from phantom_cosim.app.reference import (LoopSetup, held_torque_reference, simulate_continuous,
                                      simulate_in_process)

@@ -36,7 +36,7 @@ from phantom_cosim.master import interop
 from phantom_cosim.master.interop import fmpy_parameter_set
 from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.app.reference import LoopSetup, simulate_in_process
 
 STOP, STEP = 2.0, 1e-3

@@ -7,7 +7,7 @@ import zipfile
 import pytest
 
 from phantom_cosim import cache
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 
 
 def make_zip(path, text):

@@ -84,7 +84,7 @@ def test_fresh_fmu_matches_its_reference_result(fmus, block):
 
 def test_every_fmu_declares_the_default_experiment_of_the_ssp(fmus, ssp):
     """A tool that takes the experiment from any one FMU runs what the .ssp runs."""
-    from phantom_cosim.master.system import load_system
+    from phantom_cosim.master.ssp import load_system
 
     with load_system(ssp) as system:
         expected = (system.start_time, system.stop_time, system.step)

@@ -18,7 +18,7 @@ from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
 from phantom_cosim.master.run import simulate
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError, SimulationInterrupted
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomRobot, RobotParameters
 from phantom_cosim.app.scenario import ScenarioError, check_task

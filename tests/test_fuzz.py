@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.app.scenario import ScenarioError, check_task, task_of, waypoint_parameters
 
 from phantom_cosim.model import ROBOT_PARAMETERS

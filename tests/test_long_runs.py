@@ -51,15 +51,16 @@ def test_a_streamed_run_allocates_the_same_whatever_its_length(ssp, tmp_path):
     assert len(whole_csv(tmp_path / "4.0.csv")) == 4001
 
 
-def test_a_run_that_keeps_no_rows_reports_its_metrics(ssp, default_run, tmp_path):
-    from phantom_cosim.app.metrics import compute_metrics
+def test_a_run_that_keeps_no_rows_gives_its_metrics_on_the_way(ssp, default_run, tmp_path):
+    from phantom_cosim.app.metrics import MetricsObserver, compute_metrics
 
-    streamed = simulate(ssp, results_file=tmp_path / "r.csv", keep_rows=False)
+    observer = MetricsObserver()
+    streamed = simulate(ssp, results_file=tmp_path / "r.csv", keep_rows=False, observers=(observer,))
     assert len(streamed.time) == 0
-    expected = compute_metrics(default_run)
+    metrics, expected = observer.metrics(streamed.error, streamed.log), compute_metrics(default_run)
     for key in ("trajectory_end_time_s", "completion_time_s", "tau_peak_abs_Nm", "rows"):
-        assert streamed.metrics[key] == expected[key]
-    assert np.allclose(streamed.metrics["error_mean_m"], expected["error_mean_m"], rtol=1e-12, atol=0)
+        assert metrics[key] == expected[key]
+    assert np.allclose(metrics["error_mean_m"], expected["error_mean_m"], rtol=1e-12, atol=0)
     assert np.array_equal(whole_csv(tmp_path / "r.csv"), default_run.data)
 
 

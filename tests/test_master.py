@@ -7,7 +7,7 @@ from helpers import edited_ssp
 from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError
-from phantom_cosim.master.system import SystemDescriptionError, load_system
+from phantom_cosim.master.ssp import SystemDescriptionError, load_system
 from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import PhantomRobot
 

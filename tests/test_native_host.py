@@ -21,7 +21,7 @@ from helpers import MINIMAL_ENVIRONMENT
 
 from phantom_cosim.fmu.binary import SOURCE_DIR, fmi2_headers
 from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import PhantomRobot
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"

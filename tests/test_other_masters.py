@@ -11,7 +11,7 @@ import pytest
 from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STEP = 1e-3

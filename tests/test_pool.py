@@ -7,7 +7,7 @@ from phantom_cosim.master.instances import InstancePool
 from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.results import SimulationError
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 
 STOP = 0.6
 

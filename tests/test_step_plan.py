@@ -6,7 +6,7 @@ import pytest
 from phantom_cosim.master import step_plan
 from phantom_cosim.master.execution import Execution, MemoryRecorder
 from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.system import load_system
+from phantom_cosim.master.ssp import load_system
 
 STOP = 0.8
 

@@ -10,7 +10,7 @@ _PUBLIC = {
     "Execution": "master.execution", "Observer": "master.execution", "MemoryRecorder": "master.execution",
     "CsvRecorder": "master.execution", "ProgressObserver": "master.execution", "StepTimer": "master.execution",
     "simulate": "master.run", "run_system": "master.run",
-    "load_system": "master.system", "SystemDescriptionError": "master.system",
+    "load_system": "master.ssp", "SystemDescriptionError": "master.ssp",
     "resolve_parameters": "master.parameters", "ParameterValueError": "master.parameters",
     "SimulationResult": "master.results", "SimulationError": "master.results",
     "SimulationInterrupted": "master.results",

@@ -66,7 +66,7 @@ def _run(args: argparse.Namespace) -> int:
     from .plots import write_arm_animation, write_plots
     from ..master.results import SimulationError, SimulationInterrupted
     from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
-    from ..master.system import load_system
+    from ..master.ssp import load_system
 
     out_dir = args.out
     _check_out(args)
@@ -310,7 +310,7 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     from ..outputs import FolderInUse, OutputError
-    from ..master.system import SystemDescriptionError
+    from ..master.ssp import SystemDescriptionError
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)

@@ -7,8 +7,9 @@ import numpy as np
 from ..model import CONTINUOUS_TORQUE, JointLimits
 from ..master.execution import Observer
 from ..naming import element_names
-from ..master.parameters import joint_limits, parameter_values, parameter_vector
-from ..master.results import MissingRoleError, role_component
+from ..master.parameters import parameter_values, parameter_vector
+from .roles import MissingRoleError, role_component, roles_of
+from .task_parameters import joint_limits
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
@@ -108,7 +109,7 @@ class MetricsAccumulator:
 
 def compute_metrics(result, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE) -> dict:
     """Metrics of a master result (complete or partial); see :class:`MetricsAccumulator`."""
-    accumulator = MetricsAccumulator(result.names, result.parameters, result.roles, completion_tolerance)
+    accumulator = MetricsAccumulator(result.names, result.parameters, roles_of(result.system), completion_tolerance)
     accumulator.add(result.data)
     return accumulator.metrics(result.complete, result.error, result.log)
 
@@ -167,7 +168,7 @@ class MetricsObserver(Observer):
         self.unavailable = None
         try:
             self.accumulator = MetricsAccumulator(execution.names, parameter_values(execution.system, execution.values),
-                                                  execution.system.roles, self.completion_tolerance)
+                                                  roles_of(execution.system), self.completion_tolerance)
         except MissingRoleError as error:
             self.unavailable = str(error)
         self._block = np.empty((self.block_rows, len(execution.names)))

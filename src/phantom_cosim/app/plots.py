@@ -12,13 +12,14 @@ from pathlib import Path
 import numpy as np
 
 from ..outputs import save_figure
+from .roles import role_vector, roles_of
 
 AXES = ("x", "y", "z")
 
 
 def _events(result) -> tuple[np.ndarray, float | None]:
     """Times of the segment corners and of the trajectory's end (None if not reached)."""
-    planner = result.roles["planner"]
+    planner = roles_of(result.system)["planner"]
     time, segment, done = result.time, result[f"{planner}.segment"], result[f"{planner}.done"] > 0.5
     corners = time[1:][np.diff(segment) != 0]
     end = float(time[np.argmax(done)]) if done.any() else None
@@ -34,16 +35,16 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     time = result.time
     corners, end = _events(result)
-    desired, actual = result.role_vector("planner", "p_ref"), result.role_vector("plant", "p")
+    desired, actual = role_vector(result, "planner", "p_ref"), role_vector(result, "plant", "p")
     panels = {
         "force.png": ("Controller force output",
-                      [(f"F{a} (N)", [("F", result.role_vector("controller", "F")[:, i], "-")])
+                      [(f"F{a} (N)", [("F", role_vector(result, "controller", "F")[:, i], "-")])
                        for i, a in enumerate(AXES)]),
         "tip_position.png": ("End-effector position, desired and actual",
                              [(f"{a} (mm)", [("desired", desired[:, i] * 1e3, "--"), ("actual", actual[:, i] * 1e3, "-")])
                               for i, a in enumerate(AXES)]),
         "joint_angles.png": ("Joint angles",
-                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", result.role_vector("plant", "q")[:, i], "-")])
+                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], "-")])
                               for i in range(3)]),
         "tracking_error.png": ("Desired minus actual end-effector position",
                                [(f"e{a} (mm)", [(f"e{a}", (desired - actual)[:, i] * 1e3, "-")])
@@ -73,9 +74,9 @@ def write_plots(result, out_dir: Path) -> list[Path]:
 
 def _arm_of(result):
     from ..model import PhantomRobot
-    from ..master.parameters import robot_parameters
+    from .task_parameters import robot_parameters
 
-    return PhantomRobot(robot_parameters(result.parameters.get(result.roles["plant"], {})))
+    return PhantomRobot(robot_parameters(result.parameters.get(roles_of(result.system)["plant"], {})))
 
 
 def _draw_arm_axes(plt, title: str):
@@ -111,10 +112,10 @@ def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
     import matplotlib.pyplot as plt
 
     arm = _arm_of(result)
-    q = result.role_vector("plant", "q")
+    q = role_vector(result, "plant", "q")
     figure, ax = _draw_arm_axes(plt, "The arm along its task (links at evenly spaced instants)")
-    ax.plot(*_links(result.role_vector("planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
-    ax.plot(*_links(result.role_vector("plant", "p")), color="tab:orange", label="actual tip path")
+    ax.plot(*_links(role_vector(result, "planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
+    ax.plot(*_links(role_vector(result, "plant", "p")), color="tab:orange", label="actual tip path")
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, poses))
     instants = np.linspace(0, len(q) - 1, poses).round().astype(int)
     for color, k in zip(colors, instants):
@@ -138,10 +139,10 @@ def write_arm_animation(result, out_dir: Path, frames: int = 80, fps: int = 20) 
     from ..outputs import OutputError
 
     arm = _arm_of(result)
-    q, tip = result.role_vector("plant", "q"), result.role_vector("plant", "p")
+    q, tip = role_vector(result, "plant", "q"), role_vector(result, "plant", "p")
     frames_at = np.linspace(0, len(q) - 1, min(frames, len(q))).round().astype(int)
     figure, ax = _draw_arm_axes(plt, "")
-    ax.plot(*_links(result.role_vector("planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
+    ax.plot(*_links(role_vector(result, "planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
     every = arm.link_points(q[frames_at])
     _true_scale(ax, every)
     (links,) = ax.plot([], [], [], "o-", color="tab:green", linewidth=3, label="arm")

@@ -8,9 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..master.parameters import parameter_values, parameter_vector, robot_parameters, waypoint_table
-from ..master.results import role_component
-from ..master.system import System
+from ..master.parameters import parameter_values, parameter_vector
+from .roles import role_component, roles_of
+from .task_parameters import robot_parameters, waypoint_table
+from ..master.ssp import System
 from ..model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
 
 
@@ -30,7 +31,7 @@ class LoopSetup:
     @classmethod
     def from_system(cls, system: System, values: dict[str, dict[str, object]]) -> "LoopSetup":
         everything = parameter_values(system, values)
-        planner, controller, plant = (everything[role_component(system.roles, role)]
+        planner, controller, plant = (everything[role_component(roles_of(system), role)]
                                       for role in ("planner", "controller", "plant"))
 
         return cls(

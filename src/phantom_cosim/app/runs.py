@@ -21,7 +21,7 @@ from .metrics import compute_metrics
 from ..master.parameters import ParameterValueError
 from ..master.results import SimulationError
 from .scenario import ScenarioError, stop_time_for, task_values
-from ..master.system import SystemDescriptionError, load_system
+from ..master.ssp import SystemDescriptionError, load_system
 
 AXES = ("x", "y", "z")
 STATUSES = ("ok", "refused", "failed")

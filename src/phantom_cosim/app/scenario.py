@@ -6,7 +6,9 @@ import numpy as np
 
 from ..model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
 from ..naming import element_name
-from ..master.parameters import joint_limits, parameter_values, resolve_parameters, robot_parameters, waypoint_table
+from ..master.parameters import parameter_values, resolve_parameters
+from .roles import roles_of
+from .task_parameters import joint_limits, robot_parameters, waypoint_table
 
 SAMPLES_PER_SEGMENT = 50
 # A run without a given stop time lasts until this long after the trajectory's end (the default
@@ -84,7 +86,7 @@ def waypoint_parameters(waypoints, speed: float, robot: PhantomRobot, limits: Jo
 def task_of(system, values) -> tuple[list, float, PhantomRobot, JointLimits] | None:
     """(waypoints, speed, the plant's robot, joint limits) a run will use, if the system is this
     project's loop."""
-    roles = system.roles
+    roles = roles_of(system)
     if "planner" not in roles or "plant" not in roles:
         return None
     everything = parameter_values(system, values)
@@ -120,14 +122,14 @@ def task_values(system, overrides: dict, waypoints=None, speed: float | None = N
     the arm's l1 or l2 without a start of their own). The task is checked for reachability;
     explicit overrides win over what the waypoints imply."""
     values = resolve_parameters(system, overrides)
-    plant = system.roles.get("plant", "plant")
+    plant = roles_of(system).get("plant", "plant")
     # A new arm geometry moves the tip off the first waypoint unless the start moves with it.
     geometry_changed = any(f"{plant}.{name}" in overrides for name in ("l1", "l2"))
     start_given = any(key.startswith((f"{plant}.q_start", f"{plant}.qd_start")) for key in overrides)
     if waypoints is not None or speed is not None or (geometry_changed and not start_given):
         task_waypoints, task_speed, robot, limits = task_of(system, values)
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
-                                      task_speed if speed is None else speed, robot, limits, system.roles)
+                                      task_speed if speed is None else speed, robot, limits, roles_of(system))
         values = resolve_parameters(system, implied | dict(overrides))
     check_task(system, values)
     return values

@@ -27,6 +27,7 @@ import numpy as np
 from ..model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
 from ..naming import element_names
 from ..outputs import save_figure, write_atomically
+from .roles import role_vector
 from .runs import Executor
 
 GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
@@ -134,13 +135,13 @@ def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
 def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, step):
     """Time and p_ref - p of one in-process run (for the plot)."""
     from ..master.run import run_system
-    from ..master.system import load_system
+    from ..master.ssp import load_system
     from .scenario import task_values
 
     with load_system(ssp) as system:
         values = task_values(system, dict(zip(GAIN_NAMES, map(float, gains))), waypoints, speed)
         result = run_system(system, values, stop_time=stop_time_of([waypoints], speed), step=step)
-    return result.time, result.role_vector("planner", "p_ref") - result.role_vector("plant", "p")
+    return result.time, role_vector(result, "planner", "p_ref") - role_vector(result, "plant", "p")
 
 
 def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path) -> str:

@@ -21,7 +21,7 @@ from .instances import check_status
 
 if TYPE_CHECKING:
     from .instances import FmuInstance
-    from .system import System, Variable
+    from .ssp import System, Variable
 
 _CTYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
 TYPES = tuple(_CTYPES)

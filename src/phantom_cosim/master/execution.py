@@ -25,7 +25,8 @@ from .parameters import (ParameterValueError, check_range, find_parameter, param
                          typed_value)
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .step_plan import StepPlan
-from .system import MIN_STEP, System, load_system
+from .ssp import System, load_system
+from .ssp.model import MIN_STEP
 
 # A point within this fraction of a step of the grid is on it (as the stop time may be).
 GRID_TOLERANCE = 1e-9
@@ -98,7 +99,7 @@ class MemoryRecorder(Observer):
         return SimulationResult(execution.names, data, execution.types,
                                 parameter_values(execution.system, execution.values), execution.step_size,
                                 execution.start_time, execution.time, error, list(execution.log),
-                                roles=execution.system.roles)
+                                system=execution.system)
 
 
 class CsvRecorder(Observer):

@@ -20,7 +20,7 @@ from fmpy.fmi1 import FMICallException
 if TYPE_CHECKING:
     from fmpy.fmi2 import FMU2Slave
 
-    from .system import Component, Variable
+    from .ssp import Component, Variable
 
 # fmi2Status values above this are failures: fmi2Discard, fmi2Error, fmi2Fatal.
 FMI2_WARNING = 1

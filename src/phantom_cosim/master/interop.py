@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .system import System
+from .ssp import System
 
 
 def fmpy_parameter_set(values: dict[str, dict[str, object]]):

@@ -12,11 +12,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model import ROBOT_PARAMETERS, JointLimits, RobotParameters
-from ..naming import element_name, element_names
+from ..naming import element_names
 
 if TYPE_CHECKING:
-    from .system import Component, System, Variable
+    from .ssp.model import Component, System, Variable
 
 
 class ParameterValueError(ValueError):
@@ -124,20 +123,3 @@ def parameter_values(system: System, values: dict[str, dict[str, object]]) -> di
 def parameter_vector(parameters: dict, name: str, n: int = 3) -> np.ndarray:
     """One component's parameters name[1]..name[n] as an array."""
     return np.array([parameters[element] for element in element_names(name, n)], dtype=float)
-
-
-def waypoint_table(planner: dict) -> list[list[float]]:
-    """The planner's first n_waypoints rows of waypoints[i,j]."""
-    return [[planner[element_name("waypoints", i + 1, j + 1)] for j in range(3)]
-            for i in range(planner["n_waypoints"])]
-
-
-def joint_limits(plant: dict) -> JointLimits:
-    """The plant's joint-limit parameters as JointLimits."""
-    return JointLimits(tuple(parameter_vector(plant, "q_min")), tuple(parameter_vector(plant, "q_max")),
-                       plant["q3_minus_q2_min"], plant["q3_minus_q2_max"])
-
-
-def robot_parameters(component: dict) -> RobotParameters:
-    """The robot constants a component has (the others at their published values)."""
-    return RobotParameters(**{name: component[name] for name in ROBOT_PARAMETERS if name in component})

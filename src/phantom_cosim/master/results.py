@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..naming import element_names
+
+if TYPE_CHECKING:
+    from .ssp import System
 
 
 @dataclass
@@ -24,8 +28,7 @@ class SimulationResult:
     error: str | None = None
     log: list[str] = field(default_factory=list)
     real_time: dict | None = None  # deadline statistics of a paced run
-    metrics: dict | None = None    # computed during a run that kept no rows
-    roles: dict[str, str] = field(default_factory=lambda: {r: r for r in ("planner", "controller", "plant")})
+    system: System | None = None   # the system that produced the rows
 
     @property
     def complete(self) -> bool:
@@ -42,10 +45,6 @@ class SimulationResult:
             close = difflib.get_close_matches(name, self.names, n=3)
             raise KeyError(f"no result column {name!r}; closest: {', '.join(close)}") from None
 
-    def role_vector(self, role: str, name: str, n: int = 3) -> np.ndarray:
-        """``vector`` of the component that plays ``role`` (see System.roles)."""
-        return self.vector(f"{role_component(self.roles, role)}.{name}", n)
-
     def vector(self, name: str, n: int = 3) -> np.ndarray:
         """Columns ``name[1]``..``name[n]`` as an (rows, n) array."""
         return np.column_stack([self[element] for element in element_names(name, n)])
@@ -55,19 +54,6 @@ class SimulationResult:
         with open(path, "w", encoding="utf-8", newline="\n") as stream:
             stream.write(",".join(self.names) + "\n")
             np.savetxt(stream, self.data, fmt=formats, delimiter=",")
-
-
-class MissingRoleError(ValueError):
-    """The system has no single component in a role that metrics or plots need."""
-
-
-def role_component(roles: dict[str, str], role: str) -> str:
-    from .system import ROLE_MODELS
-
-    if role not in roles:
-        raise MissingRoleError(f"metrics and plots need exactly one {ROLE_MODELS[role]} component (the {role}); "
-                               f"this system has {'none' if not roles else 'only ' + ', '.join(roles)}")
-    return roles[role]
 
 
 class SimulationError(RuntimeError):

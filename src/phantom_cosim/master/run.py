@@ -13,10 +13,9 @@ import math
 from typing import TYPE_CHECKING, Callable
 
 from .execution import CsvRecorder, Execution, MemoryRecorder, Observer, ProgressObserver, check_grid
-from ..app.metrics import MetricsObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
-from .system import System, load_system
+from .ssp import System, load_system
 
 if TYPE_CHECKING:
     from .instances import InstancePool
@@ -25,23 +24,24 @@ if TYPE_CHECKING:
 def simulate(ssp, stop_time: float | None = None, step: float | None = None,
              parameters: dict[str, object] | None = None, start_time: float | None = None,
              progress: Callable[[float], None] | None = None, real_time: float | None = None,
-             output_interval: float | None = None, results_file=None, keep_rows: bool = True
-             ) -> SimulationResult:
+             output_interval: float | None = None, results_file=None, keep_rows: bool = True,
+             observers: tuple[Observer, ...] = ()) -> SimulationResult:
     """Run the .ssp with the Gauss-Seidel master; returns every output at every step.
 
     ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
     Times default to the SSD's DefaultExperiment; ``real_time`` paces the steps to the wall
     clock at that factor. ``output_interval`` (a multiple of the step) records every k-th
     point; ``results_file`` streams the rows to a CSV file as they come; with ``keep_rows``
-    false no row is kept in memory (the result then carries ``metrics``, computed on the way),
-    so memory does not grow with the duration. Raises SimulationError, carrying the rows kept
+    false no row is kept in memory, so memory does not grow with the duration (``observers``
+    see every point, to compute what is needed on the way). Raises SimulationError, carrying the rows kept
     so far, when a component fails, a signal becomes non-finite or an output cannot be
     written, and SimulationInterrupted, carrying them too, on Ctrl-C, SIGTERM or SIGHUP.
     """
     with load_system(ssp) as system:
         values = resolve_parameters(system, parameters)
         return run_system(system, values, stop_time, step, start_time, progress, real_time=real_time,
-                          output_interval=output_interval, results_file=results_file, keep_rows=keep_rows)
+                          output_interval=output_interval, results_file=results_file, keep_rows=keep_rows,
+                          observers=observers)
 
 
 def output_stride(output_interval: float | None, step: float) -> int:
@@ -70,7 +70,6 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
     check_grid(execution.start_time, stop, execution.step_size)
     stride = output_stride(output_interval, execution.step_size)
     recorder = execution.add_observer(MemoryRecorder(every=stride if keep_rows else 0))
-    metrics = None if keep_rows else execution.add_observer(MetricsObserver())
     if results_file is not None:
         execution.add_observer(CsvRecorder(results_file, every=stride))
     for observer in observers:
@@ -82,7 +81,6 @@ def run_system(system: System, values: dict[str, dict[str, object]], stop_time=N
         result = recorder.result(error)
         result.stop_time = stop
         result.real_time = execution.pacer.statistics() if execution.pacer is not None else None
-        result.metrics = metrics.metrics(error, result.log) if metrics is not None else None
         return result
 
     try:

@@ -1,0 +1,6 @@
+"""The SSP 1.0 reader of the master: an .ssp archive into a checked System."""
+
+from .model import Component, Connection, System, SystemDescriptionError, Variable
+from .reader import load_system
+
+__all__ = ["Component", "Connection", "System", "SystemDescriptionError", "Variable", "load_system"]

@@ -1,0 +1,110 @@
+"""The data model of an .ssp as the master runs it: components (an FMU each, with its variables,
+feedthrough, units and parameter bindings), connections, the experiment, the evaluation order."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..units import Unit
+
+
+SSD_NAMESPACES = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
+    "pc": "https://github.com/phantom-cosim/ssp",
+}
+
+
+
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+
+
+
+# The shortest communication step: 1 MHz, a thousand times the report's servo rate.
+MIN_STEP = 1e-6
+
+
+
+TYPES = ("Real", "Integer", "Boolean")
+
+
+
+class SystemDescriptionError(ValueError):
+    """The .ssp cannot be simulated as written; the message names the offending element."""
+
+
+
+@dataclass
+class Variable:
+    name: str
+    value_reference: int
+    type: str
+    causality: str
+    variability: str
+    unit: str | None
+    start: object
+    minimum: float | None
+    maximum: float | None
+
+
+
+@dataclass
+class Component:
+    name: str
+    fmu_path: Path
+    guid: str
+    model_identifier: str
+    variables: dict[str, Variable]
+    # output name -> names of the inputs it depends on within the same instant
+    feedthrough: dict[str, set[str]]
+    bindings: dict[str, object] = field(default_factory=dict)
+    units: dict[str, Unit] = field(default_factory=dict)
+    default_step: float | None = None  # the stepSize of the FMU's DefaultExperiment
+
+    def of_causality(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables.values() if v.causality == causality]
+
+
+
+@dataclass(frozen=True)
+class Connection:
+    start_component: str
+    start_variable: str
+    end_component: str
+    end_variable: str
+    # The end gets scale * start + shift: a LinearTransformation, or a change of unit.
+    scale: float = 1.0
+    shift: float = 0.0
+    # Or, for Integer and Boolean connectors, a MappingTransformation: (source, target) pairs.
+    table: tuple[tuple[int | bool, int | bool], ...] | None = None
+
+    def __str__(self) -> str:
+        return (f"connection {self.start_component}.{self.start_variable} -> "
+                f"{self.end_component}.{self.end_variable}")
+
+
+
+@dataclass
+class System:
+    """An .ssp unpacked and checked: components, connections, experiment, evaluation order."""
+
+    ssp_path: Path
+    unzip_dir: Path
+    components: dict[str, Component]
+    connections: list[Connection]
+    start_time: float
+    stop_time: float
+    step: float
+    order: list[str]
+
+    def close(self) -> None:
+        """Nothing to release: the unpacked folder belongs to the cache (:mod:`phantom_cosim.cache`)."""
+
+    def __enter__(self) -> "System":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

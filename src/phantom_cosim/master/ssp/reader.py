@@ -1,0 +1,153 @@
+"""Reading an .ssp: every check is made before any FMU is instantiated (connections to unknown
+components or connectors, inputs driven twice or not at all, type, unit and causality
+mismatches, algebraic loops through direct feedthrough)."""
+
+from __future__ import annotations
+
+import copy
+import math
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+from ...cache import file_digest, unpacked
+from ..units import parse_units
+from .archive import check_archive, inside
+from .bindings import bind, bind_system_parameters, parameter_sets
+from .components import read_component
+from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, System, SystemDescriptionError
+from .wiring import check_connections, connector_units, evaluation_order, read_connections
+
+
+def _time_attribute(element, name: str, default=None) -> float | None:
+    text = element.get(name) if element is not None else None
+    if text is None:
+        return default
+    try:
+        return float(text)
+    except ValueError:
+        raise SystemDescriptionError(f"DefaultExperiment {name} = {text!r} is not a number") from None
+
+
+
+def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float | None]:
+    """Start, stop and step of the DefaultExperiment, checked."""
+    experiment = root.find("ssd:DefaultExperiment", SSD_NAMESPACES)
+    start = _time_attribute(experiment, "startTime", 0.0)
+    stop = _time_attribute(experiment, "stopTime")
+    master = experiment.find("ssd:Annotations/ssc:Annotation/pc:FixedStepMaster", SSD_NAMESPACES) \
+        if experiment is not None else None
+    step = _time_attribute(master, "stepSize")
+    if not math.isfinite(start):
+        raise SystemDescriptionError(f"DefaultExperiment startTime = {start!r} is not a finite number")
+    if stop is not None and not (math.isfinite(stop) and stop > start):
+        raise SystemDescriptionError(f"DefaultExperiment stopTime = {stop!r} must be a finite number after "
+                                     f"startTime = {start!r}")
+    if step is not None and not (math.isfinite(step) and step >= MIN_STEP):
+        raise SystemDescriptionError(f"FixedStepMaster stepSize = {step!r} must be a finite number of at least "
+                                     f"{MIN_STEP:g} s")
+    return start, stop, step
+
+
+
+def _refuse_unsupported(system: ElementTree.Element) -> None:
+    """What of SSP 1.0 the master does not run, refused by name before anything else."""
+    if system is None:
+        raise SystemDescriptionError("SystemStructure.ssd has no System")
+    for unsupported, what in (("ssd:Elements/ssd:System", "a nested system"),
+                              ("ssd:Elements/ssd:SignalDictionaryReference", "a SignalDictionaryReference")):
+        found = system.find(unsupported, SSD_NAMESPACES)
+        if found is not None:
+            raise SystemDescriptionError(f"system {system.get('name')}: {what} ({found.get('name') or found.get('source') or ''}) "
+                                         "is not supported: the master runs one flat system of FMU components")
+
+
+
+# SHA-256 of an .ssp -> the System read from it, for the last few .ssp files of this process.
+_READ: dict[str, System] = {}
+
+
+
+_READ_KEPT = 8
+
+
+
+def load_system(ssp_path) -> System:
+    """Read, schema-validate and check an .ssp without instantiating any FMU.
+
+    An .ssp with the same content as one read before in this process is not read again: the
+    caller gets its own copy of that System.
+    """
+    ssp_path = Path(ssp_path)
+    if not ssp_path.is_file():
+        raise SystemDescriptionError(f"{ssp_path}: no such .ssp file")
+    digest = file_digest(ssp_path)
+    known = _READ.get(digest)
+    if known is None:
+        known = _read_system(ssp_path)
+        _READ[digest] = known
+        while len(_READ) > _READ_KEPT:
+            del _READ[next(iter(_READ))]
+    else:
+        unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost it)
+    system = copy.deepcopy(known)
+    system.ssp_path = ssp_path
+    return system
+
+
+
+def _read_system(ssp_path: Path) -> System:
+    from fmpy.ssp.ssd import read_ssd
+
+    check_archive(ssp_path)
+    try:
+        with zipfile.ZipFile(ssp_path) as archive:
+            root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
+    except ElementTree.ParseError as error:
+        raise SystemDescriptionError(f"{ssp_path.name}: SystemStructure.ssd is not XML: {error}") from None
+    system = root.find("ssd:System", SSD_NAMESPACES)
+    _refuse_unsupported(system)
+    try:
+        read_ssd(str(ssp_path))  # schema validation against the SSP 1.0 XSDs fmpy ships
+    except Exception as error:  # fmpy raises bare Exception on schema errors
+        raise SystemDescriptionError(f"{ssp_path.name}: {error}") from None
+    ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
+    unzip_dir = unpacked(ssp_path)
+    components = {}
+    for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        name, source = element.get("name"), element.get("source")
+        if name in components:
+            raise SystemDescriptionError(f"component name {name!r} is used twice")
+        if element.get("type", FMU_TYPE) != FMU_TYPE:
+            raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
+                                         f"(only {FMU_TYPE})")
+        fmu_path = inside(unzip_dir, source, f"component {name}")
+        if not fmu_path.is_file():
+            raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
+        component = read_component(name, fmu_path, source)
+        for where, parameter, value, units, mapped in parameter_sets(element, unzip_dir, ssd_units,
+                                                                      f"component {name}"):
+            bind(component, parameter, value, units, where, mapped)
+        components[name] = component
+    bind_system_parameters(system, components, unzip_dir, ssd_units)
+    connections = check_connections(components, read_connections(system), connector_units(root), ssd_units)
+    start, stop, step = _experiment(root)
+    return System(ssp_path, unzip_dir, components, connections, start,
+                  stop if stop is not None else start + 1.0,
+                  step if step is not None else _step_of_the_fmus(components, ssp_path),
+                  evaluation_order(components, connections))
+
+
+
+def _step_of_the_fmus(components: dict[str, Component], ssp_path: Path) -> float:
+    """Without a FixedStepMaster stepSize in the SSD: the smallest stepSize of the FMUs'
+    DefaultExperiments."""
+    steps = [c.default_step for c in components.values() if c.default_step is not None]
+    if not steps:
+        raise SystemDescriptionError(f"{ssp_path.name} gives no communication step: its DefaultExperiment has no "
+                                     "FixedStepMaster stepSize annotation and no FMU has a DefaultExperiment stepSize")
+    step = min(steps)
+    if not (math.isfinite(step) and step >= MIN_STEP):
+        raise SystemDescriptionError(f"the FMUs' DefaultExperiment stepSize {step!r} must be a finite number of at "
+                                     f"least {MIN_STEP:g} s")
+    return step

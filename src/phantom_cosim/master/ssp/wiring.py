@@ -1,0 +1,178 @@
+"""Connections: read with their transformations, checked against the connectors the SSD and the
+FMUs declare (types, causality, units, converted as SSP units are), each input driven once; and
+the order in which the components are evaluated."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from xml.etree import ElementTree
+
+from ..parameters import ParameterValueError, typed_value
+from ..units import Unit, UnitError, conversion
+from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError
+
+
+def connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
+    """(component, connector) -> (kind, type, unit) as declared in the SSD."""
+    connectors = {}
+    for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        for connector in component.iterfind("ssd:Connectors/ssd:Connector", SSD_NAMESPACES):
+            type_name, unit = None, None
+            for candidate in TYPES:
+                element = connector.find(f"ssc:{candidate}", SSD_NAMESPACES)
+                if element is not None:
+                    type_name, unit = candidate, element.get("unit")
+            connectors[(component.get("name"), connector.get("name"))] = (
+                connector.get("kind"), type_name, unit)
+    return connectors
+
+
+
+def linear_transformation(element: ElementTree.Element, where: str) -> tuple[float, float]:
+    """(factor, offset) of an ssc:LinearTransformation, both finite numbers."""
+    try:
+        factor, offset = float(element.get("factor", 1.0)), float(element.get("offset", 0.0))
+    except ValueError:
+        raise SystemDescriptionError(f"{where}: LinearTransformation factor and offset must be numbers") from None
+    if not (math.isfinite(factor) and math.isfinite(offset)):
+        raise SystemDescriptionError(f"{where}: LinearTransformation factor and offset must be finite")
+    return factor, offset
+
+
+
+def mapping_table(element: ElementTree.Element, where: str) -> dict:
+    """source -> target of an ssc:IntegerMappingTransformation or BooleanMappingTransformation."""
+    kind = "Integer" if element.tag.endswith("IntegerMappingTransformation") else "Boolean"
+    try:
+        return {typed_value(entry.get("source"), kind, where): typed_value(entry.get("target"), kind, where)
+                for entry in element.iterfind("ssc:MapEntry", SSD_NAMESPACES)}
+    except ParameterValueError as error:
+        raise SystemDescriptionError(str(error)) from None
+
+
+
+TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation",
+                   "EnumerationMappingTransformation")
+
+
+
+def read_connections(system: ElementTree.Element) -> list[Connection]:
+    connections = []
+    for element in system.iterfind("ssd:Connections/ssd:Connection", SSD_NAMESPACES):
+        c = Connection(element.get("startElement"), element.get("startConnector"), element.get("endElement"),
+                       element.get("endConnector"))
+        for transformation in TRANSFORMATIONS:
+            found = element.find(f"ssc:{transformation}", SSD_NAMESPACES)
+            if found is None:
+                continue
+            if transformation in ("IntegerMappingTransformation", "BooleanMappingTransformation"):
+                c = replace(c, table=tuple(mapping_table(found, str(c)).items()))
+            elif transformation == "LinearTransformation":
+                scale, shift = linear_transformation(found, str(c))
+                c = replace(c, scale=scale, shift=shift)
+            else:
+                raise SystemDescriptionError(f"{c}: {transformation} is not supported")
+        connections.append(c)
+    return connections
+
+
+
+def unit_named(name: str, component: Component, ssd_units: dict[str, Unit], where: str) -> Unit:
+    unit = component.units.get(name) or ssd_units.get(name)
+    if unit is None:
+        raise SystemDescriptionError(f"{where}: unit {name!r} is defined neither in the SSD nor in "
+                                     f"{component.fmu_path.name}")
+    return unit
+
+
+
+def check_connections(components: dict[str, Component], connections: list[Connection],
+                       declared: dict, ssd_units: dict[str, Unit]) -> list[Connection]:
+    """The connections, checked, each with the unit conversion it needs."""
+    drivers: dict[tuple[str, str], list[Connection]] = {}
+    checked = []
+    for c in connections:
+        ends = ((c.start_component, c.start_variable, "output"), (c.end_component, c.end_variable, "input"))
+        for component_name, variable_name, causality in ends:
+            if component_name not in components:
+                raise SystemDescriptionError(
+                    f"{c}: unknown component {component_name!r} (components: {', '.join(components)})")
+            if (component_name, variable_name) not in declared:
+                raise SystemDescriptionError(
+                    f"{c}: component {component_name} declares no connector {variable_name!r}")
+            variable = components[component_name].variables.get(variable_name)
+            if variable is None or variable.causality != causality:
+                raise SystemDescriptionError(
+                    f"{c}: {component_name}.{variable_name} is not an {causality} of "
+                    f"{components[component_name].fmu_path.name}")
+        _, start_type, start_unit = declared[(c.start_component, c.start_variable)]
+        _, end_type, end_unit = declared[(c.end_component, c.end_variable)]
+        if start_type != end_type:
+            raise SystemDescriptionError(f"{c}: type mismatch, {start_type} -> {end_type}")
+        if (c.scale, c.shift) != (1.0, 0.0) and start_type != "Real":
+            raise SystemDescriptionError(f"{c}: a LinearTransformation needs Real connectors, not {start_type}")
+        if c.table is not None and start_type not in ("Integer", "Boolean"):
+            raise SystemDescriptionError(f"{c}: a mapping transformation needs Integer or Boolean connectors, "
+                                         f"not {start_type}")
+        if start_unit != end_unit:
+            if start_unit is None or end_unit is None:
+                raise SystemDescriptionError(f"{c}: unit {start_unit!r} -> {end_unit!r}: one end has no unit")
+            if (c.scale, c.shift) != (1.0, 0.0):
+                raise SystemDescriptionError(f"{c}: a LinearTransformation between different units "
+                                             f"({start_unit} -> {end_unit}) is not supported")
+            try:
+                scale, shift = conversion(unit_named(start_unit, components[c.start_component], ssd_units, str(c)),
+                                          unit_named(end_unit, components[c.end_component], ssd_units, str(c)))
+            except UnitError as error:
+                raise SystemDescriptionError(f"{c}: {error}") from None
+            c = replace(c, scale=scale, shift=shift)
+        checked.append(c)
+        drivers.setdefault((c.end_component, c.end_variable), []).append(c)
+    for (component_name, variable_name), driving in drivers.items():
+        if len(driving) > 1:
+            sources = ", ".join(f"{d.start_component}.{d.start_variable}" for d in driving)
+            raise SystemDescriptionError(
+                f"input {component_name}.{variable_name} is driven {len(driving)} times ({sources})")
+    for (component_name, connector_name), (kind, type_name, unit) in declared.items():
+        variable = components[component_name].variables.get(connector_name)
+        if variable is None:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name!r} is not a variable of "
+                f"{components[component_name].fmu_path.name}")
+        if kind != variable.causality:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name} is declared {kind!r} but the "
+                f"FMU's variable is {variable.causality!r}")
+        if unit != variable.unit:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
+                f"FMU declares {variable.unit!r}")
+    for component in components.values():
+        for variable in component.of_causality("input"):
+            key = (component.name, variable.name)
+            if key not in drivers and variable.name not in component.bindings:
+                raise SystemDescriptionError(
+                    f"input {component.name}.{variable.name} is neither connected nor bound to a value")
+    return checked
+
+
+
+def evaluation_order(components: dict[str, Component], connections: list[Connection]) -> list[str]:
+    """Components sorted so that every direct-feedthrough input is set from a fresh output."""
+    waits_for = {name: set() for name in components}
+    for c in connections:
+        end = components[c.end_component]
+        if any(c.end_variable in inputs for inputs in end.feedthrough.values()):
+            waits_for[c.end_component].add(c.start_component)
+    order = []
+    remaining = dict(waits_for)
+    while remaining:
+        ready = [name for name, needs in remaining.items() if needs <= set(order)]
+        if not ready:
+            raise SystemDescriptionError(
+                f"algebraic loop through direct feedthrough among: {', '.join(remaining)}")
+        order.extend(ready)
+        for name in ready:
+            del remaining[name]
+    return order
