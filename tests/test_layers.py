@@ -83,3 +83,8 @@ def test_no_module_imports_itself_back():
         if module not in state:
             visit(module, [module])
     assert circles == []
+
+
+def test_no_module_is_longer_than_400_lines():
+    lengths = {module_name(p): len(p.read_text().splitlines()) for p in PACKAGE.rglob("*.py")}
+    assert {m: n for m, n in lengths.items() if n > 400} == {}

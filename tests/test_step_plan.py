@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from phantom_cosim.master import step_plan
-from phantom_cosim.master.execution import Execution, MemoryRecorder
+from phantom_cosim.master.execution import Execution
+from phantom_cosim.master.observers import MemoryRecorder
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.ssp import load_system
 

@@ -7,8 +7,8 @@ every FMU, so the master's names below are imported only when first used.
 __version__ = "0.1.0"
 
 _PUBLIC = {
-    "Execution": "master.execution", "Observer": "master.execution", "MemoryRecorder": "master.execution",
-    "CsvRecorder": "master.execution", "ProgressObserver": "master.execution", "StepTimer": "master.execution",
+    "Execution": "master.execution", "Observer": "master.observers", "MemoryRecorder": "master.observers",
+    "CsvRecorder": "master.observers", "ProgressObserver": "master.observers", "StepTimer": "master.observers",
     "simulate": "master.run", "run_system": "master.run",
     "load_system": "master.ssp", "SystemDescriptionError": "master.ssp",
     "resolve_parameters": "master.parameters", "ParameterValueError": "master.parameters",

@@ -57,7 +57,8 @@ def _check_out(args) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ..master.execution import MemoryRecorder, check_grid, grid_index
+    from ..master.grid import check_grid, grid_index
+    from ..master.observers import MemoryRecorder
     from ..master.instances import DeferredInterrupt
     from ..master.run import output_stride, run_system
     from .metrics import MetricsObserver, summary_table

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import CONTINUOUS_TORQUE, JointLimits
-from ..master.execution import Observer
+from ..master.observers import Observer
 from ..naming import element_names
 from ..master.parameters import parameter_values, parameter_vector
 from .roles import MissingRoleError, role_component, roles_of

@@ -1,4 +1,4 @@
-"""The FMU runtime of the master: instances, their logs, raw FMI calls, Ctrl-C between steps.
+"""The master's FMU instances: instantiation, their logs, raw FMI calls, Ctrl-C between steps.
 
 Built on fmpy's FMU2Slave. The per-step calls go straight to the FMI functions on
 preallocated ctypes buffers (see :mod:`phantom_cosim.master.exchange`); :class:`FmiFunctions` is the

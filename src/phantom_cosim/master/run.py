@@ -12,7 +12,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Callable
 
-from .execution import CsvRecorder, Execution, MemoryRecorder, Observer, ProgressObserver, check_grid
+from .execution import Execution
+from .grid import check_grid
+from .observers import CsvRecorder, MemoryRecorder, Observer, ProgressObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
 from .ssp import System, load_system

@@ -14,7 +14,6 @@ def not_plain_relative(path: str) -> bool:
     return path.startswith("/") or "\\" in path or path[1:2] == ":"
 
 
-
 def inside(unzip_dir: Path, source: str, where: str) -> Path:
     """The file ``source`` names inside the unpacked .ssp; anything outside is refused."""
     if not source or not_plain_relative(source) or "://" in source:
@@ -25,14 +24,12 @@ def inside(unzip_dir: Path, source: str, where: str) -> Path:
     return path
 
 
-
 def read_xml(unzip_dir: Path, source: str, where: str) -> ElementTree.Element:
     """The root element of the XML file ``source`` inside the unpacked .ssp."""
     try:
         return ElementTree.parse(inside(unzip_dir, source, where)).getroot()
     except (OSError, ElementTree.ParseError) as error:
         raise SystemDescriptionError(f"{where}: {source} cannot be read: {error}") from None
-
 
 
 def check_archive(ssp_path: Path) -> None:

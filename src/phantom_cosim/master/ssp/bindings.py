@@ -17,7 +17,6 @@ from .wiring import linear_transformation, mapping_table, unit_named
 SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
 
-
 @dataclass(frozen=True)
 class MappingEntry:
     """One ssm:MappingEntry: the target name and what is done to the value on the way."""
@@ -26,7 +25,6 @@ class MappingEntry:
     suppress_unit_conversion: bool = False
     linear: tuple[float, float] | None = None   # (factor, offset) of a LinearTransformation
     table: dict | None = None                   # an Integer or Boolean MappingTransformation
-
 
 
 def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[str, MappingEntry]:
@@ -57,7 +55,6 @@ def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[
                                                     entry.get("suppressUnitConversion", "false") == "true",
                                                     linear, table)
     return entries
-
 
 
 def _binding_value(element: ElementTree.Element, variable: Variable, component: Component, units: dict[str, Unit],
@@ -98,7 +95,6 @@ def _binding_value(element: ElementTree.Element, variable: Variable, component: 
     return value
 
 
-
 def parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[str, Unit], label: str):
     """Each parameter of the owner's ParameterBindings (files or inline), in order, as
     (where, name, typed value element, units, mapping entry or None): the binding's prefix is
@@ -130,14 +126,12 @@ def parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[
             yield where, mapped.target if mapped else name, typed[0], units, mapped
 
 
-
 def bind(component: Component, name: str, element, units, where: str, mapped: MappingEntry | None) -> None:
     try:
         variable = parameter_variable(component, name, where)
     except ParameterValueError as error:
         raise SystemDescriptionError(str(error)) from None
     component.bindings[name] = _binding_value(element, variable, component, units, f"{where}: {name}", mapped)
-
 
 
 def bind_system_parameters(system: ElementTree.Element, components: dict[str, Component], unzip_dir: Path,

@@ -56,12 +56,10 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
                      units=fmu_units(description), default_step=default_step)
 
 
-
 def _platform() -> str:
     import fmpy
 
     return fmpy.platform
-
 
 
 def _library_suffix() -> str:

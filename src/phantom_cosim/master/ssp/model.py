@@ -18,23 +18,18 @@ SSD_NAMESPACES = {
 }
 
 
-
 FMU_TYPE = "application/x-fmu-sharedlibrary"
-
 
 
 # The shortest communication step: 1 MHz, a thousand times the report's servo rate.
 MIN_STEP = 1e-6
 
 
-
 TYPES = ("Real", "Integer", "Boolean")
-
 
 
 class SystemDescriptionError(ValueError):
     """The .ssp cannot be simulated as written; the message names the offending element."""
-
 
 
 @dataclass
@@ -48,7 +43,6 @@ class Variable:
     start: object
     minimum: float | None
     maximum: float | None
-
 
 
 @dataclass
@@ -68,7 +62,6 @@ class Component:
         return [v for v in self.variables.values() if v.causality == causality]
 
 
-
 @dataclass(frozen=True)
 class Connection:
     start_component: str
@@ -84,7 +77,6 @@ class Connection:
     def __str__(self) -> str:
         return (f"connection {self.start_component}.{self.start_variable} -> "
                 f"{self.end_component}.{self.end_variable}")
-
 
 
 @dataclass

@@ -29,7 +29,6 @@ def _time_attribute(element, name: str, default=None) -> float | None:
         raise SystemDescriptionError(f"DefaultExperiment {name} = {text!r} is not a number") from None
 
 
-
 def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float | None]:
     """Start, stop and step of the DefaultExperiment, checked."""
     experiment = root.find("ssd:DefaultExperiment", SSD_NAMESPACES)
@@ -49,7 +48,6 @@ def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float |
     return start, stop, step
 
 
-
 def _refuse_unsupported(system: ElementTree.Element) -> None:
     """What of SSP 1.0 the master does not run, refused by name before anything else."""
     if system is None:
@@ -62,14 +60,11 @@ def _refuse_unsupported(system: ElementTree.Element) -> None:
                                          "is not supported: the master runs one flat system of FMU components")
 
 
-
 # SHA-256 of an .ssp -> the System read from it, for the last few .ssp files of this process.
 _READ: dict[str, System] = {}
 
 
-
 _READ_KEPT = 8
-
 
 
 def load_system(ssp_path) -> System:
@@ -93,7 +88,6 @@ def load_system(ssp_path) -> System:
     system = copy.deepcopy(known)
     system.ssp_path = ssp_path
     return system
-
 
 
 def _read_system(ssp_path: Path) -> System:
@@ -136,7 +130,6 @@ def _read_system(ssp_path: Path) -> System:
                   stop if stop is not None else start + 1.0,
                   step if step is not None else _step_of_the_fmus(components, ssp_path),
                   evaluation_order(components, connections))
-
 
 
 def _step_of_the_fmus(components: dict[str, Component], ssp_path: Path) -> float:

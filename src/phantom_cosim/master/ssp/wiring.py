@@ -28,7 +28,6 @@ def connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[st
     return connectors
 
 
-
 def linear_transformation(element: ElementTree.Element, where: str) -> tuple[float, float]:
     """(factor, offset) of an ssc:LinearTransformation, both finite numbers."""
     try:
@@ -38,7 +37,6 @@ def linear_transformation(element: ElementTree.Element, where: str) -> tuple[flo
     if not (math.isfinite(factor) and math.isfinite(offset)):
         raise SystemDescriptionError(f"{where}: LinearTransformation factor and offset must be finite")
     return factor, offset
-
 
 
 def mapping_table(element: ElementTree.Element, where: str) -> dict:
@@ -51,10 +49,8 @@ def mapping_table(element: ElementTree.Element, where: str) -> dict:
         raise SystemDescriptionError(str(error)) from None
 
 
-
 TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation",
                    "EnumerationMappingTransformation")
-
 
 
 def read_connections(system: ElementTree.Element) -> list[Connection]:
@@ -77,14 +73,12 @@ def read_connections(system: ElementTree.Element) -> list[Connection]:
     return connections
 
 
-
 def unit_named(name: str, component: Component, ssd_units: dict[str, Unit], where: str) -> Unit:
     unit = component.units.get(name) or ssd_units.get(name)
     if unit is None:
         raise SystemDescriptionError(f"{where}: unit {name!r} is defined neither in the SSD nor in "
                                      f"{component.fmu_path.name}")
     return unit
-
 
 
 def check_connections(components: dict[str, Component], connections: list[Connection],
@@ -155,7 +149,6 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                 raise SystemDescriptionError(
                     f"input {component.name}.{variable.name} is neither connected nor bound to a value")
     return checked
-
 
 
 def evaluation_order(components: dict[str, Component], connections: list[Connection]) -> list[str]:

@@ -1,0 +1,149 @@
+"""Observers of an execution: they see every communication point after its exchange (rows in
+memory, a CSV file written as it comes, progress, step timing)."""
+
+from __future__ import annotations
+
+import os
+import time
+from array import array
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..outputs import OutputError
+from .parameters import parameter_values
+from .results import SimulationResult
+
+
+class Observer:
+    """Sees every communication point of an execution, after its exchange."""
+
+    def start(self, execution) -> None:
+        """Called once by the Execution ``execution``, before the first point (the layout of
+        ``execution.names`` is fixed)."""
+
+    def record(self, t: float, signals: np.ndarray) -> None:
+        """The outputs at t, in the order of ``execution.names[1:]``; do not keep the array."""
+
+    def finish(self, execution, error: str | None) -> None:
+        """Called once when the execution closes; ``error`` says why it stopped early."""
+
+
+class MemoryRecorder(Observer):
+    """Keeps every ``every``-th point in memory (none for 0); :meth:`result` gives them as a
+    SimulationResult."""
+
+    def __init__(self, every: int = 1):
+        self.every = every
+        self._rows: list[np.ndarray] = []
+        self._seen = 0
+        self._execution = None  # the Execution, from start()
+
+    def start(self, execution):
+        self._execution = execution
+
+    def record(self, t, signals):
+        if self.every and self._seen % self.every == 0:
+            row = np.empty(len(signals) + 1)
+            row[0] = t
+            row[1:] = signals
+            self._rows.append(row)
+        self._seen += 1
+
+    def result(self, error: str | None = None) -> SimulationResult:
+        execution = self._execution
+        width = len(execution.names)
+        data = np.array(self._rows) if self._rows else np.empty((0, width))
+        return SimulationResult(execution.names, data, execution.types,
+                                parameter_values(execution.system, execution.values), execution.step_size,
+                                execution.start_time, execution.time, error, list(execution.log),
+                                system=execution.system)
+
+
+class CsvRecorder(Observer):
+    """Writes every ``every``-th point to a CSV file as it comes: ``time``, then every output.
+
+    Rows go to ``<name>.partial`` in whole lines, ``flush_every`` rows at a time; when the
+    execution closes (complete or not) the file is renamed to ``path``. If writing fails (a
+    full disk), the file is cut back to the last whole flush and the run stops with an
+    OutputError that names the file; a killed process leaves only the ``.partial`` file.
+    """
+
+    def __init__(self, path, every: int = 1, flush_every: int = 1000):
+        self.path = Path(path)
+        self.partial = self.path.with_name(self.path.name + ".partial")
+        self.every = every
+        self.flush_every = flush_every
+        self._stream = None
+        self._formats: list[str] = []
+        self._lines: list[str] = []
+        self._seen = 0
+        self._written = 0  # bytes on disk in whole lines
+
+    def start(self, execution):
+        self._formats = ["%.17g" if t == "Real" else "%d" for t in execution.types]
+        try:
+            self._stream = open(self.partial, "wb")
+        except OSError as error:
+            raise OutputError(f"cannot write {self.partial}: {error.strerror}") from None
+        self._lines.append(",".join(execution.names) + "\n")
+        self._write()
+
+    def record(self, t, signals):
+        if self._seen % self.every == 0:
+            formats = self._formats
+            self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], signals.tolist())])
+                               + "\n")
+            if len(self._lines) >= self.flush_every:
+                self._write()
+        self._seen += 1
+
+    def _write(self) -> None:
+        data = "".join(self._lines).encode("utf-8")
+        self._lines.clear()
+        try:
+            self._stream.write(data)
+            self._stream.flush()
+        except OSError as error:
+            self._stream.truncate(self._written)
+            raise OutputError(f"cannot write {self.partial}: {error.strerror or error} (the {self._written} "
+                              "bytes written before are kept)") from None
+        self._written += len(data)
+
+    def finish(self, execution, error):
+        if self._stream is None:
+            return
+        try:
+            if self._lines:
+                self._write()
+        finally:
+            self._stream.close()
+            os.replace(self.partial, self.path)
+
+
+class ProgressObserver(Observer):
+    """Calls ``callback(t)`` at every point after the first."""
+
+    def __init__(self, callback: Callable[[float], None]):
+        self.callback = callback
+        self._first = True
+
+    def record(self, t, signals):
+        if self._first:
+            self._first = False
+        else:
+            self.callback(t)
+
+
+class StepTimer(Observer):
+    """Wall-clock time between consecutive points: the cost of each macro step."""
+
+    def __init__(self):
+        self.stamps = array("d")
+
+    def record(self, t, signals):
+        self.stamps.append(time.perf_counter())
+
+    def step_seconds(self) -> np.ndarray:
+        return np.diff(np.frombuffer(self.stamps, dtype=float))
