@@ -16,15 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
+from phantom_cosim.app.reference import LoopSetup, held_torque_reference, simulate_continuous, simulate_in_process
 from phantom_cosim.fmu.build import build_fmus, build_ssp
 from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
-from phantom_cosim.master.run import run_system
 from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.run import run_system
+from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters
-from phantom_cosim.app.reference import (LoopSetup, held_torque_reference, simulate_continuous,
-                                     simulate_in_process)
-from phantom_cosim.master.single_fmu import SingleFmu
 
 L1, L2 = RobotParameters().l1, RobotParameters().l2
 ROBOT = PhantomRobot()

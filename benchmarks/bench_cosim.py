@@ -26,18 +26,19 @@ from datetime import date
 from pathlib import Path
 
 import numpy as np
+from accuracy import plant_settings
+
 # Imported before any FMU runs here: a slave's import of pythonfmu would otherwise bring in the
 # copy bundled in the FMU, which has no binaries to build FMUs with.
 from pythonfmu import FmuBuilder
 
-from accuracy import plant_settings
+from phantom_cosim.app.reference import LoopSetup, simulate_in_process
 from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, build_all, stage_package
 from phantom_cosim.master import interop
 from phantom_cosim.master.interop import fmpy_parameter_set
-from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import load_system
-from phantom_cosim.app.reference import LoopSetup, simulate_in_process
 
 STOP, STEP = 2.0, 1e-3
 

@@ -24,7 +24,8 @@ def read_rows(path):
 
 
 def test_readme_main_command_writes_results_metrics_and_plots(tmp_path):
-    completed = run(["run"], cwd=tmp_path)
+    # The README's command, with the build folder in the test's folder instead of the checkout.
+    completed = run(["run", "--build-dir", str(tmp_path / "build")], cwd=tmp_path)
     assert completed.returncode == 0, completed.stderr
     out = tmp_path / "results"
     header, rows = read_rows(out / "results.csv")
@@ -108,6 +109,7 @@ def test_a_new_arm_length_keeps_the_start_on_the_first_waypoint(ssp, tmp_path):
     assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)
 
 
+@pytest.mark.slow
 def test_animate_writes_the_arm_following_its_task(ssp, tmp_path):
     from PIL import Image
 

@@ -5,8 +5,8 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from phantom_cosim.fmu.build import BLOCKS
 from phantom_cosim.app.crosscheck import compare_with_reference
+from phantom_cosim.fmu.build import BLOCKS
 
 # SI base-unit exponents, written out independently of the code.
 EXPECTED_UNITS = {

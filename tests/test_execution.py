@@ -8,8 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from phantom_cosim import (CsvRecorder, Execution, MemoryRecorder, ParameterValueError, ProgressObserver, StepTimer,
-                           simulate)
+from phantom_cosim import (
+    CsvRecorder,
+    Execution,
+    MemoryRecorder,
+    ParameterValueError,
+    ProgressObserver,
+    StepTimer,
+    simulate,
+)
 
 # Results of the master as it was before the Execution existed (tests/data/master_results.json,
 # written by that master): the Execution must reproduce them bit for bit. A numpy or compiler

@@ -26,6 +26,7 @@ def errors_in_fmu_binary(valgrind_log: str) -> list[str]:
     return [r for r in reports if "binaries/linux64/" in r and re.search(r"== (Invalid|Mismatched)", r)]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
 def test_exit_touches_no_freed_memory_of_the_fmu_binary(fmus, tmp_path):
     log = tmp_path / "valgrind.log"

@@ -14,15 +14,14 @@ import numpy as np
 import pytest
 
 from helpers import COMMAND, edited_ssp
+from phantom_cosim.app.metrics import compute_metrics
+from phantom_cosim.app.scenario import ScenarioError, check_task
 from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
-from phantom_cosim.master.run import simulate
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError, SimulationInterrupted
+from phantom_cosim.master.run import simulate
 from phantom_cosim.master.ssp import load_system
-from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import ParameterError, PhantomRobot, RobotParameters
-from phantom_cosim.app.scenario import ScenarioError, check_task
-
 
 
 def cli(args, cwd):
@@ -32,10 +31,13 @@ def cli(args, cwd):
 # -- parameters and trajectories ----------------------------------------------------------
 
 @pytest.mark.parametrize("overrides, message", [
-    ({"planner.waypoints[2,1]": 0.5}, r"waypoint 2 point \(0.5, 0, 0.04\) m is unreachable: distance .* outside the workspace shell"),
-    ({"planner.waypoints[3,2]": 0.1, "planner.waypoints[3,3]": -0.3}, r"waypoint 3 point \(0.04, 0.1, -0.3\) m is unreachable: the tip is behind the base axis"),
+    ({"planner.waypoints[2,1]": 0.5}, r"waypoint 2 point \(0.5, 0, 0.04\) m is unreachable: distance .* outside the "
+                                      r"workspace shell"),
+    ({"planner.waypoints[3,2]": 0.1, "planner.waypoints[3,3]": -0.3}, r"waypoint 3 point \(0.04, 0.1, -0.3\) m is "
+                                                                      r"unreachable: the tip is behind the base axis"),
     ({"planner.waypoints[4,2]": 0.2385, "planner.waypoints[4,3]": 0.1603},
-     r"waypoint 4 point \(-0.04, 0.2385, 0.1603\) m is unreachable: parallelogram angle q\[3\] - q\[2\] = 1.3985 rad is outside \[-0.93, 0.95\] rad"),
+     r"waypoint 4 point \(-0.04, 0.2385, 0.1603\) m is unreachable: parallelogram angle q\[3\] - q\[2\] = 1.3985 rad "
+     r"is outside \[-0.93, 0.95\] rad"),
     ({"planner.n_waypoints": 2, "planner.waypoints[1,1]": -0.06, "planner.waypoints[1,2]": 0.17,
       "planner.waypoints[1,3]": -0.2, "planner.waypoints[2,1]": 0.06, "planner.waypoints[2,2]": 0.17,
       "planner.waypoints[2,3]": -0.2, "plant.q_min[2]": -3.0, "plant.q_max[2]": 3.0, "plant.q_min[3]": -3.0,
@@ -147,8 +149,8 @@ def test_leaving_the_joint_limits_is_logged_and_reported(ssp):
 def faulty_ssp(ssp, tmp_path_factory):
     """The .ssp with its plant replaced by FaultyPlant (same interface, fails on demand)."""
     work = tmp_path_factory.mktemp("faulty")
-    fmu = build_block_fmu([Path(__file__).parent / "faulty" / "faulty_plant.py", FMU_SOURCE_DIR / "plant" / "phantom_plant.py"],
-                          "FaultyPlant", work / "FaultyPlant.fmu")
+    scripts = [Path(__file__).parent / "faulty" / "faulty_plant.py", FMU_SOURCE_DIR / "plant" / "phantom_plant.py"]
+    fmu = build_block_fmu(scripts, "FaultyPlant", work / "FaultyPlant.fmu")
     return edited_ssp(ssp, work / "faulty.ssp",
                       lambda name, data: Path(fmu).read_bytes() if name.endswith("PhantomPlant.fmu") else data)
 
@@ -164,7 +166,8 @@ def unzip_root(tmp_path, monkeypatch):
 @pytest.mark.parametrize("mode, last_row, message", [
     (1, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 3 \(error\)\. \(FMU log: plant: fmi2DoStep "
               r"failed: RuntimeError: deliberate failure at t = 0.05 s \(in do_step, .*faulty_plant.py:\d+\)"),
-    (3, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 2 \(discard\)\. \(FMU log: plant: deliberate discard at t = 0.05 s\)"),
+    (3, 0.05, r"plant at t = 0.05 s: fmi2DoStep failed with status 2 \(discard\)\. \(FMU log: plant: deliberate "
+              r"discard at t = 0.05 s\)"),
     # The NaN appears in the plant's output at 0.05 s, so the last complete row is 0.049 s.
     (2, 0.049, r"controller at t = 0.05 s: signal plant.p\[1\] -> controller.p\[1\] = nan is not finite"),
 ])

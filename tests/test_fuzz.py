@@ -7,12 +7,11 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from phantom_cosim.master.run import run_system
+from phantom_cosim.app.scenario import ScenarioError, check_task, task_of, waypoint_parameters
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.run import run_system
 from phantom_cosim.master.ssp import load_system
-from phantom_cosim.app.scenario import ScenarioError, check_task, task_of, waypoint_parameters
-
 from phantom_cosim.model import ROBOT_PARAMETERS
 
 VECTORS = [f"{name}[{i}]" for name in ("q_start", "qd_start", "q_min", "q_max", "tau_max") for i in (1, 2, 3)]

@@ -1,5 +1,6 @@
 """A plain (not editable) install builds its FMUs and runs, from any folder."""
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -9,12 +10,17 @@ import pytest
 REPOSITORY = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_a_non_editable_install_builds_and_runs_the_default_task(tmp_path):
     venv = tmp_path / "venv"
     # The venv sees this Python's packages (numpy, fmpy, ...), so only the project is installed.
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
-    installed = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-deps",
-                                str(REPOSITORY)], capture_output=True, text=True, timeout=600)
+    # From a copy: setuptools builds in the source's build/ folder, which must stay the checkout's.
+    source = tmp_path / "source"
+    shutil.copytree(REPOSITORY, source, ignore=shutil.ignore_patterns(
+        ".git", "build", "results", "__pycache__", "*.egg-info", ".hypothesis", ".ruff_cache"))
+    installed = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-deps", str(source)],
+                               capture_output=True, text=True, timeout=600)
     if installed.returncode != 0:
         pytest.fail(f"pip install . failed: {installed.stderr[-2000:]}")
     where = subprocess.run([str(venv / "bin" / "python"), "-c", "import phantom_cosim; print(phantom_cosim.__file__)"],

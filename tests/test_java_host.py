@@ -33,6 +33,7 @@ def java_host(tmp_path_factory):
     return ["java", "-cp", f"{work / 'classes'}:{classpath}", "GaussSeidel"]
 
 
+@pytest.mark.slow
 def test_fmi4j_runs_the_three_fmus_as_the_project_master_does(java_host, fmus, default_run):
     steps = len(default_run.time) - 1
     completed = subprocess.run([*java_host, str(steps), "0.001", str(fmus["planner"]), str(fmus["controller"]),

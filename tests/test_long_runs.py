@@ -42,6 +42,7 @@ def allocation_peak(ssp, tmp_path, stop, keep_rows):
         tracemalloc.stop()
 
 
+@pytest.mark.slow
 def test_a_streamed_run_allocates_the_same_whatever_its_length(ssp, tmp_path):
     short, long = (allocation_peak(ssp, tmp_path, stop, keep_rows=False) for stop in (1.0, 4.0))
     kept_short, kept_long = (allocation_peak(ssp, tmp_path, stop, keep_rows=True) for stop in (1.0, 4.0))

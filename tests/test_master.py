@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 
 from helpers import edited_ssp
-from phantom_cosim.master.run import run_system, simulate
+from phantom_cosim.app.metrics import compute_metrics
+from phantom_cosim.app.reference import LoopSetup, simulate_continuous, simulate_in_process
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import SystemDescriptionError, load_system
-from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.model import PhantomRobot
 
 ROBOT = PhantomRobot()
-from phantom_cosim.app.reference import LoopSetup, simulate_continuous, simulate_in_process
 
 # The report (MECH 544 Project III, section 3): mean of p_des - p, and completion time.
 REPORT_MEAN_ERROR = np.array([-3.3548e-4, -2.8519e-4, -0.0020])
@@ -106,7 +106,8 @@ def test_unknown_parameter_names_suggest_the_closest(ssp):
 
 def test_fmu_log_reaches_the_error_and_rows_are_kept(ssp):
     # l1 = 0 passes the model description's min (0) but not the FMU's own check (> 0).
-    with pytest.raises(SimulationError, match=r"plant at t = 0 s: .*parameter l1 = 0.0 m is outside the allowed range \(0, inf\]") as caught:
+    with pytest.raises(SimulationError, match=r"plant at t = 0 s: .*parameter l1 = 0.0 m is outside the allowed "
+                                              r"range \(0, inf\]") as caught:
         simulate(ssp, parameters={"plant.l1": 0.0})
     assert len(caught.value.result.time) == 0
 
@@ -147,7 +148,8 @@ def test_broken_system_descriptions_are_refused_before_instantiation(ssp, tmp_pa
 def test_missing_fmu_file_is_refused(ssp, tmp_path):
     target = edited_ssp(ssp, tmp_path / "missing.ssp",
                         lambda name, data: None if name.endswith("PhantomPlant.fmu") else data)
-    with pytest.raises(SystemDescriptionError, match="component plant: FMU file 'resources/PhantomPlant.fmu' is not in"):
+    with pytest.raises(SystemDescriptionError, match="component plant: FMU file 'resources/PhantomPlant.fmu' is not "
+                                                     "in"):
         load_system(target)
 
 

@@ -18,7 +18,6 @@ import numpy as np
 import pytest
 
 from helpers import MINIMAL_ENVIRONMENT
-
 from phantom_cosim.fmu.binary import SOURCE_DIR, fmi2_headers
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.ssp import load_system
@@ -135,6 +134,7 @@ def with_second_instance(config: Path, system, name: str) -> Path:
     return config
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("second", [None, "plant"])
 def test_fmus_instantiated_at_once_from_threads_run_and_match_the_serial_run_bit_for_bit(
         host, system, fmus, tmp_path, second):
@@ -180,7 +180,8 @@ def test_outputs_read_in_initialization_mode_are_those_of_the_start(host, system
     assert completed.returncode == 0, completed.stderr[-3000:]
     init, start = rows["init"], rows["0"]
     index = {key: j for j, key in enumerate(RECORDED)}
-    pick = lambda values, name, vector: values[[index[(name, f"{vector}[{i}]")] for i in (1, 2, 3)]]
+    def pick(values, name, vector):
+        return values[[index[(name, f"{vector}[{i}]")] for i in (1, 2, 3)]]
     assert np.array_equal(pick(init, "planner", "p_ref"), first)
     direction = (second - first) / np.linalg.norm(second - first)
     assert pick(init, "planner", "v_ref") == pytest.approx(speed * direction, abs=1e-15)
@@ -281,6 +282,7 @@ def test_a_bad_resource_location_fails_with_a_message(host, system, fmus, tmp_pa
     assert message in completed.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
 @pytest.mark.parametrize("free", ["in-order", "never"])
 def test_valgrind_sees_no_invalid_access_in_the_fmu_binaries(host, system, fmus, tmp_path, free):

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
-from phantom_cosim.master.run import run_system
 from phantom_cosim.master.parameters import resolve_parameters
+from phantom_cosim.master.run import run_system
 from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import CONTINUOUS_TORQUE
 

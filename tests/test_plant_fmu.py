@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from phantom_cosim.app.reference import held_torque_reference
 from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.model import PhantomRobot, RobotParameters
-from phantom_cosim.app.reference import held_torque_reference
 
 ROBOT = PhantomRobot(RobotParameters())
 Q_START = np.array([0.1, 0.2, 0.3])

@@ -4,9 +4,9 @@ import numpy as np
 
 from phantom_cosim.master.execution import Execution
 from phantom_cosim.master.instances import InstancePool
-from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.results import SimulationError
+from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import load_system
 
 STOP = 0.6

@@ -98,7 +98,8 @@ def test_a_binding_of_the_wrong_type_or_bound_twice_is_refused(ssp, tmp_path, me
 
 
 def test_a_binding_prefix_is_prepended_to_every_name(ssp, tmp_path):
-    inline = (b'<ssd:ParameterBinding prefix="K"><ssd:ParameterValues><ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="gains">'
+    inline = (b'<ssd:ParameterBinding prefix="K"><ssd:ParameterValues><ssv:ParameterSet '
+              b'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="gains">'
               b'<ssv:Parameters><ssv:Parameter name="p[3]"><ssv:Real value="40"/></ssv:Parameter></ssv:Parameters>'
               b'</ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>')
     binding = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/controller.ssv"/>'
@@ -118,7 +119,8 @@ def test_what_the_master_does_not_run_is_refused_by_name(ssp, tmp_path, old, new
 
 # -- connection transformations ---------------------------------------------------------------
 
-P_REF_1 = b'<ssd:Connection startElement="planner" startConnector="p_ref[1]" endElement="controller" endConnector="p_ref[1]"/>'
+P_REF_1 = (b'<ssd:Connection startElement="planner" startConnector="p_ref[1]" endElement="controller" '
+           b'endConnector="p_ref[1]"/>')
 
 
 def transformed(transformation):
@@ -147,9 +149,12 @@ def test_a_linear_transformation_gives_the_end_factor_times_the_start_plus_offse
 
 
 @pytest.mark.parametrize("transformation, message", [
-    (b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation>',
-     r"planner.p_ref\[1\] -> controller.p_ref\[1\]: a mapping transformation needs Integer or Boolean connectors, not Real"),
-    (b'<ssc:EnumerationMappingTransformation><ssc:MapEntry source="a" target="b"/></ssc:EnumerationMappingTransformation>',
+    (b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="true" '
+     b'target="false"/></ssc:BooleanMappingTransformation>',
+     r"planner.p_ref\[1\] -> controller.p_ref\[1\]: a mapping transformation needs Integer or Boolean connectors, "
+     r"not Real"),
+    (b'<ssc:EnumerationMappingTransformation><ssc:MapEntry source="a" '
+     b'target="b"/></ssc:EnumerationMappingTransformation>',
      r"planner.p_ref\[1\] -> controller.p_ref\[1\]: EnumerationMappingTransformation is not supported"),
 ])
 def test_a_transformation_the_types_do_not_allow_is_refused_by_name(ssp, tmp_path, transformation, message):
@@ -198,7 +203,8 @@ def without_member(data, drop, replace=None):
     (lambda data: b"not a zip at all", r"component plant: resources/PhantomPlant.fmu is not an FMU \(not a zip"),
     (lambda data: b"", r"component plant: resources/PhantomPlant.fmu is not an FMU"),
     (lambda data: data[:len(data) // 2], r"component plant: resources/PhantomPlant.fmu is not an FMU"),
-    (lambda data: without_member(data, "modelDescription.xml"), r"resources/PhantomPlant.fmu has no modelDescription.xml"),
+    (lambda data: without_member(data, "modelDescription.xml"), r"resources/PhantomPlant.fmu has no "
+                                                                r"modelDescription.xml"),
     (lambda data: without_member(data, "modelDescription.xml", b"<fmiModelDescription"),
      r"resources/PhantomPlant.fmu: modelDescription.xml cannot be read"),
     (lambda data: without_member(data, "binaries/linux64"),
@@ -240,8 +246,10 @@ def test_an_archive_member_with_an_absolute_or_backslash_path_is_refused(ssp, tm
 @pytest.mark.parametrize("old, new, message", [
     (b'stopTime="3"', b'stopTime="NaN"', r"DefaultExperiment stopTime = nan must be a finite number after startTime"),
     (b'stopTime="3"', b'stopTime="INF"', r"DefaultExperiment stopTime = inf must be a finite number"),
-    (b'stopTime="3"', b'stopTime="-1"', r"DefaultExperiment stopTime = -1.0 must be a finite number after startTime = 0.0"),
-    (b'stepSize="0.001"', b'stepSize="0"', r"FixedStepMaster stepSize = 0.0 must be a finite number of at least 1e-06 s"),
+    (b'stopTime="3"', b'stopTime="-1"', r"DefaultExperiment stopTime = -1.0 must be a finite number after startTime "
+                                        r"= 0.0"),
+    (b'stepSize="0.001"', b'stepSize="0"', r"FixedStepMaster stepSize = 0.0 must be a finite number of at least "
+                                           r"1e-06 s"),
     (b'stepSize="0.001"', b'stepSize="abc"', r"FixedStepMaster stepSize|stepSize = 'abc' is not a number"),
     (b'stepSize="0.001"', b'stepSize="1e-300"', r"FixedStepMaster stepSize = 1e-300 must be a finite number"),
 ])
@@ -295,7 +303,8 @@ def test_a_parameter_mapping_renames_and_transforms_values(ssp, tmp_path):
     copy = mapped_planner(ssp, tmp_path,
                           b'<ssm:MappingEntry source="speed" target="speed"><ssc:LinearTransformation factor="0.5"/>'
                           b'</ssm:MappingEntry>'
-                          b'<ssm:MappingEntry source="n_waypoints" target="n_waypoints"><ssc:IntegerMappingTransformation>'
+                          b'<ssm:MappingEntry source="n_waypoints" '
+                          b'target="n_waypoints"><ssc:IntegerMappingTransformation>'
                           b'<ssc:MapEntry source="4" target="3"/></ssc:IntegerMappingTransformation></ssm:MappingEntry>'
                           b'<ssm:MappingEntry source="waypoints[1,1]" target="waypoints[16,1]"/>')
     with load_system(copy) as system:
@@ -305,14 +314,18 @@ def test_a_parameter_mapping_renames_and_transforms_values(ssp, tmp_path):
 
 
 def test_a_mapping_can_replace_the_unit_conversion(ssp, tmp_path):
-    binding = b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/robot.ssv" prefix="plant."/>'
+    binding = (b'<ssd:ParameterBinding type="application/x-ssp-parameter-set" source="resources/robot.ssv" '
+               b'prefix="plant."/>')
     mapping = (b'<ssd:ParameterMapping><ssm:ParameterMapping '
                b'xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping" version="1.0">'
                b'<ssm:MappingEntry source="plant.l1" target="plant.l1" suppressUnitConversion="true">'
-               b'<ssc:LinearTransformation factor="0.002"/></ssm:MappingEntry></ssm:ParameterMapping></ssd:ParameterMapping>')
-    copy = edit(ssp, tmp_path, "SystemStructure.ssd", binding, binding[:-2] + b">" + mapping + b"</ssd:ParameterBinding>")
+               b'<ssc:LinearTransformation '
+               b'factor="0.002"/></ssm:MappingEntry></ssm:ParameterMapping></ssd:ParameterMapping>')
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", binding,
+                binding[:-2] + b">" + mapping + b"</ssd:ParameterBinding>")
     copy = edit(copy, tmp_path, "resources/robot.ssv", PLANT_L1,
-                b'<ssv:Parameter name="l1"><ssv:Real value="107.5" unit="mm"/></ssv:Parameter>', name="mm.ssp", units=MM)
+                b'<ssv:Parameter name="l1"><ssv:Real value="107.5" '
+                b'unit="mm"/></ssv:Parameter>', name="mm.ssp", units=MM)
     with load_system(copy) as system:
         values = resolve_parameters(system)
     # plant: 107.5 * 0.002 with the mm -> m conversion suppressed; controller: 107.5 mm converted.
@@ -337,10 +350,12 @@ def with_echo(ssp, tmp_path_factory):
                  b'<ssd:Connector name="x_mm" kind="input"><ssc:Real unit="mm"/></ssd:Connector>'
                  b'<ssd:Connector name="x_mm_out" kind="output"><ssc:Real unit="mm"/></ssd:Connector>'
                  b"</ssd:Connectors></ssd:Component></ssd:Elements>")
-    connections = (b'<ssd:Connection startElement="planner" startConnector="segment" endElement="echo" endConnector="n">'
+    connections = (b'<ssd:Connection startElement="planner" startConnector="segment" endElement="echo" '
+                   b'endConnector="n">'
                    b'<ssc:IntegerMappingTransformation><ssc:MapEntry source="1" target="10"/>'
                    b'<ssc:MapEntry source="2" target="20"/></ssc:IntegerMappingTransformation></ssd:Connection>'
-                   b'<ssd:Connection startElement="planner" startConnector="done" endElement="echo" endConnector="flag">'
+                   b'<ssd:Connection startElement="planner" startConnector="done" endElement="echo" '
+                   b'endConnector="flag">'
                    b'<ssc:BooleanMappingTransformation><ssc:MapEntry source="false" target="true"/>'
                    b'<ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation></ssd:Connection>'
                    b'<ssd:Connection startElement="planner" startConnector="p_ref[1]" endElement="echo" '

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from helpers import COMMAND
-from phantom_cosim.model import CONTINUOUS_TORQUE
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
 from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
+from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STOP = 2.3
 
@@ -107,6 +107,7 @@ def test_cli_sweep_writes_table_plots_and_progress(ssp, tmp_path):
     assert (tmp_path / "s" / "sweep_controller.Kp_3.png").exists()
 
 
+@pytest.mark.slow
 def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     with Executor(2) as cluster:
         tuner = Tuner(ssp, cluster)
@@ -121,6 +122,7 @@ def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     assert all(row[f"tau_peak_{j}_Nm"] <= limit for j, limit in zip((1, 2, 3), CONTINUOUS_TORQUE))
 
 
+@pytest.mark.slow
 def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
     completed = subprocess.run(COMMAND + ["tune", "--ssp", str(ssp), "--out", "t", "--max-evaluations", "3",
                                           "--workers", "0"],
@@ -154,9 +156,10 @@ def test_resume_refuses_other_times_and_says_what_differs(ssp, tmp_path, change,
 def test_resume_refuses_another_ssp(ssp, tmp_path):
     from helpers import edited_ssp
 
-    other = edited_ssp(ssp, tmp_path / "other.ssp",
-                       lambda name, data: data.replace(b'value="100.0"', b'value="101.0"') if name.endswith("controller.ssv")
-                       else data)
+    def other_gain(name, data):
+        return data.replace(b'value="100.0"', b'value="101.0"') if name.endswith("controller.ssv") else data
+
+    other = edited_ssp(ssp, tmp_path / "other.ssp", other_gain)
     with Executor(0) as serial:
         run_sweep(ssp, TWO, tmp_path / "out", serial, stop_time=STOP)
         with pytest.raises(SweepSpecError, match=r"differs in the \.ssp \(by content\)"):

@@ -9,8 +9,8 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
 from phantom_cosim.fmu.build import build_block_fmu
-from phantom_cosim.model import REPORT_KD, REPORT_KP
 from phantom_cosim.master.single_fmu import SingleFmu
+from phantom_cosim.model import REPORT_KD, REPORT_KP
 
 
 def references(fmu, *names):
@@ -38,8 +38,8 @@ def test_controller_outputs_follow_inputs_and_gains_set_in_step_mode(fmus):
     controller.set_vector("v_ref", v_ref)
     controller.set_vector("q", [0.1, 0.2, 0.3])
     controller.set_vector("qd", [0.0, 0.0, 0.0])
-    np.testing.assert_allclose(controller.get_vector("F"), np.array(REPORT_KP) * (p_ref - p) + np.array(REPORT_KD) * v_ref,
-                               rtol=1e-14)
+    law = np.array(REPORT_KP) * (p_ref - p) + np.array(REPORT_KD) * v_ref
+    np.testing.assert_allclose(controller.get_vector("F"), law, rtol=1e-14)
     controller.set("Kp[2]", 500.0)  # a tunable gain: not in the table
     kp = np.array(REPORT_KP)
     kp[1] = 500.0

@@ -3,8 +3,19 @@
 import numpy as np
 from pythonfmu import DefaultExperiment
 
-from phantom_cosim.model import (DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME, REPORT_KD, REPORT_KI,
-                                 REPORT_KP, ROBOT_PARAMETERS, PhantomRobot, RobotParameters, allowed_range, pid)
+from phantom_cosim.model import (
+    DEFAULT_START_TIME,
+    DEFAULT_STEP,
+    DEFAULT_STOP_TIME,
+    REPORT_KD,
+    REPORT_KI,
+    REPORT_KP,
+    ROBOT_PARAMETERS,
+    PhantomRobot,
+    RobotParameters,
+    allowed_range,
+    pid,
+)
 from phantom_cosim.runtime import INPUT, OUTPUT, PARAMETER, BlockSlave
 
 # The constants that J(q) and N(q) depend on.

@@ -5,8 +5,16 @@ import math
 import numpy as np
 from pythonfmu import DefaultExperiment
 
-from phantom_cosim.model import (DEFAULT_SPEED, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME,
-                                 DEFAULT_WAYPOINTS, WAYPOINT_CAPACITY, LinePath, check_value)
+from phantom_cosim.model import (
+    DEFAULT_SPEED,
+    DEFAULT_START_TIME,
+    DEFAULT_STEP,
+    DEFAULT_STOP_TIME,
+    DEFAULT_WAYPOINTS,
+    WAYPOINT_CAPACITY,
+    LinePath,
+    check_value,
+)
 from phantom_cosim.runtime import OUTPUT, PARAMETER, BlockSlave
 
 

@@ -5,9 +5,21 @@ import math
 import numpy as np
 from pythonfmu import DefaultExperiment
 
-from phantom_cosim.model import (CONTINUOUS_TORQUE, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME,
-                                 DEFAULT_WAYPOINTS, MIN_SUBSTEP, ROBOT_PARAMETERS, JointLimits, PhantomRobot,
-                                 RobotParameters, allowed_range, check_value, integrate_held_torque)
+from phantom_cosim.model import (
+    CONTINUOUS_TORQUE,
+    DEFAULT_START_TIME,
+    DEFAULT_STEP,
+    DEFAULT_STOP_TIME,
+    DEFAULT_WAYPOINTS,
+    MIN_SUBSTEP,
+    ROBOT_PARAMETERS,
+    JointLimits,
+    PhantomRobot,
+    RobotParameters,
+    allowed_range,
+    check_value,
+    integrate_held_torque,
+)
 from phantom_cosim.runtime import INPUT, OUTPUT, PARAMETER, BlockSlave
 
 

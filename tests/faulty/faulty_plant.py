@@ -4,6 +4,7 @@ fault_mode: 0 none, 1 raise inside doStep, 2 output NaN, 3 refuse the step (disc
 """
 
 from phantom_plant import PhantomPlant
+
 from phantom_cosim.runtime import PARAMETER
 
 

@@ -58,16 +58,16 @@ def _check_out(args) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
-    from ..master.observers import MemoryRecorder
     from ..master.instances import DeferredInterrupt
-    from ..master.run import output_stride, run_system
-    from .metrics import MetricsObserver, summary_table
-    from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
+    from ..master.observers import MemoryRecorder
     from ..master.parameters import ParameterValueError
-    from .plots import write_arm_animation, write_plots
     from ..master.results import SimulationError, SimulationInterrupted
-    from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
+    from ..master.run import output_stride, run_system
     from ..master.ssp import load_system
+    from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
+    from .metrics import MetricsObserver, summary_table
+    from .plots import write_arm_animation, write_plots
+    from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
 
     out_dir = args.out
     _check_out(args)
@@ -135,8 +135,8 @@ def _executor(args):
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from ..outputs import FolderLock, prepare_folder
     from ..master.parameters import ParameterValueError
+    from ..outputs import FolderLock, prepare_folder
     from .runs import Progress, WorkersLost
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
 
@@ -310,8 +310,8 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..outputs import FolderInUse, OutputError
     from ..master.ssp import SystemDescriptionError
+    from ..outputs import FolderInUse, OutputError
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import CONTINUOUS_TORQUE, JointLimits
 from ..master.observers import Observer
-from ..naming import element_names
 from ..master.parameters import parameter_values, parameter_vector
+from ..model import CONTINUOUS_TORQUE, JointLimits
+from ..naming import element_names
 from .roles import MissingRoleError, role_component, roles_of
 from .task_parameters import joint_limits
 

@@ -41,7 +41,8 @@ def write_plots(result, out_dir: Path) -> list[Path]:
                       [(f"F{a} (N)", [("F", role_vector(result, "controller", "F")[:, i], "-")])
                        for i, a in enumerate(AXES)]),
         "tip_position.png": ("End-effector position, desired and actual",
-                             [(f"{a} (mm)", [("desired", desired[:, i] * 1e3, "--"), ("actual", actual[:, i] * 1e3, "-")])
+                             [(f"{a} (mm)", [("desired", desired[:, i] * 1e3, "--"),
+                                             ("actual", actual[:, i] * 1e3, "-")])
                               for i, a in enumerate(AXES)]),
         "joint_angles.png": ("Joint angles",
                              [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], "-")])

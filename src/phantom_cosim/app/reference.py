@@ -9,10 +9,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..master.parameters import parameter_values, parameter_vector
-from .roles import role_component, roles_of
-from .task_parameters import robot_parameters, waypoint_table
 from ..master.ssp import System
 from ..model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
+from .roles import role_component, roles_of
+from .task_parameters import robot_parameters, waypoint_table
 
 
 @dataclass

@@ -16,12 +16,12 @@ from typing import Iterable
 
 from ..cache import stored
 from ..master.instances import InstancePool
-from ..master.run import run_system
-from .metrics import compute_metrics
 from ..master.parameters import ParameterValueError
 from ..master.results import SimulationError
-from .scenario import ScenarioError, stop_time_for, task_values
+from ..master.run import run_system
 from ..master.ssp import SystemDescriptionError, load_system
+from .metrics import compute_metrics
+from .scenario import ScenarioError, stop_time_for, task_values
 
 AXES = ("x", "y", "z")
 STATUSES = ("ok", "refused", "failed")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..master.parameters import parameter_values, resolve_parameters
 from ..model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
 from ..naming import element_name
-from ..master.parameters import parameter_values, resolve_parameters
 from .roles import roles_of
 from .task_parameters import joint_limits, robot_parameters, waypoint_table
 

@@ -18,9 +18,10 @@ from typing import Callable
 import numpy as np
 
 from ..master.parameters import find_parameter, parameter_value, resolve_parameters
+from ..master.ssp import load_system
 from ..outputs import save_figure, write_atomically
 from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
-from ..master.ssp import load_system
+
 TABLE_NAME = "sweep.csv"
 CASES_NAME = "cases.json"
 

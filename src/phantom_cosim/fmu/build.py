@@ -13,9 +13,9 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from .bundle import RUNTIME_PARTS
 from ..cache import cache_root
 from .binary import install_binary
+from .bundle import RUNTIME_PARTS
 from .docs import add_documentation
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim

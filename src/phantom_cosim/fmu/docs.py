@@ -130,7 +130,8 @@ so. The win64 binary is pythonfmu's: it needs the host to provide the interprete
 <h2>Reference result</h2>
 <p>Files <code>{model}{"_in.csv, " if has_inputs else ""}{model}_ref.csv, {model}_ref.opt</code> in the
 project's <code>cross-check</code> folder ({html.escape(options)}). Default parameters
-{"and the inputs of the _in.csv file, set at each communication point before the outputs are read" if has_inputs else ""}.</p>
+{"and the inputs of the _in.csv file, set at each communication point before the outputs are "
+ "read" if has_inputs else ""}.</p>
 <img src="reference.png" alt="reference result of {model}">
 </body></html>
 """

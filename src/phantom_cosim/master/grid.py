@@ -7,7 +7,6 @@ import math
 from .parameters import ParameterValueError
 from .ssp.model import MIN_STEP
 
-
 # A point within this fraction of a step of the grid is on it (as the stop time may be).
 GRID_TOLERANCE = 1e-9
 

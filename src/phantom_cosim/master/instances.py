@@ -142,8 +142,13 @@ class _LogRouter:
 
     def register(self, name: str, log: list[str]):
         """Callbacks for a new instance ``name`` whose messages go to ``log``; returns (key, callbacks)."""
-        from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, free)
+        from fmpy.fmi2 import (
+            calloc,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            free,
+        )
         from fmpy.logging import addLoggerProxy
 
         with self._lock:

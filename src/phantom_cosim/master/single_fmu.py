@@ -7,8 +7,8 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from ..cache import unpacked
-from .instances import get_typed, log_callbacks, release_log, set_typed
 from ..naming import element_names
+from .instances import get_typed, log_callbacks, release_log, set_typed
 
 
 class SingleFmu:

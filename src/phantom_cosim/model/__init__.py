@@ -7,12 +7,29 @@ while its unzip folder still exists.
 
 from . import integrator, parameters, pid, planner, robot  # noqa: F401
 from .integrator import MIN_SUBSTEP, integrate_held_torque, substep_count
-from .parameters import (CONTINUOUS_TORQUE, ROBOT_PARAMETERS, JointLimits, ParameterError, RobotParameters,
-                         allowed_range, check_value)
+from .parameters import (
+                         CONTINUOUS_TORQUE,
+                         ROBOT_PARAMETERS,
+                         JointLimits,
+                         ParameterError,
+                         RobotParameters,
+                         allowed_range,
+                         check_value,
+)
 from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
+from .planner import (
+                         DEFAULT_SPEED,
+                         DEFAULT_START_TIME,
+                         DEFAULT_STEP,
+                         DEFAULT_STOP_TIME,
+                         DEFAULT_WAYPOINTS,
+                         SWITCH_TIME_TOLERANCE,
+                         WAYPOINT_CAPACITY,
+                         LinePath,
+                         TrajectoryError,
+                         TrajectorySample,
+)
 from .robot import PhantomRobot, UnreachableError
-from .planner import (DEFAULT_SPEED, DEFAULT_START_TIME, DEFAULT_STEP, DEFAULT_STOP_TIME, DEFAULT_WAYPOINTS,
-                      SWITCH_TIME_TOLERANCE, WAYPOINT_CAPACITY, LinePath, TrajectoryError, TrajectorySample)
 
 __all__ = [
     "PhantomRobot", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError",

@@ -13,7 +13,6 @@ from .archive import read_xml
 from .model import SSD_NAMESPACES, Component, SystemDescriptionError, Variable
 from .wiring import linear_transformation, mapping_table, unit_named
 
-
 SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 from ..units import Unit
 
-
 SSD_NAMESPACES = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",

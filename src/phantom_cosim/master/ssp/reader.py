@@ -56,7 +56,8 @@ def _refuse_unsupported(system: ElementTree.Element) -> None:
                               ("ssd:Elements/ssd:SignalDictionaryReference", "a SignalDictionaryReference")):
         found = system.find(unsupported, SSD_NAMESPACES)
         if found is not None:
-            raise SystemDescriptionError(f"system {system.get('name')}: {what} ({found.get('name') or found.get('source') or ''}) "
+            raise SystemDescriptionError(f"system {system.get('name')}: {what} "
+                                         f"({found.get('name') or found.get('source') or ''}) "
                                          "is not supported: the master runs one flat system of FMU components")
 
 
