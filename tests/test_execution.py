@@ -12,8 +12,10 @@ from phantom_cosim import (
     CsvRecorder,
     Execution,
     MemoryRecorder,
+    Observer,
     ParameterValueError,
     ProgressObserver,
+    SimulationError,
     StepTimer,
     simulate,
 )
@@ -160,6 +162,37 @@ def test_observers_see_every_point_and_the_csv_recorder_writes_what_the_result_h
     assert (tmp_path / "streamed.csv").read_bytes() == (tmp_path / "at_the_end.csv").read_bytes()
     assert progress == result.time[1:].tolist()
     assert len(timer.step_seconds()) == 200 and np.all(timer.step_seconds() > 0)
+
+
+# -- who failed -------------------------------------------------------------------------------
+
+class FailingObserver(Observer):
+    def record(self, t, signals):
+        if t >= 0.002:
+            raise ValueError("deliberate failure")
+
+
+def test_an_observer_that_fails_is_named_and_keeps_its_exception_as_the_cause(ssp):
+    with Execution.from_ssp(ssp) as execution:
+        execution.add_observer(FailingObserver())
+        execution.initialize()
+        with pytest.raises(SimulationError) as caught:
+            execution.simulate_until(0.01)
+    assert str(caught.value) == "observer FailingObserver failed at t = 0.002 s: ValueError: deliberate failure"
+    assert isinstance(caught.value.__cause__, ValueError)
+
+
+def test_a_fault_of_the_master_itself_propagates_as_it_is_not_as_an_fmus_failure(ssp):
+    def faulty_exchange():
+        raise IndexError("a fault in the master's own code")
+
+    with Execution.from_ssp(ssp) as execution:
+        execution.initialize()
+        execution.step_plan = None  # the Python exchange, here made faulty
+        execution._exchange_plan = [("controller", faulty_exchange)]
+        with pytest.raises(IndexError, match="a fault in the master's own code"):
+            execution.step()
+        assert execution.error == "the master failed at t = 0.001 s: IndexError: a fault in the master's own code"
 
 
 # -- real-time pacing -----------------------------------------------------------------------

@@ -13,17 +13,26 @@ import signal
 from typing import Callable
 
 import numpy as np
+from fmpy.fmi1 import FMICallException
 
 from ..outputs import OutputError
-from .exchange import Exchange, plan_transfers
+from .exchange import Exchange, NonFiniteSignalError, plan_transfers
 from .grid import GRID_TOLERANCE, check_step, grid_index
-from .instances import DeferredInterrupt, FmuInstance, InstancePool, check_status
+from .instances import DeferredInterrupt, FmuError, FmuInstance, InstancePool, check_status
 from .observers import Observer
 from .pacing import RealTimePacer
 from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, typed_value
 from .results import SimulationError, SimulationInterrupted
 from .ssp import System, load_system
 from .step_plan import StepPlan
+
+# What an FMU's failure looks like to the master: a call's status, a failed load or
+# instantiation, a non-finite value on its way between FMUs.
+FMU_FAILURES = (FMICallException, FmuError, NonFiniteSignalError)
+
+
+class ObserverError(RuntimeError):
+    """An observer raised while it recorded a point; the cause is its exception."""
 
 
 class Execution:
@@ -181,10 +190,18 @@ class Execution:
                 action()
         signals = self.signals
         for observer in self.observers:
-            observer.record(self._time, signals)
+            try:
+                observer.record(self._time, signals)
+            except OutputError:
+                raise
+            except Exception as error:
+                raise ObserverError(f"observer {type(observer).__name__} failed at t = {self._time:.6g} s: "
+                                    f"{type(error).__name__}: {error}") from error
 
     def _guard(self, interrupt: DeferredInterrupt, action, *args) -> None:
-        """Run one action; turn a failure into SimulationError or SimulationInterrupted."""
+        """Run one action; turn a failure of an FMU, an observer or an output into
+        SimulationError, a signal into SimulationInterrupted. Anything else is a fault of the
+        master itself: it propagates as it is, with its traceback."""
         if interrupt.requested:
             self._fail_interrupted(interrupt.requested)
         try:
@@ -194,7 +211,10 @@ class Execution:
         except OutputError as error:
             self.error = f"at t = {self._time:.6g} s: {error}"
             raise SimulationError(self.error) from None
-        except Exception as error:
+        except ObserverError as error:
+            self.error = str(error)
+            raise SimulationError(self.error) from error.__cause__
+        except FMU_FAILURES as error:
             if interrupt.requested:
                 self._fail_interrupted(interrupt.requested)
             instance = self.instances.get(self._current)
@@ -204,6 +224,9 @@ class Execution:
             detail = f" (FMU log: {log})" if log else ""
             self.error = f"{self._current} at t = {self._time:.6g} s: {error}{detail}"
             raise SimulationError(self.error) from error
+        except Exception as error:
+            self.error = f"the master failed at t = {self._time:.6g} s: {type(error).__name__}: {error}"
+            raise
 
     def _fail_interrupted(self, signum: int):
         name = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"

@@ -28,6 +28,10 @@ FMI2_ERROR = 3
 FMI2_FATAL = 4
 
 
+class FmuError(RuntimeError):
+    """An FMU cannot be loaded or instantiated; the message says why (its own log, if any)."""
+
+
 def check_status(function_name: str, status: int) -> None:
     """Raise fmpy's FMICallException when a raw FMI call did not succeed."""
     if status > FMI2_WARNING:
@@ -209,15 +213,19 @@ class FmuInstance:
         self._log_key, callbacks = log_callbacks(component.name, self.log)
         self.instantiated = False
         self.status = 0  # the worst fmi2Status a call of this instance returned
-        self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
-                             modelIdentifier=component.model_identifier, instanceName=component.name)
+        try:
+            self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
+                                 modelIdentifier=component.model_identifier, instanceName=component.name)
+        except Exception as error:  # fmpy: OSError from the loader, or a missing function
+            release_log(self._log_key)
+            raise FmuError(f"its binary cannot be loaded: {error}") from None
         try:
             self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         except Exception:
             # The FMU's own message says why; fmpy's exception only that it failed.
             release_log(self._log_key)
             detail = "; ".join(self.log)
-            raise RuntimeError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
+            raise FmuError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
         self.instantiated = True
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
