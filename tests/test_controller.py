@@ -23,7 +23,7 @@ def test_report_gains_are_the_defaults():
 
 
 def test_pure_controller_matches_hand_values():
-    law = pid.CartesianPid(PhantomRobot(RobotParameters()))
+    law = pid.CartesianPidLaw(PhantomRobot(RobotParameters()))
     force, tau = law.outputs(P_REF, V_REF, P, np.zeros(3), QD)
     assert force == pytest.approx([1.19045, -4.114, -0.00085], abs=1e-12)
     assert force == pytest.approx(FORCE, abs=1e-12)

@@ -96,7 +96,7 @@ def test_indefinite_mass_matrix_is_refused():
 def test_parameters_carry_their_range_in_the_model_description(fmus):
     from fmpy import read_model_description
     variables = {v.name: v for v in read_model_description(str(fmus["plant"])).modelVariables}
-    assert variables["l1"].min == "0"
+    assert variables["l1"].min == "0.0"
     assert variables["q_max[2]"].min == "-3.141592653589793" and variables["q_max[2]"].max == "3.141592653589793"
     planner = {v.name: v for v in read_model_description(str(fmus["planner"])).modelVariables}
     assert (planner["n_waypoints"].min, planner["n_waypoints"].max) == ("1", "16")

@@ -62,6 +62,13 @@ def test_unreachable_points_are_rejected_with_the_reason(point, reason):
     assert caught.value.p == pytest.approx(point, nan_ok=True)
 
 
+def test_the_shoulder_itself_is_refused_when_both_links_are_equal():
+    robot = PhantomRobot(RobotParameters(l1=0.2, l2=0.2))
+    shoulder = (0.0, 0.2, -0.2)  # (0, l2, -l1): the tip folded back onto it
+    with pytest.raises(UnreachableError, match="the tip is at the shoulder"):
+        robot.ikine(shoulder, limits=None)
+
+
 def test_point_beyond_the_joint_limits_names_the_limit():
     # Geometrically reachable, but q3 - q2 = 1.3 rad breaks the parallelogram limit 0.95 rad.
     point = ROBOT.fkine([0.0, 0.3, 1.6])

@@ -89,7 +89,8 @@ def test_bindings_then_overrides_are_applied(ssp):
         values = resolve_parameters(system, {"controller.Kp[3]": "62"})
     assert values["controller"]["Kp[3]"] == 62.0
     assert values["controller"]["Kp[1]"] == 100.0            # from controller.ssv
-    assert values["plant"]["q_start[3]"] == pytest.approx(0.2568779, abs=1e-6)  # from plant.ssv
+    assert values["plant"]["max_substep"] == 0.001             # from plant.ssv
+    assert "q_start[3]" not in values["plant"]                  # the FMU's own start value applies
     stiffer = compute_metrics(simulate(ssp, parameters={"controller.Kp[3]": 62}))
     assert abs(stiffer["error_mean_m"][2]) < 0.7 * abs(REPORT_MEAN_ERROR[2])
 

@@ -91,7 +91,9 @@ def test_one_robot_constant_set_at_system_level_reaches_plant_and_controller(ssp
     assert values["plant"]["l1"] == values["controller"]["l1"] == 0.22
 
 
-def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on_it():
+def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on_it(fmus):
+    from fmpy import read_model_description
+
     planner, plant = parameter_set("planner"), parameter_set("plant")
     n = int(planner["n_waypoints"])
     waypoints = np.array([[float(planner[f"waypoints[{i},{j}]"]) for j in (1, 2, 3)] for i in range(1, n + 1)])
@@ -101,7 +103,10 @@ def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on
     robot = PhantomRobot(RobotParameters(l1=PUBLISHED["l1"], l2=PUBLISHED["l2"]))
     for t in np.linspace(0.0, path.end_time, 200):
         robot.ikine(path.sample(t).p)  # raises if unreachable
-    q_start = [float(plant[f"q_start[{i}]"]) for i in (1, 2, 3)]
+    # The start is stated once, as the plant FMU's start value; plant.ssv does not repeat it.
+    assert not [name for name in plant if name.startswith("q_start")]
+    starts = {v.name: v.start for v in read_model_description(str(fmus["plant"])).modelVariables}
+    q_start = [float(starts[f"q_start[{i}]"]) for i in (1, 2, 3)]
     assert q_start == pytest.approx(robot.ikine(waypoints[0]), abs=1e-12)
     assert all(float(plant[f"qd_start[{i}]"]) == 0.0 for i in (1, 2, 3))
     stop = float(SSD.find("ssd:DefaultExperiment", NS).get("stopTime"))

@@ -39,7 +39,7 @@ def test_grid_and_random_cases(ssp):
 
 CASES = [{"controller.Kp[3]": 31.0, "plant.ma": 0.0202}, {"controller.Kp[3]": 60.0, "plant.ma": 0.03},
          {"plant.l1": -1.0},                                   # refused before the run
-         {"plant.mbe": 0.0},                                   # refused by the FMU at initialization
+         {"plant.tau_max[2]": 0.0},                            # refused by the FMU at initialization
          {"controller.gravity_compensation": True}]
 
 
@@ -58,7 +58,7 @@ def test_rows_do_not_depend_on_the_executor_and_failures_are_recorded(ssp, tmp_p
     status = [r["status"] for r in rows]
     assert status == ["ok", "ok", "refused", "failed", "ok"]
     assert "plant.l1 = -1.0 m is outside its range" in rows[2]["error"]
-    assert "parameter mbe = 0.0 kg is outside the allowed range" in rows[3]["error"]
+    assert "parameter tau_max[2] = 0.0 N.m is outside the allowed range" in rows[3]["error"]
     # The report's z signature, and gravity compensation removing it, show in the rows.
     assert rows[0]["error_mean_z_m"] == pytest.approx(-0.0020, abs=0.5e-3)
     assert abs(rows[4]["error_mean_z_m"]) < 0.1e-3

@@ -75,7 +75,7 @@ class CartesianPid(BlockSlave):
                              .validated(self.instance_name))
         # The law holds the gain arrays themselves: a gain set between steps, or restored with
         # an FMU state, is the one the next output uses.
-        self.law = pid.CartesianPid(robot, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
+        self.law = pid.CartesianPidLaw(robot, self.Kp, self.Ki, self.Kd, self.gravity_compensation)
         self.outputs_stale[0] = 1
 
     def do_step(self, current_time, step_size):

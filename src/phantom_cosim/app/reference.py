@@ -10,7 +10,7 @@ import numpy as np
 
 from ..master.parameters import parameter_values, parameter_vector
 from ..master.ssp import System
-from ..model import CartesianPid, LinePath, PhantomRobot, integrate_held_torque
+from ..model import CartesianPidLaw, LinePath, PhantomRobot, integrate_held_torque
 from .roles import role_component, roles_of
 from .task_parameters import robot_parameters, waypoint_table
 
@@ -45,8 +45,8 @@ class LoopSetup:
             max_substep=plant["max_substep"],
         )
 
-    def controller(self) -> CartesianPid:
-        return CartesianPid(self.controller_robot, *self.gains, self.gravity_compensation)
+    def controller(self) -> CartesianPidLaw:
+        return CartesianPidLaw(self.controller_robot, *self.gains, self.gravity_compensation)
 
 
 def simulate_in_process(setup: LoopSetup, times: np.ndarray, on_step=None) -> dict[str, np.ndarray]:

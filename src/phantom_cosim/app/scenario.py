@@ -4,8 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..master.parameters import parameter_values, resolve_parameters
-from ..model import WAYPOINT_CAPACITY, JointLimits, LinePath, PhantomRobot, TrajectoryError, UnreachableError
+from ..master.parameters import ParameterValueError, parameter_values, resolve_parameters
+from ..model import (
+    WAYPOINT_CAPACITY,
+    JointLimits,
+    LinePath,
+    ParameterError,
+    PhantomRobot,
+    TrajectoryError,
+    UnreachableError,
+)
 from ..naming import element_name
 from .roles import roles_of
 from .task_parameters import joint_limits, robot_parameters, waypoint_table
@@ -13,7 +21,7 @@ from .task_parameters import joint_limits, robot_parameters, waypoint_table
 SAMPLES_PER_SEGMENT = 50
 # A run without a given stop time lasts until this long after the trajectory's end (the default
 # task's 2 s and this make the SSD's 3 s).
-SETTLE_TIME = 1.0
+TASK_SETTLE_TIME = 1.0
 
 
 class ScenarioError(ValueError):
@@ -93,7 +101,11 @@ def task_of(system, values) -> tuple[list, float, PhantomRobot, JointLimits] | N
     planner, plant = everything[roles["planner"]], everything[roles["plant"]]
     if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
         return None
-    return waypoint_table(planner), planner["speed"], PhantomRobot(robot_parameters(plant)), joint_limits(plant)
+    try:
+        robot = PhantomRobot(robot_parameters(plant).validated(roles["plant"]))
+    except ParameterError as error:  # the FMU would refuse it too, but only once instantiated
+        raise ParameterValueError(str(error)) from None
+    return waypoint_table(planner), planner["speed"], robot, joint_limits(plant)
 
 
 def check_task(system, values) -> None:
@@ -105,7 +117,7 @@ def check_task(system, values) -> None:
 
 
 def stop_time_for(system, values, requested: float | None = None) -> float:
-    """``requested`` if given; else the end of the planner's trajectory plus SETTLE_TIME; else,
+    """``requested`` if given; else the end of the planner's trajectory plus TASK_SETTLE_TIME; else,
     for a system without a planner, the SSD's stop time."""
     if requested is not None:
         return requested
@@ -113,7 +125,7 @@ def stop_time_for(system, values, requested: float | None = None) -> float:
     if task is None:
         return system.stop_time
     waypoints, speed, _, _ = task
-    return system.start_time + LinePath(waypoints, speed).end_time + SETTLE_TIME
+    return system.start_time + LinePath(waypoints, speed).end_time + TASK_SETTLE_TIME
 
 
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):

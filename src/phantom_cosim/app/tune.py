@@ -37,7 +37,7 @@ LOG_UPPER = np.log(np.array([20.0] * 9))
 PENALTY = 100.0
 TORQUE_HEADROOM = 0.85  # tune against 85 % of the actuator limits
 PEAK_WEIGHT = 0.25      # a little weight on the worst error, against overshoot
-SETTLE_TIME = 0.5  # s simulated after each trajectory's end
+TUNING_SETTLE_TIME = 0.5  # s simulated after each trajectory's end
 
 # Tuning and held-out trajectories (m), all inside the workspace in front of the device. Two
 # tuning paths turn back on themselves: a reversal is the sharpest corner the planner makes
@@ -49,7 +49,7 @@ DEFAULT_TUNING = [
     [(-0.04, 0.02, 0.02), (0.04, 0.02, 0.07), (-0.04, 0.02, 0.02)],
 ]
 DEFAULT_VALIDATION = [(0.03, 0.03, 0.02), (-0.05, -0.01, 0.05), (0.0, 0.06, 0.07), (0.04, 0.0, 0.03)]
-DEFAULT_SPEED = 0.1
+TUNING_SPEED = 0.1
 
 
 @dataclass
@@ -90,11 +90,11 @@ def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
 
 
 def stop_time_of(trajectories, speed: float) -> float:
-    return max(LinePath(w, speed).end_time for w in trajectories) + SETTLE_TIME
+    return max(LinePath(w, speed).end_time for w in trajectories) + TUNING_SETTLE_TIME
 
 
 class Tuner:
-    def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=DEFAULT_SPEED,
+    def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=TUNING_SPEED,
                  step: float | None = None, on_evaluation: Callable[[float, float], None] | None = None):
         self.ssp, self.executor = Path(ssp), executor
         self.trajectories, self.speed, self.step = trajectories, speed, step

@@ -16,7 +16,7 @@ from .parameters import (
                          allowed_range,
                          check_value,
 )
-from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPid
+from .pid import REPORT_KD, REPORT_KI, REPORT_KP, CartesianPidLaw
 from .planner import (
                          DEFAULT_SPEED,
                          DEFAULT_START_TIME,
@@ -34,7 +34,7 @@ from .robot import PhantomRobot, UnreachableError
 __all__ = [
     "PhantomRobot", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError",
     "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
-    "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPid",
+    "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPidLaw",
     "DEFAULT_SPEED", "DEFAULT_START_TIME", "DEFAULT_STEP", "DEFAULT_STOP_TIME", "DEFAULT_WAYPOINTS",
     "SWITCH_TIME_TOLERANCE", "WAYPOINT_CAPACITY", "LinePath", "TrajectoryError", "TrajectorySample",
 ]

@@ -12,7 +12,7 @@ REPORT_KI = (25.0, 100.0, 14.5)
 REPORT_KD = (6.85, 4.0, 1.85)
 
 
-class CartesianPid:
+class CartesianPidLaw:
     """F = Kp e + Ki integral(e) + Kd de/dt on e = p_ref - p; tau = J(q)^T F [+ N(q)].
 
     de/dt is taken as v_ref - J(q) qd, the exact derivative of e, so no numerical

@@ -137,6 +137,8 @@ class PhantomRobot:
             raise UnreachableError(
                 p, f"distance {distance:.6g} m from the shoulder is outside the workspace shell "
                    f"[{inner:.6g}, {outer:.6g}] m")
+        if distance == 0.0:  # reachable only when l1 == l2
+            raise UnreachableError(p, "the tip is at the shoulder, where the elbow's direction is undefined")
         if r == 0.0:
             raise UnreachableError(p, "the tip is on the base axis, where q[1] is undefined")
         if zc < 0.0:

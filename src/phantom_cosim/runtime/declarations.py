@@ -59,7 +59,8 @@ class Declared:
 
 
 def _format_real(value: float) -> str:
-    return f"{value:.16g}"
+    """The shortest text that reads back as the same double (pythonfmu writes 16 digits)."""
+    return repr(float(value))
 
 
 class Declarations:
@@ -229,10 +230,12 @@ class Declarations:
         root = super().to_xml(model_options)
         self._add_unit_definitions(root)
         for element in root.find("ModelVariables"):
-            attributes = self._attributes.get(int(element.get("valueReference")), {})
+            vr = int(element.get("valueReference"))
             type_element = element[0]
-            for key, value in attributes.items():
+            for key, value in self._attributes.get(vr, {}).items():
                 type_element.set(key, value)
+            if type_element.tag == "Real" and type_element.get("start") is not None:
+                type_element.set("start", _format_real(self.vars[vr].getter()))
         self._write_model_structure(root)
         return root
 
