@@ -46,7 +46,10 @@ def test_fmu_runs_where_the_project_is_not_importable(fmus, component, tmp_path)
     report = json.loads(completed.stdout.strip().splitlines()[-1])
     assert report["rows"] == 11
     assert len(report["modules"]) == 1 and report["modules"][0].startswith(str(unzip_root.resolve()))
-    assert all(v == v for v in report["last"])  # no NaN
+    # The same values as the FMU gives where the project is importable (this process).
+    from fmpy import simulate_fmu
+    here = simulate_fmu(str(fmus[component]), stop_time=0.1, output_interval=0.01)
+    assert report["last"] == [float(v) for v in here[-1]]
 
 
 @pytest.mark.parametrize("component", COMPONENTS)

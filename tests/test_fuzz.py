@@ -55,7 +55,9 @@ def test_random_inputs_run_or_fail_clearly(system, case_overrides, waypoints):
         result = run_case(system, case_overrides, waypoints)
     except ParameterValueError as error:
         event("refused: parameter value")
-        assert any(name.split(".")[0] in str(error) or name in str(error) for name in case_overrides) \
+        # The message names the component and the variable of one of the overrides.
+        assert any(component in str(error) and variable in str(error)
+                   for component, _, variable in (name.partition(".") for name in case_overrides)) \
             or "step" in str(error), str(error)
     except ScenarioError as error:
         event("refused: trajectory")

@@ -41,15 +41,24 @@ def test_timed_calls_go_through_python(ssp):
 def test_an_override_runs_through_python_and_the_plan_resumes_after_release(ssp):
     with Execution.from_ssp(ssp) as execution:
         execution.initialize()
+        plan = execution.step_plan
+        assert plan is not None, step_plan.unavailable()
+        native_exchanges = []
+        exchange = plan.exchange
+        plan.exchange = lambda: native_exchanges.append(execution.time) or exchange()
         execution.simulate_until(0.1)
+        before = len(native_exchanges)
         execution.set("plant.tau[2]", 0.0)
         execution.simulate_until(0.15)
         held = execution.get("plant.tau[2]")
+        during = len(native_exchanges) - before
         execution.release("plant.tau[2]")
         execution.simulate_until(0.2)
+        after = len(native_exchanges) - before - during
         released = execution.get("plant.tau[2]")
         controller_tau = execution.get("controller.tau[2]")
     assert held == 0.0 and released == controller_tau != 0.0
+    assert (before, during, after) == (100, 0, 50)  # native, Python while held, native again
 
 
 def test_without_a_compiler_the_python_exchange_runs(ssp, tmp_path, monkeypatch):
