@@ -62,6 +62,7 @@ def get_typed(fmu: FMU2Slave, type_name: str, value_reference: int):
 # a call). doStep takes Python floats, so its prototype converts those.
 _UNCONVERTED = ctypes.CFUNCTYPE(ctypes.c_int)
 _DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+RAW_FUNCTIONS = (_UNCONVERTED, _DO_STEP)  # the types of what FmiFunctions gives untimed
 
 
 class FmiFunctions:
@@ -73,13 +74,13 @@ class FmiFunctions:
 
     def __init__(self, fmu: FMU2Slave, name: str, timing: dict | None):
         self.component = ctypes.c_void_p(fmu.component)
-        self._table = fmu._functions  # fmpy's ctypes function table; read nowhere else
+        self._library = fmu.dll  # fmpy's ctypes handle of the binary; read nowhere else
         self._name = name
         self._timing = timing
 
     def __getitem__(self, function_name: str):
         prototype = _DO_STEP if function_name == "fmi2DoStep" else _UNCONVERTED
-        function = prototype(ctypes.cast(self._table[function_name], ctypes.c_void_p).value)
+        function = prototype(ctypes.cast(getattr(self._library, function_name), ctypes.c_void_p).value)
         if self._timing is None:
             return function
         key = f"{self._name} {'doStep' if function_name == 'fmi2DoStep' else 'get/set'}"

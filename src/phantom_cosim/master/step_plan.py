@@ -22,6 +22,7 @@ from fmpy.fmi1 import FMICallException
 
 from ..cache import cache_root
 from .exchange import Exchange
+from .instances import RAW_FUNCTIONS
 
 SOURCE = Path(__file__).with_name("step_plan.c")
 READ_REAL, READ_INTEGER, WRITE_REAL = 0, 1, 2
@@ -77,7 +78,7 @@ def unavailable() -> str | None:
 
 def _address(function) -> int | None:
     """The C address of a raw ctypes FMI function; None for a Python wrapper (a timed call)."""
-    if not isinstance(function, ctypes._CFuncPtr):
+    if not isinstance(function, RAW_FUNCTIONS):
         return None
     return ctypes.cast(function, ctypes.c_void_p).value
 

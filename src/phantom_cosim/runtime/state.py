@@ -14,7 +14,9 @@ from .declarations import PARAMETER
 
 
 class BlockState:
-    """_get_fmu_state / _set_fmu_state of a BlockSlave (a mixin over Fmi2Slave)."""
+    """The FMU state of a BlockSlave (a mixin over Fmi2Slave): the ``fmi_*`` methods the
+    project's binary calls, and pythonfmu's private names for them, which its own binary (the
+    FMUs' win64 one) calls."""
 
     def internal_state(self) -> dict:
         """State that is not a variable (JSON-serialisable); saved with the FMU state."""
@@ -23,12 +25,12 @@ class BlockState:
     def restore_internal_state(self, state: dict) -> None:
         """Take back what :meth:`internal_state` gave."""
 
-    def _get_fmu_state(self) -> dict:
+    def fmi_get_state(self) -> dict:
         return {"step_mode": self.step_mode,
                 "variables": {v.name: v.getter() for v in self.vars.values()},
                 "internal": self.internal_state()}
 
-    def _set_fmu_state(self, state: dict) -> None:
+    def fmi_set_state(self, state: dict) -> None:
         saved = state.get("variables") if isinstance(state, dict) else None
         names = {v.name for v in self.vars.values()}
         if not isinstance(saved, dict) or set(saved) != names:
@@ -50,12 +52,17 @@ class BlockState:
         self.outputs_stale[0] = 1
 
     @staticmethod
-    def _fmu_state_to_bytes(state: dict) -> bytes:
+    def fmi_state_to_bytes(state: dict) -> bytes:
         return json.dumps(state).encode("utf-8")
 
     @staticmethod
-    def _fmu_state_from_bytes(data: bytes) -> dict:
+    def fmi_state_from_bytes(data: bytes) -> dict:
         try:
             return json.loads(data.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise Refusal(f"the serialized FMU state is damaged: {error}") from None
+
+    _get_fmu_state = fmi_get_state
+    _set_fmu_state = fmi_set_state
+    _fmu_state_to_bytes = fmi_state_to_bytes
+    _fmu_state_from_bytes = fmi_state_from_bytes

@@ -16,7 +16,7 @@ typedef struct {
     Phase phase;
     double time;
     fmi2Status last_step;
-    PyObject *variables; /* the slave's _get_fmu_state() */
+    PyObject *variables; /* the slave's fmi_get_state() */
 } SavedState;
 
 /* Serialized: the header fields in this order (native byte order: a serialized state is for
@@ -55,7 +55,7 @@ static fmi2Status refuse(Instance *c, const char *function, const char *why) {
 fmi2Status save_state(Instance *c, fmi2FMUstate *state) {
     SavedState *saved = *state;
     if (saved != NULL && !is_ours(saved)) return refuse(c, "fmi2GetFMUstate", "the state to overwrite is not one");
-    PyObject *variables = call_slave(c, "_get_fmu_state", NULL);
+    PyObject *variables = call_slave(c, "fmi_get_state", NULL);
     if (variables == NULL) return fail(c, "fmi2GetFMUstate");
     if (saved == NULL) {
         saved = calloc(1, sizeof *saved);
@@ -81,7 +81,7 @@ fmi2Status save_state(Instance *c, fmi2FMUstate *state) {
 static fmi2Status restore(Instance *c, const char *function, PyObject *variables, Phase phase, double time,
                           fmi2Status last_step) {
     PY(Py_IncRef)(variables);
-    PyObject *result = call_slave(c, "_set_fmu_state", tuple_of(1, variables));
+    PyObject *result = call_slave(c, "fmi_set_state", tuple_of(1, variables));
     if (result == NULL) return fail(c, function);
     PY(Py_DecRef)(result);
     if ((phase == STEP_COMPLETE || phase == STEP_FAILED) && !c->table.held && acquire_table(c) != 0) {
@@ -124,7 +124,7 @@ static PyObject *state_json(Instance *c, const char *function, fmi2FMUstate stat
         return NULL;
     }
     PY(Py_IncRef)(saved->variables);
-    PyObject *bytes = call_slave(c, "_fmu_state_to_bytes", tuple_of(1, saved->variables));
+    PyObject *bytes = call_slave(c, "fmi_state_to_bytes", tuple_of(1, saved->variables));
     if (bytes == NULL || PY(PyBytes_AsStringAndSize)(bytes, data, length) != 0) {
         if (bytes) PY(Py_DecRef)(bytes);
         *status = fail(c, function);
@@ -183,7 +183,7 @@ fmi2Status deserialize_state(Instance *c, const fmi2Byte serialized[], size_t si
     if (why == NULL && !known_phase) why = "its phase is not one a state is saved in";
     if (why != NULL) return refuse(c, "fmi2DeSerializeFMUstate", why);
     PyObject *json = PY(PyBytes_FromStringAndSize)(serialized + sizeof header, (Py_ssize_t)header.length);
-    PyObject *variables = json ? call_slave(c, "_fmu_state_from_bytes", tuple_of(1, json)) : NULL;
+    PyObject *variables = json ? call_slave(c, "fmi_state_from_bytes", tuple_of(1, json)) : NULL;
     if (variables == NULL) return fail(c, "fmi2DeSerializeFMUstate");
     SavedState *saved = *state != NULL && is_ours(*state) ? *state : calloc(1, sizeof *saved);
     if (saved == NULL) {
