@@ -14,7 +14,7 @@ from phantom_cosim.model import REPORT_KD, REPORT_KP
 
 
 def references(fmu, *names):
-    return [fmu.variables[name].valueReference for name in names]
+    return [fmu.variables[name].value_reference for name in names]
 
 
 def test_a_call_mixing_table_and_other_variables_gives_each_its_value(fmus):
