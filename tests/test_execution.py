@@ -199,13 +199,22 @@ def test_a_fault_of_the_master_itself_propagates_as_it_is_not_as_an_fmus_failure
 
 # -- real-time pacing -----------------------------------------------------------------------
 
+def test_a_paced_run_in_many_calls_counts_each_step_once(ssp):
+    with Execution.from_ssp(ssp, real_time=4.0) as execution:
+        execution.initialize()
+        for k in range(1, 11):
+            execution.simulate_until(0.05 * k)
+        paced = execution.pacer.statistics()
+    assert paced["steps"] == 500
+
+
 @pytest.mark.parametrize("factor, stop", [(1.0, 0.3), (4.0, 0.8)])
 def test_real_time_pacing_takes_the_simulated_time_over_the_factor(ssp, factor, stop):
     started = time.perf_counter()
     result = simulate(ssp, stop_time=stop, real_time=factor)
     wall = time.perf_counter() - started
     paced = result.real_time
-    assert paced["factor"] == factor and paced["steps"] == round(stop / 1e-3) + 1
+    assert paced["factor"] == factor and paced["steps"] == round(stop / 1e-3)  # one start per step
     # Generous: set-up (unzipping, instantiation) comes on top, and this machine is shared.
     assert stop / factor <= wall < stop / factor + 1.5
     assert 0.0 <= paced["start_jitter_p50_s"] <= paced["start_jitter_p99_s"]

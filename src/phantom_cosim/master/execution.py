@@ -158,7 +158,7 @@ class Execution:
             if t - self._time > GRID_TOLERANCE * self.step_size:
                 self._guard(interrupt, self._step_to, t, False)
             if self.pacer is not None:
-                self.pacer.wait_until(self._time)
+                self.pacer.wait_until(self._time, step_start=False)
 
     def _step_to(self, next_time: float, on_grid: bool) -> None:
         t = self._time

@@ -33,19 +33,22 @@ class RealTimePacer:
         self.origin_wall = time.perf_counter()
         self.origin_time = t
 
-    def wait_until(self, t: float) -> None:
-        """Wait for the wall-clock deadline of simulated time t; record how close it was met."""
+    def wait_until(self, t: float, step_start: bool = True) -> None:
+        """Wait for the wall-clock deadline of simulated time t; for a step's start, record how
+        close it was met (the end of a run is waited for, not counted)."""
         deadline = self.origin_wall + (t - self.origin_time) / self.factor
         now = time.perf_counter()
         if now > deadline:
-            self.late.append(now - deadline)
+            if step_start:
+                self.late.append(now - deadline)
         else:
             if deadline - now > 2 * self.SPIN:
                 time.sleep(deadline - now - self.SPIN)
             while time.perf_counter() < deadline:
                 pass
             now = time.perf_counter()
-        self.start_error.append(now - deadline)
+        if step_start:
+            self.start_error.append(now - deadline)
 
     def statistics(self) -> dict:
         errors = np.frombuffer(self.start_error, dtype=float)
