@@ -17,10 +17,13 @@ from helpers import COMMAND, edited_ssp
 from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.app.scenario import ScenarioError, check_task
 from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
+from phantom_cosim.master.execution import Execution
+from phantom_cosim.master.observers import MemoryRecorder, Observer
 from phantom_cosim.master.parameters import ParameterValueError, resolve_parameters
 from phantom_cosim.master.results import SimulationError, SimulationInterrupted
 from phantom_cosim.master.run import simulate
 from phantom_cosim.master.ssp import load_system
+from phantom_cosim.master.stopping import SIGNALS
 from phantom_cosim.model import ParameterError, PhantomRobot, RobotParameters
 
 
@@ -191,22 +194,23 @@ def test_cli_writes_partial_results_and_marks_them_incomplete(faulty_ssp, tmp_pa
     assert metrics["complete"] is False and "nan is not finite" in metrics["error"]
 
 
-def interrupt_when_running(delay):
-    """A progress callback that sends this process SIGINT ``delay`` seconds after the run
-    started, from another thread, so that it lands wherever the loop is (mostly in FMU code)."""
+def interrupt_when_running(delay, send=lambda: os.kill(os.getpid(), signal.SIGINT)):
+    """A progress callback that, ``delay`` seconds after the run started, calls ``send`` from
+    another thread (by default SIGINT to this process), so that it lands wherever the loop is
+    (mostly in FMU code)."""
     started = threading.Event()
 
     def interrupt():
         started.wait()
         time.sleep(delay)
-        os.kill(os.getpid(), signal.SIGINT)
+        send()
 
     threading.Thread(target=interrupt, daemon=True).start()
     return lambda t: started.set()
 
 
-def test_ctrl_c_stops_the_run_between_steps_and_keeps_the_rows(ssp, default_run):
-    with pytest.raises(SimulationInterrupted, match=r"^interrupted at t = [0-9.]+ s$") as caught:
+def test_ctrl_c_with_the_signals_on_stops_the_run_between_steps_and_keeps_the_rows(ssp, default_run):
+    with SIGNALS.on_signals(), pytest.raises(SimulationInterrupted, match=r"^interrupted at t = [0-9.]+ s$") as caught:
         simulate(ssp, stop_time=60.0, progress=interrupt_when_running(0.1))
     result = caught.value.result
     # Interrupted between two steps, not inside an FMU: no FMU failed, and the rows are those
@@ -214,6 +218,42 @@ def test_ctrl_c_stops_the_run_between_steps_and_keeps_the_rows(ssp, default_run)
     assert 10 < len(result.time) < len(default_run.time)
     assert np.array_equal(result.data, default_run.data[:len(result.time)])
     assert not any("Fatal" in message for message in result.log)
+
+
+def test_a_stop_requested_from_another_thread_in_a_loop_of_single_steps_stops_it(ssp, default_run):
+    """Each step(1) is its own call: the request must outlive the call it arrived in."""
+    with Execution.from_ssp(ssp) as execution:
+        recorder = execution.add_observer(MemoryRecorder())
+        execution.initialize()
+        threading.Timer(0.1, execution.request_stop).start()
+        with pytest.raises(SimulationInterrupted) as caught:
+            for _ in range(60000):
+                execution.step(1)
+    assert caught.value.signum == signal.SIGINT
+    rows = recorder.result().data
+    assert 10 < len(rows) < 60000 and np.array_equal(rows, default_run.data[:len(rows)])
+
+
+class StopAt(Observer):
+    """Requests a stop when it sees time ``t``, as an observer may."""
+
+    def __init__(self, t):
+        self.t, self.execution = t, None
+
+    def start(self, execution):
+        self.execution = execution
+
+    def record(self, t, signals):
+        if t >= self.t:
+            self.execution.request_stop(signal.SIGTERM)
+
+
+def test_a_stop_requested_at_the_last_point_ends_the_run_interrupted_not_complete(ssp):
+    with Execution.from_ssp(ssp) as execution:
+        execution.add_observer(StopAt(0.05))
+        execution.initialize()
+        with pytest.raises(SimulationInterrupted, match=r"^interrupted by SIGTERM at t = 0.05 s$"):
+            execution.simulate_until(0.05)
 
 
 def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):

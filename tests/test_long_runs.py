@@ -112,6 +112,21 @@ def test_sigterm_and_sighup_keep_the_rows_and_write_the_metrics(ssp, tmp_path, s
     assert metrics["rows"] == len(rows) > 100 and not partial.exists()
 
 
+def test_a_signal_ignored_when_the_command_started_stays_ignored(ssp, tmp_path):
+    """As under nohup: SIGHUP was ignored before phantom-cosim started, so the run goes on."""
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "3"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    partial = tmp_path / "out" / "results.csv.partial"
+    deadline = time.monotonic() + 60
+    while not (partial.exists() and partial.stat().st_size > 10_000) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGHUP)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["complete"] is True
+
+
 # -- the output folder ------------------------------------------------------------------------
 
 def test_an_output_folder_that_is_a_file_is_refused_at_once(ssp, tmp_path):

@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 from ..fmu.build import DEFAULT_BUILD_DIR, BuildError, build_all
+from ..master.results import SimulationInterrupted
+from ..master.stopping import SIGNALS
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -58,10 +60,9 @@ def _check_out(args) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
-    from ..master.instances import DeferredInterrupt
     from ..master.observers import MemoryRecorder
     from ..master.parameters import ParameterValueError
-    from ..master.results import SimulationError, SimulationInterrupted
+    from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
     from ..master.ssp import load_system
     from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
@@ -103,8 +104,8 @@ def _run(args: argparse.Namespace) -> int:
             except (SimulationError, SimulationInterrupted) as error:
                 failure, real_time = error, error.result.real_time
             result = plotted.result(None if failure is None else str(failure))
-            # Signals wait while the outputs are written, so that each of them is whole.
-            with DeferredInterrupt() as held:
+            # A signal now waits until the outputs are written, so that each of them is whole.
+            with SIGNALS.honoured():
                 metrics = metrics_observer.metrics(result.error, result.log)
                 metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step)
                 if real_time is not None:
@@ -125,7 +126,7 @@ def _run(args: argparse.Namespace) -> int:
     if failure is not None:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
-    return 128 + held.requested if held.requested else 0
+    return 128 + SIGNALS.signum if SIGNALS.signum else 0
 
 
 def _executor(args):
@@ -163,10 +164,10 @@ def _sweep(args: argparse.Namespace) -> int:
             print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
                   f"{resume_command}", file=sys.stderr)
             return 1
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, SimulationInterrupted):
             print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
                   file=sys.stderr)
-            return 130
+            return 128 + (SIGNALS.signum or signal.SIGINT)
     names = [v.name for v in variations]
     plots = write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
     failed = [r for r in rows if r["status"] != "ok"]
@@ -317,7 +318,10 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     args = make_parser().parse_args(argv)
     try:
-        status = args.handler(args)
+        # One set of handlers for the whole command: a signal stops a running execution at its
+        # next step boundary, or interrupts at once when none runs.
+        with SIGNALS.on_signals():
+            status = args.handler(args)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return status
     except BrokenPipeError:
@@ -330,9 +334,9 @@ def main(argv: list[str] | None = None) -> int:
     except (BuildError, SystemDescriptionError, OutputError) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SimulationInterrupted):
         print("\nphantom-cosim: interrupted", file=sys.stderr)
-        return 130
+        return 128 + (SIGNALS.signum or signal.SIGINT)
 
 
 if __name__ == "__main__":

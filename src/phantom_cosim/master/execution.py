@@ -18,13 +18,14 @@ from fmpy.fmi1 import FMICallException
 from ..outputs import OutputError
 from .exchange import Exchange, NonFiniteSignalError, plan_transfers
 from .grid import GRID_TOLERANCE, check_step, grid_index
-from .instances import DeferredInterrupt, FmuError, FmuInstance, InstancePool, check_status
+from .instances import FmuError, FmuInstance, InstancePool, check_status
 from .observers import Observer
 from .pacing import RealTimePacer
 from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, typed_value
 from .results import SimulationError, SimulationInterrupted
 from .ssp import System, load_system
 from .step_plan import StepPlan
+from .stopping import SIGNALS, StopRequest
 
 # What an FMU's failure looks like to the master: a call's status, a failed load or
 # instantiation, a non-finite value on its way between FMUs.
@@ -41,7 +42,9 @@ class Execution:
     ``get``/``set`` address any variable as ``component.variable``. ``set`` on an input holds
     that value against its connection until ``release``; on a parameter it needs a tunable one.
     Failures raise SimulationError (a component failed, or a signal became non-finite) and
-    SimulationInterrupted (Ctrl-C, between steps); the observers keep what came before.
+    SimulationInterrupted (a stop requested with :meth:`request_stop`, by the process's
+    signals inside ``SIGNALS.on_signals()``, or a KeyboardInterrupt in the master's code; see
+    :mod:`phantom_cosim.master.stopping`); the observers keep what came before.
     With a ``pool``, the FMU instances come from it and go back to it, reset, when the
     execution closes, instead of being instantiated and freed.
     """
@@ -75,6 +78,7 @@ class Execution:
         self._current = "?"  # the component being called, for error messages
         self._held: dict[tuple[str, str], object] = {}
         self.error: str | None = None
+        self.stop = StopRequest()  # this execution's own; SIGNALS is the process's
         self._closed = False
         self.initialized = False
 
@@ -116,8 +120,8 @@ class Execution:
         self.initialized = True
         for observer in self.observers:
             observer.start(self)
-        with DeferredInterrupt() as interrupt:
-            self._guard(interrupt, self._instantiate)
+        with SIGNALS.honoured():
+            self._guard(self._instantiate)
         if self.pacer is not None:
             self.pacer.begin(self._time)
 
@@ -138,10 +142,9 @@ class Execution:
     def step(self, n: int = 1) -> None:
         """Advance n steps along the grid."""
         self._require_running()
-        with DeferredInterrupt() as interrupt:
+        with SIGNALS.honoured():
             for _ in range(n):
-                self._guard(interrupt, self._step_to, self.start_time + self.step_size * (self._grid_index + 1),
-                            True)
+                self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
 
     def simulate_until(self, t: float) -> None:
         """Advance to time t: along the grid, then one shorter step if t lies between points."""
@@ -151,12 +154,11 @@ class Execution:
             raise ParameterValueError(f"time {t!r} s must be finite and not before the current time "
                                       f"{self._time!r} s")
         last_grid_index = grid_index(self.start_time, t, self.step_size)
-        with DeferredInterrupt() as interrupt:
+        with SIGNALS.honoured():
             while self._grid_index < last_grid_index:
-                self._guard(interrupt, self._step_to, self.start_time + self.step_size * (self._grid_index + 1),
-                            True)
+                self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
             if t - self._time > GRID_TOLERANCE * self.step_size:
-                self._guard(interrupt, self._step_to, t, False)
+                self._guard(self._step_to, t, False)
             if self.pacer is not None:
                 self.pacer.wait_until(self._time, step_start=False)
 
@@ -198,16 +200,24 @@ class Execution:
                 raise ObserverError(f"observer {type(observer).__name__} failed at t = {self._time:.6g} s: "
                                     f"{type(error).__name__}: {error}") from error
 
-    def _guard(self, interrupt: DeferredInterrupt, action, *args) -> None:
+    def request_stop(self, signum: int = signal.SIGINT) -> None:
+        """Stop at the next step boundary (SimulationInterrupted there); safe from another
+        thread, an observer or a signal handler."""
+        self.stop.request(signum)
+
+    def _requested_stop(self) -> int:
+        return self.stop.signum or SIGNALS.signum
+
+    def _guard(self, action, *args) -> None:
         """Run one action; turn a failure of an FMU, an observer or an output into
         SimulationError, a signal into SimulationInterrupted. Anything else is a fault of the
         master itself: it propagates as it is, with its traceback."""
-        if interrupt.requested:
-            self._fail_interrupted(interrupt.requested)
+        if self._requested_stop():
+            self._fail_interrupted(self._requested_stop())
         try:
             action(*args)
         except KeyboardInterrupt:
-            self._fail_interrupted(interrupt.requested or signal.SIGINT)
+            self._fail_interrupted(self._requested_stop() or signal.SIGINT)
         except OutputError as error:
             self.error = f"at t = {self._time:.6g} s: {error}"
             raise SimulationError(self.error) from None
@@ -215,8 +225,8 @@ class Execution:
             self.error = str(error)
             raise SimulationError(self.error) from error.__cause__
         except FMU_FAILURES as error:
-            if interrupt.requested:
-                self._fail_interrupted(interrupt.requested)
+            if self._requested_stop():  # a signal inside an FMU's own Python code failed its call
+                self._fail_interrupted(self._requested_stop())
             instance = self.instances.get(self._current)
             if instance is not None:
                 instance.status = max(instance.status, getattr(error, "status", 0) or 0)
@@ -227,6 +237,8 @@ class Execution:
         except Exception as error:
             self.error = f"the master failed at t = {self._time:.6g} s: {type(error).__name__}: {error}"
             raise
+        if self._requested_stop():
+            self._fail_interrupted(self._requested_stop())
 
     def _fail_interrupted(self, signum: int):
         name = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"

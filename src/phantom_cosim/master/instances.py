@@ -9,7 +9,6 @@ a raw call's status.
 from __future__ import annotations
 
 import ctypes
-import signal
 import threading
 import time
 from ctypes import byref
@@ -92,38 +91,6 @@ class FmiFunctions:
             timing[key] = timing.get(key, 0.0) + time.perf_counter() - start
             return status
         return timed
-
-
-class DeferredInterrupt:
-    """While installed (main thread only), SIGINT, SIGTERM and SIGHUP are held until the next
-    step boundary; ``requested`` is the signal that came (0 for none).
-
-    A KeyboardInterrupt raised inside an FMU's Python code would fail that FMU's call (an
-    exception there is an fmi2Error), and a default SIGTERM would end the process without its
-    rows, so they wait. A second signal interrupts at once.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-
-    def __init__(self):
-        self.requested = 0
-        self._previous: dict[int, object] = {}
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for signum in self.SIGNALS:
-                if signal.getsignal(signum) is not None:
-                    self._previous[signum] = signal.signal(signum, self._request)
-        return self
-
-    def _request(self, signum, frame):
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = signum
-
-    def __exit__(self, *exc_info):
-        for signum, previous in self._previous.items():
-            signal.signal(signum, previous)
 
 
 class _LogRouter:

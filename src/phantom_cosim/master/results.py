@@ -65,9 +65,9 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-class SimulationInterrupted(KeyboardInterrupt):
-    """Ctrl-C, SIGTERM or SIGHUP during a run: it stopped between two steps; ``result`` holds
-    the rows before, ``signum`` the signal."""
+class SimulationInterrupted(Exception):
+    """A stop was requested during a run (see :mod:`phantom_cosim.master.stopping`): it stopped
+    between two steps; ``result`` holds the rows before, ``signum`` the signal it stands for."""
 
     def __init__(self, message: str, result: SimulationResult | None = None, signum: int = 2):
         super().__init__(message)
