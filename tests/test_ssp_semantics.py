@@ -38,6 +38,20 @@ def tip(result):
     return result.vector("plant.p")
 
 
+def test_a_parameter_set_against_its_schema_is_refused_with_its_own_name(ssp, tmp_path):
+    copy = edit(ssp, tmp_path, "resources/plant.ssv", b'<ssv:Real value="0.0" unit="rad/s"/>',
+                b'<ssv:Real value="fast" unit="rad/s"/>')
+    refused(copy, r"component plant: Failed to validate resources/plant.ssv:\nERROR \(line \d+, column \d+\): "
+                  r".*'fast' is not a valid value")
+
+
+def test_comments_in_the_system_description_are_not_read_as_elements(ssp, tmp_path):
+    copy = edit(ssp, tmp_path, "SystemStructure.ssd", b"<ssd:Connections>",
+                b"<ssd:Connections><!-- the loop --><?note a processing instruction?>")
+    with load_system(copy) as system, load_system(ssp) as original:
+        assert system.connections == original.connections
+
+
 # -- units ----------------------------------------------------------------------------------
 
 def test_a_parameter_value_in_millimetres_runs_as_the_metres_it_means(ssp, tmp_path, default_run):

@@ -7,7 +7,6 @@ units of the same exponents goes through that base value.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from xml.etree import ElementTree
 
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -28,8 +27,9 @@ class UnitError(ValueError):
     """A unit that is not defined, or a conversion between units of different dimensions."""
 
 
-def parse_units(parent: ElementTree.Element | None, namespace: str) -> dict[str, Unit]:
-    """The ``<prefix:Unit>`` elements under ``parent`` (ssc units in SSD and SSV files)."""
+def parse_units(parent, namespace: str) -> dict[str, Unit]:
+    """The ``<prefix:Unit>`` elements under the XML element ``parent`` (ssc units in SSD and SSV
+    files), none for None."""
     units = {}
     if parent is None:
         return units

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from xml.etree import ElementTree
 
 from ..parameters import ParameterValueError, parameter_variable, typed_value
 from ..units import Unit, UnitError, conversion, parse_units
-from .archive import read_xml
+from .archive import Element, read_xml
 from .model import SSD_NAMESPACES, Component, SystemDescriptionError, Variable
 from .wiring import linear_transformation, mapping_table, unit_named
 
@@ -26,14 +25,14 @@ class MappingEntry:
     table: dict | None = None                   # an Integer or Boolean MappingTransformation
 
 
-def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[str, MappingEntry]:
+def _mapping(binding: Element, unzip_dir: Path, where: str) -> dict[str, MappingEntry]:
     """The binding's ParameterMapping (an .ssm file or inline): source name -> entry."""
     element = binding.find("ssd:ParameterMapping", SSD_NAMESPACES)
     if element is None:
         return {}
     source = element.get("source")
     if source:
-        mapping = read_xml(unzip_dir, source, f"{where}: parameter mapping")
+        mapping = read_xml(unzip_dir, source, f"{where}: parameter mapping", "ssm")
     else:
         mapping = element.find("ssm:ParameterMapping", SSD_NAMESPACES)
         if mapping is None:
@@ -56,7 +55,7 @@ def _mapping(binding: ElementTree.Element, unzip_dir: Path, where: str) -> dict[
     return entries
 
 
-def _binding_value(element: ElementTree.Element, variable: Variable, component: Component, units: dict[str, Unit],
+def _binding_value(element: Element, variable: Variable, component: Component, units: dict[str, Unit],
                    where: str, mapped: MappingEntry | None = None):
     """A parameter set's value for ``variable``, in the variable's type and unit, through the
     mapping entry's transformation if there is one."""
@@ -94,7 +93,7 @@ def _binding_value(element: ElementTree.Element, variable: Variable, component: 
     return value
 
 
-def parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[str, Unit], label: str):
+def parameter_sets(owner: Element, unzip_dir: Path, ssd_units: dict[str, Unit], label: str):
     """Each parameter of the owner's ParameterBindings (files or inline), in order, as
     (where, name, typed value element, units, mapping entry or None): the binding's prefix is
     prepended to the name, then its ParameterMapping renames and transforms it. A name listed
@@ -103,7 +102,7 @@ def parameter_sets(owner: ElementTree.Element, unzip_dir: Path, ssd_units: dict[
         source = binding.get("source")
         where = f"{label}, parameter set {source or '(inline)'}"
         if source is not None:
-            parameter_set = read_xml(unzip_dir, source, label)
+            parameter_set = read_xml(unzip_dir, source, label, "ssv")
         else:
             parameter_set = binding.find("ssd:ParameterValues/ssv:ParameterSet", SSD_NAMESPACES)
             if parameter_set is None:
@@ -133,7 +132,7 @@ def bind(component: Component, name: str, element, units, where: str, mapped: Ma
     component.bindings[name] = _binding_value(element, variable, component, units, f"{where}: {name}", mapped)
 
 
-def bind_system_parameters(system: ElementTree.Element, components: dict[str, Component], unzip_dir: Path,
+def bind_system_parameters(system: Element, components: dict[str, Component], unzip_dir: Path,
                      ssd_units: dict[str, Unit]) -> None:
     """System-level bindings name parameters hierarchically (``component.variable``) and take
     precedence over the components' own bindings (SSP 1.0)."""

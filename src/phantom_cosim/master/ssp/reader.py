@@ -6,13 +6,11 @@ from __future__ import annotations
 
 import copy
 import math
-import zipfile
 from pathlib import Path
-from xml.etree import ElementTree
 
 from ...cache import file_digest, unpacked
 from ..units import parse_units
-from .archive import check_archive, inside
+from .archive import Element, inside, read_description, validate_description
 from .bindings import bind, bind_system_parameters, parameter_sets
 from .components import read_component
 from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, System, SystemDescriptionError
@@ -29,7 +27,7 @@ def _time_attribute(element, name: str, default=None) -> float | None:
         raise SystemDescriptionError(f"DefaultExperiment {name} = {text!r} is not a number") from None
 
 
-def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float | None]:
+def _experiment(root: Element) -> tuple[float, float | None, float | None]:
     """Start, stop and step of the DefaultExperiment, checked."""
     experiment = root.find("ssd:DefaultExperiment", SSD_NAMESPACES)
     start = _time_attribute(experiment, "startTime", 0.0)
@@ -48,7 +46,7 @@ def _experiment(root: ElementTree.Element) -> tuple[float, float | None, float |
     return start, stop, step
 
 
-def _refuse_unsupported(system: ElementTree.Element) -> None:
+def _refuse_unsupported(system: Element) -> None:
     """What of SSP 1.0 the master does not run, refused by name before anything else."""
     if system is None:
         raise SystemDescriptionError("SystemStructure.ssd has no System")
@@ -92,20 +90,10 @@ def load_system(ssp_path) -> System:
 
 
 def _read_system(ssp_path: Path) -> System:
-    from fmpy.ssp.ssd import read_ssd
-
-    check_archive(ssp_path)
-    try:
-        with zipfile.ZipFile(ssp_path) as archive:
-            root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
-    except ElementTree.ParseError as error:
-        raise SystemDescriptionError(f"{ssp_path.name}: SystemStructure.ssd is not XML: {error}") from None
+    root = read_description(ssp_path)
     system = root.find("ssd:System", SSD_NAMESPACES)
     _refuse_unsupported(system)
-    try:
-        read_ssd(str(ssp_path))  # schema validation against the SSP 1.0 XSDs fmpy ships
-    except Exception as error:  # fmpy raises bare Exception on schema errors
-        raise SystemDescriptionError(f"{ssp_path.name}: {error}") from None
+    validate_description(root, ssp_path)
     ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
     unzip_dir = unpacked(ssp_path)
     components = {}

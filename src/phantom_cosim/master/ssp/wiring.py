@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from xml.etree import ElementTree
 
 from ..parameters import ParameterValueError, typed_value
 from ..units import Unit, UnitError, conversion
+from .archive import Element
 from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError
 
 
-def connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
+def connector_units(root: Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
     """(component, connector) -> (kind, type, unit) as declared in the SSD."""
     connectors = {}
     for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
@@ -28,7 +28,7 @@ def connector_units(root: ElementTree.Element) -> dict[tuple[str, str], tuple[st
     return connectors
 
 
-def linear_transformation(element: ElementTree.Element, where: str) -> tuple[float, float]:
+def linear_transformation(element: Element, where: str) -> tuple[float, float]:
     """(factor, offset) of an ssc:LinearTransformation, both finite numbers."""
     try:
         factor, offset = float(element.get("factor", 1.0)), float(element.get("offset", 0.0))
@@ -39,7 +39,7 @@ def linear_transformation(element: ElementTree.Element, where: str) -> tuple[flo
     return factor, offset
 
 
-def mapping_table(element: ElementTree.Element, where: str) -> dict:
+def mapping_table(element: Element, where: str) -> dict:
     """source -> target of an ssc:IntegerMappingTransformation or BooleanMappingTransformation."""
     kind = "Integer" if element.tag.endswith("IntegerMappingTransformation") else "Boolean"
     try:
@@ -53,7 +53,7 @@ TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "Inte
                    "EnumerationMappingTransformation")
 
 
-def read_connections(system: ElementTree.Element) -> list[Connection]:
+def read_connections(system: Element) -> list[Connection]:
     connections = []
     for element in system.iterfind("ssd:Connections/ssd:Connection", SSD_NAMESPACES):
         c = Connection(element.get("startElement"), element.get("startConnector"), element.get("endElement"),
