@@ -1,6 +1,7 @@
 """A plain (not editable) install builds its FMUs and runs, from any folder."""
 
 import shutil
+import site
 import subprocess
 import sys
 from pathlib import Path
@@ -13,8 +14,12 @@ REPOSITORY = Path(__file__).resolve().parents[1]
 @pytest.mark.slow
 def test_a_non_editable_install_builds_and_runs_the_default_task(tmp_path):
     venv = tmp_path / "venv"
-    # The venv sees this Python's packages (numpy, fmpy, ...), so only the project is installed.
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    # The venv sees the packages of the environment running the tests (numpy, fmpy, ...), be it
+    # the base interpreter or a virtual environment of its own, so only the project is installed.
+    # (--system-site-packages would give the base interpreter's, which a venv's tests lack.)
+    venv_site = next((venv / "lib").glob("python*/site-packages"))
+    (venv_site / "tests_environment.pth").write_text("\n".join(site.getsitepackages()) + "\n")
     # From a copy: setuptools builds in the source's build/ folder, which must stay the checkout's.
     source = tmp_path / "source"
     shutil.copytree(REPOSITORY, source, ignore=shutil.ignore_patterns(
