@@ -107,6 +107,24 @@ def test_cli_sweep_writes_table_plots_and_progress(ssp, tmp_path):
     assert (tmp_path / "s" / "sweep_controller.Kp_3.png").exists()
 
 
+def test_a_serial_sweep_stopped_by_sigterm_keeps_its_rows_exits_143_and_says_how_to_resume(ssp, tmp_path):
+    import signal
+    import time
+
+    process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "20",
+                                          "--vary", "controller.Kp[3]=20,30,40,50,60", "--workers", "0"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    table = tmp_path / "s" / "sweep.csv"
+    deadline = time.monotonic() + 120
+    while not (table.exists() and len(table.read_text().splitlines()) >= 2) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 143, stderr
+    assert "continue with: phantom-cosim sweep" in stderr and "--resume" in stderr and "Traceback" not in stderr
+    assert 1 <= len(read_table(table)) < 5
+
+
 @pytest.mark.slow
 def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     with Executor(2) as cluster:
