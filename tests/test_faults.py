@@ -215,8 +215,9 @@ def test_ctrl_c_with_the_signals_on_stops_the_run_between_steps_and_keeps_the_ro
     result = caught.value.result
     # Interrupted between two steps, not inside an FMU: no FMU failed, and the rows are those
     # of the uninterrupted run.
-    assert 10 < len(result.time) < len(default_run.time)
-    assert np.array_equal(result.data, default_run.data[:len(result.time)])
+    # (the default run covers its first 3 s; a fast machine may pass them before the signal)
+    shared = min(len(result.time), len(default_run.time))
+    assert len(result.time) > 10 and np.array_equal(result.data[:shared], default_run.data[:shared])
     assert not any("Fatal" in message for message in result.log)
 
 
@@ -231,7 +232,8 @@ def test_a_stop_requested_from_another_thread_in_a_loop_of_single_steps_stops_it
                 execution.step(1)
     assert caught.value.signum == signal.SIGINT
     rows = recorder.result().data
-    assert 10 < len(rows) < 60000 and np.array_equal(rows, default_run.data[:len(rows)])
+    shared = min(len(rows), len(default_run.time))
+    assert 10 < len(rows) < 60000 and np.array_equal(rows[:shared], default_run.data[:shared])
 
 
 class StopAt(Observer):

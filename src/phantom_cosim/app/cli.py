@@ -321,7 +321,11 @@ def main(argv: list[str] | None = None) -> int:
         # One set of handlers for the whole command: a signal stops a running execution at its
         # next step boundary, or interrupts at once when none runs.
         with SIGNALS.on_signals():
-            status = args.handler(args)
+            try:
+                status = args.handler(args)
+            except (KeyboardInterrupt, SimulationInterrupted):
+                print("\nphantom-cosim: interrupted", file=sys.stderr)
+                return 128 + (SIGNALS.signum or signal.SIGINT)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return status
     except BrokenPipeError:
@@ -334,9 +338,9 @@ def main(argv: list[str] | None = None) -> int:
     except (BuildError, SystemDescriptionError, OutputError) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, SimulationInterrupted):
+    except KeyboardInterrupt:  # a second signal while the first was being handled
         print("\nphantom-cosim: interrupted", file=sys.stderr)
-        return 128 + (SIGNALS.signum or signal.SIGINT)
+        return 130
 
 
 if __name__ == "__main__":

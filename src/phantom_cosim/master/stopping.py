@@ -44,9 +44,8 @@ class StopRequest:
     @contextmanager
     def on_signals(self):
         """While inside (main thread only): SIGINT, SIGTERM and SIGHUP request a stop; a signal
-        that was ignored when entering stays ignored (``nohup``). The request starts cleared;
-        on leaving, the handlers are restored and ``signum`` still says which signal came."""
-        self.signum = 0
+        that was ignored when entering stays ignored (``nohup``). The handlers are restored and
+        the request cleared on leaving."""
         previous = {}
         if threading.current_thread() is threading.main_thread():
             for signum in self.HANDLED:
@@ -57,6 +56,7 @@ class StopRequest:
         finally:
             for signum, handler in previous.items():
                 signal.signal(signum, handler)
+            self.signum = 0
 
     @contextmanager
     def honoured(self):
