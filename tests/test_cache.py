@@ -80,3 +80,15 @@ def test_stored_bytes_are_written_once_and_old_files_removed(tmp_path, cache_roo
     os.utime(first, (old, old))
     second = cache.stored(b"two", ".ssp")
     assert second.read_bytes() == b"two" and not first.exists()
+
+
+def test_files_written_whole_get_the_mode_of_any_other_file(tmp_path):
+    """write_atomically's temporary file is made 0600 by mkstemp; what it writes must get the
+    mode a plain file gets (the umask's), as results.csv and the plots do."""
+    from phantom_cosim.outputs import write_atomically
+
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    written = tmp_path / "metrics.json"
+    write_atomically(written, "{}")
+    assert written.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777 != 0o600

@@ -118,3 +118,14 @@ def test_animate_writes_the_arm_following_its_task(ssp, tmp_path):
     with Image.open(tmp_path / "out" / "arm.gif") as animation:
         assert animation.format == "GIF" and animation.n_frames > 10
     assert (tmp_path / "out" / "arm.png").is_file()
+
+
+@pytest.mark.parametrize("command", ["run", "sweep", "tune"])
+def test_an_ssp_that_is_no_file_is_refused_as_a_bad_argument(tmp_path, command):
+    (tmp_path / "folder.ssp").mkdir()
+    extra = ["--vary", "controller.Kp[1]=1,2"] if command == "sweep" else []
+    for ssp, message in ((tmp_path / "missing.ssp", "missing.ssp: no such .ssp file"),
+                         (tmp_path / "folder.ssp", "folder.ssp is a folder, not an .ssp file")):
+        completed = run([command, "--ssp", str(ssp), *extra], cwd=tmp_path)
+        assert completed.returncode == 2, completed.stderr
+        assert message in completed.stderr and "Traceback" not in completed.stderr

@@ -95,6 +95,12 @@ def test_bindings_then_overrides_are_applied(ssp):
     assert abs(stiffer["error_mean_m"][2]) < 0.7 * abs(REPORT_MEAN_ERROR[2])
 
 
+def test_a_value_for_a_connected_input_is_refused_with_the_connection_that_drives_it(ssp):
+    with load_system(ssp) as system:
+        with pytest.raises(ParameterValueError, match=r"plant.tau\[1\] is an input driven by controller.tau\[1\]"):
+            resolve_parameters(system, {"plant.tau[1]": 0.3})
+
+
 def test_unknown_parameter_names_suggest_the_closest(ssp):
     with load_system(ssp) as system:
         with pytest.raises(ParameterValueError, match=r"controller has no parameter 'kp\[1\]'; did you mean Kp\[1\]"):

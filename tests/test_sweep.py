@@ -26,6 +26,11 @@ def test_variation_specifications(ssp):
             parse_variation(bad)
 
 
+def test_a_parameter_varied_twice_is_refused(ssp):
+    with pytest.raises(SweepSpecError, match=r"controller.Kp\[1\] varied twice"):
+        make_cases(ssp, [parse_variation("controller.Kp[1]=50,100"), parse_variation("controller.Kp[1]=60")])
+
+
 def test_grid_and_random_cases(ssp):
     cases = make_cases(ssp, [parse_variation("plant.ma=+-50%:3"), parse_variation("controller.Kp[1]=50,100")])
     assert len(cases) == 6

@@ -93,6 +93,15 @@ class FolderLock:
             self._stream = None
 
 
+def _read_umask() -> int:
+    mask = os.umask(0)  # the only way to read it is to set it: done once, at import
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()
+
+
 def write_atomically(path: Path, data: bytes | str) -> None:
     """Write ``path`` whole or not at all: a temporary name of this writer's own, then a rename
     (so processes writing the same file at once each rename a whole one)."""
@@ -103,6 +112,8 @@ def write_atomically(path: Path, data: bytes | str) -> None:
         temporary = Path(name)
         with os.fdopen(descriptor, "wb") as stream:
             stream.write(data.encode("utf-8") if isinstance(data, str) else data)
+            # mkstemp makes the file 0600; the file gets the mode any other file gets (the umask's).
+            os.fchmod(stream.fileno(), 0o666 & ~_UMASK)
         os.replace(temporary, path)
     except OSError as error:
         if temporary is not None:

@@ -58,6 +58,18 @@ def _check_out(args) -> None:
         args.parser.error(str(error))
 
 
+def _ssp(args) -> Path:
+    """The --ssp given (refused with exit 2 when it names no file), else the one built from
+    this project's sources when missing or older than them."""
+    if args.ssp is None:
+        return build_all(args.build_dir, force=False)
+    if args.ssp.is_dir():
+        args.parser.error(f"--ssp {args.ssp} is a folder, not an .ssp file")
+    if not args.ssp.is_file():
+        args.parser.error(f"--ssp {args.ssp}: no such .ssp file")
+    return args.ssp
+
+
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
     from ..master.observers import MemoryRecorder
@@ -72,7 +84,7 @@ def _run(args: argparse.Namespace) -> int:
 
     out_dir = args.out
     _check_out(args)
-    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+    ssp = _ssp(args)
     with load_system(ssp) as system:
         step = args.step or system.step
         try:
@@ -142,7 +154,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
 
     _check_out(args)
-    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+    ssp = _ssp(args)
     try:
         variations = [parse_variation(text) for text in args.vary]
         cases = make_cases(ssp, variations, args.random, args.seed)
@@ -184,7 +196,7 @@ def _tune(args: argparse.Namespace) -> int:
     from .scenario import ScenarioError, parse_waypoints
     from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
 
-    ssp = args.ssp if args.ssp is not None else build_all(args.build_dir, force=False)
+    ssp = _ssp(args)
     try:
         tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
         validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION

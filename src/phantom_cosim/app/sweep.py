@@ -97,6 +97,11 @@ def _literal(text: str):
 def make_cases(ssp, variations: list[Variation], random_count: int | None = None,
                seed: int = 0) -> list[dict]:
     """The grid (cartesian product) of the variations, or ``random_count`` random draws."""
+    names = [v.name for v in variations]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise SweepSpecError(f"{', '.join(twice)} varied twice: give each parameter one --vary "
+                             f"(a list of values: NAME=A,B,C)")
     with load_system(ssp) as system:
         values = resolve_parameters(system)
         defaults = {}

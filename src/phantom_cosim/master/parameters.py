@@ -82,9 +82,16 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
     for key, value in (overrides or {}).items():
         component, variable = find_parameter(system, key)
         values[component.name][variable.name] = typed_value(value, variable.type, f"parameter {key}")
+    drivers = {(c.end_component, c.end_variable): c for c in system.connections}
     for component_name, assigned in values.items():
         component = system.components[component_name]
         for name, value in assigned.items():
+            driver = drivers.get((component_name, name))
+            if driver is not None:
+                raise ParameterValueError(
+                    f"{component_name}.{name} is an input driven by {driver.start_component}.{driver.start_variable}: "
+                    "a value given to it would be overwritten at every step (Execution.set holds an input "
+                    "against its connection)")
             check_range(component, component.variables[name], value)
     return values
 
