@@ -26,6 +26,21 @@ def test_variation_specifications(ssp):
             parse_variation(bad)
 
 
+@pytest.mark.parametrize("spec", ["plant.ma=+-10%:0", "plant.ma=1:2:3:4", "plant.ma=1:2:0", "plant.ma=1:2:x"])
+def test_a_grid_of_no_point_or_with_a_part_too_many_is_refused(spec):
+    with pytest.raises(SweepSpecError):
+        parse_variation(spec)
+
+
+def test_random_draws_need_one_at_least_and_booleans_need_a_boolean_parameter(ssp):
+    with pytest.raises(SweepSpecError, match="-3 random draws: give at least 1"):
+        make_cases(ssp, [parse_variation("plant.ma=0.01:0.03")], random_count=-3)
+    with pytest.raises(SweepSpecError, match=r"controller.Kp\[1\] is a Real parameter: true or false"):
+        make_cases(ssp, [parse_variation("controller.Kp[1]=true")])
+    assert make_cases(ssp, [parse_variation("controller.gravity_compensation=true,false")]) == [
+        {"controller.gravity_compensation": True}, {"controller.gravity_compensation": False}]
+
+
 def test_a_parameter_varied_twice_is_refused(ssp):
     with pytest.raises(SweepSpecError, match=r"controller.Kp\[1\] varied twice"):
         make_cases(ssp, [parse_variation("controller.Kp[1]=50,100"), parse_variation("controller.Kp[1]=60")])

@@ -73,17 +73,24 @@ def parse_variation(text: str) -> Variation:
             if not percent.endswith("%"):
                 raise ValueError
             fraction = float(percent[:-1]) / 100.0
-            return Variation(name, low=-fraction, high=fraction, count=int(count or 5), relative=True)
+            return Variation(name, low=-fraction, high=fraction, count=_count(count or "5"), relative=True)
         if ":" in spec:
             parts = spec.split(":")
-            low, high = float(parts[0]), float(parts[1])
-            count = int(parts[2]) if len(parts) > 2 else 5
-            if count < 1:
+            if len(parts) > 3:
                 raise ValueError
-            return Variation(name, low=low, high=high, count=count)
+            low, high = float(parts[0]), float(parts[1])
+            return Variation(name, low=low, high=high, count=_count(parts[2] if len(parts) > 2 else "5"))
         return Variation(name, values=tuple(_literal(v) for v in spec.split(",")))
     except ValueError:
         raise SweepSpecError(f"{text!r}: SPEC is a,b,c or low:high[:count] or +-P%[:count]") from None
+
+
+def _count(text: str) -> int:
+    """A grid's number of points: a whole number of at least 1."""
+    count = int(text)
+    if count < 1:
+        raise ValueError
+    return count
 
 
 def _literal(text: str):
@@ -97,6 +104,8 @@ def _literal(text: str):
 def make_cases(ssp, variations: list[Variation], random_count: int | None = None,
                seed: int = 0) -> list[dict]:
     """The grid (cartesian product) of the variations, or ``random_count`` random draws."""
+    if random_count is not None and random_count < 1:
+        raise SweepSpecError(f"{random_count} random draws: give at least 1")
     names = [v.name for v in variations]
     twice = sorted({name for name in names if names.count(name) > 1})
     if twice:
@@ -107,6 +116,9 @@ def make_cases(ssp, variations: list[Variation], random_count: int | None = None
         defaults = {}
         for variation in variations:
             component, variable = find_parameter(system, variation.name)
+            if variable.type != "Boolean" and any(isinstance(v, bool) for v in variation.values or ()):
+                raise SweepSpecError(f"{variation.name} is a {variable.type} parameter: true or false is not "
+                                     "one of its values")
             defaults[variation.name] = parameter_value(system, values, component.name, variable.name)
     if random_count is not None:
         rng = np.random.default_rng(seed)
