@@ -89,7 +89,11 @@ def test_output_interval_records_every_kth_step(ssp, tmp_path):
     assert completed.returncode == 0, completed.stderr
     rows = whole_csv(tmp_path / "out" / "results.csv")
     assert np.allclose(rows[:, 0], np.arange(51) * 0.01, rtol=0, atol=1e-12)
-    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["output_interval_s"] == 0.01
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["output_interval_s"] == 0.01
+    # The metrics saw every step; what was recorded is said as such.
+    assert (metrics["rows"], metrics["results_rows"]) == (501, 51)
+    assert "run: complete, 501 points, 51 rows in results.csv to t = 0.5 s" in completed.stdout
 
 
 # -- signals ----------------------------------------------------------------------------------

@@ -119,7 +119,9 @@ def _run(args: argparse.Namespace) -> int:
             # A signal now waits until the outputs are written, so that each of them is whole.
             with SIGNALS.honoured():
                 metrics = metrics_observer.metrics(result.error, result.log)
-                metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step)
+                # results.csv has every stride-th of the points the metrics saw, from the first.
+                metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step,
+                               results_rows=math.ceil(metrics["rows"] / stride))
                 if real_time is not None:
                     metrics["real_time"] = real_time
                 write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")

@@ -123,7 +123,10 @@ def summary_table(metrics: dict) -> str:
     lines = []
     status = "complete" if metrics["complete"] else f"INCOMPLETE: {metrics['error']}"
     end = metrics["end_time_s"]
-    lines.append(f"run: {status}, {metrics['rows']} rows" + ("" if end is None else f" to t = {end:.6g} s"))
+    recorded = metrics.get("results_rows", metrics["rows"])
+    counted = (f"{metrics['rows']} rows" if recorded == metrics["rows"]
+               else f"{metrics['rows']} points, {recorded} rows in results.csv")
+    lines.append(f"run: {status}, {counted}" + ("" if end is None else f" to t = {end:.6g} s"))
     if "error_mean_m" not in metrics:
         if metrics.get("metrics_unavailable"):
             lines.append(f"no task metrics or plots: {metrics['metrics_unavailable']}")
