@@ -271,6 +271,28 @@ def test_a_bad_experiment_is_refused_with_its_name_and_range(ssp, tmp_path, old,
     refused(edit(ssp, tmp_path, "SystemStructure.ssd", old, new), message)
 
 
+def test_a_component_name_with_a_comma_keeps_the_results_header_whole(ssp, tmp_path):
+    import csv
+
+    from phantom_cosim.master.execution import Execution
+    from phantom_cosim.master.observers import CsvRecorder, MemoryRecorder
+
+    def rename(name, data):
+        return data.replace(b'"planner"', b'"plan,ner"') if name == "SystemStructure.ssd" else data
+
+    copy = edited_ssp(ssp, tmp_path / "comma.ssp", rename)
+    with Execution.from_ssp(copy) as execution:
+        recorder = execution.add_observer(MemoryRecorder())
+        execution.add_observer(CsvRecorder(tmp_path / "streamed.csv"))
+        execution.initialize()
+        execution.simulate_until(0.01)
+    recorder.result().write_csv(tmp_path / "whole.csv")
+    for written in ("streamed.csv", "whole.csv"):
+        with open(tmp_path / written, newline="") as stream:
+            header, *rows = list(csv.reader(stream))
+        assert "plan,ner.p_ref[1]" in header and all(len(row) == len(header) for row in rows)
+
+
 # -- roles --------------------------------------------------------------------------------------
 
 def test_metrics_find_the_parts_by_what_they_are_not_by_their_instance_names(ssp, tmp_path, default_run):

@@ -289,6 +289,19 @@ def test_a_failing_cluster_shutdown_is_reported_not_raised(capsys):
         capsys.readouterr().err
 
 
+def test_a_sweep_into_the_table_of_an_earlier_one_is_refused_unless_resumed(ssp, tmp_path):
+    command = COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "0.2",
+                         "--vary", "controller.Kp[3]=20,60", "--workers", "0"]
+    first = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert first.returncode == 0, first.stderr
+    table = (tmp_path / "s" / "sweep.csv").read_bytes()
+    again = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 2 and "holds an earlier sweep: continue it with --resume" in again.stderr
+    assert (tmp_path / "s" / "sweep.csv").read_bytes() == table
+    resumed = subprocess.run(command + ["--resume"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+
+
 def test_a_second_sweep_in_the_same_folder_is_stopped(ssp, tmp_path):
     import os
 

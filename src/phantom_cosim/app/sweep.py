@@ -194,6 +194,8 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
     columns = ["run"] + parameter_columns + ["status", "error"] + METRIC_COLUMNS
     definition = sweep_definition(ssp, cases, stop_time, step)
     finished: dict[int, dict] = {}
+    if table.exists() and not resume:
+        raise SweepSpecError(f"{table} holds an earlier sweep: continue it with --resume, or give another --out")
     if resume and table.exists():
         try:
             earlier = json.loads(definition_file.read_text())

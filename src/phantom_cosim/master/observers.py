@@ -13,7 +13,7 @@ import numpy as np
 
 from ..outputs import OutputError
 from .parameters import parameter_values
-from .results import SimulationResult
+from .results import SimulationResult, csv_header
 
 
 class Observer:
@@ -87,7 +87,7 @@ class CsvRecorder(Observer):
             self._stream = open(self.partial, "wb")
         except OSError as error:
             raise OutputError(f"cannot write {self.partial}: {error.strerror}") from None
-        self._lines.append(",".join(execution.names) + "\n")
+        self._lines.append(csv_header(execution.names))
         self._write()
 
     def record(self, t, signals):

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import difflib
+import io
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -52,8 +54,16 @@ class SimulationResult:
     def write_csv(self, path) -> None:
         formats = ["%.17g" if t == "Real" else "%d" for t in self.types]
         with open(path, "w", encoding="utf-8", newline="\n") as stream:
-            stream.write(",".join(self.names) + "\n")
+            stream.write(csv_header(self.names))
             np.savetxt(stream, self.data, fmt=formats, delimiter=",")
+
+
+def csv_header(names: list[str]) -> str:
+    """The header line of a results file: the column names, quoted as the csv module quotes
+    them (a component or variable name may hold a comma)."""
+    line = io.StringIO()
+    csv.writer(line, lineterminator="\n").writerow(names)
+    return line.getvalue()
 
 
 class SimulationError(RuntimeError):
