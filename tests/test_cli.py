@@ -129,3 +129,17 @@ def test_an_ssp_that_is_no_file_is_refused_as_a_bad_argument(tmp_path, command):
         completed = run([command, "--ssp", str(ssp), *extra], cwd=tmp_path)
         assert completed.returncode == 2, completed.stderr
         assert message in completed.stderr and "Traceback" not in completed.stderr
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--trajectory", "0.5,0,0.04; 0.04,0,0.04"],
+     "tuning trajectory 1: waypoint 1 point (0.5, 0, 0.04) m is unreachable"),
+    (["--trajectory", ""], "tuning trajectory 1: 0 waypoints given"),
+    (["--validate", "0,0,0.3; 0.01,0,0.3"], "validation trajectory: waypoint 1 point (0, 0, 0.3) m is unreachable"),
+    (["--max-evaluations", "0"], "--max-evaluations 0: give at least 1"),
+])
+def test_a_tuning_that_could_only_fail_is_refused_before_it_searches(ssp, tmp_path, arguments, message):
+    completed = run(["tune", "--ssp", str(ssp), "--workers", "0", "--out", "t", *arguments], cwd=tmp_path)
+    assert completed.returncode == 2, completed.stderr
+    assert message in completed.stderr and "evaluations" not in completed.stderr.replace("--max-evaluations", "")
+    assert not (tmp_path / "t").exists()

@@ -193,15 +193,27 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _tune(args: argparse.Namespace) -> int:
+    from ..master.results import SimulationError
     from ..outputs import FolderLock, prepare_folder
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
-    from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, REPORT_GAINS, Tuner, write_tuning_report
+    from .tune import (
+        DEFAULT_TUNING,
+        DEFAULT_VALIDATION,
+        GAIN_NAMES,
+        REPORT_GAINS,
+        Tuner,
+        check_tuning,
+        write_tuning_report,
+    )
 
     ssp = _ssp(args)
+    if args.max_evaluations < 1:
+        args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
     try:
         tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
         validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
+        check_tuning(ssp, tuning, validation, args.speed)
     except ScenarioError as error:
         args.parser.error(str(error))
     _check_out(args)
@@ -211,7 +223,13 @@ def _tune(args: argparse.Namespace) -> int:
                       on_evaluation=lambda cost, best: progress.update(detail=f"best cost {best:.4f}"))
         before = tuner.evaluate(REPORT_GAINS)
         best = tuner.run(args.max_evaluations)
-        print(write_tuning_report(tuner, before, best, validation, args.out))
+        try:
+            print(write_tuning_report(tuner, before, best, validation, args.out))
+        except SimulationError as error:
+            gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
+            print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",
+                  file=sys.stderr)
+            return 1
     return 0
 
 

@@ -89,6 +89,30 @@ def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
             "speed": speed}
 
 
+def check_tuning(ssp: Path, trajectories, validation, speed: float) -> None:
+    """Refuse, before any run, a search that could only fail: a trajectory (tuning or
+    validation) the planner cannot hold or the plant cannot reach, at this speed (ScenarioError
+    naming which trajectory)."""
+    from ..master.parameters import resolve_parameters
+    from ..master.ssp import load_system
+    from .scenario import ScenarioError, task_of, waypoint_parameters
+
+    if not trajectories:
+        raise ScenarioError("no tuning trajectory given")
+    with load_system(ssp) as system:
+        task = task_of(system, resolve_parameters(system))
+    if task is None:
+        raise ScenarioError(f"{Path(ssp).name} has no planner and plant whose gains could be tuned")
+    _, _, robot, limits = task
+    named = [(f"tuning trajectory {i + 1}", w) for i, w in enumerate(trajectories)] + [("validation trajectory",
+                                                                                     validation)]
+    for label, waypoints in named:
+        try:
+            waypoint_parameters(waypoints, speed, robot, limits)
+        except ScenarioError as error:
+            raise ScenarioError(f"{label}: {error}") from None
+
+
 def stop_time_of(trajectories, speed: float) -> float:
     return max(LinePath(w, speed).end_time for w in trajectories) + TUNING_SETTLE_TIME
 
