@@ -105,6 +105,8 @@ def test_unknown_parameter_names_suggest_the_closest(ssp):
     with load_system(ssp) as system:
         with pytest.raises(ParameterValueError, match=r"controller has no parameter 'kp\[1\]'; did you mean Kp\[1\]"):
             resolve_parameters(system, {"controller.kp[1]": 1})
+        with pytest.raises(ParameterValueError, match=r"did you mean plant\.(ma|mc)\?"):
+            resolve_parameters(system, {"plänt.mä": 1})  # a name that exists, not plant.mä
         with pytest.raises(ParameterValueError, match="did you mean plant.l1"):
             resolve_parameters(system, {"plnt.l1": 0.2})
         with pytest.raises(ParameterValueError, match=r"plant.l1 = -0.2 m is outside its range \[0, inf\] m"):

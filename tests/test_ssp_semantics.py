@@ -271,6 +271,13 @@ def test_a_bad_experiment_is_refused_with_its_name_and_range(ssp, tmp_path, old,
     refused(edit(ssp, tmp_path, "SystemStructure.ssd", old, new), message)
 
 
+def test_a_component_name_with_a_dot_is_refused(ssp, tmp_path):
+    def rename(name, data):
+        return data.replace(b'"planner"', b'"plan.ner"') if name == "SystemStructure.ssd" else data
+
+    refused(edited_ssp(ssp, tmp_path / "dot.ssp", rename), r"component name 'plan.ner' holds a '.'")
+
+
 def test_a_component_name_with_a_comma_keeps_the_results_header_whole(ssp, tmp_path):
     import csv
 

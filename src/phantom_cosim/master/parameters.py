@@ -62,8 +62,11 @@ def find_parameter(system: System, key: str) -> tuple[Component, Variable]:
     suggests the closest names."""
     component_name, _, variable_name = key.partition(".")
     if component_name not in system.components or not variable_name:
-        close = difflib.get_close_matches(component_name, list(system.components), n=1)
-        hint = f"; did you mean {close[0]}.{variable_name}?" if close else ""
+        # Only names that exist are suggested: the whole COMPONENT.VARIABLE of a parameter or input.
+        settable = [f"{c.name}.{v.name}" for c in system.components.values() for v in c.variables.values()
+                    if v.causality in ("parameter", "input")]
+        close = difflib.get_close_matches(key, settable, n=1)
+        hint = f"; did you mean {close[0]}?" if close else ""
         raise ParameterValueError(
             f"parameter {key!r}: expected COMPONENT.VARIABLE with COMPONENT one of "
             f"{', '.join(system.components)}{hint}")

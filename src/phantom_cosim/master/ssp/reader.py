@@ -101,6 +101,9 @@ def _read_system(ssp_path: Path) -> System:
         name, source = element.get("name"), element.get("source")
         if name in components:
             raise SystemDescriptionError(f"component name {name!r} is used twice")
+        if "." in name:
+            raise SystemDescriptionError(f"component name {name!r} holds a '.': its parameters could not be "
+                                         "named (COMPONENT.VARIABLE)")
         if element.get("type", FMU_TYPE) != FMU_TYPE:
             raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
                                          f"(only {FMU_TYPE})")
