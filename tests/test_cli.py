@@ -109,6 +109,30 @@ def test_a_new_arm_length_keeps_the_start_on_the_first_waypoint(ssp, tmp_path):
     assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)
 
 
+def test_a_moved_first_waypoint_moves_the_start_with_it_from_the_command_line_or_the_ssp(ssp, tmp_path):
+    """--param and an edited planner.ssv alike: the tip starts at rest on the new first waypoint."""
+    import zipfile
+
+    from helpers import edited_ssp
+
+    def first_tip(completed):
+        assert completed.returncode == 0, completed.stderr
+        with open(tmp_path / "out" / "results.csv", newline="") as stream:
+            first = next(csv.DictReader(stream))
+        return [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)]
+
+    moved = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.01",
+                 "--param", "planner.waypoints[1,1]=-0.03"], tmp_path)
+    assert first_tip(moved) == pytest.approx([-0.03, 0.0, 0.04], abs=1e-12)
+    edited = edited_ssp(ssp, tmp_path / "edited.ssp", lambda name, data: data.replace(
+        b'name="waypoints[1,1]"><ssv:Real value="-0.04"', b'name="waypoints[1,1]"><ssv:Real value="-0.035"')
+        if name == "resources/planner.ssv" else data)
+    with zipfile.ZipFile(edited) as archive:
+        assert b"-0.035" in archive.read("resources/planner.ssv")
+    from_ssp = run(["run", "--ssp", str(edited), "--out", "out", "--stop-time", "0.01"], tmp_path)
+    assert first_tip(from_ssp) == pytest.approx([-0.035, 0.0, 0.04], abs=1e-12)
+
+
 @pytest.mark.slow
 def test_animate_writes_the_arm_following_its_task(ssp, tmp_path):
     from PIL import Image

@@ -104,11 +104,11 @@ def test_default_task_is_reachable_lasts_about_two_seconds_and_starts_at_rest_on
     for t in np.linspace(0.0, path.end_time, 200):
         robot.ikine(path.sample(t).p)  # raises if unreachable
     # The start is stated once, as the plant FMU's start value; plant.ssv does not repeat it.
-    assert not [name for name in plant if name.startswith("q_start")]
+    assert not [name for name in plant if name.startswith(("q_start", "qd_start"))]
     starts = {v.name: v.start for v in read_model_description(str(fmus["plant"])).modelVariables}
     q_start = [float(starts[f"q_start[{i}]"]) for i in (1, 2, 3)]
     assert q_start == pytest.approx(robot.ikine(waypoints[0]), abs=1e-12)
-    assert all(float(plant[f"qd_start[{i}]"]) == 0.0 for i in (1, 2, 3))
+    assert all(float(starts[f"qd_start[{i}]"]) == 0.0 for i in (1, 2, 3))
     stop = float(SSD.find("ssd:DefaultExperiment", NS).get("stopTime"))
     assert stop >= path.end_time + 0.5  # room to settle
 

@@ -39,8 +39,8 @@ def tip(result):
 
 
 def test_a_parameter_set_against_its_schema_is_refused_with_its_own_name(ssp, tmp_path):
-    copy = edit(ssp, tmp_path, "resources/plant.ssv", b'<ssv:Real value="0.0" unit="rad/s"/>',
-                b'<ssv:Real value="fast" unit="rad/s"/>')
+    copy = edit(ssp, tmp_path, "resources/plant.ssv", b'<ssv:Real value="0.001" unit="s"/>',
+                b'<ssv:Real value="fast" unit="s"/>')
     refused(copy, r"component plant: Failed to validate resources/plant.ssv:\nERROR \(line \d+, column \d+\): "
                   r".*'fast' is not a valid value")
 

@@ -129,17 +129,20 @@ def stop_time_for(system, values, requested: float | None = None) -> float:
 
 
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):
-    """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed
-    (the plant then starts at rest on the first waypoint, as it does when the overrides change
-    the arm's l1 or l2 without a start of their own). The task is checked for reachability;
-    explicit overrides win over what the waypoints imply."""
+    """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed;
+    the plant starts at rest on the task's first waypoint unless a start of its own is given.
+    The task is checked for reachability; explicit overrides win over what the waypoints imply."""
     values = resolve_parameters(system, overrides)
     plant = roles_of(system).get("plant", "plant")
-    # A new arm geometry moves the tip off the first waypoint unless the start moves with it.
-    geometry_changed = any(f"{plant}.{name}" in overrides for name in ("l1", "l2"))
-    start_given = any(key.startswith((f"{plant}.q_start", f"{plant}.qd_start")) for key in overrides)
-    if waypoints is not None or speed is not None or (geometry_changed and not start_given):
-        task_waypoints, task_speed, robot, limits = task_of(system, values)
+    # Unless a start is given (overridden or bound), the plant starts at rest on the task's first
+    # waypoint, whatever moved it or the arm: --waypoints, a waypoint or l1/l2 set by --param or
+    # edited in the .ssp's parameter sets.
+    bound = system.components[plant].bindings if plant in system.components else {}
+    start_given = any(key.startswith((f"{plant}.q_start", f"{plant}.qd_start")) for key in overrides) or any(
+        name.startswith(("q_start", "qd_start")) for name in bound)
+    task = task_of(system, values)
+    if task is not None and (waypoints is not None or speed is not None or not start_given):
+        task_waypoints, task_speed, robot, limits = task
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
                                       task_speed if speed is None else speed, robot, limits, roles_of(system))
         values = resolve_parameters(system, implied | dict(overrides))
