@@ -30,6 +30,7 @@ class StopRequest:
     def __init__(self):
         self.signum = 0
         self.running = 0  # executions inside a step loop, which will honour the request
+        self._count_lock = threading.Lock()  # executions run in threads too
 
     def request(self, signum: int = signal.SIGINT) -> None:
         if not self.signum:
@@ -61,11 +62,13 @@ class StopRequest:
     @contextmanager
     def honoured(self):
         """Marks an execution's step loop as running (it checks the request at each boundary)."""
-        self.running += 1
+        with self._count_lock:
+            self.running += 1
         try:
             yield
         finally:
-            self.running -= 1
+            with self._count_lock:
+                self.running -= 1
 
 
 # The process's signals, for programs that want them to stop running executions.
