@@ -49,13 +49,24 @@ OUTPUT = Fmi2Causality.output
 
 @dataclass(frozen=True)
 class Declared:
-    """What the FMI rules need of one variable: its name, causality, variability and range."""
+    """What the FMI rules and the model description need of one variable beyond pythonfmu's:
+    its name, causality, variability, range and unit."""
 
     name: str
     causality: object
     variability: object
     minimum: float = -math.inf
     maximum: float = math.inf
+    unit: str | None = None
+    integral: bool = False  # an Integer or Boolean: min and max are written as integers
+
+    def attributes(self) -> dict[str, str]:
+        """The unit, min and max as attributes of the model description's type element."""
+        written = {} if self.unit is None else {"unit": self.unit}
+        for key, bound in (("min", self.minimum), ("max", self.maximum)):
+            if math.isfinite(bound):
+                written[key] = str(int(bound)) if self.integral else _format_real(bound)
+        return written
 
 
 def _format_real(value: float) -> str:
@@ -73,7 +84,6 @@ class Declarations:
     direct_feedthrough = False
 
     def _init_declarations(self) -> None:
-        self._attributes: dict[int, dict[str, str]] = {}
         self.declared: dict[int, Declared] = {}
         self._table_vectors: dict[str, tuple[object, list[int]]] = {}  # name -> (causality, vrs)
         self._table_start: dict[str, int] = {}
@@ -102,21 +112,12 @@ class Declarations:
     def _register(self, variable, unit: str | None, minimum: float | None,
                   maximum: float | None) -> None:
         self.register_variable(variable)
-        attributes = {}
-        if unit is not None:
-            if unit not in UNIT_DEFINITIONS:
-                raise KeyError(f"unit {unit!r} is not declared in UNIT_DEFINITIONS")
-            attributes["unit"] = unit
+        if unit is not None and unit not in UNIT_DEFINITIONS:
+            raise KeyError(f"unit {unit!r} is not declared in UNIT_DEFINITIONS")
         lower = minimum if minimum is not None and math.isfinite(minimum) else -math.inf
         upper = maximum if maximum is not None and math.isfinite(maximum) else math.inf
-        integral = not isinstance(variable, Real)
-        if math.isfinite(lower):
-            attributes["min"] = str(int(lower)) if integral else _format_real(lower)
-        if math.isfinite(upper):
-            attributes["max"] = str(int(upper)) if integral else _format_real(upper)
-        self._attributes[variable.value_reference] = attributes
-        self.declared[variable.value_reference] = Declared(variable.name, variable.causality,
-                                                           variable.variability, lower, upper)
+        self.declared[variable.value_reference] = Declared(variable.name, variable.causality, variable.variability,
+                                                           lower, upper, unit, not isinstance(variable, Real))
 
     def _variability(self, causality, tunable: bool = False):
         if causality == PARAMETER:
@@ -232,7 +233,7 @@ class Declarations:
         for element in root.find("ModelVariables"):
             vr = int(element.get("valueReference"))
             type_element = element[0]
-            for key, value in self._attributes.get(vr, {}).items():
+            for key, value in self.declared[vr].attributes().items():
                 type_element.set(key, value)
             if type_element.tag == "Real" and type_element.get("start") is not None:
                 type_element.set("start", _format_real(self.vars[vr].getter()))
@@ -240,7 +241,7 @@ class Declarations:
         return root
 
     def _add_unit_definitions(self, root: Element) -> None:
-        used = sorted({a["unit"] for a in self._attributes.values() if "unit" in a})
+        used = sorted({d.unit for d in self.declared.values() if d.unit is not None})
         if not used:
             return
         definitions = Element("UnitDefinitions")

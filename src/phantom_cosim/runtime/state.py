@@ -32,12 +32,10 @@ class BlockState:
 
     def fmi_set_state(self, state: dict) -> None:
         saved = state.get("variables") if isinstance(state, dict) else None
-        names = {v.name for v in self.vars.values()}
-        if not isinstance(saved, dict) or set(saved) != names:
-            missing = sorted(names - set(saved or ()))[:3]
-            raise Refusal(f"the FMU state is not one of this FMU's "
-                          f"(missing {', '.join(missing) or 'nothing'}; "
-                          f"unknown {', '.join(sorted(set(saved or ()) - names)[:3]) or 'nothing'})")
+        names, given = {v.name for v in self.vars.values()}, set(saved) if isinstance(saved, dict) else set()
+        if given != names:
+            missing, unknown = (", ".join(sorted(extra)[:3]) or "nothing" for extra in (names - given, given - names))
+            raise Refusal(f"the FMU state is not one of this FMU's (missing {missing}; unknown {unknown})")
         parameters = [v for v in self.vars.values() if v.causality == PARAMETER]
         others = [v for v in self.vars.values() if v.causality != PARAMETER]
         for variable in parameters:
