@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -33,7 +34,8 @@ from accuracy import plant_settings
 from pythonfmu import FmuBuilder
 
 from phantom_cosim.app.reference import LoopSetup, simulate_in_process
-from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, build_all, stage_package
+from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, PACKAGE_DIR, build_all
+from phantom_cosim.fmu.bundle import RUNTIME_PARTS
 from phantom_cosim.master import interop
 from phantom_cosim.master.interop import fmpy_parameter_set
 from phantom_cosim.master.parameters import resolve_parameters
@@ -142,6 +144,20 @@ def whole_calls(system, values, repeats: int) -> None:
         print(f"| {where} | {mine:.3f} | {fmpy_wall:.3f} | {fmpy_wall / mine:.2f} |")
 
 
+def pythonfmu_package(destination: Path) -> Path:
+    """The package as pythonfmu's own binary imports it (destination/phantom_cosim), for the
+    comparison below."""
+    package = destination / "phantom_cosim"
+    package.mkdir()
+    for name in ("__init__.py", *RUNTIME_PARTS):
+        source = PACKAGE_DIR / name
+        if source.is_dir():
+            shutil.copytree(source, package / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        else:
+            shutil.copy2(source, package / name)
+    return package
+
+
 def fmi_call_floor() -> None:
     """Single FMI calls into the LinePlanner through pythonfmu's binary and the project's."""
     block = next(b for b in BLOCKS if b.component == "planner")
@@ -149,7 +165,7 @@ def fmi_call_floor() -> None:
         stage = Path(work) / "stage"
         stage.mkdir()
         pythonfmu_fmu = FmuBuilder.build_FMU(block.script, dest=Path(work) / block.fmu_name,
-                                             project_files=[stage_package(stage)], needsExecutionTool=False)
+                                             project_files=[pythonfmu_package(stage)], needsExecutionTool=False)
         completed = subprocess.run([sys.executable, str(Path(__file__).with_name("fmi_floor.py")),
                                     str(pythonfmu_fmu), str(DEFAULT_BUILD_DIR / "fmus" / block.fmu_name)],
                                    capture_output=True, text=True)

@@ -57,39 +57,6 @@ def test_fmpy_validate_finds_no_problem(fmus, component):
     assert validate_fmu(str(fmus[component])) == []
 
 
-PYTHONFMU_BINARY_RUN = textwrap.dedent("""
-    import json, sys
-    from fmpy import simulate_fmu
-    result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=0.01)
-    print(json.dumps([[float(v) for v in row] for row in result]), flush=True)
-""")
-
-
-@pytest.mark.parametrize("component", COMPONENTS)
-def test_the_slave_classes_also_run_under_pythonfmus_own_binary(fmus, component, tmp_path):
-    """The win64 binary of the FMUs is pythonfmu's: its linux64 twin, built from the same
-    sources, must give what the project's binary gives. It may abort at exit (its double
-    release of the interpreter guard), so only the printed result counts."""
-    from fmpy import read_model_description
-    from pythonfmu import FmuBuilder
-
-    from phantom_cosim.fmu.build import BLOCKS, stage_package
-
-    block = next(b for b in BLOCKS if b.component == component)
-    stage = tmp_path / "stage"
-    stage.mkdir()
-    pythonfmu_fmu = FmuBuilder.build_FMU(block.script, dest=tmp_path / block.fmu_name,
-                                         project_files=[stage_package(stage)], needsExecutionTool=False)
-    assert read_model_description(str(pythonfmu_fmu)).modelVariables  # a complete FMU
-    results = []
-    for fmu in (pythonfmu_fmu, fmus[component]):
-        completed = subprocess.run([sys.executable, "-c", PYTHONFMU_BINARY_RUN, str(fmu)],
-                                   capture_output=True, text=True, timeout=120)
-        assert completed.stdout.strip(), completed.stderr[-2000:]
-        results.append(json.loads(completed.stdout.strip().splitlines()[-1]))
-    assert results[0] == results[1]
-
-
 def test_instantiating_an_fmu_leaves_sys_path_as_it_was(fmus):
     """The bundled package is on sys.path only while the slave module is imported: left there,
     it would shadow the host's own phantom_cosim in processes the host spawns (Dask workers

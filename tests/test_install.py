@@ -1,5 +1,6 @@
 """A plain (not editable) install builds its FMUs and runs, from any folder."""
 
+import os
 import shutil
 import site
 import subprocess
@@ -9,6 +10,13 @@ from pathlib import Path
 import pytest
 
 REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+def zig_cache() -> Path:
+    """zig's own cache of the C libraries it builds once per target (minutes for Windows'):
+    shared with the new HOME, which is about the project's cache, not zig's."""
+    configured = os.environ.get("ZIG_GLOBAL_CACHE_DIR")
+    return Path(configured) if configured else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "zig"
 
 
 @pytest.mark.slow
@@ -35,7 +43,8 @@ def test_a_non_editable_install_builds_and_runs_the_default_task(tmp_path):
     work.mkdir()
     completed = subprocess.run([str(venv / "bin" / "phantom-cosim"), "run", "--stop-time", "0.2", "--out", "out"],
                                cwd=work, capture_output=True, text=True, timeout=600,
-                               env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path / "home")})
+                               env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path / "home"),
+                                    "ZIG_GLOBAL_CACHE_DIR": str(zig_cache())})
     assert completed.returncode == 0, completed.stderr
     assert (work / "out" / "results.csv").is_file() and (work / "out" / "tracking_error.png").is_file()
     assert (tmp_path / "home" / ".cache" / "phantom-cosim" / "build" / "PhantomCosim.ssp").is_file()

@@ -199,7 +199,7 @@ def test_controller_torque_read_in_initialization_mode_is_within_the_actuator_li
 
 @pytest.mark.parametrize("environment, message", [
     ({"PHANTOM_COSIM_LIBPYTHON": "/nonexistent/libpython3.so"},
-     "the Python library '/nonexistent/libpython3.so' cannot be loaded"),
+     "the Python library '/nonexistent/libpython3.so' does not exist"),
     ({"PHANTOM_COSIM_PYTHONHOME": "/nonexistent"}, "the Python home '/nonexistent' has no standard library"),
     ({"PHANTOM_COSIM_LIBPYTHON": "/lib/x86_64-linux-gnu/libm.so.6"}, "is not a Python library"),
 ])
@@ -212,16 +212,14 @@ def test_without_a_usable_python_instantiation_fails_with_a_message(host, system
     assert "PHANTOM_COSIM_LIBPYTHON" in completed.stderr and "resources/python.txt" in completed.stderr
 
 
-OTHER_PYTHON = Path("/root/.pyenv/versions/3.10.13/lib/libpython3.10.so.1.0")
-
-
-@pytest.mark.skipif(not OTHER_PYTHON.is_file(), reason="no libpython3.10 (pyenv's 3.10.13) on this machine")
-def test_a_python_library_of_another_version_is_named_with_its_version(host, system, fmus, tmp_path):
+def test_a_python_older_than_3_10_is_named_with_its_version(host, system, fmus, tmp_path):
+    """Known by its file name before it is loaded (the bundled code needs 3.10)."""
+    library = tmp_path / "libpython3.9.so.1.0"
+    library.write_bytes(b"")
     completed, _ = run_host(host, write_config(system, fmus, tmp_path, "file:///"), 1,
-                            env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_LIBPYTHON": str(OTHER_PYTHON)})
+                            env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_LIBPYTHON": str(library)})
     assert completed.returncode == 4, completed.stderr[-3000:]
-    version = f"{sys.version_info.major}.{sys.version_info.minor}"
-    assert f"{OTHER_PYTHON} is Python 3.10.13, but this FMU can start only Python {version}" in completed.stderr
+    assert f"'{library}' is Python 3.9; the FMU runs in Python 3.10 to 3.13" in completed.stderr
 
 
 def test_a_library_without_pythons_none_object_is_named_in_words(host, system, fmus, tmp_path):
@@ -239,15 +237,11 @@ def test_a_library_without_pythons_none_object_is_named_in_words(host, system, f
     assert "does not export Python's None object (_Py_NoneStruct): it is not a Python library" in completed.stderr
 
 
-def test_an_fmu_whose_python_lost_its_site_folders_says_what_it_recorded_and_what_is_missing(
+def test_a_python_pointed_at_by_the_variables_without_numpy_is_refused_before_it_starts(
         host, system, fmus, tmp_path):
-    """As an FMU built in a virtual environment that was removed: its recorded site folder is
-    gone, and the Python it starts (a home with the standard library only) has no numpy."""
+    """The variables are the user's explicit choice: a Python home there whose site folders hold
+    no numpy is named with the folders looked in, and no other Python is tried."""
     config = write_config(system, fmus, tmp_path, "file:///")
-    removed = tmp_path / "removed-venv" / "lib" / "site-packages"
-    for python_txt in tmp_path.glob("*/resources/python.txt"):
-        lines = [line for line in python_txt.read_text().splitlines() if not line.startswith("path")]
-        python_txt.write_text("\n".join(lines + [f"path = {removed}"]) + "\n")
     # A Python home of this version without site-packages: the standard library, linked.
     real_stdlib = Path(sys.base_prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"
     home = tmp_path / "bare-home"
@@ -256,12 +250,14 @@ def test_an_fmu_whose_python_lost_its_site_folders_says_what_it_recorded_and_wha
     for entry in real_stdlib.iterdir():
         if entry.name != "site-packages":
             (stdlib / entry.name).symlink_to(entry)
-    completed, _ = run_host(host, config, 1, env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_PYTHONHOME": str(home)})
+    removed = tmp_path / "removed-venv" / "lib" / "site-packages"
+    completed, _ = run_host(host, config, 1, env={**MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_PYTHONHOME": str(home),
+                                                  "PHANTOM_COSIM_PYTHONPATH": str(removed)})
     assert completed.returncode == 4, completed.stderr[-3000:]
-    assert "No module named 'numpy'" in completed.stderr
-    assert f"site folders: {removed} (MISSING)" in completed.stderr
-    assert f"home {home} (present)" in completed.stderr
+    assert "the PHANTOM_COSIM_* variables" in completed.stderr
+    assert "no site folder of it holds numpy (looked in: none exists)" in completed.stderr
     assert "PHANTOM_COSIM_PYTHONPATH" in completed.stderr, completed.stderr
+    assert "standard places" not in completed.stderr
 
 
 @pytest.mark.parametrize("location, message", [

@@ -19,14 +19,25 @@ class CompilerError(RuntimeError):
 WARNINGS = ["-Wall", "-Wextra"]
 
 
-def compile_library(sources: list[Path], target: Path, flags: list[str], libraries: list[str], what: str) -> Path:
-    """Compile C files into the shared library ``target`` with $CC (default gcc)."""
+def native_compiler(what: str) -> list[str]:
+    """$CC (default gcc), the compiler of libraries for this machine."""
     compiler = shlex.split(os.environ.get("CC", "gcc"))
     if shutil.which(compiler[0]) is None:
         raise CompilerError(f"no C compiler '{compiler[0]}' to build {what} (set CC or install gcc)")
-    command = [*compiler, "-shared", "-fPIC", "-O2", *WARNINGS, "-fvisibility=hidden", *flags,
-               "-o", str(target), *map(str, sources), *libraries]
+    return compiler
+
+
+def run_compiler(command: list[str], what: str) -> None:
     completed = subprocess.run(command, capture_output=True, text=True)
     if completed.returncode != 0:
         raise CompilerError(f"compiling {what} failed:\n{shlex.join(command)}\n{completed.stderr}")
+
+
+def compile_library(sources: list[Path], target: Path, flags: list[str], libraries: list[str], what: str,
+                    compiler: list[str] | None = None) -> Path:
+    """Compile C files (or objects) into the shared library ``target``, with ``compiler`` or
+    else the machine's own."""
+    compiler = compiler or native_compiler(what)
+    run_compiler([*compiler, "-shared", "-O2", *WARNINGS, *flags, "-o", str(target), *map(str, sources),
+                  *libraries], what)
     return target

@@ -1,28 +1,37 @@
-"""The FMUs' own linux64 binary: compiled from ``fmu/fmi2/*.c`` at build time, with the
-FMU's code bundled under a package name of its own build (:mod:`phantom_cosim.fmu.bundle`).
+"""The FMUs' own binaries, compiled from ``fmu/fmi2/*.c`` at build time for every platform
+this machine can build for (:mod:`phantom_cosim.fmu.platforms`), with the FMU's code bundled
+under a package name of its own build (:mod:`phantom_cosim.fmu.bundle`).
 
-pythonfmu 0.7.0's binary needs libpython preloaded and PYTHONHOME/PYTHONPATH set by hand in a
-host that is not a Python process, strips only ``file://`` from the resource location, and
-releases its interpreter guard twice at exit. The project's binary replaces it on linux64: it
-finds the Python named in ``resources/python.txt`` (written here from the building Python),
-starts it once per process whichever FMU comes first, enforces FMI 2.0's state machine, and
-never finalizes the interpreter. The win64 binary stays pythonfmu's, and with it pythonfmu's
-copy of the code (``resources/phantom_cosim`` and the script), which the linux64 binary never
-imports.
+pythonfmu 0.7.0's binaries need libpython preloaded and PYTHONHOME/PYTHONPATH set by hand in
+a host that is not a Python process, and its Windows one is of its own source. The project's
+binary replaces them on every platform: it runs in any CPython 3.10 to 3.13, finds a Python
+itself in a host that has none (the one named in ``resources/python.txt``, written here from
+the building Python, else one installed in a standard way), starts it once per process
+whichever FMU comes first, and enforces FMI 2.0's state machine.
+
+Every source but ``identity.c`` (the FMU's slave and GUID) is compiled once per platform and
+compiler into the user's cache; each FMU then only links.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
 import shutil
 import site
 import sys
 import sysconfig
 import tempfile
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from ..compiler import CompilerError, compile_library
+from ..cache import cache_root
+from ..compiler import WARNINGS, CompilerError, compile_library, run_compiler
+from .platforms import Platform, Toolchain, available_platforms, universal_library
 
 SOURCE_DIR = Path(__file__).resolve().parent / "fmi2"
+IDENTITY_SOURCE = SOURCE_DIR / "identity.c"
 PYTHON_LOCATION_FILE = "python.txt"
 
 
@@ -52,53 +61,91 @@ def python_location_text() -> str:
         "# The Python that runs this FMU when its host process has none (written by phantom-cosim's build).",
         "# library: its shared libpython; home: its sys.base_prefix; path: site folders with numpy.",
         "# The environment variables PHANTOM_COSIM_LIBPYTHON, PHANTOM_COSIM_PYTHONHOME and",
-        "# PHANTOM_COSIM_PYTHONPATH (':'-separated) take precedence over these lines.",
+        "# PHANTOM_COSIM_PYTHONPATH (':'-separated, ';' on Windows) take precedence over these lines;",
+        "# without them, when this Python is missing, the FMU looks for a Python 3.10 to 3.13 with numpy",
+        "# installed in the standard places.",
     ]
     for key, values in python_location().items():
         lines += [f"{key} = {value}" for value in values]
     return "\n".join(lines) + "\n"
 
 
-def binary_flags(module: str, class_name: str, guid: str) -> list[str]:
-    """The compiler flags of one FMU's binary: headers, its slave module, class and GUID."""
-    include = Path(sysconfig.get_paths()["include"])
-    if not (include / "Python.h").is_file():
-        raise CompilerError(f"Python.h not found in {include}: install this Python's development headers")
-    return [f"-I{include}", f"-I{fmi2_headers()}", f'-DSLAVE_MODULE="{module}"', f'-DSLAVE_CLASS="{class_name}"',
-            f'-DFMU_GUID="{guid}"']
+def identity_flags(module: str, class_name: str, guid: str) -> list[str]:
+    """The flags of identity.c: the FMU's slave module, class and GUID."""
+    return [f'-DSLAVE_MODULE="{module}"', f'-DSLAVE_CLASS="{class_name}"', f'-DFMU_GUID="{guid}"']
 
 
-BINARY_LIBRARIES = ["-Wl,--no-undefined", "-ldl", "-lpthread", "-lm"]
+def _sources_digest() -> str:
+    digest = hashlib.sha256()
+    for path in sorted([*SOURCE_DIR.iterdir(), *fmi2_headers().glob("fmi2*.h")]):
+        if path.is_file() and path != IDENTITY_SOURCE:
+            digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
 
 
-def compile_binary(module: str, class_name: str, guid: str, target: Path) -> Path:
-    """Compile the binary for one FMU (its slave module, class and GUID) into ``target``."""
-    return compile_library(sorted(SOURCE_DIR.glob("*.c")), target, binary_flags(module, class_name, guid),
-                           BINARY_LIBRARIES, f"the {class_name} binary")
+def compiled_objects(toolchain: Toolchain) -> list[Path]:
+    """The objects of every source but identity.c for ``toolchain``, compiled once into the cache."""
+    folder = cache_root() / "objects" / f"{toolchain.identity}-{_sources_digest()}"
+    sources = sorted(path for path in SOURCE_DIR.glob("*.c") if path != IDENTITY_SOURCE)
+    if not folder.is_dir():
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+        try:
+            with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+                list(pool.map(lambda source: run_compiler(
+                    [*toolchain.compiler, "-c", "-O2", *WARNINGS, *toolchain.flags, f"-I{fmi2_headers()}",
+                     "-o", str(work / f"{source.stem}.o"), str(source)], f"{source.name} ({toolchain.described})"),
+                    sources))
+            try:
+                os.rename(work, folder)
+            except OSError:
+                if not folder.is_dir():  # not another build that got there first
+                    raise
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+    return [folder / f"{source.stem}.o" for source in sources]
 
 
-def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: str) -> str:
-    """Replace the FMU's linux64 binary with the project's, bundle the runtime, the model and
+def link_binary(target_platform: Platform, identity: list[str], target: Path) -> Path:
+    """One FMU's binary for ``target_platform``: its identity.c linked with the cached objects."""
+    parts = []
+    for index, toolchain in enumerate(target_platform.toolchains):
+        part = target.with_name(f"{target.stem}.{index}{target.suffix}")
+        compile_library([*compiled_objects(toolchain), IDENTITY_SOURCE], part,
+                        [*toolchain.flags, f"-I{fmi2_headers()}", *identity], list(toolchain.libraries),
+                        f"the {target_platform.name} binary ({toolchain.described})", list(toolchain.compiler))
+        parts.append(part)
+    if len(parts) == 1:
+        return parts[0].rename(target)
+    return universal_library(parts, target)
+
+
+def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: str) -> None:
+    """Replace the FMU's binaries with the project's for every platform this machine builds
+    (``available_platforms()`` says which it cannot), bundle the runtime, the model and
     ``scripts`` (the first defines ``class_name``) under a package of their own, and add
-    resources/python.txt; returns the package's name."""
-    import zipfile
-
+    resources/python.txt."""
     from .bundle import bundle_files, package_name
 
     files = bundle_files(scripts)
     package = package_name(files)
-    binary_name = f"binaries/linux64/{class_name}.so"
-    replaced = (binary_name, f"resources/{PYTHON_LOCATION_FILE}")
+    platforms, missing = available_platforms()
+    if not platforms:
+        raise CompilerError(f"no compiler for any platform: {'; '.join(f'{k}: {v}' for k, v in missing.items())}")
+    identity = identity_flags(f"{package}.{scripts[0].stem}", class_name, guid)
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_binary_") as work:
-        binary = compile_binary(f"{package}.{scripts[0].stem}", class_name, guid, Path(work) / f"{class_name}.so")
+        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": link_binary(p, identity,
+                                                                             Path(work) / f"{p.name}{p.suffix}")
+                    for p in platforms}
         rewritten = Path(work) / "rewritten.fmu"
         with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
             for item in source.infolist():
-                if item.filename not in replaced and not item.filename.startswith(f"resources/{package}/"):
+                # pythonfmu's binaries and its copy of the code are of no use to the project's binary.
+                if not item.filename.startswith(("binaries/", "resources/")):
                     target.writestr(item, source.read(item.filename))
-            target.write(binary, binary_name)
+            for name, binary in binaries.items():
+                target.write(binary, name)
             target.writestr(f"resources/{PYTHON_LOCATION_FILE}", python_location_text())
             for name, data in sorted(files.items()):
                 target.writestr(f"resources/{package}/{name}", data)
         shutil.move(rewritten, fmu_path)
-    return package

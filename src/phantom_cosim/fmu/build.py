@@ -6,7 +6,6 @@ runs in any Python that has numpy, without this project installed.
 
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 import zipfile
@@ -37,10 +36,6 @@ SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
 DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "build"
 SSP_NAME = "PhantomCosim.ssp"
 
-# pythonfmu's copy of the package, for its own binary (the FMUs' win64 one).
-BUNDLED_FILES = ("__init__.py", *RUNTIME_PARTS)
-
-
 @dataclass(frozen=True)
 class Block:
     component: str
@@ -63,31 +58,14 @@ class BuildError(RuntimeError):
     """The FMU sources are missing or an FMU could not be built."""
 
 
-def stage_package(destination: Path) -> Path:
-    """Copy the parts of the package an FMU needs into destination/phantom_cosim, as pythonfmu's
-    binary imports them."""
-    package = destination / "phantom_cosim"
-    package.mkdir()
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
-    for name in BUNDLED_FILES:
-        source = PACKAGE_DIR / name
-        if source.is_dir():
-            shutil.copytree(source, package / name, ignore=ignore)
-        else:
-            shutil.copy2(source, package / name)
-    return package
-
-
 def build_block_fmu(scripts: list[Path], class_name: str, destination: Path) -> Path:
     """One FMU of a BlockSlave class defined in ``scripts[0]`` (which may import the other
-    scripts), with the project's linux64 binary."""
+    scripts), with the project's binaries for every platform this machine can build."""
     from fmpy import read_model_description
     from pythonfmu import FmuBuilder
 
-    with tempfile.TemporaryDirectory(prefix="phantom_cosim_stage_") as stage:
-        path = Path(FmuBuilder.build_FMU(
-            scripts[0], dest=destination, project_files=[stage_package(Path(stage)), *scripts[1:]],
-            needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
+    path = Path(FmuBuilder.build_FMU(scripts[0], dest=destination, project_files=scripts[1:],
+                                     needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
     install_binary(path, scripts, class_name, read_model_description(str(path)).guid)
     return path
 

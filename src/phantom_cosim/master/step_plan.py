@@ -53,7 +53,8 @@ def library() -> ctypes.CDLL | None:
                 descriptor, partial = tempfile.mkstemp(prefix=".step_plan-", suffix=".so", dir=target.parent)
                 os.close(descriptor)
                 try:
-                    compile_library([SOURCE], Path(partial), [], ["-lm"], "the master's step plan")
+                    compile_library([SOURCE], Path(partial), ["-fPIC", "-fvisibility=hidden"], ["-lm"],
+                                    "the master's step plan")
                     os.replace(partial, target)
                 finally:
                     if os.path.exists(partial):

@@ -7,9 +7,8 @@
  *
  * In step mode the Real vector inputs and outputs of a BlockSlave are read and written in
  * place in its value table, without the GIL and without a call into Python; every other value
- * access goes through the slave's get_<type>/set_<type>.
- *
- * Compiled by phantom_cosim.build with SLAVE_MODULE, SLAVE_CLASS and FMU_GUID defined. */
+ * access goes through the slave's get_<type>/set_<type>. Which slave, and the GUID, are the
+ * FMU's identity (identity.c, the one file compiled for each FMU). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,10 +16,6 @@
 #include "fmu_state.h"
 #include "instance.h"
 #include "text.h"
-
-#if !defined(SLAVE_MODULE) || !defined(SLAVE_CLASS) || !defined(FMU_GUID)
-#error "compile with -DSLAVE_MODULE=... -DSLAVE_CLASS=... -DFMU_GUID=..."
-#endif
 
 /* -- the states each function may be called in (FMI 2.0, section 4.2.4) ------------------- */
 
@@ -140,7 +135,7 @@ static PyObject *import_slave_class(const char *resources) {
     PyObject *folder = PY(PyUnicode_FromString)(resources);
     int ok = path != NULL && folder != NULL, inserted = 0;
     if (ok && PY(PySequence_Contains)(path, folder) == 0) ok = inserted = PY(PyList_Insert)(path, 0, folder) == 0;
-    PyObject *module = ok ? PY(PyImport_ImportModule)(SLAVE_MODULE) : NULL;
+    PyObject *module = ok ? PY(PyImport_ImportModule)(slave_module) : NULL;
     /* By identity and without running Python code: an import error may be pending. */
     for (Py_ssize_t i = 0; inserted && i < PY(PyList_Size)(path); ++i) {
         if (PY(PyList_GetItem)(path, i) == folder) {
@@ -151,24 +146,24 @@ static PyObject *import_slave_class(const char *resources) {
     if (folder) PY(Py_DecRef)(folder);
     if (path) PY(Py_DecRef)(path);
     if (sys) PY(Py_DecRef)(sys);
-    PyObject *slave_class = module ? PY(PyObject_GetAttrString)(module, SLAVE_CLASS) : NULL;
+    PyObject *found = module ? PY(PyObject_GetAttrString)(module, slave_class) : NULL;
     if (module) PY(Py_DecRef)(module);
-    return slave_class;
+    return found;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
-    const char *name = instanceName && *instanceName ? instanceName : SLAVE_CLASS;
+    const char *name = instanceName && *instanceName ? instanceName : slave_class;
     const char *why = NULL;
     if (fmuType != fmi2CoSimulation)
         return not_instantiated(name, functions, text_format("%s: %s is a co-simulation FMU; it cannot be "
-                                                             "instantiated for model exchange", name, SLAVE_CLASS));
-    if (fmuGUID == NULL || strcmp(fmuGUID, FMU_GUID) != 0)
+                                                             "instantiated for model exchange", name, slave_class));
+    if (fmuGUID == NULL || strcmp(fmuGUID, fmu_guid) != 0)
         return not_instantiated(name, functions,
                                 text_format("%s: GUID '%s' is not this binary's '%s': the binary and "
                                             "modelDescription.xml come from different builds",
-                                            name, fmuGUID ? fmuGUID : "(null)", FMU_GUID));
+                                            name, fmuGUID ? fmuGUID : "(null)", fmu_guid));
     char *resources = resource_folder(fmuResourceLocation, &why);
     if (resources == NULL)
         return not_instantiated(name, functions, text_format("%s: the resource location '%s' cannot be used: %s", name,
@@ -176,7 +171,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     const char *no_python = ensure_python(resources);
     if (no_python != NULL) {
         free(resources);
-        return not_instantiated(name, functions, text_format("%s: cannot run %s: %s", name, SLAVE_CLASS, no_python));
+        return not_instantiated(name, functions, text_format("%s: cannot run %s: %s", name, slave_class, no_python));
     }
     Instance *c = calloc(1, sizeof *c);
     char *name_copy = strdup(name);
@@ -198,8 +193,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (c->slave_class == NULL || create_slave(c) != 0) {
         char *detail = describe_exception(NULL);
         char *recorded = python_location_report(resources);
-        char *text = text_format("%s: cannot create %s from module '%s' in %s: %s. %s", name, SLAVE_CLASS,
-                                 SLAVE_MODULE, resources, detail ? detail : "out of memory", recorded ? recorded : "");
+        char *text = text_format("%s: cannot create %s from module '%s' in %s: %s. %s", name, slave_class,
+                                 slave_module, resources, detail ? detail : "out of memory", recorded ? recorded : "");
         free(detail);
         free(recorded);
         release_python_objects(c);
@@ -320,11 +315,10 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
         free(why);
         END
     }
-    PyObject *args[2] = {PY(PyFloat_FromDouble)(currentCommunicationPoint),
-                         PY(PyFloat_FromDouble)(communicationStepSize)};
-    PyObject *result = args[0] && args[1] ? PY(PyObject_Vectorcall)(c->do_step, args, 2, NULL) : NULL;
-    if (args[0]) PY(Py_DecRef)(args[0]);
-    if (args[1]) PY(Py_DecRef)(args[1]);
+    PyObject *args = tuple_of(2, PY(PyFloat_FromDouble)(currentCommunicationPoint),
+                              PY(PyFloat_FromDouble)(communicationStepSize));
+    PyObject *result = args ? PY(PyObject_CallObject)(c->do_step, args) : NULL;
+    if (args) PY(Py_DecRef)(args);
     int accepted = result ? PY(PyObject_IsTrue)(result) : -1;
     if (result) PY(Py_DecRef)(result);
     if (accepted > 0) {
@@ -571,7 +565,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte seria
 static fmi2Status unsupported(fmi2Component component, const char *function) {
     Instance *c = component;
     if (c) log_instance(c, fmi2Error, "%s: %s is not supported by %s (see modelDescription.xml)", c->name, function,
-                        SLAVE_CLASS);
+                        slave_class);
     return fmi2Error;
 }
 

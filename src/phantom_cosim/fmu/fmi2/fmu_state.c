@@ -37,7 +37,7 @@ static int is_ours(const SavedState *state) {
 /* Why `state` cannot be used by this FMU, or NULL. */
 static const char *foreign(const char *magic, const char *guid) {
     if (memcmp(magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
-    if (strncmp(guid, FMU_GUID, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
+    if (strncmp(guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
     return NULL;
 }
 
@@ -47,7 +47,7 @@ static const char *unusable(const SavedState *state) {
 
 static fmi2Status refuse(Instance *c, const char *function, const char *why) {
     log_instance(c, fmi2Error, "%s: %s: the state cannot be used: %s (this is %s, GUID %s)", c->name, function, why,
-                 SLAVE_CLASS, FMU_GUID);
+                 slave_class, fmu_guid);
     c->phase = IN_ERROR;
     return fmi2Error;
 }
@@ -65,7 +65,7 @@ fmi2Status save_state(Instance *c, fmi2FMUstate *state) {
             return fmi2Error;
         }
         memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
-        strncpy(saved->guid, FMU_GUID, GUID_SIZE - 1);
+        strncpy(saved->guid, fmu_guid, GUID_SIZE - 1);
     } else {
         PY(Py_DecRef)(saved->variables);
     }

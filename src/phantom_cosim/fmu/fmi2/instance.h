@@ -7,6 +7,9 @@
 
 #include "fmi2Functions.h"
 
+/* The FMU's identity (identity.c): its slave's module and class, and its GUID. */
+extern const char slave_module[], slave_class[], fmu_guid[];
+
 /* FMI 2.0 co-simulation states (section 4.2.4), one bit each. doStep always completes before
  * it returns, so stepInProgress and stepCanceled never occur. */
 typedef enum {

@@ -1,16 +1,45 @@
 /* The Python C API as the FMU binary calls it: through a table of function pointers filled
- * by dlsym once an interpreter is there (Python's headers give the types and the PyConfig
- * layout only), so the library links with --no-undefined and loads in any process. */
+ * once an interpreter is there, so the library links with no Python and loads in any process.
+ *
+ * Python's headers are not used: the binary is built for other platforms and runs in any
+ * CPython 3.10 to 3.13, so it declares only what has the same form in all of them (the
+ * functions below, an opaque object, and Py_buffer, whose layout the stable ABI fixes). */
 #ifndef PHANTOM_PYTHON_API_H
 #define PHANTOM_PYTHON_API_H
 
-#include <Python.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <wchar.h>
 
-#define STRINGIFY(x) #x
-#define VERSION_TEXT(major, minor) STRINGIFY(major) "." STRINGIFY(minor)
-#define BUILT_FOR_PYTHON VERSION_TEXT(PY_MAJOR_VERSION, PY_MINOR_VERSION)
+typedef struct PythonObject PyObject;
+typedef struct PythonThreadState PyThreadState;
+typedef intptr_t Py_ssize_t;
+typedef enum { PyGILState_LOCKED, PyGILState_UNLOCKED } PyGILState_STATE;
 
-/* Functions every call needs; all exist with these signatures in Python 3.9 to 3.13. */
+typedef struct {
+    void *buf;
+    PyObject *obj;
+    Py_ssize_t len;
+    Py_ssize_t itemsize;
+    int readonly;
+    int ndim;
+    char *format;
+    Py_ssize_t *shape;
+    Py_ssize_t *strides;
+    Py_ssize_t *suboffsets;
+    void *internal;
+} Py_buffer;
+
+#define PyBUF_WRITABLE 0x0001
+#define PyBUF_FORMAT 0x0004
+#define PyBUF_ND 0x0008
+#define PyBUF_CONTIG (PyBUF_ND | PyBUF_WRITABLE)
+
+/* The oldest Python the FMU runs in (the bundled code's syntax, and the functions below). */
+#define OLDEST_PYTHON_MINOR 10
+#define SUPPORTED_PYTHONS "3.10 to 3.13"
+
+/* Functions every call needs; all exist with these signatures in Python 3.10 to 3.13. */
 #define PYTHON_CALLS(X) \
     X(int, Py_IsInitialized, (void)) \
     X(const char *, Py_GetVersion, (void)) \
@@ -23,7 +52,6 @@
     X(PyObject *, PyObject_Call, (PyObject *, PyObject *, PyObject *)) \
     X(PyObject *, PyObject_CallObject, (PyObject *, PyObject *)) \
     X(PyObject *, PyObject_CallNoArgs, (PyObject *)) \
-    X(PyObject *, PyObject_Vectorcall, (PyObject *, PyObject *const *, size_t, PyObject *)) \
     X(int, PyObject_HasAttrString, (PyObject *, const char *)) \
     X(int, PyObject_GetBuffer, (PyObject *, Py_buffer *, int)) \
     X(void, PyBuffer_Release, (Py_buffer *)) \
@@ -57,13 +85,12 @@
     X(void, PyErr_NormalizeException, (PyObject **, PyObject **, PyObject **)) \
     X(void, PyErr_Clear, (void))
 
-/* Functions needed only to start an interpreter in a host that has none. */
+/* Functions needed only to start an interpreter in a host that has none: the form of the start
+ * that all of 3.10 to 3.13 offer with one ABI (PyConfig's layout differs between versions). */
 #define PYTHON_STARTUP(X) \
-    X(void, PyConfig_InitPythonConfig, (PyConfig *)) \
-    X(PyStatus, PyConfig_SetBytesString, (PyConfig *, wchar_t **, const char *)) \
-    X(PyStatus, Py_InitializeFromConfig, (const PyConfig *)) \
-    X(void, PyConfig_Clear, (PyConfig *)) \
-    X(int, PyStatus_Exception, (PyStatus)) \
+    X(void, Py_SetPythonHome, (const wchar_t *)) \
+    X(wchar_t *, Py_DecodeLocale, (const char *, size_t *)) \
+    X(void, Py_InitializeEx, (int)) \
     X(PyThreadState *, PyEval_SaveThread, (void))
 
 #define DECLARE_PYTHON_FUNCTION(ret, name, args) ret(*fn_##name) args;

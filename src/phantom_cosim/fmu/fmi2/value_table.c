@@ -52,7 +52,7 @@ int acquire_table(Instance *c) {
         for (int i = 0; i < acquired; ++i) PY(PyBuffer_Release)(&c->table.views[i]);
         memset(&c->table, 0, sizeof c->table);
         PY(Py_DecRef)(table);
-        log_instance(c, fmi2Error, "%s: fmi_value_table() of %s is malformed: %s", c->name, SLAVE_CLASS, problem);
+        log_instance(c, fmi2Error, "%s: fmi_value_table() of %s is malformed: %s", c->name, slave_class, problem);
         return -1;
     }
     if (refresh != py.none) {

@@ -1,0 +1,127 @@
+"""The platforms the FMUs' binary is built for, and the compilers that build it.
+
+zig's C compiler (the ``ziglang`` package on PyPI, no system install) builds all three from
+this machine: linux64 against glibc 2.17 (the manylinux2014 floor, so the binary loads on
+distributions back to 2014), win64 against the Universal C Runtime, and darwin64 for x86_64
+and arm64, joined into one universal library. Without it, linux64 is built with the machine's
+own compiler (then it needs this machine's glibc or newer) and win64 with MinGW-w64 if
+installed; darwin64 is then missing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import platform
+import shutil
+import struct
+import subprocess
+import sys
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+from ..compiler import native_compiler
+
+GLIBC_FLOOR = "2.17"
+
+
+@dataclass(frozen=True)
+class Toolchain:
+    """One compiler for one architecture of a platform."""
+
+    compiler: tuple[str, ...]
+    flags: tuple[str, ...]
+    libraries: tuple[str, ...]
+    described: str
+
+    @property
+    def identity(self) -> str:
+        """What the compiled objects depend on besides the sources: the command and its version."""
+        return hashlib.sha256("\0".join([*self.compiler, *self.flags, compiler_version(self.compiler)])
+                              .encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Platform:
+    """An FMI 2.0 platform folder (binaries/<name>), its library suffix and its toolchains (two
+    for darwin64, joined into a universal library)."""
+
+    name: str
+    suffix: str
+    toolchains: tuple[Toolchain, ...]
+
+
+@cache
+def compiler_version(compiler: tuple[str, ...]) -> str:
+    completed = subprocess.run([*compiler, "--version"], capture_output=True, text=True)
+    return completed.stdout.strip()
+
+
+def _zig() -> tuple[str, ...] | None:
+    if importlib.util.find_spec("ziglang") is None:
+        return None
+    return (sys.executable, "-m", "ziglang", "cc")
+
+
+POSIX_FLAGS = ("-fPIC", "-fvisibility=hidden")
+LINUX_LIBRARIES = ("-Wl,--no-undefined", "-ldl", "-lpthread", "-lm")
+WINDOWS_LIBRARIES = ("-lpsapi", "-ladvapi32")
+HOW_TO_GET = {
+    "linux64": "pip install ziglang (or a gcc on x86_64 Linux)",
+    "win64": "pip install ziglang (or the Debian package gcc-mingw-w64-x86-64)",
+    "darwin64": "pip install ziglang",
+}
+
+
+def available_platforms() -> tuple[list[Platform], dict[str, str]]:
+    """The platforms this machine can build binaries for, and for each other one how to get it."""
+    zig = _zig()
+    platforms: list[Platform] = []
+    if zig:
+        platforms.append(Platform("linux64", ".so", (Toolchain(
+            (*zig, "-target", f"x86_64-linux-gnu.{GLIBC_FLOOR}"), POSIX_FLAGS, LINUX_LIBRARIES,
+            f"zig cc for x86_64 Linux, glibc {GLIBC_FLOOR}"),)))
+    elif sys.platform.startswith("linux") and platform.machine() == "x86_64" and shutil.which("gcc"):
+        compiler = tuple(native_compiler("the linux64 binary"))
+        platforms.append(Platform("linux64", ".so", (Toolchain(
+            compiler, POSIX_FLAGS, LINUX_LIBRARIES, f"{compiler[0]} (needs this machine's glibc or newer)"),)))
+    mingw = shutil.which("x86_64-w64-mingw32-gcc")
+    if zig or mingw:
+        compiler = (*zig, "-target", "x86_64-windows-gnu") if zig else (mingw,)
+        platforms.append(Platform("win64", ".dll", (Toolchain(
+            compiler, (), WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc"),)))
+    if zig:
+        platforms.append(Platform("darwin64", ".dylib", tuple(Toolchain(
+            (*zig, "-target", f"{arch}-macos"), POSIX_FLAGS, ("-Wl,-undefined,error",), f"zig cc for {arch} macOS")
+            for arch in ("x86_64", "aarch64"))))
+    built = {p.name for p in platforms}
+    return platforms, {name: how for name, how in HOW_TO_GET.items() if name not in built}
+
+
+# Mach-O: a thin 64-bit library starts with MH_MAGIC_64 (little-endian), a universal one with
+# FAT_MAGIC (big-endian), then for each architecture its CPU type, subtype, offset, size and
+# alignment (mach-o/fat.h).
+MACHO_MAGIC_64 = 0xFEEDFACF
+FAT_MAGIC = 0xCAFEBABE
+FAT_ALIGNMENT = 14  # 2**14 bytes, the page size of arm64 macOS
+
+
+def universal_library(thin: list[Path], target: Path) -> Path:
+    """Join thin 64-bit Mach-O libraries into one universal library, as lipo -create does."""
+    parts = [path.read_bytes() for path in thin]
+    headers, layout = [], []
+    offset = (8 + 20 * len(parts) + (1 << FAT_ALIGNMENT) - 1) & ~((1 << FAT_ALIGNMENT) - 1)
+    for data in parts:
+        magic, cpu_type, cpu_subtype = struct.unpack_from("<III", data)
+        if magic != MACHO_MAGIC_64:
+            raise ValueError(f"not a thin 64-bit Mach-O library (magic {magic:#x})")
+        headers.append(struct.pack(">IIIII", cpu_type, cpu_subtype, offset, len(data), FAT_ALIGNMENT))
+        layout.append(offset)
+        offset = (offset + len(data) + (1 << FAT_ALIGNMENT) - 1) & ~((1 << FAT_ALIGNMENT) - 1)
+    with open(target, "wb") as out:
+        out.write(struct.pack(">II", FAT_MAGIC, len(parts)) + b"".join(headers))
+        for start, data in zip(layout, parts):
+            out.seek(start)
+            out.write(data)
+    return target
