@@ -1,6 +1,12 @@
+import shutil
+import subprocess
+from pathlib import Path
+
 import pytest
 
 from phantom_cosim.fmu.build import build_fmus
+
+NATIVE_HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
 
 
 @pytest.fixture(scope="session")
@@ -38,3 +44,26 @@ def unpack_cache(tmp_path_factory):
         del os.environ["PHANTOM_COSIM_CACHE"]
     else:
         os.environ["PHANTOM_COSIM_CACHE"] = previous
+
+
+@pytest.fixture(scope="session")
+def host(tmp_path_factory):
+    """The C host of native_host/host.c, built for this machine."""
+    from phantom_cosim.fmu.binary import fmi2_headers
+
+    if shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    binary = tmp_path_factory.mktemp("host") / "host"
+    subprocess.run(["gcc", "-O1", "-Wall", f"-I{fmi2_headers()}", "-o", str(binary), str(NATIVE_HOST_SOURCE), "-ldl",
+                    "-lpthread"], check=True)
+    return binary
+
+
+@pytest.fixture(scope="session")
+def system(ssp):
+    """The default .ssp, loaded, with its parameter values."""
+    from phantom_cosim.master.parameters import resolve_parameters
+    from phantom_cosim.master.ssp import load_system
+
+    with load_system(ssp) as loaded:
+        yield loaded, resolve_parameters(loaded)

@@ -18,9 +18,7 @@ import numpy as np
 import pytest
 
 from helpers import MINIMAL_ENVIRONMENT
-from phantom_cosim.fmu.binary import SOURCE_DIR, fmi2_headers
-from phantom_cosim.master.parameters import resolve_parameters
-from phantom_cosim.master.ssp import load_system
+from phantom_cosim.fmu.binary import SOURCE_DIR
 from phantom_cosim.model import PhantomRobot
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
@@ -34,22 +32,6 @@ RECORDED = [("plant", f"p[{i}]") for i in (1, 2, 3)] + [("controller", f"tau[{i}
 def uri(folder: Path, form: str) -> str:
     path = urllib.parse.quote(str(folder))
     return {"file:///": f"file://{path}", "file:/": f"file:{path}", "file://localhost/": f"file://localhost{path}"}[form]
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    if shutil.which("gcc") is None:
-        pytest.skip("no C compiler")
-    binary = tmp_path_factory.mktemp("host") / "host"
-    subprocess.run(["gcc", "-O1", "-Wall", f"-I{fmi2_headers()}", "-o", str(binary), str(HOST_SOURCE), "-ldl",
-                    "-lpthread"], check=True)
-    return binary
-
-
-@pytest.fixture(scope="module")
-def system(ssp):
-    with load_system(ssp) as loaded:
-        yield loaded, resolve_parameters(loaded)
 
 
 def write_config(system, fmus, folder: Path, form: str, params=(), init_params=()) -> Path:

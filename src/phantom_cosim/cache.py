@@ -40,8 +40,11 @@ def file_digest(path: Path) -> str:
     key = (str(path.resolve()), info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
     digest = _digests.get(key)
     if digest is None:
+        digest_of = hashlib.sha256()
         with open(path, "rb") as stream:
-            digest = hashlib.file_digest(stream, "sha256").hexdigest()
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                digest_of.update(block)
+        digest = digest_of.hexdigest()
         _digests[key] = digest
     return digest
 

@@ -37,8 +37,12 @@ def _positive(unit: str):
     return convert
 
 
+def _to_stderr(text: str) -> None:
+    print(f"phantom-cosim: {text}", file=sys.stderr)
+
+
 def _build(args: argparse.Namespace) -> int:
-    print(build_all(args.build_dir))
+    print(build_all(args.build_dir, notify=_to_stderr))
     return 0
 
 
@@ -62,7 +66,7 @@ def _ssp(args) -> Path:
     """The --ssp given (refused with exit 2 when it names no file), else the one built from
     this project's sources when missing or older than them."""
     if args.ssp is None:
-        return build_all(args.build_dir, force=False)
+        return build_all(args.build_dir, force=False, notify=_to_stderr)
     if args.ssp.is_dir():
         args.parser.error(f"--ssp {args.ssp} is a folder, not an .ssp file")
     if not args.ssp.is_file():

@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from ..cache import cache_root
 from .binary import install_binary
 from .bundle import RUNTIME_PARTS
 from .docs import add_documentation
+from .platforms import available_platforms
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim
 
@@ -110,11 +112,25 @@ def _sources() -> list[Path]:
     return files + [PACKAGE_DIR / "__init__.py"]
 
 
-def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True) -> Path:
-    """Build the FMUs and the .ssp; with force=False only when missing or older than a source."""
+def missing_platforms() -> str | None:
+    """Which platforms' binaries this machine cannot build, and how to get each; None if none."""
+    _, missing = available_platforms()
+    if not missing:
+        return None
+    return "the FMUs carry no binary for " + "; ".join(f"{name} ({how})" for name, how in missing.items())
+
+
+def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
+              notify: Callable[[str], None] | None = None) -> Path:
+    """Build the FMUs and the .ssp; with force=False only when missing or older than a source.
+    ``notify`` hears of the platforms left out when it builds."""
     target = Path(build_dir) / SSP_NAME
     if not force and target.is_file():
         newest_source = max(path.stat().st_mtime for path in _sources())
         if target.stat().st_mtime >= newest_source:
             return target
-    return build_ssp(build_dir, build_fmus(build_dir))
+    built = build_ssp(build_dir, build_fmus(build_dir))
+    note = missing_platforms()
+    if note and notify:
+        notify(note)
+    return built

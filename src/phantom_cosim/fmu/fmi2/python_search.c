@@ -324,7 +324,8 @@ static void standard_places(CandidateList *list) {
         for (size_t i = 0; i < sizeof prefixes / sizeof *prefixes; ++i) {
             char *prefix = text_format(prefixes[i], minor);
             char *library = prefix ? library_under(prefix, minor) : NULL;
-            if (library) add_candidate(list, library, prefix, NULL, strdup(prefix));
+            if (library)
+                add_candidate(list, library, prefix, NULL, text_format("the Python 3.%d under %s", minor, prefix));
             else free(prefix);
         }
 }
