@@ -1,6 +1,6 @@
-/* A native FMI 2.0 co-simulation master (not a Python process): loads FMUs with dlopen and
- * steps them in a fixed-step Gauss-Seidel loop over Real connections, as the project's master
- * does: FMUs in the listed order; an input whose source comes earlier in the order is set
+/* A native FMI 2.0 co-simulation master (not a Python process): loads FMUs with dlopen (or
+ * LoadLibrary, built for Windows) and steps them in a fixed-step Gauss-Seidel loop over Real
+ * connections, as the project's master does: FMUs in the listed order; an input whose source comes earlier in the order is set
  * before the FMU's outputs are read, any other input just before the steps.
  *
  * usage: host CONFIG STEPS H TIME FREE [threads]
@@ -18,7 +18,6 @@
  * In Initialization Mode it exchanges the outputs once, as libcosim does, and prints the
  * recorded values ("init ..."); then one row per communication point ("t ..."), all with
  * 17 significant digits. */
-#include <dlfcn.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -26,6 +25,25 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+
+#ifdef _WIN32
+/* Windows: the binaries are DLLs, their paths UTF-8 (binaries/win64/X.dll). */
+#include <windows.h>
+static void *dlopen_utf8(const char *path) {
+    wchar_t wide[4096];
+    return MultiByteToWideChar(CP_UTF8, 0, path, -1, wide, 4096) ? (void *)LoadLibraryW(wide) : NULL;
+}
+static const char *dlerror(void) {
+    static char text[64];
+    snprintf(text, sizeof text, "Windows error %lu", (unsigned long)GetLastError());
+    return text;
+}
+#define dlopen(path, flags) dlopen_utf8(path)
+#define dlsym(library, name) ((void *)GetProcAddress((HMODULE)(library), name))
+#define dlclose(library) FreeLibrary((HMODULE)(library))
+#else
+#include <dlfcn.h>
+#endif
 
 #define MAX_FMUS 8
 #define MAX_ITEMS 256
@@ -202,13 +220,17 @@ static void each(Action action, const char *what) {
     for (int i = 0; i < n_fmus; ++i) check(run(i, (Call){action, 0, 0.0, 0.0, 0.0, fmi2OK}, NULL), what, &fmus[i]);
 }
 
+/* The rows go to standard output, or to the file HOST_ROWS names (under wine, a Python started
+ * in a process whose standard streams are redirected to files fails to start). */
+static FILE *rows;
+
 static void print_records(const char *label) {
-    printf("%s", label);
+    fprintf(rows, "%s", label);
     for (int r = 0; r < n_records; ++r) {
         get(records[r].fmu, records[r].vr, &records[r].value);
-        printf(" %.17g", records[r].value);
+        fprintf(rows, " %.17g", records[r].value);
     }
-    printf("\n");
+    fprintf(rows, "\n");
 }
 
 /* One Gauss-Seidel pass over the connections at the current communication point. */
@@ -234,6 +256,9 @@ int main(int argc, char **argv) {
     int accumulate = strcmp(argv[4], "accumulate") == 0;
     const char *free_order = argv[5];
     callbacks = (fmi2CallbackFunctions){logger, calloc, free, NULL, NULL};
+    const char *rows_file = getenv("HOST_ROWS");
+    rows = rows_file ? fopen(rows_file, "w") : stdout;
+    if (!rows) { perror(rows_file); return 2; }
 
     FILE *config = fopen(argv[1], "r");
     if (!config) { perror(argv[1]); return 2; }
@@ -291,5 +316,6 @@ int main(int argc, char **argv) {
             dlclose(fmus[i].library);
         }
     }
+    if (rows != stdout) fclose(rows);
     return 0;
 }
