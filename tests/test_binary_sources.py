@@ -13,7 +13,7 @@ import pytest
 
 from phantom_cosim.compiler import WARNINGS
 from phantom_cosim.fmu.binary import SOURCE_DIR, fmi2_headers, identity_flags
-from phantom_cosim.fmu.platforms import GLIBC_FLOOR, LINUX_LIBRARIES, available_platforms
+from phantom_cosim.fmu.platforms import GLIBC_FLOOR, LINUX_LIBRARIES, MACOS_FLOOR, available_platforms
 
 lief = pytest.importorskip("lief")
 PROCESS_RECORD = "phantom_cosim_python_process_v2"
@@ -96,3 +96,6 @@ def test_the_macos_binary_is_universal_exporting_fmi_and_needing_only_the_system
         assert [library.name for library in binary.libraries][1:] == ["/usr/lib/libSystem.B.dylib"]
         imported = {symbol.name for symbol in binary.imported_symbols}
         assert not [name for name in imported if name.startswith(("_Py", "__Py"))]
+        oldest = [command.minos for command in binary.commands
+                  if command.command == lief.MachO.LoadCommand.TYPE.BUILD_VERSION]
+        assert oldest == [[int(part) for part in MACOS_FLOOR.split(".")] + [0]]  # loads from macOS 11 on

@@ -17,6 +17,7 @@ import shutil
 import tempfile
 import time
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 MAX_ENTRIES = 64
@@ -49,18 +50,16 @@ def file_digest(path: Path) -> str:
     return digest
 
 
-def unpacked(archive) -> Path:
-    """The folder holding the unpacked contents of zip ``archive`` (made on first use)."""
-    archive = Path(archive)
-    folder = cache_root() / "unpacked" / file_digest(archive)
+def made_once(folder: Path, fill: Callable[[Path], None]) -> Path:
+    """``folder``, made by ``fill(work)`` in a folder beside it and renamed into place unless it
+    exists (then only marked recently used); whoever renames first wins."""
     if folder.is_dir():
         os.utime(folder)  # marks it recently used
         return folder
     folder.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{folder.name[:16]}-", dir=folder.parent))
+    work = Path(tempfile.mkdtemp(prefix=f".{folder.name[:40]}-", dir=folder.parent))
     try:
-        with zipfile.ZipFile(archive) as source:
-            source.extractall(work)
+        fill(work)
         try:
             os.rename(work, folder)
         except OSError:
@@ -70,6 +69,17 @@ def unpacked(archive) -> Path:
         shutil.rmtree(work, ignore_errors=True)
     _remove_least_recently_used(folder.parent)
     return folder
+
+
+def unpacked(archive) -> Path:
+    """The folder holding the unpacked contents of zip ``archive`` (made on first use)."""
+    archive = Path(archive)
+
+    def extract(work: Path) -> None:
+        with zipfile.ZipFile(archive) as source:
+            source.extractall(work)
+
+    return made_once(cache_root() / "unpacked" / file_digest(archive), extract)
 
 
 def stored(data: bytes, suffix: str) -> Path:

@@ -26,7 +26,7 @@ import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from ..cache import cache_root
+from ..cache import cache_root, made_once
 from ..compiler import WARNINGS, CompilerError, compile_library, run_compiler
 from .platforms import Platform, Toolchain, available_platforms, universal_library
 
@@ -85,24 +85,16 @@ def _sources_digest() -> str:
 
 def compiled_objects(toolchain: Toolchain) -> list[Path]:
     """The objects of every source but identity.c for ``toolchain``, compiled once into the cache."""
-    folder = cache_root() / "objects" / f"{toolchain.identity}-{_sources_digest()}"
     sources = sorted(path for path in SOURCE_DIR.glob("*.c") if path != IDENTITY_SOURCE)
-    if not folder.is_dir():
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        work = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
-        try:
-            with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-                list(pool.map(lambda source: run_compiler(
-                    [*toolchain.compiler, "-c", "-O2", *WARNINGS, *toolchain.flags, f"-I{fmi2_headers()}",
-                     "-o", str(work / f"{source.stem}.o"), str(source)], f"{source.name} ({toolchain.described})"),
-                    sources))
-            try:
-                os.rename(work, folder)
-            except OSError:
-                if not folder.is_dir():  # not another build that got there first
-                    raise
-        finally:
-            shutil.rmtree(work, ignore_errors=True)
+
+    def compile_all(work: Path) -> None:
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            list(pool.map(lambda source: run_compiler(
+                [*toolchain.compiler, "-c", "-O2", *WARNINGS, *toolchain.flags, f"-I{fmi2_headers()}",
+                 "-o", str(work / f"{source.stem}.o"), str(source)], f"{source.name} ({toolchain.described})"),
+                sources))
+
+    folder = made_once(cache_root() / "objects" / f"{toolchain.identity}-{_sources_digest()}", compile_all)
     return [folder / f"{source.stem}.o" for source in sources]
 
 

@@ -98,6 +98,9 @@ def add_documentation(fmu_path: Path, model: str, cross_check_dir: Path, work_di
 
     description = read_model_description(str(fmu_path))
     python_version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    with zipfile.ZipFile(fmu_path) as archive:
+        platforms = sorted({name.split("/")[1] for name in archive.namelist()
+                            if name.startswith("binaries/") and name.count("/") == 2})
     plot = work_dir / f"{model}_reference.png"
     _reference_plot(cross_check_dir / f"{model}_ref.csv", plot, model,
                     {v.name: v.unit for v in description.modelVariables if v.unit})
@@ -113,14 +116,16 @@ td:first-child{{white-space:nowrap}}td:last-child{{min-width:18em}}</style></hea
 <p>{html.escape(description.description or "")}</p>
 <h2>What it does</h2><p>{BEHAVIOUR[model]}</p>
 <h2>Run-time requirements</h2>
-<p>The FMU's model is Python code (in <code>resources/</code>), run by the host's Python
-interpreter when the host is a Python process (fmpy, libcosimpy), which needs numpy. Any other host
-(a C, C++ or Java program) needs nothing set: the linux64 binary starts the Python the FMU was built
-with, as named in <code>resources/python.txt</code> (Python {html.escape(python_version)} with numpy). The
-environment variables <code>PHANTOM_COSIM_LIBPYTHON</code>, <code>PHANTOM_COSIM_PYTHONHOME</code> and
-<code>PHANTOM_COSIM_PYTHONPATH</code>, or an edited <code>python.txt</code>, point it at another
-installation of that version; without one, <code>fmi2Instantiate</code> fails with a message saying
-so. The win64 binary is pythonfmu's: it needs the host to provide the interpreter.</p>
+<p>The FMU's model is Python code (in <code>resources/</code>) that runs in CPython 3.10 to 3.13 with
+numpy. Binaries: {", ".join(platforms)}. A host that is a Python process (fmpy, libcosimpy) runs it in its
+own interpreter. Any other host (a C, C++ or Java program) needs nothing set where such a Python is
+installed: the binary starts the Python named in <code>resources/python.txt</code> (the one the FMU was
+built with, Python {html.escape(python_version)}), and when that one is missing or has no numpy, one
+installed in a standard way (Windows: its registry entry, or its DLL on PATH; Linux and macOS:
+<code>python3.X</code> on PATH, <code>/usr/local</code>, <code>/usr</code>). The environment variables
+<code>PHANTOM_COSIM_LIBPYTHON</code>, <code>PHANTOM_COSIM_PYTHONHOME</code> and
+<code>PHANTOM_COSIM_PYTHONPATH</code>, or an edited <code>python.txt</code>, choose another; without any
+usable Python, <code>fmi2Instantiate</code> fails with a message naming each place looked at.</p>
 <h2>Variables</h2>
 <table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>min</th>
 <th>max</th><th>description</th></tr>

@@ -3,7 +3,7 @@
 zig's C compiler (the ``ziglang`` package on PyPI, no system install) builds all three from
 this machine: linux64 against glibc 2.17 (the manylinux2014 floor, so the binary loads on
 distributions back to 2014), win64 against the Universal C Runtime, and darwin64 for x86_64
-and arm64, joined into one universal library. Without it, linux64 is built with the machine's
+and arm64 from macOS 11 on, joined into one universal library. Without it, linux64 is built with the machine's
 own compiler (then it needs this machine's glibc or newer) and win64 with MinGW-w64 if
 installed; darwin64 is then missing.
 """
@@ -24,6 +24,7 @@ from pathlib import Path
 from ..compiler import native_compiler
 
 GLIBC_FLOOR = "2.17"
+MACOS_FLOOR = "11.0"  # the first macOS on arm64; zig's own default is its newest
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,8 @@ def available_platforms() -> tuple[list[Platform], dict[str, str]]:
             compiler, (), WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc"),)))
     if zig:
         platforms.append(Platform("darwin64", ".dylib", tuple(Toolchain(
-            (*zig, "-target", f"{arch}-macos"), POSIX_FLAGS, ("-Wl,-undefined,error",), f"zig cc for {arch} macOS")
+            (*zig, "-target", f"{arch}-macos.{MACOS_FLOOR}"), POSIX_FLAGS, ("-Wl,-undefined,error",),
+            f"zig cc for {arch} macOS {MACOS_FLOOR}")
             for arch in ("x86_64", "aarch64"))))
     built = {p.name for p in platforms}
     return platforms, {name: how for name, how in HOW_TO_GET.items() if name not in built}
