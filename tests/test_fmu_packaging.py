@@ -1,6 +1,7 @@
 """Each FMU is self-contained (runs without the project installed) and passes fmpy validate."""
 
 import json
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -68,3 +69,26 @@ def test_instantiating_an_fmu_leaves_sys_path_as_it_was(fmus):
     fmu.step(0.0, 1e-3)
     assert sys.path == before
     fmu.close()
+
+
+def test_without_zig_the_build_ships_linux64_and_says_what_is_missing(monkeypatch, tmp_path, capsys):
+    """A machine without zig and MinGW-w64: linux64 from gcc, and `build` names the two missing
+    platforms with what provides each."""
+    import zipfile
+
+    from phantom_cosim.app.cli import main
+    from phantom_cosim.fmu import platforms
+
+    if shutil.which("gcc") is None:
+        pytest.skip("no gcc")
+    monkeypatch.setattr(platforms, "_zig", lambda: None)
+    real_which = shutil.which
+    monkeypatch.setattr(platforms.shutil, "which",
+                        lambda name: None if name == "x86_64-w64-mingw32-gcc" else real_which(name))
+    assert main(["build", "--build-dir", str(tmp_path)]) == 0
+    stderr = capsys.readouterr().err
+    assert ("the FMUs carry no binary for win64 (pip install ziglang (or the Debian package gcc-mingw-w64-x86-64)); "
+            "darwin64 (pip install ziglang)") in stderr
+    with zipfile.ZipFile(tmp_path / "fmus" / "PhantomPlant.fmu") as archive:
+        assert sorted(name for name in archive.namelist() if name.startswith("binaries/")) == [
+            "binaries/linux64/PhantomPlant.so"]
