@@ -125,3 +125,25 @@ def test_with_no_usable_python_anywhere_the_message_lists_what_was_looked_at(hos
         assert "under /usr: no site folder of it holds numpy" in completed.stderr, completed.stderr
     else:
         assert "no other Python 3.10 to 3.13 with a shared library was found" in completed.stderr
+
+
+def test_a_python_whose_folder_name_holds_a_space_and_a_non_ascii_letter_starts(host, system, fmus, default_run,
+                                                                                tmp_path):
+    """Its home, library and site folder reached through 'Python 3 ü' (a link to this Python)."""
+    minor = f"{sys.version_info.major}.{sys.version_info.minor}"
+    base = Path(sys.base_prefix)
+    if not (base / "lib" / f"libpython{minor}.so.1.0").is_file():
+        pytest.skip("this Python has no shared libpython")
+    home = tmp_path / "Python 3 ü"
+    home.symlink_to(base, target_is_directory=True)
+    import numpy
+
+    site = Path(numpy.__file__).resolve().parent.parent
+    if site.is_relative_to(base.resolve()):
+        site = home / site.relative_to(base.resolve())
+    config = write_config(system, fmus, tmp_path, "file:///")
+    completed, rows = run_host(host, config, STEPS, env={
+        **MINIMAL_ENVIRONMENT, "PHANTOM_COSIM_LIBPYTHON": str(home / "lib" / f"libpython{minor}.so.1.0"),
+        "PHANTOM_COSIM_PYTHONHOME": str(home), "PHANTOM_COSIM_PYTHONPATH": str(site)})
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    assert np.abs(table(rows) - master_table(default_run)).max() <= TOLERANCE
