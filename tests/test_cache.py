@@ -92,3 +92,52 @@ def test_files_written_whole_get_the_mode_of_any_other_file(tmp_path):
     written = tmp_path / "metrics.json"
     write_atomically(written, "{}")
     assert written.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777 != 0o600
+
+
+def test_a_folder_that_lost_a_file_is_unpacked_again(tmp_path, cache_root):
+    archive = make_zip(tmp_path / "a.zip", "one")
+    folder = cache.unpacked(archive)
+    (folder / "folder" / "file.txt").unlink()
+    assert cache.unpacked(archive) == folder
+    assert (folder / "folder" / "file.txt").read_text() == "one"
+
+
+def test_a_zip_bomb_is_refused_before_anything_is_written(tmp_path, cache_root):
+    """200 MiB of zeros packed into a few hundred KB: more than 100 times its size past 64 MiB."""
+    bomb = tmp_path / "bomb.ssp"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive:
+        with archive.open("zeros.bin", "w", force_zip64=True) as member:
+            for _ in range(200):
+                member.write(bytes(1 << 20))
+    assert bomb.stat().st_size < 1 << 20
+    with pytest.raises(cache.ArchiveError, match=r"bomb.ssp would unpack to 200 MiB, \d+ times its packed size: "
+                                                 r"refused as a likely zip bomb"):
+        cache.unpacked(bomb)
+    assert not (cache_root / "unpacked").exists() or not any((cache_root / "unpacked").iterdir())
+
+
+def test_an_fmu_member_with_a_bad_crc_is_named_when_the_ssp_is_read(ssp, tmp_path):
+    """One byte of a stored member changed: the FMU is refused at load, not at t = 0."""
+    from fmpy import read_model_description
+
+    from helpers import edited_ssp
+    from phantom_cosim.master.ssp import SystemDescriptionError
+
+    def damaged_fmu(data: bytes) -> bytes:
+        source = tmp_path / "plant.fmu"
+        source.write_bytes(data)
+        damaged = tmp_path / "damaged.fmu"
+        with zipfile.ZipFile(source) as original, zipfile.ZipFile(damaged, "w") as copy:
+            for item in original.infolist():
+                copy.writestr(item.filename, original.read(item.filename), zipfile.ZIP_STORED)
+        raw = bytearray(damaged.read_bytes())
+        marker = raw.index(b"<!DOCTYPE html>")  # documentation/index.html, stored as it is
+        raw[marker] ^= 0x20
+        return bytes(raw)
+
+    broken = edited_ssp(ssp, tmp_path / "broken.ssp", lambda name, data:
+                        damaged_fmu(data) if name == "resources/PhantomPlant.fmu" else data)
+    assert read_model_description(str(tmp_path / "plant.fmu")).guid  # the original was fine
+    with pytest.raises(SystemDescriptionError, match=r"component plant: resources/PhantomPlant.fmu is damaged: "
+                                                     r"its member documentation/index.html fails its CRC check"):
+        load_system(broken)

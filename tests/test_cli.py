@@ -167,3 +167,17 @@ def test_a_tuning_that_could_only_fail_is_refused_before_it_searches(ssp, tmp_pa
     assert completed.returncode == 2, completed.stderr
     assert message in completed.stderr and "evaluations" not in completed.stderr.replace("--max-evaluations", "")
     assert not (tmp_path / "t").exists()
+
+
+def test_a_reused_out_folder_loses_only_the_files_of_an_earlier_run_that_this_one_did_not_write(ssp, tmp_path):
+    """An arm.gif of an earlier --animate run would pass for this run's; a file of the user's stays."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "arm.gif").write_bytes(b"GIF89a of an earlier run")
+    (out / "notes.txt").write_text("mine")
+    completed = run(["run", "--ssp", str(ssp), "--stop-time", "0.1", "--out", str(out)], cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    assert not (out / "arm.gif").exists() and (out / "notes.txt").read_text() == "mine"
+    assert f"removed from {out}/ what an earlier run wrote and this one did not: arm.gif" in completed.stdout
+    again = run(["run", "--ssp", str(ssp), "--stop-time", "0.1", "--out", str(out)], cwd=tmp_path)
+    assert "removed from" not in again.stdout  # nothing left over the second time

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import edited_ssp
 from phantom_cosim import (
     CsvRecorder,
     Execution,
@@ -218,3 +219,31 @@ def test_real_time_pacing_takes_the_simulated_time_over_the_factor(ssp, factor, 
     # Generous: set-up (unzipping, instantiation) comes on top, and this machine is shared.
     assert stop / factor <= wall < stop / factor + 1.5
     assert 0.0 <= paced["start_jitter_p50_s"] <= paced["start_jitter_p99_s"]
+
+
+def test_releasing_an_unconnected_input_gives_back_its_bound_value(ssp, tmp_path):
+    """plant.tau[3] without its connection, bound to 0.01 N.m in plant.ssv: held at 0.05, then
+    released, it is 0.01 again (not the held value)."""
+    connection = b'<ssd:Connection startElement="controller" startConnector="tau[3]" endElement="plant" ' \
+                 b'endConnector="tau[3]"/>'
+    binding = b'<ssv:Parameter name="tau[3]"><ssv:Real value="0.01" unit="N.m"/></ssv:Parameter>'
+
+    def edit(name, data):
+        if name == "SystemStructure.ssd":
+            assert connection in data
+            return data.replace(connection, b"")
+        if name == "resources/plant.ssv":
+            return data.replace(b"<ssv:Parameters>", b"<ssv:Parameters>" + binding)
+        return data
+
+    with Execution.from_ssp(edited_ssp(ssp, tmp_path / "unconnected.ssp", edit)) as execution:
+        execution.initialize()
+        execution.simulate_until(0.01)
+        assert execution.get("plant.tau[3]") == 0.01
+        execution.set("plant.tau[3]", 0.05)
+        execution.simulate_until(0.02)
+        assert execution.get("plant.tau[3]") == 0.05
+        execution.release("plant.tau[3]")
+        assert execution.get("plant.tau[3]") == 0.01
+        execution.simulate_until(0.03)
+        assert execution.get("plant.tau[3]") == 0.01

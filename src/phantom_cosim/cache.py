@@ -50,12 +50,15 @@ def file_digest(path: Path) -> str:
     return digest
 
 
-def made_once(folder: Path, fill: Callable[[Path], None]) -> Path:
+def made_once(folder: Path, fill: Callable[[Path], None], complete: Callable[[Path], bool] = Path.is_dir) -> Path:
     """``folder``, made by ``fill(work)`` in a folder beside it and renamed into place unless it
-    exists (then only marked recently used); whoever renames first wins."""
+    exists and is ``complete`` (then only marked recently used; an incomplete one, with a file
+    deleted inside it say, is made again); whoever renames first wins."""
     if folder.is_dir():
-        os.utime(folder)  # marks it recently used
-        return folder
+        if complete(folder):
+            os.utime(folder)  # marks it recently used
+            return folder
+        shutil.rmtree(folder, ignore_errors=True)
     folder.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{folder.name[:40]}-", dir=folder.parent))
     try:
@@ -71,15 +74,52 @@ def made_once(folder: Path, fill: Callable[[Path], None]) -> Path:
     return folder
 
 
+# An archive unpacked into the cache may not grow past these: a zip bomb (a few MB that unpack
+# to GB) is refused before anything is written.
+MAX_UNPACKED_BYTES = 1 << 30
+MAX_RATIO_ABOVE = (100, 64 << 20)  # unpacked / packed at most 100 once past 64 MiB
+
+
+class ArchiveError(ValueError):
+    """An archive that cannot, or may not, be unpacked into the cache."""
+
+
+def check_archive(archive: Path) -> list[zipfile.ZipInfo]:
+    """The members of zip ``archive``, refused (ArchiveError) if they would unpack too large."""
+    with zipfile.ZipFile(archive) as source:
+        members = source.infolist()
+    unpacked_size = sum(member.file_size for member in members)
+    packed_size = max(1, sum(member.compress_size for member in members))
+    ratio, above = MAX_RATIO_ABOVE
+    if unpacked_size > MAX_UNPACKED_BYTES or (unpacked_size > above and unpacked_size > ratio * packed_size):
+        raise ArchiveError(
+            f"{archive.name} would unpack to {unpacked_size / 2**20:.0f} MiB, {unpacked_size / packed_size:.0f} "
+            f"times its packed size: refused as a likely zip bomb (at most {MAX_UNPACKED_BYTES >> 20} MiB, and "
+            f"at most {ratio} times the packed size past {above >> 20} MiB)")
+    return members
+
+
 def unpacked(archive) -> Path:
-    """The folder holding the unpacked contents of zip ``archive`` (made on first use)."""
+    """The folder holding the unpacked contents of zip ``archive`` (made on first use, and again
+    when a file of it went missing)."""
     archive = Path(archive)
+    members = check_archive(archive)
 
     def extract(work: Path) -> None:
-        with zipfile.ZipFile(archive) as source:
-            source.extractall(work)
+        try:
+            with zipfile.ZipFile(archive) as source:
+                source.extractall(work)
+        except zipfile.BadZipFile as error:
+            raise ArchiveError(f"{archive.name} is damaged: {error}") from None
+        except OSError as error:
+            raise ArchiveError(f"{archive.name} cannot be unpacked into the cache {work.parent} ({error.strerror}); "
+                               "set PHANTOM_COSIM_CACHE to a folder with room") from None
 
-    return made_once(cache_root() / "unpacked" / file_digest(archive), extract)
+    def complete(folder: Path) -> bool:
+        return all((folder / member.filename).is_dir() if member.is_dir()
+                   else (folder / member.filename).is_file() for member in members)
+
+    return made_once(cache_root() / "unpacked" / file_digest(archive), extract, complete)
 
 
 def stored(data: bytes, suffix: str) -> Path:

@@ -83,7 +83,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..master.ssp import load_system
     from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
     from .metrics import MetricsObserver, summary_table
-    from .plots import write_arm_animation, write_plots
+    from .plots import RUN_FILES, write_arm_animation, write_plots
     from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
 
     out_dir = args.out
@@ -134,10 +134,17 @@ def _run(args: argparse.Namespace) -> int:
                     written += [p.name for p in write_plots(result, out_dir)]
                     if args.animate:
                         written.append(write_arm_animation(result, out_dir).name)
+                # Files an earlier run wrote and this one did not (an old arm.gif) would pass for
+                # this run's: only the project's own names go, never another file of the user's.
+                stale = [name for name in RUN_FILES if name not in written and (out_dir / name).is_file()]
+                for name in stale:
+                    (out_dir / name).unlink()
                 for message in result.log:
                     print(f"warning: {message}", file=sys.stderr)
                 print(summary_table(metrics))
                 print(f"results in {out_dir}/: {', '.join(written)}")
+                if stale:
+                    print(f"removed from {out_dir}/ what an earlier run wrote and this one did not: {', '.join(stale)}")
     if isinstance(failure, SimulationInterrupted):
         print(f"phantom-cosim: {failure}; the rows before are written", file=sys.stderr)
         return 128 + failure.signum

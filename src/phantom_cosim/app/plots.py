@@ -26,6 +26,11 @@ def _events(result) -> tuple[np.ndarray, float | None]:
     return corners, end
 
 
+# Every file a run may write into its folder, plots and animation included.
+RUN_FILES = ("results.csv", "metrics.json", "force.png", "tip_position.png", "joint_angles.png",
+             "tracking_error.png", "arm.png", "arm.gif")
+
+
 def write_plots(result, out_dir: Path) -> list[Path]:
     """Write force.png, tip_position.png, joint_angles.png, tracking_error.png and arm.png."""
     import matplotlib

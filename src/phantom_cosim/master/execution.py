@@ -294,7 +294,9 @@ class Execution:
         self.instances[component.name].set(variable, value)
 
     def release(self, name: str) -> None:
-        """End an override: the input takes its connection's value again, at once."""
+        """End an override: the input takes its connection's value again, at once; an input
+        with no connection takes the value it had before any override (its binding in the
+        .ssp's parameter sets, or its start value)."""
         self._require_running()
         component, variable = self._variable(name)
         if self._held.pop((component.name, variable.name), None) is None:
@@ -304,6 +306,9 @@ class Execution:
             write, position = held
             del write.held[position]
             write.send()  # the connection's value (transformed) at once
+        else:
+            before = self.values[component.name].get(variable.name, variable.start)
+            self.instances[component.name].set(variable, typed_value(before, variable.type, name))
 
     @property
     def overrides(self) -> dict[str, object]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import zipfile
 from pathlib import Path
 
+from ...cache import ArchiveError, check_archive
 from ..parameters import typed_value
 from ..units import fmu_units
 from .model import TYPES, Component, SystemDescriptionError, Variable
@@ -17,14 +18,18 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
     if not zipfile.is_zipfile(fmu_path):
         raise SystemDescriptionError(f"{where} is not an FMU (not a zip archive; empty or truncated?)")
     try:
+        members = {member.filename for member in check_archive(fmu_path)}
         with zipfile.ZipFile(fmu_path) as archive:
-            members = set(archive.namelist())
-            archive.testzip()
+            damaged = archive.testzip()  # every member read once: its CRC checked
+        if damaged is not None:
+            raise SystemDescriptionError(f"{where} is damaged: its member {damaged} fails its CRC check")
         if "modelDescription.xml" not in members:
             raise SystemDescriptionError(f"{where} has no modelDescription.xml")
         description = read_model_description(str(fmu_path))
     except SystemDescriptionError:
         raise
+    except ArchiveError as error:
+        raise SystemDescriptionError(f"component {name}: {error}") from None
     except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
         raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {error}") from None
     if description.coSimulation is None:

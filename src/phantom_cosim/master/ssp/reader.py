@@ -8,7 +8,7 @@ import copy
 import math
 from pathlib import Path
 
-from ...cache import file_digest, unpacked
+from ...cache import ArchiveError, file_digest, unpacked
 from ..units import parse_units
 from .archive import Element, inside, read_description, validate_description
 from .bindings import bind, bind_system_parameters, parameter_sets
@@ -83,10 +83,17 @@ def load_system(ssp_path) -> System:
         while len(_READ) > _READ_KEPT:
             del _READ[next(iter(_READ))]
     else:
-        unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost it)
+        _unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost a file)
     system = copy.deepcopy(known)
     system.ssp_path = ssp_path
     return system
+
+
+def _unpacked(ssp_path: Path) -> Path:
+    try:
+        return unpacked(ssp_path)
+    except ArchiveError as error:
+        raise SystemDescriptionError(str(error)) from None
 
 
 def _read_system(ssp_path: Path) -> System:
@@ -95,7 +102,7 @@ def _read_system(ssp_path: Path) -> System:
     _refuse_unsupported(system)
     validate_description(root, ssp_path)
     ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
-    unzip_dir = unpacked(ssp_path)
+    unzip_dir = _unpacked(ssp_path)
     components = {}
     for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
         name, source = element.get("name"), element.get("source")
