@@ -14,7 +14,7 @@ import pytest
 
 from helpers import COMMAND
 from phantom_cosim import simulate
-from phantom_cosim.outputs import FolderLock
+from phantom_cosim.outputs import LOCK_NAME, FolderLock
 
 
 def cli(args, cwd, **options):
@@ -165,6 +165,15 @@ def test_a_read_only_output_folder_is_refused_at_once(ssp, tmp_path):
     assert f"output folder {folder} is not writable" in completed.stderr
 
 
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="no /proc")
+def test_an_output_folder_on_a_kernel_file_system_is_refused_for_what_it_is(ssp, tmp_path):
+    """/proc is writable for root, and statvfs gives it no blocks: not 'no free space'."""
+    completed = cli(["run", "--ssp", str(ssp), "--out", "/proc/phantom-cosim-out", "--stop-time", "0.1"], tmp_path)
+    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    assert "output folder /proc/phantom-cosim-out is on a file system that stores no files" in completed.stderr
+    assert "free" not in completed.stderr
+
+
 def limit_file_size(limit):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
@@ -192,6 +201,31 @@ def test_a_second_run_in_the_same_folder_is_stopped_and_told_who_holds_it(ssp, t
     assert not (folder / "results.csv").exists()
     completed = cli(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.1"], tmp_path)
     assert completed.returncode == 0, completed.stderr  # free again once the holder is done
+    assert not (folder / LOCK_NAME).exists()  # no stale lock file stays behind
+
+
+def test_a_lock_file_removed_between_open_and_lock_is_not_taken(tmp_path, monkeypatch):
+    """The holder releases (and removes) the file after this process opened it and before it
+    locks it, and a newcomer makes a new one: the lock must end on the file the name leads to."""
+    import fcntl
+
+    from phantom_cosim import outputs
+
+    folder = tmp_path / "out"
+    folder.mkdir()
+    real_flock, calls = fcntl.flock, []
+
+    def racing_flock(stream, operation):
+        if not calls:
+            os.unlink(folder / LOCK_NAME)
+            (folder / LOCK_NAME).write_text("process 1 (newcomer)\n")
+        calls.append(operation)
+        return real_flock(stream, operation)
+
+    monkeypatch.setattr(outputs.fcntl, "flock", racing_flock)
+    with FolderLock(folder) as lock:
+        assert os.fstat(lock._stream.fileno()).st_ino == os.stat(folder / LOCK_NAME).st_ino
+    assert len(calls) == 2  # the removed file was let go and the new one locked
 
 
 # -- threads ----------------------------------------------------------------------------------

@@ -36,7 +36,8 @@ def existing_ancestor(folder: Path) -> Path:
 
 def check_folder(folder: Path) -> None:
     """Refuse ``folder`` when it is a file, or when it (or, if it does not exist yet, the
-    folder it would be created in) is not writable. Creates nothing."""
+    folder it would be created in) is not writable or not on a file system that stores files.
+    Creates nothing."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"output folder {folder} exists and is not a folder")
@@ -46,6 +47,9 @@ def check_folder(folder: Path) -> None:
     if not os.access(existing, os.W_OK | os.X_OK):
         raise OutputError(f"output folder {folder} is not writable" if existing == folder
                           else f"output folder {folder} cannot be created: {existing} is not writable")
+    if os.statvfs(existing).f_blocks == 0:
+        raise OutputError(f"output folder {folder} is on a file system that stores no files ({existing} is on "
+                          "one the kernel makes, as /proc and /sys are): choose a folder on a disk")
 
 
 def prepare_folder(folder: Path) -> Path:
@@ -66,20 +70,30 @@ class FolderLock:
         self._stream = None
 
     def __enter__(self) -> FolderLock:
-        try:
-            stream = open(self.path, "a+", encoding="utf-8")
-        except OSError as error:
-            raise OutputError(f"cannot create the lock file {self.path}: {error.strerror}") from None
-        try:
-            fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as error:
-            if error.errno not in (errno.EWOULDBLOCK, errno.EACCES):
-                raise
-            stream.seek(0)
-            owner = stream.read().strip() or "another process"
-            stream.close()
-            raise FolderInUse(f"output folder {self.path.parent} is in use by {owner}; wait for it to "
-                              "finish or choose another folder") from None
+        # The file is removed when the lock is released; a process that opened it just before
+        # may then hold a lock on a removed file: it checks the name still leads to its file.
+        while True:
+            try:
+                stream = open(self.path, "a+", encoding="utf-8")
+            except OSError as error:
+                raise OutputError(f"cannot create the lock file {self.path}: {error.strerror}") from None
+            try:
+                fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as error:
+                if error.errno not in (errno.EWOULDBLOCK, errno.EACCES):
+                    raise
+                stream.seek(0)
+                owner = stream.read().strip() or "another process"
+                stream.close()
+                raise FolderInUse(f"output folder {self.path.parent} is in use by {owner}; wait for it to "
+                                  "finish or choose another folder") from None
+            try:
+                current = os.stat(self.path).st_ino
+            except FileNotFoundError:
+                current = None
+            if current == os.fstat(stream.fileno()).st_ino:
+                break
+            stream.close()  # released and removed meanwhile: take the new one
         stream.seek(0)
         stream.truncate()
         stream.write(f"process {os.getpid()} ({' '.join(os.path.basename(a) for a in sys.argv[:2])})\n")
@@ -89,7 +103,8 @@ class FolderLock:
 
     def __exit__(self, *exc_info) -> None:
         if self._stream is not None:
-            self._stream.close()  # closing releases the lock; the file stays for the next run
+            self.path.unlink(missing_ok=True)  # while still held: no stale lock file stays behind
+            self._stream.close()
             self._stream = None
 
 
