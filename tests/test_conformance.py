@@ -92,3 +92,30 @@ def test_every_fmu_declares_the_default_experiment_of_the_ssp(fmus, ssp):
         experiment = description_of(path).defaultExperiment
         assert (float(experiment.startTime), float(experiment.stopTime), float(experiment.stepSize)) == expected, \
             component
+
+
+def test_regenerating_the_references_rewrites_no_file_whose_values_are_equal_to_round_off(tmp_path):
+    """The committed cross-check files, copied: regenerated, they stay byte for byte; a value
+    moved in its last bits stays too; one moved by 1e-6 is written again."""
+    import shutil
+
+    from phantom_cosim.app.crosscheck import cross_check_dir, write_reference
+    from phantom_cosim.fmu.build import BLOCKS
+
+    block = next(b for b in BLOCKS if b.component == "plant")
+    folder = tmp_path / "cross-check"
+    shutil.copytree(cross_check_dir(block), folder)
+    reference = folder / f"{block.model}_ref.csv"
+    committed = reference.read_bytes()
+    assert write_reference(block, folder) == []
+    assert reference.read_bytes() == committed
+    lines = committed.decode().splitlines()
+    fields = lines[5].split(",")
+    value = float(fields[1])
+    for moved, rewritten in ((value * (1 + 4e-16), False), (value * (1 + 1e-6), True)):
+        fields[1] = repr(moved)
+        lines[5] = ",".join(fields)
+        edited = ("\n".join(lines) + "\n").encode()
+        reference.write_bytes(edited)
+        assert (write_reference(block, folder) == [reference]) is rewritten
+        assert (reference.read_bytes() == edited) is not rewritten

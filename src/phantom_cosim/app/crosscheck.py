@@ -85,25 +85,48 @@ REFERENCES = {"PhantomPlant": _plant_reference, "CartesianPid": _controller_refe
               "LinePlanner": _planner_reference}
 
 
-def _write_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
+# Regenerated values that differ from the stored ones by no more than round-off (another numpy
+# or libm) leave the stored file as it is: a regeneration changes no committed byte then.
+ROUND_OFF = 1e-12
+
+
+def _write_csv(path: Path, columns: dict[str, np.ndarray]) -> bool:
+    """Write ``columns`` to ``path`` unless it holds the same columns to round-off; whether it wrote."""
     names = list(columns)
     rows = np.column_stack([columns[n] for n in names])
+    header = ",".join(f'"{n}"' for n in names)
+    if path.is_file():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        if lines and lines[0] == header:
+            try:
+                stored = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+            except ValueError:
+                stored = None
+            if stored is not None and stored.shape == rows.shape and np.allclose(
+                    stored, rows, rtol=ROUND_OFF, atol=ROUND_OFF * np.max(np.abs(rows), initial=0.0), equal_nan=True):
+                return False
     with open(path, "w", encoding="utf-8", newline="\n") as stream:
-        stream.write(",".join(f'"{n}"' for n in names) + "\n")
+        stream.write(header + "\n")
         np.savetxt(stream, rows, fmt="%.17g", delimiter=",")
+    return True
 
 
-def write_reference(block: Block) -> Path:
-    """Write the block's _in.csv, _ref.csv and _ref.opt; returns the folder."""
+def write_reference(block: Block, folder: Path | None = None) -> list[Path]:
+    """Write the block's _in.csv, _ref.csv and _ref.opt into ``folder`` (its cross-check folder
+    by default); returns the files written (a CSV equal to round-off is left as it is)."""
     inputs, outputs, h, stop = REFERENCES[block.model]()
-    folder = cross_check_dir(block)
+    folder = cross_check_dir(block) if folder is None else Path(folder)
     folder.mkdir(exist_ok=True)
-    if inputs is not None:
-        _write_csv(folder / f"{block.model}_in.csv", inputs)
-    _write_csv(folder / f"{block.model}_ref.csv", outputs)
-    (folder / f"{block.model}_ref.opt").write_text(
-        f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {h!r}\nRelTol, {REL_TOL[block.model]!r}\n")
-    return folder
+    written = []
+    for suffix, columns in (("_in.csv", inputs), ("_ref.csv", outputs)):
+        if columns is not None and _write_csv(folder / f"{block.model}{suffix}", columns):
+            written.append(folder / f"{block.model}{suffix}")
+    options = folder / f"{block.model}_ref.opt"
+    text = f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {h!r}\nRelTol, {REL_TOL[block.model]!r}\n"
+    if not options.is_file() or options.read_text() != text:
+        options.write_text(text)
+        written.append(options)
+    return written
 
 
 def read_options(block: Block) -> dict[str, float]:
@@ -165,7 +188,9 @@ def compare_with_reference(block: Block, fmu_path: Path) -> dict[str, float]:
 
 def main() -> None:
     for block in BLOCKS:
-        print(write_reference(block))
+        written = write_reference(block)
+        print(f"{cross_check_dir(block)}: " + (", ".join(path.name for path in written) + " written" if written
+                                                 else "unchanged (equal to round-off)"))
 
 
 if __name__ == "__main__":
