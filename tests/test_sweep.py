@@ -313,3 +313,14 @@ def test_a_second_sweep_in_the_same_folder_is_stopped(ssp, tmp_path):
                                               "--vary", "controller.Kp[3]=20,60", "--workers", "0"],
                                    cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert completed.returncode == 2 and f"in use by process {os.getpid()}" in completed.stderr
+
+
+def test_sweep_plot_names_fit_a_file_system_whatever_the_parameter_is_called():
+    """A 300-character component name once failed the plot with ENAMETOOLONG (255 bytes at most)."""
+    from phantom_cosim.app.sweep import sweep_plot_name
+
+    assert sweep_plot_name("controller.Kp[3]") == "sweep_controller.Kp_3.png"
+    assert sweep_plot_name("planner.waypoints[2,3]") == "sweep_planner.waypoints_2_3.png"
+    first, second = sweep_plot_name("p" * 300 + ".l1"), sweep_plot_name("p" * 300 + ".l2")
+    assert first != second and len(first.encode()) <= 255 and len(second.encode()) <= 255
+    assert "/" not in sweep_plot_name("a/b.c[1]") and "\n" not in sweep_plot_name("a\nb.c")

@@ -11,6 +11,7 @@ import hashlib
 import io
 import itertools
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -236,6 +237,21 @@ def parameter_units(ssp, names: list[str]) -> dict[str, str]:
         return {name: find_parameter(system, name)[1].unit or "" for name in names}
 
 
+
+# A file name is at most 255 bytes on common file systems; a parameter name may be longer (a
+# component may be named anything): past this, a digest of the full name keeps it unique.
+LONGEST_PLOT_STEM = 120
+
+
+def sweep_plot_name(parameter: str) -> str:
+    """sweep_<parameter>.png, with only letters, digits, '.', '_' and '-' (controller.Kp[1] ->
+    sweep_controller.Kp_1.png), shortened with a digest when the name is long."""
+    stem = re.sub(r"[^A-Za-z0-9._-]", "_", parameter.replace("]", "")).strip("_.")
+    if len(stem) > LONGEST_PLOT_STEM:
+        stem = f"{stem[:LONGEST_PLOT_STEM - 17]}-{hashlib.sha256(parameter.encode()).hexdigest()[:16]}"
+    return f"sweep_{stem}.png"
+
+
 def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
                       units: dict[str, str] | None = None) -> list[Path]:
     """For each swept parameter, the mean |error| per axis, completion time and peak torque."""
@@ -268,7 +284,7 @@ def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
                 ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")  # beside the points
         figure.suptitle(f"sweep over {parameter} ({len(ok)} runs ok, {len(rows) - len(ok)} failed)")
         figure.tight_layout()
-        path = out_dir / f"sweep_{parameter.replace('[', '_').replace(']', '').replace(',', '_')}.png"
+        path = out_dir / sweep_plot_name(parameter)
         save_figure(figure, path, dpi=100)
         plt.close(figure)
         written.append(path)
