@@ -247,3 +247,15 @@ def test_releasing_an_unconnected_input_gives_back_its_bound_value(ssp, tmp_path
         assert execution.get("plant.tau[3]") == 0.01
         execution.simulate_until(0.03)
         assert execution.get("plant.tau[3]") == 0.01
+
+
+def test_two_observers_writing_one_file_are_refused_before_anything_runs(ssp, tmp_path):
+    """Two CsvRecorders on one path (one named through another folder) would interleave."""
+    with Execution.from_ssp(ssp) as execution:
+        execution.add_observer(CsvRecorder(tmp_path / "a.csv"))
+        with pytest.raises(ValueError, match=r"CsvRecorder would write .*a\.csv, which CsvRecorder of this "
+                                             r"execution writes already"):
+            execution.add_observer(CsvRecorder(tmp_path / "sub" / ".." / "a.csv"))
+        execution.add_observer(CsvRecorder(tmp_path / "b.csv"))  # another file is fine
+    with pytest.raises(ValueError, match="writes already"):
+        simulate(ssp, stop_time=0.01, results_file=tmp_path / "c.csv", observers=[CsvRecorder(tmp_path / "c.csv")])

@@ -109,6 +109,13 @@ class Execution:
     def add_observer(self, observer: Observer) -> Observer:
         if self.initialized:
             raise RuntimeError("observers are added before initialize()")
+        if observer.output_path is not None:
+            target = observer.output_path.resolve()
+            other = next((o for o in self.observers if o.output_path is not None and o.output_path.resolve() == target),
+                         None)
+            if other is not None:
+                raise ValueError(f"{type(observer).__name__} would write {observer.output_path}, which "
+                                 f"{type(other).__name__} of this execution writes already")
         self.observers.append(observer)
         return observer
 

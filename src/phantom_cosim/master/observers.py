@@ -19,6 +19,9 @@ from .results import SimulationResult, csv_header
 class Observer:
     """Sees every communication point of an execution, after its exchange."""
 
+    # The file it writes, if any: two observers of one execution may not write the same one.
+    output_path: Path | None = None
+
     def start(self, execution) -> None:
         """Called once by the Execution ``execution``, before the first point (the layout of
         ``execution.names`` is fixed)."""
@@ -71,7 +74,7 @@ class CsvRecorder(Observer):
     """
 
     def __init__(self, path, every: int = 1, flush_every: int = 1000):
-        self.path = Path(path)
+        self.path = self.output_path = Path(path)
         self.partial = self.path.with_name(self.path.name + ".partial")
         self.every = every
         self.flush_every = flush_every
