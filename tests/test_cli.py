@@ -181,3 +181,20 @@ def test_a_reused_out_folder_loses_only_the_files_of_an_earlier_run_that_this_on
     assert f"removed from {out}/ what an earlier run wrote and this one did not: arm.gif" in completed.stdout
     again = run(["run", "--ssp", str(ssp), "--stop-time", "0.1", "--out", str(out)], cwd=tmp_path)
     assert "removed from" not in again.stdout  # nothing left over the second time
+
+
+@pytest.mark.parametrize("options, warnings", [
+    (["--speed", "100"], ["planner.speed = 100 m/s is far above what the arm moves at",
+                          "at its start the task asks joint 1 for 175 N.m, above its limit 0.38 N.m"]),
+    (["--param", "plant.l1=21.5"], ["plant.l1 = 21.5 m is far from the PHANToM's 0.215 m"]),
+    ([], []),
+])
+def test_values_almost_surely_in_another_unit_are_warned_of_before_the_run(ssp, tmp_path, options, warnings):
+    """A warning, not a refusal: the run goes on (exit 0). 175 N.m: J^T (Kd v_ref) at the start."""
+    completed = run(["run", "--ssp", str(ssp), "--stop-time", "0.01", "--out", str(tmp_path / "out"), *options],
+                    cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    for warning in warnings:
+        assert f"phantom-cosim: warning: {warning}" in completed.stderr
+    if not warnings:
+        assert "phantom-cosim: warning" not in completed.stderr

@@ -84,7 +84,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
     from .metrics import MetricsObserver, summary_table
     from .plots import RUN_FILES, write_arm_animation, write_plots
-    from .scenario import ScenarioError, parse_waypoints, stop_time_for, task_values
+    from .scenario import ScenarioError, implausible_task, parse_waypoints, stop_time_for, task_values
 
     out_dir = args.out
     _check_out(args)
@@ -99,6 +99,8 @@ def _run(args: argparse.Namespace) -> int:
             stride = output_stride(args.output_interval, step)
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
+        for warning in implausible_task(system, values):
+            _to_stderr(f"warning: {warning}")
         # Every k-th point is kept in memory for the plots, whatever the run's length.
         rows = grid_index(system.start_time, stop, step) + 1
         needed = rows / stride * CSV_BYTES_PER_ROW

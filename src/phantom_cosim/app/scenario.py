@@ -6,6 +6,7 @@ import numpy as np
 
 from ..master.parameters import ParameterValueError, parameter_values, resolve_parameters
 from ..model import (
+    ROBOT_PARAMETERS,
     WAYPOINT_CAPACITY,
     JointLimits,
     LinePath,
@@ -148,3 +149,47 @@ def task_values(system, overrides: dict, waypoints=None, speed: float | None = N
         values = resolve_parameters(system, implied | dict(overrides))
     check_task(system, values)
     return values
+
+
+# Beyond these a value is almost surely in another unit (mm/s, cm): warned of, not refused. A
+# PHANToM Premium 1.5's tip moves at most about 1 m/s by hand; its links are 0.215 m.
+PLAUSIBLE_SPEED = 1.0  # m/s
+PLAUSIBLE_LENGTH_FACTOR = 5.0  # times the published link length, either way
+
+
+def implausible_task(system, values) -> list[str]:
+    """Warnings for a task that will run but is almost surely mistyped: a planner speed or a link
+    length far outside the device's range, or a start that asks the actuators for more than their
+    limits (the controller's damping against the first segment's speed, with the arm at rest)."""
+    task = task_of(system, values)
+    if task is None:
+        return []
+    waypoints, speed, robot, _ = task
+    roles = roles_of(system)
+    warnings = []
+    if speed > PLAUSIBLE_SPEED:
+        warnings.append(f"{roles['planner']}.speed = {speed:g} m/s is far above what the arm moves at "
+                        f"(at most about {PLAUSIBLE_SPEED:g} m/s): is it in another unit?")
+    for name in ("l1", "l2"):
+        length, published = getattr(robot.params, name), ROBOT_PARAMETERS[name][0]
+        if not published / PLAUSIBLE_LENGTH_FACTOR <= length <= published * PLAUSIBLE_LENGTH_FACTOR:
+            warnings.append(f"{roles['plant']}.{name} = {length:g} m is far from the PHANToM's {published:g} m: "
+                            "is it in another unit?")
+    everything = parameter_values(system, values)
+    controller, plant = everything.get(roles.get("controller")), everything[roles["plant"]]
+    if controller is None or "Kd[1]" not in controller or len(waypoints) < 2:
+        return warnings
+    start = np.array(waypoints[0], dtype=float)
+    direction = np.array(waypoints[1], dtype=float) - start
+    length = float(np.linalg.norm(direction))
+    if length == 0.0:
+        return warnings
+    force = np.array([controller[element_name("Kd", i)] for i in (1, 2, 3)]) * speed * direction / length
+    q_start = np.array([plant[element_name("q_start", i)] for i in (1, 2, 3)])
+    torque = robot.jacob0(q_start).T @ force
+    limits = np.array([plant[element_name("tau_max", i)] for i in (1, 2, 3)])
+    for joint in np.flatnonzero(np.abs(torque) > limits):
+        warnings.append(f"at its start the task asks joint {joint + 1} for {abs(torque[joint]):.3g} N.m, above its "
+                        f"limit {limits[joint]:.3g} N.m (the controller's damping against {speed:g} m/s along the "
+                        "first segment): is a value in another unit?")
+    return warnings
