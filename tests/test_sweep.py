@@ -324,3 +324,25 @@ def test_sweep_plot_names_fit_a_file_system_whatever_the_parameter_is_called():
     first, second = sweep_plot_name("p" * 300 + ".l1"), sweep_plot_name("p" * 300 + ".l2")
     assert first != second and len(first.encode()) <= 255 and len(second.encode()) <= 255
     assert "/" not in sweep_plot_name("a/b.c[1]") and "\n" not in sweep_plot_name("a\nb.c")
+
+
+def test_a_scheduler_address_dask_cannot_read_is_refused_as_an_argument(ssp, tmp_path, capsys):
+    from phantom_cosim.app.cli import main
+
+    with pytest.raises(SystemExit) as exit_status:
+        main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20:2", "--out", str(tmp_path / "s"),
+              "--scheduler", "not an address"])
+    assert exit_status.value.code == 2
+    assert "'not an address' is not a Dask scheduler address (expected tcp://HOST:PORT)" in capsys.readouterr().err
+
+
+def test_a_scheduler_that_does_not_answer_is_named_with_the_time_waited(ssp, tmp_path, capsys, monkeypatch):
+    from phantom_cosim.app import runs
+    from phantom_cosim.app.cli import main
+
+    monkeypatch.setattr(runs, "SCHEDULER_TIMEOUT", 1.0)
+    status = main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20:2", "--out", str(tmp_path / "s"),
+                   "--scheduler", "tcp://127.0.0.1:1"])
+    assert status == 1
+    err = capsys.readouterr().err
+    assert "no Dask scheduler answered at tcp://127.0.0.1:1 within 1 s" in err and "Traceback" not in err

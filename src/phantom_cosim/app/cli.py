@@ -156,6 +156,20 @@ def _run(args: argparse.Namespace) -> int:
     return 128 + SIGNALS.signum if SIGNALS.signum else 0
 
 
+def _scheduler_address(text: str) -> str:
+    """A Dask scheduler address, checked as Dask reads it (scheme://host:port)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(text)
+        if scheme in ("tcp", "tls", "ws", "wss", "ucx"):
+            parse_host_port(location)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a Dask scheduler address (expected tcp://HOST:PORT): "
+                                         f"{error}") from None
+    return text
+
+
 def _executor(args):
     from .runs import Executor
 
@@ -351,13 +365,15 @@ def _add_common(parser, stop_time: bool = True) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                         help="Dask worker processes on this machine (default: one per core; 0 runs "
                              "serially in this process)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="send the runs to this Dask scheduler instead")
+    parser.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
+                        help="send the runs to this Dask scheduler instead (tcp://HOST:PORT)")
     parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
 
 
 def main(argv: list[str] | None = None) -> int:
     from ..master.ssp import SystemDescriptionError
     from ..outputs import FolderInUse, OutputError
+    from .runs import SchedulerUnreachable
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
@@ -380,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
     except FolderInUse as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 2
-    except (BuildError, SystemDescriptionError, OutputError) as error:
+    except (BuildError, SystemDescriptionError, OutputError, SchedulerUnreachable) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # a second signal while the first was being handled

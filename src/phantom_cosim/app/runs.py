@@ -31,6 +31,13 @@ class WorkersLost(RuntimeError):
     """The Dask cluster lost every worker (or its scheduler) before all runs finished."""
 
 
+class SchedulerUnreachable(RuntimeError):
+    """No Dask scheduler answered at the address given."""
+
+
+SCHEDULER_TIMEOUT = 10.0  # s to reach a --scheduler (Dask's own default is 30 s)
+
+
 # -- one run ------------------------------------------------------------------------------
 
 def case_values(system, case: dict) -> dict[str, dict[str, object]]:
@@ -111,7 +118,12 @@ class Executor:
             from dask.distributed import Client, LocalCluster
 
             if scheduler is not None:
-                self.client = Client(scheduler)
+                try:
+                    self.client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+                except OSError as error:
+                    raise SchedulerUnreachable(f"no Dask scheduler answered at {scheduler} within "
+                                               f"{SCHEDULER_TIMEOUT:g} s ({error}); is it running, and is the "
+                                               "address right?") from None
             else:
                 import dask
 
