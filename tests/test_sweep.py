@@ -1,6 +1,7 @@
 """Sweeps and tuning: specifications, identical rows on any executor, failures, resume, tuning."""
 
 import csv
+import io
 import json
 import subprocess
 
@@ -346,3 +347,22 @@ def test_a_scheduler_that_does_not_answer_is_named_with_the_time_waited(ssp, tmp
     assert status == 1
     err = capsys.readouterr().err
     assert "no Dask scheduler answered at tcp://127.0.0.1:1 within 1 s" in err and "Traceback" not in err
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_is_a_bar_on_a_terminal_and_a_few_plain_lines_in_a_log():
+    from phantom_cosim.app.runs import Progress
+
+    log, terminal = io.StringIO(), _Terminal()
+    for stream in (log, terminal):
+        progress = Progress(100, stream=stream)
+        for _ in range(100):
+            progress.update()
+    lines = log.getvalue().splitlines()
+    assert "\r" not in log.getvalue() and "#" not in log.getvalue()
+    assert 10 <= len(lines) <= 11 and lines[-1].startswith("100/100 runs, 0 failed")
+    assert terminal.getvalue().count("\r") == 100 and "[" + "#" * 30 + "] 100/100 runs" in terminal.getvalue()

@@ -189,25 +189,37 @@ class Executor:
 
 class Progress:
     """One status line on stderr: items done of the total, failed, elapsed and estimated time
-    left, and an optional detail (sweeps count runs, tuning evaluations)."""
+    left, and an optional detail (sweeps count runs, tuning evaluations). On a terminal the line
+    is redrawn in place; into a file or a pipe (a log) a plain line goes out at each tenth of the
+    work, at least every LOG_EVERY seconds, and at the end."""
+
+    LOG_EVERY = 30.0  # s
 
     def __init__(self, total: int, already_done: int = 0, stream=sys.stderr, unit: str = "runs"):
         self.total, self.done, self.failed = total, already_done, 0
         self.start, self.started_with = time.monotonic(), already_done
         self.stream, self.unit = stream, unit
+        self.terminal = getattr(stream, "isatty", lambda: False)()
+        self._logged_at, self._logged_tenth = self.start, 10 * already_done // total if total else 0
 
     def update(self, failed: bool = False, detail: str = "") -> None:
         self.done += 1
         self.failed += bool(failed)
-        elapsed = time.monotonic() - self.start
+        now = time.monotonic()
+        elapsed = now - self.start
         rate = (self.done - self.started_with) / elapsed if elapsed > 0 else 0.0
         left = (self.total - self.done) / rate if rate > 0 else math.inf
-        width = 30
-        filled = int(width * self.done / self.total) if self.total else width
-        bar = "#" * filled + "-" * (width - filled)
-        self.stream.write(f"\r[{bar}] {self.done}/{self.total} {self.unit}, {self.failed} failed, "
-                          f"{elapsed:.0f} s elapsed, {'?' if math.isinf(left) else f'{left:.0f}'} s left"
-                          f"{'; ' + detail if detail else ''} ")
-        if self.done == self.total:
-            self.stream.write("\n")
+        status = (f"{self.done}/{self.total} {self.unit}, {self.failed} failed, {elapsed:.0f} s elapsed, "
+                  f"{'?' if math.isinf(left) else f'{left:.0f}'} s left{'; ' + detail if detail else ''}")
+        if self.terminal:
+            width = 30
+            filled = int(width * self.done / self.total) if self.total else width
+            self.stream.write(f"\r[{'#' * filled + '-' * (width - filled)}] {status} ")
+            if self.done == self.total:
+                self.stream.write("\n")
+        else:
+            tenth = 10 * self.done // self.total if self.total else 10
+            if self.done == self.total or tenth > self._logged_tenth or now - self._logged_at >= self.LOG_EVERY:
+                self.stream.write(status + "\n")
+                self._logged_at, self._logged_tenth = now, tenth
         self.stream.flush()
