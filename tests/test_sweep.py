@@ -147,6 +147,28 @@ def test_a_serial_sweep_stopped_by_sigterm_keeps_its_rows_exits_143_and_says_how
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("signum", [2, 15, 1])  # SIGINT, SIGTERM, SIGHUP
+def test_a_dask_sweep_stopped_by_a_signal_stops_as_a_serial_one_without_dask_noise(ssp, tmp_path, signum):
+    """Rows kept, exit 128 + n, the resume command printed, no traceback and nothing of Dask's
+    own logging on stderr (its workers warn of the tasks the stop cancels)."""
+    import time
+
+    process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "2",
+                                          "--vary", "controller.Kp[3]=20:60:200", "--workers", "2"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    table = tmp_path / "s" / "sweep.csv"
+    deadline = time.monotonic() + 120
+    while not (table.exists() and len(table.read_text().splitlines()) >= 3) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 128 + signum, stderr
+    assert "continue with: phantom-cosim sweep" in stderr and "--resume" in stderr
+    assert "Traceback" not in stderr and "distributed" not in stderr and "WARNING" not in stderr, stderr
+    assert 2 <= len(read_table(table)) < 200
+
+
+@pytest.mark.slow
 def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     with Executor(2) as cluster:
         tuner = Tuner(ssp, cluster)

@@ -8,6 +8,7 @@ where or in which order the cases ran. Sweeps and tuning are built on this.
 
 from __future__ import annotations
 
+import logging
 import math
 import sys
 import time
@@ -129,9 +130,11 @@ class Executor:
 
                 # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
                 # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
+                # Workers' warnings (tasks cancelled by a stop, say) would bury the project's own
+                # messages: only their errors are shown.
                 with dask.config.set({"distributed.worker.profile.enabled": False}):
                     self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                dashboard_address=None)
+                                                dashboard_address=None, silence_logs=logging.ERROR)
                 self.client = Client(self.cluster)
 
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
