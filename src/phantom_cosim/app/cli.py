@@ -14,6 +14,8 @@ from pathlib import Path
 from ..fmu.build import DEFAULT_BUILD_DIR, BuildError, build_all
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
+from .cli_common import check_out, ssp_of, to_stderr
+from .cli_sweeps import sweep_command, tune_command
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -37,12 +39,8 @@ def _positive(unit: str):
     return convert
 
 
-def _to_stderr(text: str) -> None:
-    print(f"phantom-cosim: {text}", file=sys.stderr)
-
-
 def _build(args: argparse.Namespace) -> int:
-    print(build_all(args.build_dir, notify=_to_stderr))
+    print(build_all(args.build_dir, notify=to_stderr))
     return 0
 
 
@@ -50,28 +48,6 @@ def _build(args: argparse.Namespace) -> int:
 PLOT_POINTS = 20_000
 # Size of one results.csv row of the default loop (40 columns at 17 digits), measured: 415 B.
 CSV_BYTES_PER_ROW = 420
-
-
-def _check_out(args) -> None:
-    """Refuse an unusable --out before anything runs (exit 2); creates nothing."""
-    from ..outputs import OutputError, check_folder
-
-    try:
-        check_folder(args.out)
-    except OutputError as error:
-        args.parser.error(str(error))
-
-
-def _ssp(args) -> Path:
-    """The --ssp given (refused with exit 2 when it names no file), else the one built from
-    this project's sources when missing or older than them."""
-    if args.ssp is None:
-        return build_all(args.build_dir, force=False, notify=_to_stderr)
-    if args.ssp.is_dir():
-        args.parser.error(f"--ssp {args.ssp} is a folder, not an .ssp file")
-    if not args.ssp.is_file():
-        args.parser.error(f"--ssp {args.ssp}: no such .ssp file")
-    return args.ssp
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -87,8 +63,8 @@ def _run(args: argparse.Namespace) -> int:
     from .scenario import ScenarioError, implausible_task, parse_waypoints, stop_time_for, task_values
 
     out_dir = args.out
-    _check_out(args)
-    ssp = _ssp(args)
+    check_out(args)
+    ssp = ssp_of(args)
     with load_system(ssp) as system:
         step = args.step or system.step
         try:
@@ -100,7 +76,7 @@ def _run(args: argparse.Namespace) -> int:
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
         for warning in implausible_task(system, values):
-            _to_stderr(f"warning: {warning}")
+            to_stderr(f"warning: {warning}")
         # Every k-th point is kept in memory for the plots, whatever the run's length.
         rows = grid_index(system.start_time, stop, step) + 1
         needed = rows / stride * CSV_BYTES_PER_ROW
@@ -168,96 +144,6 @@ def _scheduler_address(text: str) -> str:
         raise argparse.ArgumentTypeError(f"{text!r} is not a Dask scheduler address (expected tcp://HOST:PORT): "
                                          f"{error}") from None
     return text
-
-
-def _executor(args):
-    from .runs import Executor
-
-    return Executor(workers=args.workers, scheduler=args.scheduler)
-
-
-def _sweep(args: argparse.Namespace) -> int:
-    from ..master.parameters import ParameterValueError
-    from ..outputs import FolderLock, prepare_folder
-    from .runs import Progress, WorkersLost
-    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
-
-    _check_out(args)
-    ssp = _ssp(args)
-    try:
-        variations = [parse_variation(text) for text in args.vary]
-        cases = make_cases(ssp, variations, args.random, args.seed)
-    except (SweepSpecError, ParameterValueError) as error:
-        args.parser.error(str(error))
-    done_before = 0
-    table = args.out / "sweep.csv"
-    if args.resume and table.exists():
-        done_before = max(0, sum(1 for _ in open(table)) - 1)
-    progress = Progress(len(cases), min(done_before, len(cases)))
-    resume_command = " ".join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
-    with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
-        try:
-            rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
-                             resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
-        except SweepSpecError as error:
-            args.parser.error(str(error))
-        except WorkersLost as error:
-            print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
-                  f"{resume_command}", file=sys.stderr)
-            return 1
-        except (KeyboardInterrupt, SimulationInterrupted):
-            print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
-                  file=sys.stderr)
-            return 128 + (SIGNALS.signum or signal.SIGINT)
-    names = [v.name for v in variations]
-    plots = write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
-    failed = [r for r in rows if r["status"] != "ok"]
-    print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
-          f"{', '.join(p.name for p in plots) or 'none'}")
-    for row in failed[:5]:
-        print(f"  run {row['run']}: {row['status']}: {row['error']}")
-    return 0
-
-
-def _tune(args: argparse.Namespace) -> int:
-    from ..master.results import SimulationError
-    from ..outputs import FolderLock, prepare_folder
-    from .runs import Progress
-    from .scenario import ScenarioError, parse_waypoints
-    from .tune import (
-        DEFAULT_TUNING,
-        DEFAULT_VALIDATION,
-        GAIN_NAMES,
-        REPORT_GAINS,
-        Tuner,
-        check_tuning,
-        write_tuning_report,
-    )
-
-    ssp = _ssp(args)
-    if args.max_evaluations < 1:
-        args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
-    try:
-        tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
-        validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
-        check_tuning(ssp, tuning, validation, args.speed)
-    except ScenarioError as error:
-        args.parser.error(str(error))
-    _check_out(args)
-    with FolderLock(prepare_folder(args.out)), _executor(args) as executor:
-        progress = Progress(args.max_evaluations, unit="evaluations")
-        tuner = Tuner(ssp, executor, tuning, args.speed, args.step,
-                      on_evaluation=lambda cost, best: progress.update(detail=f"best cost {best:.4f}"))
-        before = tuner.evaluate(REPORT_GAINS)
-        best = tuner.run(args.max_evaluations)
-        try:
-            print(write_tuning_report(tuner, before, best, validation, args.out))
-        except SimulationError as error:
-            gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
-            print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",
-                  file=sys.stderr)
-            return 1
-    return 0
 
 
 def _progress_printer(stop_time: float):
@@ -340,11 +226,13 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: %(default)s)")
     sweep.add_argument("--resume", action="store_true", help="skip the runs already in --out/sweep.csv")
     _add_common(sweep)
-    sweep.set_defaults(handler=_sweep, parser=sweep)
+    sweep.set_defaults(handler=sweep_command, parser=sweep)
 
     tune = _command(
         commands, "tune", "search the PID gains (scipy.optimize) on trajectories",
-        "Nelder-Mead on the logarithm of the nine gains; writes tune.json and two plots to --out.",
+        "Nelder-Mead on the logarithm of the nine gains; writes tune.json and two plots to --out.\n"
+        "Each evaluation goes to --out/tune_evaluations.jsonl as it finishes: a stopped search\n"
+        "continues with --resume, to the result an uninterrupted one gives.",
         "  phantom-cosim tune\n  phantom-cosim tune --max-evaluations 50 --workers 0")
     tune.add_argument("--trajectory", action="append", default=[], metavar='"x,y,z; ..."',
                       help="a tuning trajectory (repeatable; default: three built-in ones)")
@@ -352,8 +240,10 @@ def make_parser() -> argparse.ArgumentParser:
     tune.add_argument("--speed", type=_positive("m/s"), default=0.1, help="tip speed (default %(default)s m/s)")
     tune.add_argument("--max-evaluations", type=int, default=150, help="cost evaluations (default %(default)s)")
     tune.add_argument("--out", type=Path, default=Path("tune"), help="output folder (default: %(default)s)")
+    tune.add_argument("--resume", action="store_true",
+                      help="continue the search whose evaluations are in --out/tune_evaluations.jsonl")
     _add_common(tune, stop_time=False)
-    tune.set_defaults(handler=_tune, parser=tune)
+    tune.set_defaults(handler=tune_command, parser=tune)
     return parser
 
 

@@ -130,11 +130,15 @@ class Executor:
 
                 # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
                 # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
-                # Workers' warnings (tasks cancelled by a stop, say) would bury the project's own
-                # messages: only their errors are shown.
+                # Dask's own logging (tasks cancelled by a stop, a heartbeat that finds the scheduler
+                # gone while the cluster shuts down) would bury the project's messages; what matters
+                # reaches the user anyway: a run's failure in its row, a lost worker as WorkersLost.
                 with dask.config.set({"distributed.worker.profile.enabled": False}):
+                    # The scheduler's HTTP server (its health routes) on a free port: on its default
+                    # one, a second cluster on the machine warns that the port is taken.
                     self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                dashboard_address=None, silence_logs=logging.ERROR)
+                                                dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": False},
+                                                silence_logs=logging.CRITICAL)
                 self.client = Client(self.cluster)
 
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:

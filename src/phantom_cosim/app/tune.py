@@ -18,6 +18,7 @@ search lowered it to cut the torque spikes at the corners and left the loop ring
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -117,13 +118,79 @@ def stop_time_of(trajectories, speed: float) -> float:
     return max(LinePath(w, speed).end_time for w in trajectories) + TUNING_SETTLE_TIME
 
 
+CHECKPOINT_NAME = "tune_evaluations.jsonl"
+
+
+class CheckpointError(ValueError):
+    """A tuning checkpoint that cannot be continued (another tuning's, or one already there)."""
+
+
+class TuningCheckpoint:
+    """Every evaluation of a search, one JSON line each as it finishes, after a first line with
+    the tuning's settings. Nelder-Mead is deterministic given its evaluations, so a search run
+    again over the stored ones (replayed, in order) goes on exactly where it stopped."""
+
+    def __init__(self, path: Path, settings: dict, resume: bool):
+        self.path, self.replay = Path(path), []
+        lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True) if self.path.is_file() else []
+        if lines and not resume:
+            raise CheckpointError(f"{self.path} holds the evaluations of an earlier tuning: continue it with "
+                                  "--resume, or choose another --out")
+        whole = [line for line in lines if line.endswith("\n")]  # a line cut by a stop is left out
+        try:
+            records = [json.loads(line) for line in whole]
+        except json.JSONDecodeError as error:
+            raise CheckpointError(f"{self.path} is not a tuning checkpoint: {error}") from None
+        if records and records[0] != {"settings": settings}:
+            stored = records[0].get("settings", {}) if isinstance(records[0], dict) else {}
+            stored = stored if isinstance(stored, dict) else {}
+            differing = sorted(key for key in settings.keys() | stored.keys() if settings.get(key) != stored.get(key))
+            raise CheckpointError(f"{self.path} is of a tuning with other settings "
+                                  f"({', '.join(differing) or 'its form'}): resume with the same options, or "
+                                  "choose another --out")
+        try:
+            self.replay = [Evaluation(np.array(r["gains"], dtype=float), float(r["cost"]), list(r["rows"]))
+                           for r in records[1:]]
+        except (KeyError, TypeError, ValueError) as error:
+            raise CheckpointError(f"{self.path} is not a tuning checkpoint: an evaluation lacks {error}") from None
+        with open(self.path, "w", encoding="utf-8") as stream:  # whole lines only from here on
+            stream.writelines(whole or [json.dumps({"settings": settings}) + "\n"])
+        self._stream = open(self.path, "a", encoding="utf-8")
+
+    def record(self, evaluation: Evaluation) -> None:
+        self._stream.write(json.dumps({"gains": evaluation.gains.tolist(), "cost": evaluation.cost,
+                                       "rows": evaluation.rows}) + "\n")
+        self._stream.flush()
+
+    def close(self) -> None:
+        self._stream.close()
+
+
 class Tuner:
     def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=TUNING_SPEED,
-                 step: float | None = None, on_evaluation: Callable[[float, float], None] | None = None):
+                 step: float | None = None, on_evaluation: Callable[[float, float], None] | None = None,
+                 checkpoint: TuningCheckpoint | None = None):
         self.ssp, self.executor = Path(ssp), executor
         self.trajectories, self.speed, self.step = trajectories, speed, step
         self.evaluations: list[Evaluation] = []
         self.on_evaluation = on_evaluation  # called with (cost, best cost so far)
+        self.checkpoint = checkpoint
+        self.replayed = 0  # evaluations taken from the checkpoint instead of run
+
+    def search_evaluation(self, gains: np.ndarray) -> Evaluation:
+        """The tuning trajectories' evaluation of ``gains``: the checkpoint's next one if it has
+        one (it must be of the same gains), else run and checkpointed."""
+        if self.checkpoint is not None and self.replayed < len(self.checkpoint.replay):
+            stored = self.checkpoint.replay[self.replayed]
+            if not np.array_equal(stored.gains, gains):
+                raise CheckpointError(f"{self.checkpoint.path}: evaluation {self.replayed + 1} is of other gains "
+                                      "than this search asks for: it is not this tuning's checkpoint")
+            self.replayed += 1
+            return stored
+        evaluation = self.evaluate(gains)
+        if self.checkpoint is not None:
+            self.checkpoint.record(evaluation)
+        return evaluation
 
     def evaluate(self, gains: np.ndarray, trajectories=None) -> Evaluation:
         trajectories = self.trajectories if trajectories is None else trajectories
@@ -135,10 +202,11 @@ class Tuner:
 
     def _objective(self, log_ratio: np.ndarray) -> float:
         gains = REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
-        evaluation = self.evaluate(gains)
+        replaying = self.checkpoint is not None and self.replayed < len(self.checkpoint.replay)
+        evaluation = self.search_evaluation(gains)
         self.evaluations.append(evaluation)
         best = min(e.cost for e in self.evaluations)
-        if self.on_evaluation is not None:
+        if self.on_evaluation is not None and not replaying:
             self.on_evaluation(evaluation.cost, best)
         return evaluation.cost
 
@@ -170,8 +238,6 @@ def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, st
 
 def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path) -> str:
     """tune.json, tune_progress.png and tune_validation.png in out_dir; returns a summary."""
-    import json
-
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

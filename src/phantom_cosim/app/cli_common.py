@@ -1,0 +1,35 @@
+"""What the commands of the command line share: messages, the output folder's check, the .ssp."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..fmu.build import build_all
+
+
+def to_stderr(text: str) -> None:
+    print(f"phantom-cosim: {text}", file=sys.stderr)
+
+
+def check_out(args) -> None:
+    """Refuse an unusable --out before anything runs (exit 2); creates nothing."""
+    from ..outputs import OutputError, check_folder
+
+    try:
+        check_folder(args.out)
+    except OutputError as error:
+        args.parser.error(str(error))
+
+
+def ssp_of(args) -> Path:
+    """The --ssp given (refused with exit 2 when it names no file), else the one built from
+    this project's sources when missing or older than them."""
+    if args.ssp is None:
+        return build_all(args.build_dir, force=False, notify=to_stderr)
+    if args.ssp.is_dir():
+        args.parser.error(f"--ssp {args.ssp} is a folder, not an .ssp file")
+    if not args.ssp.is_file():
+        args.parser.error(f"--ssp {args.ssp}: no such .ssp file")
+    return args.ssp
+

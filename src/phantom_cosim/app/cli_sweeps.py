@@ -1,0 +1,131 @@
+"""The sweep and tune commands of the command line: many runs, serially or on Dask."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import signal
+import sys
+
+from ..master.results import SimulationInterrupted
+from ..master.stopping import SIGNALS
+from .cli_common import check_out, ssp_of
+
+
+def executor_of(args):
+    from .runs import Executor
+
+    return Executor(workers=args.workers, scheduler=args.scheduler)
+
+
+def sweep_command(args: argparse.Namespace) -> int:
+    from ..master.parameters import ParameterValueError
+    from ..outputs import FolderLock, prepare_folder
+    from .runs import Progress, WorkersLost
+    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
+
+    check_out(args)
+    ssp = ssp_of(args)
+    try:
+        variations = [parse_variation(text) for text in args.vary]
+        cases = make_cases(ssp, variations, args.random, args.seed)
+    except (SweepSpecError, ParameterValueError) as error:
+        args.parser.error(str(error))
+    done_before = 0
+    table = args.out / "sweep.csv"
+    if args.resume and table.exists():
+        done_before = max(0, sum(1 for _ in open(table)) - 1)
+    progress = Progress(len(cases), min(done_before, len(cases)))
+    resume_command = shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
+    with FolderLock(prepare_folder(args.out)), executor_of(args) as executor:
+        try:
+            rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
+                             resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
+        except SweepSpecError as error:
+            args.parser.error(str(error))
+        except WorkersLost as error:
+            print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
+                  f"{resume_command}", file=sys.stderr)
+            return 1
+        except (KeyboardInterrupt, SimulationInterrupted):
+            print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
+                  file=sys.stderr)
+            return 128 + (SIGNALS.signum or signal.SIGINT)
+    names = [v.name for v in variations]
+    plots = write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
+          f"{', '.join(p.name for p in plots) or 'none'}")
+    for row in failed[:5]:
+        print(f"  run {row['run']}: {row['status']}: {row['error']}")
+    return 0
+
+
+def tune_command(args: argparse.Namespace) -> int:
+    from ..cache import file_digest
+    from ..master.results import SimulationError
+    from ..outputs import FolderLock, prepare_folder
+    from .runs import Progress
+    from .scenario import ScenarioError, parse_waypoints
+    from .tune import (
+        CHECKPOINT_NAME,
+        DEFAULT_TUNING,
+        DEFAULT_VALIDATION,
+        GAIN_NAMES,
+        REPORT_GAINS,
+        CheckpointError,
+        Tuner,
+        TuningCheckpoint,
+        check_tuning,
+        write_tuning_report,
+    )
+
+    ssp = ssp_of(args)
+    if args.max_evaluations < 1:
+        args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
+    try:
+        tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
+        validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
+        check_tuning(ssp, tuning, validation, args.speed)
+    except ScenarioError as error:
+        args.parser.error(str(error))
+    check_out(args)
+    settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
+                "speed": args.speed, "step": args.step}
+    resume_command = shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
+    with FolderLock(prepare_folder(args.out)):
+        try:
+            checkpoint = TuningCheckpoint(args.out / CHECKPOINT_NAME, settings, args.resume)
+        except CheckpointError as error:
+            args.parser.error(str(error))
+        with executor_of(args) as executor:
+            replayed = max(0, len(checkpoint.replay) - 1)  # the first is the report's gains, not a search step
+            progress = Progress(args.max_evaluations, already_done=min(replayed, args.max_evaluations),
+                                unit="evaluations")
+            tuner = Tuner(ssp, executor, tuning, args.speed, args.step, checkpoint=checkpoint,
+                          on_evaluation=lambda cost, best: progress.update(detail=f"best cost {best:.4f}"))
+            try:
+                before = tuner.search_evaluation(REPORT_GAINS)
+                best = tuner.run(args.max_evaluations)
+            except (KeyboardInterrupt, SimulationInterrupted):
+                print(f"\ninterrupted: the evaluations so far are in {checkpoint.path}; continue with: "
+                      f"{resume_command}", file=sys.stderr)
+                return 128 + (SIGNALS.signum or signal.SIGINT)
+            except CheckpointError as error:
+                print(f"phantom-cosim: error: {error}", file=sys.stderr)
+                return 1
+            finally:
+                checkpoint.close()
+            gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
+            try:
+                print(write_tuning_report(tuner, before, best, validation, args.out))
+            except SimulationError as error:
+                print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",
+                      file=sys.stderr)
+                return 1
+            except OSError as error:
+                print(f"phantom-cosim: error: the report cannot be written ({error.strerror}); the tuned gains: "
+                      f"{gains}; every evaluation is kept in {checkpoint.path}", file=sys.stderr)
+                return 1
+    return 0
+

@@ -1,0 +1,70 @@
+"""A tuning keeps every evaluation as it goes (--out/tune_evaluations.jsonl) and continues with
+--resume to the result an uninterrupted one gives (Nelder-Mead is deterministic given its
+evaluations); a checkpoint of another tuning, or one left without --resume, is refused."""
+
+import json
+import signal
+import subprocess
+import time
+
+import pytest
+
+from helpers import COMMAND
+
+TUNE = ["tune", "--workers", "0", "--trajectory", "-0.03,0,0.04; 0.03,0,0.04"]
+
+
+def tune(ssp, out, *options, cwd):
+    return subprocess.run(COMMAND + TUNE + ["--ssp", str(ssp), "--out", str(out), *options], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.slow
+def test_a_resumed_tuning_ends_where_an_uninterrupted_one_does(ssp, tmp_path):
+    whole = tune(ssp, "whole", "--max-evaluations", "8", cwd=tmp_path)
+    assert whole.returncode == 0, whole.stderr
+    first = tune(ssp, "parts", "--max-evaluations", "4", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    second = tune(ssp, "parts", "--max-evaluations", "8", "--resume", cwd=tmp_path)
+    assert second.returncode == 0, second.stderr
+    expected, resumed = (json.loads((tmp_path / name / "tune.json").read_text()) for name in ("whole", "parts"))
+    assert resumed["tuned_gains"] == expected["tuned_gains"] and resumed["evaluations"] == expected["evaluations"] == 8
+    assert resumed["tuning"]["tuned_cost"] == expected["tuning"]["tuned_cost"]
+    lines = (tmp_path / "parts" / "tune_evaluations.jsonl").read_text().splitlines()
+    assert len(lines) == 1 + 1 + 8  # the settings, the report's gains, the search's evaluations
+
+
+def test_a_checkpoint_left_in_the_folder_is_not_overwritten_without_resume(ssp, tmp_path):
+    (tmp_path / "t").mkdir()
+    (tmp_path / "t" / "tune_evaluations.jsonl").write_text('{"settings": {}}\n')
+    completed = tune(ssp, "t", "--max-evaluations", "2", cwd=tmp_path)
+    assert completed.returncode == 2 and "holds the evaluations of an earlier tuning: continue it with --resume" \
+        in completed.stderr
+    assert (tmp_path / "t" / "tune_evaluations.jsonl").read_text() == '{"settings": {}}\n'
+
+
+def test_resuming_with_other_settings_names_what_differs(ssp, tmp_path):
+    (tmp_path / "t").mkdir()
+    checkpoint = tmp_path / "t" / "tune_evaluations.jsonl"
+    checkpoint.write_text(json.dumps({"settings": {"speed": 0.2}}) + "\n")
+    completed = tune(ssp, "t", "--max-evaluations", "2", "--resume", cwd=tmp_path)
+    assert completed.returncode == 2, completed.stderr
+    assert "is of a tuning with other settings (speed, ssp, trajectories)" in completed.stderr
+
+
+@pytest.mark.slow
+def test_a_tuning_stopped_by_sigterm_keeps_its_evaluations_and_says_how_to_resume(ssp, tmp_path):
+    process = subprocess.Popen(COMMAND + TUNE + ["--ssp", str(ssp), "--out", "t", "--max-evaluations", "50"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    checkpoint = tmp_path / "t" / "tune_evaluations.jsonl"
+    deadline = time.monotonic() + 300
+    while not (checkpoint.exists() and len(checkpoint.read_text().splitlines()) >= 3) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 143, stderr
+    assert "the evaluations so far are in t/tune_evaluations.jsonl; continue with: phantom-cosim tune" in stderr
+    assert "--resume" in stderr and "Traceback" not in stderr
+    assert len(checkpoint.read_text().splitlines()) >= 3
+    resumed = tune(ssp, "t", "--max-evaluations", "3", "--resume", cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
