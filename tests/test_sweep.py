@@ -388,3 +388,24 @@ def test_progress_is_a_bar_on_a_terminal_and_a_few_plain_lines_in_a_log():
     assert "\r" not in log.getvalue() and "#" not in log.getvalue()
     assert 10 <= len(lines) <= 11 and lines[-1].startswith("100/100 runs, 0 failed")
     assert terminal.getvalue().count("\r") == 100 and "[" + "#" * 30 + "] 100/100 runs" in terminal.getvalue()
+
+
+def test_a_sweep_holds_its_folder_until_its_plots_are_written(ssp, tmp_path, monkeypatch):
+    """Another sweep started while the plots are written would replace the table under them."""
+    from phantom_cosim.app import sweep
+    from phantom_cosim.app.cli import main
+    from phantom_cosim.outputs import FolderInUse, FolderLock
+
+    real_plots, seen = sweep.write_sweep_plots, []
+
+    def plots_while_checking_the_lock(rows, names, out_dir, units):
+        with pytest.raises(FolderInUse):
+            with FolderLock(out_dir):
+                pass
+        seen.append(True)
+        return real_plots(rows, names, out_dir, units)
+
+    monkeypatch.setattr(sweep, "write_sweep_plots", plots_while_checking_the_lock)
+    assert main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10,20", "--stop-time", "0.05",
+                 "--workers", "0", "--out", str(tmp_path / "s")]) == 0
+    assert seen == [True]

@@ -21,8 +21,9 @@ def executor_of(args):
 def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..outputs import FolderLock, prepare_folder
+    from . import sweep
     from .runs import Progress, WorkersLost
-    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep, write_sweep_plots
+    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
 
     check_out(args)
     ssp = ssp_of(args)
@@ -37,22 +38,25 @@ def sweep_command(args: argparse.Namespace) -> int:
         done_before = max(0, sum(1 for _ in open(table)) - 1)
     progress = Progress(len(cases), min(done_before, len(cases)))
     resume_command = shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
-    with FolderLock(prepare_folder(args.out)), executor_of(args) as executor:
-        try:
-            rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
-                             resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
-        except SweepSpecError as error:
-            args.parser.error(str(error))
-        except WorkersLost as error:
-            print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
-                  f"{resume_command}", file=sys.stderr)
-            return 1
-        except (KeyboardInterrupt, SimulationInterrupted):
-            print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
-                  file=sys.stderr)
-            return 128 + (SIGNALS.signum or signal.SIGINT)
-    names = [v.name for v in variations]
-    plots = write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
+    # The folder stays locked until the plots are written: another sweep started meanwhile would
+    # replace this one's table under them.
+    with FolderLock(prepare_folder(args.out)):
+        with executor_of(args) as executor:
+            try:
+                rows = run_sweep(ssp, cases, args.out, executor, args.stop_time, args.step,
+                                 resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
+            except SweepSpecError as error:
+                args.parser.error(str(error))
+            except WorkersLost as error:
+                print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
+                      f"{resume_command}", file=sys.stderr)
+                return 1
+            except (KeyboardInterrupt, SimulationInterrupted):
+                print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
+                      file=sys.stderr)
+                return 128 + (SIGNALS.signum or signal.SIGINT)
+        names = [v.name for v in variations]
+        plots = sweep.write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
           f"{', '.join(p.name for p in plots) or 'none'}")
