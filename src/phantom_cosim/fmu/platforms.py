@@ -3,9 +3,9 @@
 zig's C compiler (the ``ziglang`` package on PyPI, no system install) builds all three from
 this machine: linux64 against glibc 2.17 (the manylinux2014 floor, so the binary loads on
 distributions back to 2014), win64 against the Universal C Runtime, and darwin64 for x86_64
-and arm64 from macOS 11 on, joined into one universal library. Without it, linux64 is built with the machine's
-own compiler (then it needs this machine's glibc or newer) and win64 with MinGW-w64 if
-installed; darwin64 is then missing.
+and arm64 from macOS 11 on, joined into one universal library. Without it, linux64 is built
+with the machine's own compiler (then it needs this machine's glibc or newer) and win64 with
+MinGW-w64 if installed; darwin64 is then missing.
 """
 
 from __future__ import annotations
@@ -109,18 +109,22 @@ FAT_MAGIC = 0xCAFEBABE
 FAT_ALIGNMENT = 14  # 2**14 bytes, the page size of arm64 macOS
 
 
+def _aligned(offset: int) -> int:
+    return -(-offset // (1 << FAT_ALIGNMENT)) << FAT_ALIGNMENT
+
+
 def universal_library(thin: list[Path], target: Path) -> Path:
     """Join thin 64-bit Mach-O libraries into one universal library, as lipo -create does."""
     parts = [path.read_bytes() for path in thin]
     headers, layout = [], []
-    offset = (8 + 20 * len(parts) + (1 << FAT_ALIGNMENT) - 1) & ~((1 << FAT_ALIGNMENT) - 1)
+    offset = _aligned(8 + 20 * len(parts))  # past the fat header and one entry per part
     for data in parts:
         magic, cpu_type, cpu_subtype = struct.unpack_from("<III", data)
         if magic != MACHO_MAGIC_64:
             raise ValueError(f"not a thin 64-bit Mach-O library (magic {magic:#x})")
         headers.append(struct.pack(">IIIII", cpu_type, cpu_subtype, offset, len(data), FAT_ALIGNMENT))
         layout.append(offset)
-        offset = (offset + len(data) + (1 << FAT_ALIGNMENT) - 1) & ~((1 << FAT_ALIGNMENT) - 1)
+        offset = _aligned(offset + len(data))
     with open(target, "wb") as out:
         out.write(struct.pack(">II", FAT_MAGIC, len(parts)) + b"".join(headers))
         for start, data in zip(layout, parts):

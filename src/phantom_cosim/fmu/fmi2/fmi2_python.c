@@ -192,7 +192,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->slave_class = import_slave_class(resources);
     if (c->slave_class == NULL || create_slave(c) != 0) {
         char *detail = describe_exception(NULL);
-        char *recorded = python_location_report(resources);
+        char *recorded = python_location_report();
         char *text = text_format("%s: cannot create %s from module '%s' in %s: %s. %s", name, slave_class,
                                  slave_module, resources, detail ? detail : "out of memory", recorded ? recorded : "");
         free(detail);

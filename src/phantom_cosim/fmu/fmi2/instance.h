@@ -82,8 +82,8 @@ int table_covers(const Py_buffer *slots, const fmi2ValueReference vr[], size_t n
 char *resource_folder(const char *location, const char **why);
 
 /* -- python_start.c ---------------------------------------------------------------------------- */
-/* What the FMU records of its Python and whether each part exists, with how to point it
- * elsewhere; newly allocated, or NULL. */
-char *python_location_report(const char *resources);
+/* Which Python the process runs the FMU in, and from where, with how to point it elsewhere;
+ * newly allocated, or NULL. */
+char *python_location_report(void);
 
 #endif

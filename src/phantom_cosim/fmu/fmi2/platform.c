@@ -159,8 +159,6 @@ int is_directory(const char *path) {
     return attributes != INVALID_FILE_ATTRIBUTES && (attributes & FILE_ATTRIBUTE_DIRECTORY);
 }
 
-char *real_path(const char *path) { return is_file(path) ? strdup(path) : NULL; }
-
 FILE *open_for_reading(const char *path) {
     wchar_t *wide = wide_of_utf8(path);
     FILE *file = wide ? _wfopen(wide, L"rb") : NULL;

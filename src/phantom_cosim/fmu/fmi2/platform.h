@@ -45,8 +45,10 @@ void *earliest_exported(const char *name);
 
 int is_file(const char *path);
 int is_directory(const char *path);
+#ifndef _WIN32
 /* The real path of an existing file (symbolic links resolved), newly allocated, or NULL. */
 char *real_path(const char *path);
+#endif
 FILE *open_for_reading(const char *path);
 /* The next line of `file` without its line end, newly allocated; NULL at the end. */
 char *read_line(FILE *file);

@@ -26,12 +26,11 @@ PythonApi py;
  * builds read it. */
 typedef struct {
     ProcessLock lock;
-    int running;             /* an interpreter runs (the host's, or started by a binary) */
     const char *failure;     /* why no interpreter could be had; final for the process */
     const char *description; /* which Python runs, and from where; for messages */
 } ProcessPython;
 
-EXPORTED ProcessPython phantom_cosim_python_process_v2 = {PROCESS_LOCK_INIT, 0, NULL, NULL};
+EXPORTED ProcessPython phantom_cosim_python_process_v2 = {PROCESS_LOCK_INIT, NULL, NULL};
 
 static ProcessPython *process;
 static RunOnce process_found = RUN_ONCE_INIT;
@@ -58,8 +57,7 @@ int python_running(void) { return table_filled && PY(Py_IsInitialized)(); }
     "PHANTOM_COSIM_PYTHONHOME (its sys.base_prefix) and PHANTOM_COSIM_PYTHONPATH (site folders with numpy, " \
     PATH_LIST_SEPARATOR_TEXT "-separated), or edit the 'library', 'home' and 'path' lines of resources/python.txt."
 
-char *python_location_report(const char *resources) {
-    (void)resources;
+char *python_location_report(void) {
     return text_format("%s. " HOW_TO_POINT, process->description ? process->description : "");
 }
 
@@ -205,7 +203,7 @@ const char *ensure_python(const char *resources) {
         char *why = join_or_start(resources);
         /* A text is never freed: it is the process's answer from now on. */
         if (why != NULL) failure = process->failure = why;
-        else process->running = table_filled = 1;
+        else table_filled = 1;
     }
     process_unlock(&process->lock);
     return failure;
