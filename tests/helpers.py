@@ -2,6 +2,7 @@
 
 import os
 import sys
+import time
 import zipfile
 from pathlib import Path
 
@@ -20,3 +21,16 @@ def edited_ssp(ssp, target, edit):
             if data is not None:
                 destination.writestr(item, data)
     return target
+
+
+def wait_until(condition, timeout: float) -> None:
+    """Poll ``condition()`` every 50 ms until it holds or ``timeout`` seconds have passed (the
+    test's own assertions then say what went wrong)."""
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
+def lines_in(path) -> int:
+    """How many lines the file ``path`` has so far (0 while it does not exist)."""
+    return len(path.read_text().splitlines()) if path.exists() else 0

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import COMMAND, edited_ssp
+from helpers import COMMAND, edited_ssp, wait_until
 from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.app.scenario import ScenarioError, check_task
 from phantom_cosim.fmu.build import FMU_SOURCE_DIR, build_block_fmu
@@ -261,9 +261,7 @@ def test_a_stop_requested_at_the_last_point_ends_the_run_interrupted_not_complet
 def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):
     process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "i", "--stop-time", "120"],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not (tmp_path / "i").exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: (tmp_path / "i").exists(), 120)
     time.sleep(2.0)  # well into the run: the out folder is made just before it starts
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=120)

@@ -6,13 +6,12 @@ import resource
 import signal
 import subprocess
 import threading
-import time
 import tracemalloc
 
 import numpy as np
 import pytest
 
-from helpers import COMMAND
+from helpers import COMMAND, wait_until
 from phantom_cosim import simulate
 from phantom_cosim.outputs import LOCK_NAME, FolderLock
 
@@ -103,9 +102,7 @@ def test_sigterm_and_sighup_keep_the_rows_and_write_the_metrics(ssp, tmp_path, s
     process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "600"],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     partial = tmp_path / "out" / "results.csv.partial"
-    deadline = time.monotonic() + 60
-    while not (partial.exists() and partial.stat().st_size > 100_000) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: partial.exists() and partial.stat().st_size > 100_000, 60)
     process.send_signal(signum)
     stdout, stderr = process.communicate(timeout=120)
     assert process.returncode == 128 + signum, stderr
@@ -122,9 +119,7 @@ def test_a_signal_ignored_when_the_command_started_stays_ignored(ssp, tmp_path):
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
     partial = tmp_path / "out" / "results.csv.partial"
-    deadline = time.monotonic() + 60
-    while not (partial.exists() and partial.stat().st_size > 10_000) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: partial.exists() and partial.stat().st_size > 10_000, 60)
     process.send_signal(signal.SIGHUP)
     stdout, stderr = process.communicate(timeout=120)
     assert process.returncode == 0, stderr

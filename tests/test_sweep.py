@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from helpers import COMMAND
+from helpers import COMMAND, lines_in, wait_until
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
 from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
@@ -130,15 +130,12 @@ def test_cli_sweep_writes_table_plots_and_progress(ssp, tmp_path):
 
 def test_a_serial_sweep_stopped_by_sigterm_keeps_its_rows_exits_143_and_says_how_to_resume(ssp, tmp_path):
     import signal
-    import time
 
     process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "20",
                                           "--vary", "controller.Kp[3]=20,30,40,50,60", "--workers", "0"],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     table = tmp_path / "s" / "sweep.csv"
-    deadline = time.monotonic() + 120
-    while not (table.exists() and len(table.read_text().splitlines()) >= 2) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: lines_in(table) >= 2, 120)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 143, stderr
@@ -151,15 +148,12 @@ def test_a_serial_sweep_stopped_by_sigterm_keeps_its_rows_exits_143_and_says_how
 def test_a_dask_sweep_stopped_by_a_signal_stops_as_a_serial_one_without_dask_noise(ssp, tmp_path, signum):
     """Rows kept, exit 128 + n, the resume command printed, no traceback and nothing of Dask's
     own logging on stderr (its workers warn of the tasks the stop cancels)."""
-    import time
 
     process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "2",
                                           "--vary", "controller.Kp[3]=20:60:200", "--workers", "2"],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     table = tmp_path / "s" / "sweep.csv"
-    deadline = time.monotonic() + 120
-    while not (table.exists() and len(table.read_text().splitlines()) >= 3) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: lines_in(table) >= 3, 120)
     process.send_signal(signum)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 128 + signum, stderr

@@ -5,11 +5,10 @@ evaluations); a checkpoint of another tuning, or one left without --resume, is r
 import json
 import signal
 import subprocess
-import time
 
 import pytest
 
-from helpers import COMMAND
+from helpers import COMMAND, lines_in, wait_until
 
 TUNE = ["tune", "--workers", "0", "--trajectory", "-0.03,0,0.04; 0.03,0,0.04"]
 
@@ -57,9 +56,7 @@ def test_a_tuning_stopped_by_sigterm_keeps_its_evaluations_and_says_how_to_resum
     process = subprocess.Popen(COMMAND + TUNE + ["--ssp", str(ssp), "--out", "t", "--max-evaluations", "50"],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     checkpoint = tmp_path / "t" / "tune_evaluations.jsonl"
-    deadline = time.monotonic() + 300
-    while not (checkpoint.exists() and len(checkpoint.read_text().splitlines()) >= 3) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    wait_until(lambda: lines_in(checkpoint) >= 3, 300)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=300)
     assert process.returncode == 143, stderr

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 
@@ -20,6 +21,11 @@ def check_out(args) -> None:
         check_folder(args.out)
     except OutputError as error:
         args.parser.error(str(error))
+
+
+def resume_command_of(args) -> str:
+    """This command line, shell-quoted, with --resume: what continues a stopped sweep or tuning."""
+    return shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
 
 
 def ssp_of(args) -> Path:

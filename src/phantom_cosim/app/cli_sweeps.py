@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import shlex
 import signal
 import sys
 
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
-from .cli_common import check_out, ssp_of
+from .cli_common import check_out, resume_command_of, ssp_of
 
 
 def executor_of(args):
@@ -37,7 +36,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     if args.resume and table.exists():
         done_before = max(0, sum(1 for _ in open(table)) - 1)
     progress = Progress(len(cases), min(done_before, len(cases)))
-    resume_command = shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
+    resume_command = resume_command_of(args)
     # The folder stays locked until the plots are written: another sweep started meanwhile would
     # replace this one's table under them.
     with FolderLock(prepare_folder(args.out)):
@@ -96,7 +95,7 @@ def tune_command(args: argparse.Namespace) -> int:
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
                 "speed": args.speed, "step": args.step}
-    resume_command = shlex.join(["phantom-cosim", *sys.argv[1:]] + ([] if args.resume else ["--resume"]))
+    resume_command = resume_command_of(args)
     with FolderLock(prepare_folder(args.out)):
         try:
             checkpoint = TuningCheckpoint(args.out / CHECKPOINT_NAME, settings, args.resume)

@@ -177,10 +177,15 @@ class Tuner:
         self.checkpoint = checkpoint
         self.replayed = 0  # evaluations taken from the checkpoint instead of run
 
+    @property
+    def replaying(self) -> bool:
+        """Whether the next search evaluation comes from the checkpoint."""
+        return self.checkpoint is not None and self.replayed < len(self.checkpoint.replay)
+
     def search_evaluation(self, gains: np.ndarray) -> Evaluation:
         """The tuning trajectories' evaluation of ``gains``: the checkpoint's next one if it has
         one (it must be of the same gains), else run and checkpointed."""
-        if self.checkpoint is not None and self.replayed < len(self.checkpoint.replay):
+        if self.replaying:
             stored = self.checkpoint.replay[self.replayed]
             if not np.array_equal(stored.gains, gains):
                 raise CheckpointError(f"{self.checkpoint.path}: evaluation {self.replayed + 1} is of other gains "
@@ -202,7 +207,7 @@ class Tuner:
 
     def _objective(self, log_ratio: np.ndarray) -> float:
         gains = REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
-        replaying = self.checkpoint is not None and self.replayed < len(self.checkpoint.replay)
+        replaying = self.replaying
         evaluation = self.search_evaluation(gains)
         self.evaluations.append(evaluation)
         best = min(e.cost for e in self.evaluations)
