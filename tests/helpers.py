@@ -1,6 +1,7 @@
 """Shared by the tests: the command line as installed, a native host's environment, edited .ssp copies."""
 
 import os
+import subprocess
 import sys
 import time
 import zipfile
@@ -34,3 +35,14 @@ def wait_until(condition, timeout: float) -> None:
 def lines_in(path) -> int:
     """How many lines the file ``path`` has so far (0 while it does not exist)."""
     return len(path.read_text().splitlines()) if path.exists() else 0
+
+
+def stopped_by_signal(arguments, cwd, watched, lines: int, signum: int, timeout: float) -> tuple[int, str]:
+    """Run the command line with ``arguments``, send it ``signum`` once the file ``watched`` has
+    ``lines`` lines, and give its exit status and stderr."""
+    process = subprocess.Popen(COMMAND + arguments, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    wait_until(lambda: lines_in(watched) >= lines, timeout)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=timeout)
+    return process.returncode, stderr

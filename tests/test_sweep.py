@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from helpers import COMMAND, lines_in, wait_until
+from helpers import COMMAND, stopped_by_signal
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
 from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
@@ -131,14 +131,11 @@ def test_cli_sweep_writes_table_plots_and_progress(ssp, tmp_path):
 def test_a_serial_sweep_stopped_by_sigterm_keeps_its_rows_exits_143_and_says_how_to_resume(ssp, tmp_path):
     import signal
 
-    process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "20",
-                                          "--vary", "controller.Kp[3]=20,30,40,50,60", "--workers", "0"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     table = tmp_path / "s" / "sweep.csv"
-    wait_until(lambda: lines_in(table) >= 2, 120)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == 143, stderr
+    returncode, stderr = stopped_by_signal(["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "20", "--vary",
+                                            "controller.Kp[3]=20,30,40,50,60", "--workers", "0"],
+                                           tmp_path, table, 2, signal.SIGTERM, 120)
+    assert returncode == 143, stderr
     assert "continue with: phantom-cosim sweep" in stderr and "--resume" in stderr and "Traceback" not in stderr
     assert 1 <= len(read_table(table)) < 5
 
@@ -149,14 +146,11 @@ def test_a_dask_sweep_stopped_by_a_signal_stops_as_a_serial_one_without_dask_noi
     """Rows kept, exit 128 + n, the resume command printed, no traceback and nothing of Dask's
     own logging on stderr (its workers warn of the tasks the stop cancels)."""
 
-    process = subprocess.Popen(COMMAND + ["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "2",
-                                          "--vary", "controller.Kp[3]=20:60:200", "--workers", "2"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     table = tmp_path / "s" / "sweep.csv"
-    wait_until(lambda: lines_in(table) >= 3, 120)
-    process.send_signal(signum)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == 128 + signum, stderr
+    returncode, stderr = stopped_by_signal(["sweep", "--ssp", str(ssp), "--out", "s", "--stop-time", "2", "--vary",
+                                            "controller.Kp[3]=20:60:200", "--workers", "2"],
+                                           tmp_path, table, 3, signum, 120)
+    assert returncode == 128 + signum, stderr
     assert "continue with: phantom-cosim sweep" in stderr and "--resume" in stderr
     assert "Traceback" not in stderr and "distributed" not in stderr and "WARNING" not in stderr, stderr
     assert 2 <= len(read_table(table)) < 200

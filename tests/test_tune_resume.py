@@ -8,7 +8,7 @@ import subprocess
 
 import pytest
 
-from helpers import COMMAND, lines_in, wait_until
+from helpers import COMMAND, stopped_by_signal
 
 TUNE = ["tune", "--workers", "0", "--trajectory", "-0.03,0,0.04; 0.03,0,0.04"]
 
@@ -53,13 +53,10 @@ def test_resuming_with_other_settings_names_what_differs(ssp, tmp_path):
 
 @pytest.mark.slow
 def test_a_tuning_stopped_by_sigterm_keeps_its_evaluations_and_says_how_to_resume(ssp, tmp_path):
-    process = subprocess.Popen(COMMAND + TUNE + ["--ssp", str(ssp), "--out", "t", "--max-evaluations", "50"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     checkpoint = tmp_path / "t" / "tune_evaluations.jsonl"
-    wait_until(lambda: lines_in(checkpoint) >= 3, 300)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=300)
-    assert process.returncode == 143, stderr
+    returncode, stderr = stopped_by_signal(TUNE + ["--ssp", str(ssp), "--out", "t", "--max-evaluations", "50"],
+                                           tmp_path, checkpoint, 3, signal.SIGTERM, 300)
+    assert returncode == 143, stderr
     assert "the evaluations so far are in t/tune_evaluations.jsonl; continue with: phantom-cosim tune" in stderr
     assert "--resume" in stderr and "Traceback" not in stderr
     assert len(checkpoint.read_text().splitlines()) >= 3
