@@ -24,6 +24,50 @@ def ssp(fmus, tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def native_fmus(fmus):
+    """The Python-free twins of the three FMUs, built beside them."""
+    from phantom_cosim.fmu.build import build_native_fmus
+
+    return build_native_fmus(next(iter(fmus.values())).parent.parent, fmus)
+
+
+@pytest.fixture(scope="session")
+def native_ssp(native_fmus):
+    """The .ssp of the Python-free FMUs."""
+    from phantom_cosim.fmu.build import NATIVE_SSP_NAME, build_ssp
+
+    return build_ssp(next(iter(native_fmus.values())).parent.parent, native_fmus, NATIVE_SSP_NAME)
+
+
+@pytest.fixture(scope="session", params=["python", "native"])
+def flavour(request):
+    """Each flavour of the FMUs in turn: the tests that take it hold for both."""
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def flavour_fmus(flavour, request):
+    """The three FMUs of the flavour."""
+    return request.getfixturevalue("fmus" if flavour == "python" else "native_fmus")
+
+
+@pytest.fixture(scope="session")
+def flavour_ssp(flavour, request):
+    """The .ssp of the flavour."""
+    return request.getfixturevalue("ssp" if flavour == "python" else "native_ssp")
+
+
+@pytest.fixture(scope="session")
+def flavour_system(flavour_ssp):
+    """The flavour's .ssp, loaded, with its parameter values."""
+    from phantom_cosim.master.parameters import resolve_parameters
+    from phantom_cosim.master.ssp import load_system
+
+    with load_system(flavour_ssp) as loaded:
+        yield loaded, resolve_parameters(loaded)
+
+
+@pytest.fixture(scope="session")
 def default_run(ssp):
     """The default task with the report's gains, no gravity compensation (one run per session)."""
     from phantom_cosim.master.run import simulate

@@ -81,9 +81,9 @@ def test_impossible_parameters_are_refused_before_instantiation(ssp, overrides, 
     ({"plant.tau_max[2]": 0.0}, r"plant: parameter tau_max\[2\] = 0.0 N.m is outside the allowed range"),
     ({"plant.q_max[1]": -2.0}, r"plant: parameter q_max\[1\] = -2.0 rad is outside the allowed range \(-1.5708, inf\]"),
 ])
-def test_values_the_fmus_refuse_fail_at_initialization_with_their_message(ssp, overrides, message):
+def test_values_the_fmus_refuse_fail_at_initialization_with_their_message(flavour_ssp, overrides, message):
     with pytest.raises(SimulationError, match=message) as caught:
-        simulate(ssp, stop_time=0.01, parameters=overrides)
+        simulate(flavour_ssp, stop_time=0.01, parameters=overrides)
     assert caught.value.result.data.shape[0] == 0
 
 
@@ -107,24 +107,24 @@ def test_parameters_carry_their_range_in_the_model_description(fmus):
 
 # -- limits -------------------------------------------------------------------------------
 
-def test_leaving_the_torque_limit_is_logged_and_reported(ssp, tmp_path):
-    result = simulate(ssp, stop_time=0.5, parameters={"plant.tau_max[1]": 0.1})
+def test_leaving_the_torque_limit_is_logged_and_reported(flavour_ssp, tmp_path):
+    result = simulate(flavour_ssp, stop_time=0.5, parameters={"plant.tau_max[1]": 0.1})
     assert any(re.match(r"plant: torque tau\[1\] = 0.18\d+ N.m at t = 0 s exceeds the actuator limit 0.1 N.m", m)
                for m in result.log), result.log
     metrics = compute_metrics(result)
     assert metrics["tau_limit_exceeded"] == [True, False, False]
-    completed = cli(["run", "--ssp", str(ssp), "--out", "t", "--stop-time", "0.5",
+    completed = cli(["run", "--ssp", str(flavour_ssp), "--out", "t", "--stop-time", "0.5",
                      "--param", "plant.tau_max[1]=0.1"], tmp_path)
     assert completed.returncode == 0
     assert "TORQUE LIMIT EXCEEDED on joint 1" in completed.stdout
     assert "exceeds the actuator limit" in completed.stderr
 
 
-def test_saturation_clips_the_applied_torque(fmus):
+def test_saturation_clips_the_applied_torque(flavour_fmus):
     from phantom_cosim.master.single_fmu import SingleFmu
 
     def after(tau, **parameters):
-        fmu = SingleFmu(fmus["plant"], parameters)
+        fmu = SingleFmu(flavour_fmus["plant"], parameters)
         fmu.set_vector("tau", tau)
         for k in range(20):
             fmu.step(k * 1e-3, 1e-3)
@@ -137,10 +137,10 @@ def test_saturation_clips_the_applied_torque(fmus):
     assert not np.allclose(clipped, after([1.0, -1.0, 0.02]))
 
 
-def test_leaving_the_joint_limits_is_logged_and_reported(ssp):
+def test_leaving_the_joint_limits_is_logged_and_reported(flavour_ssp):
     # Without control the over-counterbalanced arm swings up out of its limits.
     zero_gains = {f"controller.{g}[{i}]": 0.0 for g in ("Kp", "Ki", "Kd") for i in (1, 2, 3)}
-    result = simulate(ssp, stop_time=1.5, parameters=zero_gains)
+    result = simulate(flavour_ssp, stop_time=1.5, parameters=zero_gains)
     assert any("the arm leaves its joint limits" in m for m in result.log), result.log
     metrics = compute_metrics(result)
     assert metrics["joint_limits_left"] is True and metrics["joint_limit_margin_min_rad"] < 0
@@ -273,11 +273,11 @@ def test_cli_ctrl_c_writes_the_rows_and_exits_130(ssp, tmp_path):
     assert len(rows) - 1 == metrics["rows"] > 0
 
 
-def test_the_plant_discards_a_step_with_a_non_finite_torque(ssp):
+def test_the_plant_discards_a_step_with_a_non_finite_torque(flavour_ssp):
     from fmpy.fmi1 import FMICallException
 
     from phantom_cosim.master.instances import FmuInstance  # the master's log capture
-    with load_system(ssp) as system:
+    with load_system(flavour_ssp) as system:
         instance = FmuInstance(system.components["plant"])
         instance.initialize(0.0, {})
         instance.fmu.setReal([system.components["plant"].variables["tau[2]"].value_reference], [float("inf")])

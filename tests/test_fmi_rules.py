@@ -50,11 +50,11 @@ class Probe:
 
 
 @pytest.fixture
-def probe(fmus):
+def probe(flavour_fmus):
     opened = []
 
     def open_probe(component, phase="step", name="probe"):
-        opened.append(Probe(fmus[component], phase, name))
+        opened.append(Probe(flavour_fmus[component], phase, name))
         return opened[-1]
     yield open_probe
     for instance in opened:

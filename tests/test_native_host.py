@@ -87,10 +87,11 @@ def table(rows):
     ("file:///", "unzipped FMUs, ü", "in-order"),   # percent-encoded: a space and a non-ASCII letter
 ])
 def test_native_host_runs_the_loop_with_no_environment_and_matches_the_master(
-        host, system, fmus, default_run, tmp_path, form, folder_name, free):
+        host, flavour_system, flavour_fmus, default_run, tmp_path, form, folder_name, free):
+    """Either flavour's FMUs in the host match the project's master on the pythonfmu FMUs."""
     folder = tmp_path / folder_name
     folder.mkdir()
-    config = write_config(system, fmus, folder, form)
+    config = write_config(flavour_system, flavour_fmus, folder, form)
     steps = len(default_run.time) - 1
     completed, rows = run_host(host, config, steps, free=free)
     assert completed.returncode == 0, completed.stderr[-3000:]
@@ -119,13 +120,13 @@ def with_second_instance(config: Path, system, name: str) -> Path:
 @pytest.mark.slow
 @pytest.mark.parametrize("second", [None, "plant"])
 def test_fmus_instantiated_at_once_from_threads_run_and_match_the_serial_run_bit_for_bit(
-        host, system, fmus, tmp_path, second):
+        host, flavour_system, flavour_fmus, tmp_path, second):
     """A process without Python: the FMUs (and, with ``second``, two instances of one FMU) are
     instantiated from threads released together by a barrier, so their binaries race to start
     Python; each instance is then stepped from its own thread."""
-    config = write_config(system, fmus, tmp_path, "file:///")
+    config = write_config(flavour_system, flavour_fmus, tmp_path, "file:///")
     if second:
-        config = with_second_instance(config, system, second)
+        config = with_second_instance(config, flavour_system, second)
     steps = 100
     completed, serial = run_host(host, config, steps)
     assert completed.returncode == 0, completed.stderr[-3000:]
@@ -263,11 +264,11 @@ def test_a_bad_resource_location_fails_with_a_message(host, system, fmus, tmp_pa
 @pytest.mark.slow
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
 @pytest.mark.parametrize("free", ["in-order", "never"])
-def test_valgrind_sees_no_invalid_access_in_the_fmu_binaries(host, system, fmus, tmp_path, free):
+def test_valgrind_sees_no_invalid_access_in_the_fmu_binaries(host, flavour_system, flavour_fmus, tmp_path, free):
     from test_exit import errors_in_fmu_binary
 
     log = tmp_path / "valgrind.log"
-    config = write_config(system, fmus, tmp_path, "file:/")
+    config = write_config(flavour_system, flavour_fmus, tmp_path, "file:/")
     completed, rows = run_host(host, config, 20, free=free,
                                env={**MINIMAL_ENVIRONMENT, "PYTHONMALLOC": "malloc"},
                                prefix=[VALGRIND, "--error-limit=no", "--num-callers=40", f"--log-file={log}"])
@@ -291,14 +292,15 @@ def libcosim_host(tmp_path_factory):
 
 
 @pytest.mark.parametrize("end", ["destroy", "keep"])
-def test_libcosim_in_a_native_process_runs_the_ssp_unchanged(libcosim_host, system, ssp, default_run, end):
+def test_libcosim_in_a_native_process_runs_the_ssp_unchanged(libcosim_host, flavour_system, flavour_ssp, default_run,
+                                                            end):
     """libcosim (C++) reads the outputs in Initialization Mode and exchanges them Jacobi-style:
     one step of delay per connection, 0.15 mm at most on this task, from t = 0."""
-    loaded, _ = system
+    loaded, _ = flavour_system
     tip = [str(loaded.components["plant"].variables[f"p[{i}]"].value_reference) for i in (1, 2, 3)]
     steps = 2500
-    completed = subprocess.run([*libcosim_host, str(ssp), str(round(STEP * 1e9)), str(steps), "plant", *tip, end],
-                               capture_output=True, text=True, timeout=600, env=MINIMAL_ENVIRONMENT)
+    completed = subprocess.run([*libcosim_host, str(flavour_ssp), str(round(STEP * 1e9)), str(steps), "plant", *tip,
+                                end], capture_output=True, text=True, timeout=600, env=MINIMAL_ENVIRONMENT)
     assert completed.returncode == 0, completed.stderr[-3000:]
     rows = np.loadtxt(completed.stdout.splitlines())
     assert rows.shape == (steps, 4)

@@ -65,10 +65,10 @@ DISTURBANCES.update({"plant-torque": ("plant", drive_plant, other_torque),
 
 
 @pytest.mark.parametrize("component, drive, disturb", DISTURBANCES.values(), ids=DISTURBANCES.keys())
-def test_a_restored_state_continues_as_if_nothing_had_happened(fmus, component, drive, disturb):
+def test_a_restored_state_continues_as_if_nothing_had_happened(flavour_fmus, component, drive, disturb):
     """Save, change a tunable parameter or the state, step, restore: the continuation is the
     undisturbed one bit for bit, in the same instance and in a fresh one from the serialized state."""
-    fmu = SingleFmu(fmus[component], instance_name="saved")
+    fmu = SingleFmu(flavour_fmus[component], instance_name="saved")
     drive(fmu, 30, 0)
     saved = fmu.fmu.getFMUstate()
     blob = fmu.fmu.serializeFMUstate(saved)
@@ -79,7 +79,7 @@ def test_a_restored_state_continues_as_if_nothing_had_happened(fmus, component, 
     assert np.array_equal(drive(fmu, 20, 30), undisturbed)
     fmu.fmu.freeFMUstate(saved)
     fmu.close()
-    fresh = SingleFmu(fmus[component], instance_name="fresh")
+    fresh = SingleFmu(flavour_fmus[component], instance_name="fresh")
     fresh.fmu.setFMUstate(fresh.fmu.deSerializeFMUstate(blob))
     assert np.array_equal(drive(fresh, 20, 30), undisturbed)
     fresh.close()
@@ -89,8 +89,8 @@ def test_a_restored_state_continues_as_if_nothing_had_happened(fmus, component, 
     ("controller", drive_controller, {}),
     ("plant", drive_plant, {"q_start[2]": 0.1, "q_start[3]": 0.3}),
 ])
-def test_rollback_restores_everything_that_matters(fmus, component, drive, start):
-    fmu = SingleFmu(fmus[component], start)
+def test_rollback_restores_everything_that_matters(flavour_fmus, component, drive, start):
+    fmu = SingleFmu(flavour_fmus[component], start)
     drive(fmu, 30, 0)                       # to t1
     saved = fmu.fmu.getFMUstate()
     first = drive(fmu, 40, 30)              # t1 -> t2
@@ -102,22 +102,22 @@ def test_rollback_restores_everything_that_matters(fmus, component, drive, start
 
 
 @pytest.mark.parametrize("component, drive", [("controller", drive_controller), ("plant", drive_plant)])
-def test_serialized_state_continues_in_a_fresh_instance(fmus, component, drive):
-    original = SingleFmu(fmus[component], instance_name="original")
+def test_serialized_state_continues_in_a_fresh_instance(flavour_fmus, component, drive):
+    original = SingleFmu(flavour_fmus[component], instance_name="original")
     drive(original, 30, 0)
     blob = original.fmu.serializeFMUstate(original.fmu.getFMUstate())
     expected = drive(original, 40, 30)
     original.close()
-    fresh = SingleFmu(fmus[component], instance_name="fresh")
+    fresh = SingleFmu(flavour_fmus[component], instance_name="fresh")
     fresh.fmu.setFMUstate(fresh.fmu.deSerializeFMUstate(blob))
     assert np.array_equal(drive(fresh, 40, 30), expected)
     fresh.close()
 
 
-def test_rollback_would_fail_without_the_integral(fmus):
+def test_rollback_would_fail_without_the_integral(flavour_fmus):
     # The controller's integral is not a variable: a controller whose variables are the same at
     # t1 but whose history differs (zero error until then) continues differently.
-    fmu = SingleFmu(fmus["controller"])
+    fmu = SingleFmu(flavour_fmus["controller"])
     drive_controller(fmu, 30, 0)
     saved = fmu.fmu.getFMUstate()
     first = drive_controller(fmu, 10, 30)
@@ -125,7 +125,7 @@ def test_rollback_would_fail_without_the_integral(fmus):
     fmu.fmu.setFMUstate(saved)
     assert np.array_equal(drive_controller(fmu, 10, 30), first)
     fmu.close()
-    other = SingleFmu(fmus["controller"], instance_name="other")
+    other = SingleFmu(flavour_fmus["controller"], instance_name="other")
     for k in range(30):
         other.set_vector("p_ref", CONTROLLER_INPUTS["p"])
         other.set_vector("p", CONTROLLER_INPUTS["p"])
@@ -134,18 +134,18 @@ def test_rollback_would_fail_without_the_integral(fmus):
     other.close()
 
 
-def test_capability_flags_are_declared(fmus):
-    for path in fmus.values():
+def test_capability_flags_are_declared(flavour_fmus):
+    for path in flavour_fmus.values():
         cs = read_model_description(str(path)).coSimulation
         assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and not cs.needsExecutionTool
 
 
-def test_two_instances_in_one_process_stay_independent(fmus):
-    solo = SingleFmu(fmus["controller"], {"Kp[1]": 50.0})
+def test_two_instances_in_one_process_stay_independent(flavour_fmus):
+    solo = SingleFmu(flavour_fmus["controller"], {"Kp[1]": 50.0})
     alone = drive_controller(solo, 20, 0)
     solo.close()
-    a = SingleFmu(fmus["controller"], {"Kp[1]": 50.0}, instance_name="a")
-    b = SingleFmu(fmus["controller"], {"Kp[1]": 500.0, "gravity_compensation": True}, instance_name="b")
+    a = SingleFmu(flavour_fmus["controller"], {"Kp[1]": 50.0}, instance_name="a")
+    b = SingleFmu(flavour_fmus["controller"], {"Kp[1]": 500.0, "gravity_compensation": True}, instance_name="b")
     outputs_a, outputs_b = [], []
     for k in range(20):
         outputs_a.append(drive_controller(a, 1, k)[0])
@@ -156,8 +156,8 @@ def test_two_instances_in_one_process_stay_independent(fmus):
     b.close()
 
 
-def test_reset_returns_to_the_initial_state(fmus):
-    fmu = SingleFmu(fmus["controller"])
+def test_reset_returns_to_the_initial_state(flavour_fmus):
+    fmu = SingleFmu(flavour_fmus["controller"])
     fresh = drive_controller(fmu, 20, 0)
     fmu.fmu.reset()
     fmu.fmu.setupExperiment(startTime=0.0)
@@ -167,10 +167,10 @@ def test_reset_returns_to_the_initial_state(fmus):
     fmu.close()
 
 
-def test_reinstantiation_in_the_same_process_works(fmus):
+def test_reinstantiation_in_the_same_process_works(flavour_fmus):
     runs = []
     for _ in range(3):
-        fmu = SingleFmu(fmus["plant"])
+        fmu = SingleFmu(flavour_fmus["plant"])
         runs.append(drive_plant(fmu, 20, 0))
         fmu.close()
     assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[1], runs[2])

@@ -11,7 +11,7 @@ import signal
 import sys
 from pathlib import Path
 
-from ..fmu.build import DEFAULT_BUILD_DIR, BuildError, build_all
+from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, BuildError, build_all
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_common import check_out, ssp_of, to_stderr
@@ -40,7 +40,9 @@ def _positive(unit: str):
 
 
 def _build(args: argparse.Namespace) -> int:
-    print(build_all(args.build_dir, notify=to_stderr))
+    ssp = build_all(args.build_dir, notify=to_stderr)
+    print(ssp)
+    print(ssp.with_name(NATIVE_SSP_NAME))
     return 0
 
 

@@ -1,7 +1,9 @@
-"""Build the three FMUs (and, with :mod:`phantom_cosim.ssp`, the .ssp) into a build folder.
+"""Build the three FMUs in both flavours, and an .ssp of each, into a build folder.
 
-Each FMU bundles the pure model code and the FMU base class under ``resources/``, so it
-runs in any Python that has numpy, without this project installed.
+Each pythonfmu FMU (``fmus/``) bundles the pure model code and the FMU base class under
+``resources/``, so it runs in any Python that has numpy, without this project installed. Its
+Python-free twin (``native/``, :mod:`phantom_cosim.fmu.native`) has the same interface and
+needs nothing but the C library.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
 # A checkout builds into its own build/; an installed package into the user's cache.
 DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "build"
 SSP_NAME = "PhantomCosim.ssp"
+NATIVE_SSP_NAME = "PhantomCosimNative.ssp"  # the same system of the Python-free FMUs
 
 @dataclass(frozen=True)
 class Block:
@@ -89,12 +92,21 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     return built
 
 
-def build_ssp(build_dir: Path, fmus: dict[str, Path]) -> Path:
-    """Pack ``ssp/`` (SSD and .ssv files) and the built FMUs into ``build_dir/PhantomCosim.ssp``."""
+def build_native_fmus(build_dir: Path, fmus: dict[str, Path]) -> dict[str, Path]:
+    """The Python-free twins of the built FMUs ``fmus`` into ``build_dir/native``."""
+    from .native.build import build_native_fmu
+
+    return {block.component: build_native_fmu(fmus[block.component], block.component, block.script, block.model,
+                                              Path(build_dir) / "native" / block.fmu_name)
+            for block in BLOCKS}
+
+
+def build_ssp(build_dir: Path, fmus: dict[str, Path], name: str = SSP_NAME) -> Path:
+    """Pack ``ssp/`` (SSD and .ssv files) and the built FMUs into ``build_dir/name``."""
     ssd = SSP_SOURCE_DIR / "SystemStructure.ssd"
     if not ssd.is_file():
         raise BuildError(f"system description not found: {ssd}")
-    target = Path(build_dir) / SSP_NAME
+    target = Path(build_dir) / name
     with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as archive:
         for path in sorted(SSP_SOURCE_DIR.rglob("*")):
             if path.is_file():
@@ -122,14 +134,18 @@ def missing_platforms() -> str | None:
 
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
               notify: Callable[[str], None] | None = None) -> Path:
-    """Build the FMUs and the .ssp; with force=False only when missing or older than a source.
-    ``notify`` hears of the platforms left out when it builds."""
+    """Build the FMUs of both flavours and their .ssp files (PhantomCosim.ssp, returned, and
+    PhantomCosimNative.ssp beside it); with force=False only when missing or older than a
+    source. ``notify`` hears of the platforms left out when it builds."""
     target = Path(build_dir) / SSP_NAME
-    if not force and target.is_file():
+    native = Path(build_dir) / NATIVE_SSP_NAME
+    if not force and target.is_file() and native.is_file():
         newest_source = max(path.stat().st_mtime for path in _sources())
-        if target.stat().st_mtime >= newest_source:
+        if min(target.stat().st_mtime, native.stat().st_mtime) >= newest_source:
             return target
-    built = build_ssp(build_dir, build_fmus(build_dir))
+    fmus = build_fmus(build_dir)
+    build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
+    built = build_ssp(build_dir, fmus)
     note = missing_platforms()
     if note and notify:
         notify(note)

@@ -13,10 +13,13 @@ from .robot import PhantomRobot
 MIN_SUBSTEP = 1e-6
 
 
+# The relative slack that keeps h = k * max_substep from rounding up to k + 1 sub-steps.
+SUBSTEP_SLACK = 1e-12
+
+
 def substep_count(h: float, max_substep: float) -> int:
     """Number of equal RK4 sub-steps so that none is longer than max_substep."""
-    # The small relative slack keeps h = k * max_substep from rounding up to k + 1.
-    return max(1, math.ceil(h / max_substep * (1.0 - 1e-12)))
+    return max(1, math.ceil(h / max_substep * (1.0 - SUBSTEP_SLACK)))
 
 
 def integrate_held_torque(robot: PhantomRobot, q, qd, tau, h: float,
@@ -28,24 +31,29 @@ def integrate_held_torque(robot: PhantomRobot, q, qd, tau, h: float,
     """
     n = substep_count(h, max_substep)
     dt = h / n
-    half = 0.5 * dt
-    sixth = dt / 6.0
     accel = robot.accel_scalar
-    q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
-    v1, v2, v3 = float(qd[0]), float(qd[1]), float(qd[2])
+    state = (float(q[0]), float(q[1]), float(q[2]), float(qd[0]), float(qd[1]), float(qd[2]))
     t1, t2, t3 = float(tau[0]), float(tau[1]), float(tau[2])
     for _ in range(n):
-        a1, a2, a3 = accel(q1, q2, q3, v1, v2, v3, t1, t2, t3)
-        w1, w2, w3 = v1 + half * a1, v2 + half * a2, v3 + half * a3
-        b1, b2, b3 = accel(q1 + half * v1, q2 + half * v2, q3 + half * v3, w1, w2, w3, t1, t2, t3)
-        x1, x2, x3 = v1 + half * b1, v2 + half * b2, v3 + half * b3
-        c1, c2, c3 = accel(q1 + half * w1, q2 + half * w2, q3 + half * w3, x1, x2, x3, t1, t2, t3)
-        y1, y2, y3 = v1 + dt * c1, v2 + dt * c2, v3 + dt * c3
-        d1, d2, d3 = accel(q1 + dt * x1, q2 + dt * x2, q3 + dt * x3, y1, y2, y3, t1, t2, t3)
-        q1 += sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1)
-        q2 += sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2)
-        q3 += sixth * (v3 + 2.0 * w3 + 2.0 * x3 + y3)
-        v1 += sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
-        v2 += sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
-        v3 += sixth * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
-    return np.array([q1, q2, q3]), np.array([v1, v2, v3])
+        state = rk4_substep(accel, *state, t1, t2, t3, dt)
+    return np.array(state[:3]), np.array(state[3:])
+
+
+def rk4_substep(accel, q1, q2, q3, v1, v2, v3, t1, t2, t3, dt):
+    """(q, qd) after one classic RK4 step of length dt of dq/dt = qd, dqd/dt = accel(q, qd, tau),
+    as six numbers; accel takes and returns the joints' numbers one by one."""
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    a1, a2, a3 = accel(q1, q2, q3, v1, v2, v3, t1, t2, t3)
+    w1, w2, w3 = v1 + half * a1, v2 + half * a2, v3 + half * a3
+    b1, b2, b3 = accel(q1 + half * v1, q2 + half * v2, q3 + half * v3, w1, w2, w3, t1, t2, t3)
+    x1, x2, x3 = v1 + half * b1, v2 + half * b2, v3 + half * b3
+    c1, c2, c3 = accel(q1 + half * w1, q2 + half * w2, q3 + half * w3, x1, x2, x3, t1, t2, t3)
+    y1, y2, y3 = v1 + dt * c1, v2 + dt * c2, v3 + dt * c3
+    d1, d2, d3 = accel(q1 + dt * x1, q2 + dt * x2, q3 + dt * x3, y1, y2, y3, t1, t2, t3)
+    return (q1 + sixth * (v1 + 2.0 * w1 + 2.0 * x1 + y1),
+            q2 + sixth * (v2 + 2.0 * w2 + 2.0 * x2 + y2),
+            q3 + sixth * (v3 + 2.0 * w3 + 2.0 * x3 + y3),
+            v1 + sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            v2 + sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2),
+            v3 + sixth * (a3 + 2.0 * b3 + 2.0 * c3 + d3))

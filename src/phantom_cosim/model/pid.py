@@ -33,15 +33,29 @@ class CartesianPidLaw:
 
     def outputs(self, p_ref, v_ref, p, q, qd) -> tuple[np.ndarray, np.ndarray]:
         """PID force F (N) and joint torque tau (N.m) for the current signals."""
-        jacobian = self.robot.jacob0(q)
-        error = np.asarray(p_ref, dtype=float) - np.asarray(p, dtype=float)
-        error_rate = np.asarray(v_ref, dtype=float) - jacobian @ np.asarray(qd, dtype=float)
-        force = self.Kp * error + self.Ki * self.integral + self.Kd * error_rate
-        tau = jacobian.T @ force
-        if self.gravity_compensation:
-            tau = tau + self.robot.gravload(q)
-        return force, tau
+        gravity = self.robot.gravload(q) if self.gravity_compensation else None
+        return pid_outputs(self.robot.jacob0(q), gravity, self.Kp, self.Ki, self.Kd, self.integral,
+                           *(np.asarray(v, dtype=float) for v in (p_ref, v_ref, p, qd)))
 
     def advance(self, p_ref, p, h: float) -> None:
         """Accumulate the error p_ref - p held over a sample period of h seconds."""
-        self.integral = self.integral + (np.asarray(p_ref, dtype=float) - np.asarray(p, dtype=float)) * h
+        self.integral = advanced_integral(self.integral, np.asarray(p_ref, dtype=float),
+                                          np.asarray(p, dtype=float), h)
+
+
+def pid_outputs(jacobian, gravity, Kp, Ki, Kd, integral, p_ref, v_ref, p, qd):
+    """(F, tau) of the law from arrays: the Jacobian at q, the gravity torque N(q) to add (None
+    for none), the gains, the integral and the signals. Array arithmetic only, so the C
+    generator evaluates it on symbols."""
+    error = p_ref - p
+    error_rate = v_ref - jacobian @ qd
+    force = Kp * error + Ki * integral + Kd * error_rate
+    tau = jacobian.T @ force
+    if gravity is not None:
+        tau = tau + gravity
+    return force, tau
+
+
+def advanced_integral(integral, p_ref, p, h):
+    """The integral after the error p_ref - p was held for h seconds (forward Euler)."""
+    return integral + (p_ref - p) * h

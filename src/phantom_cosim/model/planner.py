@@ -56,16 +56,16 @@ class LinePath:
             raise TrajectoryError(f"waypoint {row + 1} {points[row].tolist()} has a non-finite coordinate")
         if not (math.isfinite(speed) and speed > 0.0):
             raise TrajectoryError(f"speed = {speed!r} m/s must be a finite number > 0")
-        lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
-        repeated = np.flatnonzero(lengths == 0.0)
-        if len(repeated):
-            i = int(repeated[0])
-            raise TrajectoryError(f"waypoints {i + 1} and {i + 2} coincide at {points[i].tolist()} m")
+        rows = points.tolist()
+        motions = [segment_motion(start, end, float(speed)) for start, end in zip(rows, rows[1:])]
+        for i, (length, _, _) in enumerate(motions):
+            if length == 0.0:
+                raise TrajectoryError(f"waypoints {i + 1} and {i + 2} coincide at {rows[i]} m")
         self.waypoints = points
         self.speed = float(speed)
-        self.durations = lengths / speed
+        self.durations = np.array([duration for _, duration, _ in motions])
         self.switch_times = np.concatenate([[0.0], np.cumsum(self.durations)])
-        self.velocities = np.diff(points, axis=0) / self.durations[:, None]
+        self.velocities = np.array([velocity for _, _, velocity in motions]).reshape(-1, 3)
         # The same numbers as Python floats: sample() runs once per step, and numpy's per-call
         # overhead on 3-vectors costs more than the arithmetic (the results are the same bits).
         self._switch_list = self.switch_times.tolist()
@@ -100,6 +100,20 @@ class LinePath:
         i = bisect.bisect_right(self._switch_list, t) - 1
         elapsed = t - self._switch_list[i]
         start, velocity = self._waypoint_rows[i], self._velocity_rows[i]
-        p = np.array([start[0] + velocity[0] * elapsed, start[1] + velocity[1] * elapsed,
-                      start[2] + velocity[2] * elapsed])
+        p = np.array(position_on_segment(start, velocity, elapsed))
         return TrajectorySample(p, np.array(velocity), i + 1, False)
+
+
+# Arithmetic only, on numbers or on the C generator's symbols.
+def segment_motion(start, end, speed):
+    """Length (m), duration (s) and velocity (m/s, 3 numbers) of the segment start -> end."""
+    dx, dy, dz = end[0] - start[0], end[1] - start[1], end[2] - start[2]
+    length = np.sqrt(dx * dx + dy * dy + dz * dz)
+    duration = length / speed
+    return length, duration, (dx / duration, dy / duration, dz / duration)
+
+
+def position_on_segment(start, velocity, elapsed):
+    """The point (3 numbers) reached ``elapsed`` seconds after ``start`` at ``velocity``."""
+    return (start[0] + velocity[0] * elapsed, start[1] + velocity[1] * elapsed,
+            start[2] + velocity[2] * elapsed)

@@ -32,8 +32,14 @@ class UnreachableError(ValueError):
 
 
 def _columns(q):
-    """(q1, q2, q3) as floats for one configuration, as arrays over k; and whether it was one."""
-    q = np.asarray(q, dtype=float)
+    """(q1, q2, q3) as floats for one configuration, as arrays over k; and whether it was one.
+
+    An object array of k configurations is kept as it is: the C generator passes symbols that
+    way, and the k-path's numpy functions call their methods (``np.sin(x)`` is ``x.sin()``).
+    """
+    q = np.asarray(q)
+    if q.dtype != object:
+        q = q.astype(float)
     if q.shape == (3,):
         return tuple(q.tolist()), True
     if q.ndim != 2 or q.shape[1] != 3:

@@ -9,7 +9,6 @@
  * place in its value table, without the GIL and without a call into Python; every other value
  * access goes through the slave's get_<type>/set_<type>. Which slave, and the GUID, are the
  * FMU's identity (identity.c, the one file compiled for each FMU). */
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,50 +16,12 @@
 #include "instance.h"
 #include "text.h"
 
-/* -- the states each function may be called in (FMI 2.0, section 4.2.4) ------------------- */
-
-#define LIVE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR)
-#define READABLE (INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR)
-#define SETTABLE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE)
-#define STEPPED (STEP_COMPLETE | STEP_FAILED | TERMINATED)
-
-#define FMI_FUNCTIONS(X) \
-    X(fmi2SetDebugLogging, LIVE) \
-    X(fmi2SetupExperiment, INSTANTIATED) \
-    X(fmi2EnterInitializationMode, INSTANTIATED) \
-    X(fmi2ExitInitializationMode, INITIALIZATION) \
-    X(fmi2Terminate, STEP_COMPLETE | STEP_FAILED) \
-    X(fmi2Reset, LIVE) \
-    X(fmi2GetReal, READABLE) \
-    X(fmi2GetInteger, READABLE) \
-    X(fmi2GetBoolean, READABLE) \
-    X(fmi2GetString, READABLE) \
-    X(fmi2SetReal, SETTABLE) \
-    X(fmi2SetInteger, SETTABLE) \
-    X(fmi2SetBoolean, SETTABLE) \
-    X(fmi2SetString, SETTABLE) \
-    X(fmi2GetFMUstate, LIVE) \
-    X(fmi2SetFMUstate, LIVE) \
-    X(fmi2FreeFMUstate, LIVE) \
-    X(fmi2SerializedFMUstateSize, LIVE) \
-    X(fmi2SerializeFMUstate, LIVE) \
-    X(fmi2DeSerializeFMUstate, LIVE) \
-    X(fmi2DoStep, STEP_COMPLETE) \
-    X(fmi2GetStatus, STEPPED) \
-    X(fmi2GetRealStatus, STEPPED) \
-    X(fmi2GetIntegerStatus, STEPPED) \
-    X(fmi2GetBooleanStatus, STEPPED) \
-    X(fmi2GetStringStatus, STEPPED)
-
-#define AS_INDEX(name, mask) CALL_##name,
-#define AS_RULE(name, mask) {#name, mask},
-enum { FMI_FUNCTIONS(AS_INDEX) };
-static const struct { const char *name; unsigned states; } RULES[] = {FMI_FUNCTIONS(AS_RULE)};
+/* -- the states each function may be called in: fmi_states.h ---------------------------- */
 
 /* Whether `function` may not be called now: then it is logged, the instance is in error. */
 static int out_of_state(Instance *c, int function) {
-    if (RULES[function].states & c->phase) return 0;
-    log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, RULES[function].name, phase_name(c->phase));
+    if (allowed_in(function, c->phase)) return 0;
+    log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, function_name(function), phase_name(c->phase));
     c->phase = IN_ERROR;
     return 1;
 }
@@ -223,13 +184,7 @@ void fmi2FreeInstance(fmi2Component component) {
 fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     BEGIN(fmi2SetupExperiment)
-    char *why = NULL;
-    if (!isfinite(startTime)) why = text_format("the start time %g s is not a finite number", startTime);
-    else if (stopTimeDefined && !(isfinite(stopTime) && stopTime >= startTime))
-        why = text_format("the stop time %g s is not a finite number at or after the start time %.17g s", stopTime,
-                          startTime);
-    else if (toleranceDefined && !(isfinite(tolerance) && tolerance > 0))
-        why = text_format("the tolerance %g is not a positive finite number", tolerance);
+    char *why = experiment_refusal(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
     if (why != NULL) {
         status = refuse(c, "fmi2SetupExperiment", why);
         free(why);
@@ -292,24 +247,11 @@ fmi2Status fmi2Reset(fmi2Component component) {
 
 /* -- stepping ------------------------------------------------------------------------------ */
 
-/* The communication point must follow the last one, up to the round-off of a host that adds
- * t += h or computes t = k h (a few units in the last place; far below any step). */
-static int follows(double expected, double point) {
-    return fabs(point - expected) <= 1e-12 * fmax(1.0, fmax(fabs(point), fabs(expected)));
-}
-
 fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
     BEGIN(fmi2DoStep)
-    char *why = NULL;
-    if (!(isfinite(communicationStepSize) && communicationStepSize > 0))
-        why = text_format("the step size %g s is not a positive finite number", communicationStepSize);
-    else if (!isfinite(currentCommunicationPoint))
-        why = text_format("the communication point %g s is not a finite number", currentCommunicationPoint);
-    else if (!follows(c->time, currentCommunicationPoint))
-        why = text_format("the communication point %.17g s does not follow the last one, %.17g s (the FMU goes "
-                          "back only by fmi2SetFMUstate to a state saved earlier)", currentCommunicationPoint, c->time);
+    char *why = step_refusal(c->time, currentCommunicationPoint, communicationStepSize);
     if (why != NULL) {
         status = refuse(c, "fmi2DoStep", why);
         free(why);

@@ -6,22 +6,10 @@
 #include "python_api.h"
 
 #include "fmi2Functions.h"
+#include "fmi_states.h"
 
 /* The FMU's identity (identity.c): its slave's module and class, and its GUID. */
 extern const char slave_module[], slave_class[], fmu_guid[];
-
-/* FMI 2.0 co-simulation states (section 4.2.4), one bit each. doStep always completes before
- * it returns, so stepInProgress and stepCanceled never occur. */
-typedef enum {
-    INSTANTIATED = 1 << 0,
-    INITIALIZATION = 1 << 1,
-    STEP_COMPLETE = 1 << 2,
-    STEP_FAILED = 1 << 3, /* doStep returned fmi2Discard */
-    TERMINATED = 1 << 4,
-    IN_ERROR = 1 << 5,       /* a call returned fmi2Error: only reset, free and restoring a state */
-} Phase;
-
-const char *phase_name(Phase phase);
 
 /* The slave's value table, held from step mode on (BlockSlave.fmi_value_table). */
 enum { TABLE_REALS, TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_STALE, TABLE_INTEGERS, TABLE_INTEGER_SLOTS,

@@ -7,18 +7,6 @@
 
 #include "text.h"
 
-const char *phase_name(Phase phase) {
-    switch (phase) {
-    case INSTANTIATED: return "the instantiated state";
-    case INITIALIZATION: return "Initialization Mode";
-    case STEP_COMPLETE: return "step mode (stepComplete)";
-    case STEP_FAILED: return "stepFailed (after a discarded step)";
-    case TERMINATED: return "the terminated state";
-    case IN_ERROR: return "the error state (only fmi2Reset, fmi2FreeInstance and fmi2SetFMUstate remain)";
-    }
-    return "an unknown state";
-}
-
 void log_instance(Instance *c, fmi2Status status, const char *format, ...) {
     va_list args;
     va_start(args, format);

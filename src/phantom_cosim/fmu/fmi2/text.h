@@ -15,4 +15,9 @@ char *text_vformat(const char *format, va_list args);
 void emit(const char *instance_name, const fmi2CallbackFunctions *callbacks, int logging_on, fmi2Status status,
           const char *text);
 
+/* `value` as Python's repr() writes it (the shortest text that reads back as the same double),
+ * in `text`, which it returns. */
+enum { FLOAT_TEXT = 48 };
+const char *float_repr(double value, char text[FLOAT_TEXT]);
+
 #endif

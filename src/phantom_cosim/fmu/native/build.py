@@ -1,0 +1,114 @@
+"""The Python-free FMUs: each Python FMU's interface (its modelDescription.xml, with a GUID of
+its own and the list of its sources) over C generated from the model and the block's C file,
+with ``sources/`` that any C compiler builds and binaries for every platform this machine can
+build for."""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+from ...cache import cache_root, made_once
+from ...compiler import compile_library
+from ..binary import fmi2_headers
+from ..platforms import Platform, available_platforms, universal_library
+from . import equations, variables
+
+C_DIR = Path(__file__).resolve().parent / "c"
+FMI2_DIR = C_DIR.parent.parent / "fmi2"
+# The FMI 2.0 layer of the blocks, and what it shares with the Python FMUs' binary.
+COMMON_SOURCES = [C_DIR / "fmi2_native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
+                  FMI2_DIR / "text.c", FMI2_DIR / "text.h"]
+ARM_SOURCES = [C_DIR / "arm.c", C_DIR / "arm.h"]
+BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DIR / "controller.c", *ARM_SOURCES],
+                 "planner": [C_DIR / "planner.c"]}
+FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+# The C library and libm only; an undefined symbol is an error at link time.
+LIBRARIES = {"linux64": ("-Wl,--no-undefined", "-lm"), "win64": (), "darwin64": ("-Wl,-undefined,error",)}
+C_FLAGS = ("-ffp-contract=off",)  # the same IEEE-754 operations as the Python model: no fused multiply-add
+GENERATION_TOOL = "phantom-cosim (Python-free C, generated from the Python model)"
+NATIVE_NAMESPACE = uuid.UUID("6c3c5f3e-7f0b-4f9c-9a51-3a7c1f2b9d10")
+
+
+def native_guid(python_guid: str) -> str:
+    """The Python-free FMU's GUID: its own (its states are not the Python FMU's), fixed by the
+    Python FMU's."""
+    return str(uuid.uuid5(NATIVE_NAMESPACE, python_guid))
+
+
+def write_sources(component: str, slave, guid: str, folder: Path) -> list[str]:
+    """The FMU's sources/ into ``folder``; returns the names of its C files (compile them all)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for path in [*COMMON_SOURCES, *BLOCK_SOURCES[component]]:
+        shutil.copyfile(path, folder / path.name)
+    for name in FMI2_HEADERS:
+        shutil.copyfile(fmi2_headers() / name, folder / name)
+    for name, text in {**equations.generate(), **variables.generate(slave, guid)}.items():
+        (folder / name).write_text(text)
+    return sorted(path.name for path in folder.glob("*.c"))
+
+
+def _model_description(python_xml: bytes, guid: str, sources: list[str]) -> bytes:
+    root = ElementTree.fromstring(python_xml)
+    root.set("guid", f"{{{guid}}}" if python_xml.count(b'guid="{') else guid)
+    root.set("generationTool", GENERATION_TOOL)
+    co_simulation = root.find("CoSimulation")
+    files = ElementTree.SubElement(co_simulation, "SourceFiles")
+    for name in sources:
+        ElementTree.SubElement(files, "File", name=name)
+    ElementTree.indent(root, "\t")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
+
+
+def _binary(platform: Platform, sources: Path, names: list[str], model: str, work: Path) -> Path:
+    """The FMU's binary for ``platform``, compiled once per toolchain and sources into the cache."""
+    digest = hashlib.sha256()
+    for path in sorted(sources.iterdir()):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    parts = []
+    for toolchain in platform.toolchains:
+        def compile_into(folder: Path, toolchain=toolchain) -> None:
+            compile_library([sources / name for name in names], folder / f"{model}{platform.suffix}",
+                            [*toolchain.flags, *C_FLAGS, f"-I{sources}"], list(LIBRARIES[platform.name]),
+                            f"the Python-free {model} for {platform.name} ({toolchain.described})",
+                            list(toolchain.compiler))
+
+        folder = made_once(cache_root() / "native" / f"{toolchain.identity}-{digest.hexdigest()[:16]}", compile_into)
+        parts.append(folder / f"{model}{platform.suffix}")
+    if len(parts) == 1:
+        return parts[0]
+    return universal_library(parts, work / f"{model}-{platform.name}{platform.suffix}")
+
+
+def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name: str, destination: Path) -> Path:
+    """The Python-free twin of ``python_fmu`` (component ``component``, Python class
+    ``class_name`` in ``script``) at ``destination``."""
+    with zipfile.ZipFile(python_fmu) as source:
+        python_xml = source.read("modelDescription.xml")
+        documents = {item.filename: source.read(item.filename) for item in source.infolist()
+                     if item.filename.startswith("documentation/") and not item.is_dir()}
+    python_guid = ElementTree.fromstring(python_xml).get("guid").strip("{}")
+    guid = native_guid(python_guid)
+    platforms, _ = available_platforms()
+    with tempfile.TemporaryDirectory(prefix="phantom_cosim_native_") as work:
+        sources = Path(work) / "sources"
+        names = write_sources(component, variables.block_slave(script, class_name), guid, sources)
+        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": _binary(p, sources, names, class_name, Path(work))
+                    for p in platforms}
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        partial = destination.with_name(f".{destination.name}.partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as target:
+            target.writestr("modelDescription.xml", _model_description(python_xml, guid, names))
+            for name, binary in binaries.items():
+                target.write(binary, name)
+            for path in sorted(sources.iterdir()):
+                target.write(path, f"sources/{path.name}")
+            for name, data in documents.items():
+                target.writestr(name, data)
+        partial.replace(destination)
+    return destination

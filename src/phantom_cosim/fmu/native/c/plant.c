@@ -1,0 +1,143 @@
+/* The block of FMU PhantomPlant (fmus/plant/phantom_plant.py, the Python FMU it stands beside):
+ * the arm integrated over each communication step under the torque held over it. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "native.h"
+#include "arm.h"
+#include "text.h"
+#include "variables.h"
+
+typedef struct {
+    PhantomArm arm;
+    int outside_joint_limits; /* warned once per excursion */
+    int over_torque[3];
+} Plant;
+
+const size_t block_data_size = sizeof(Plant);
+
+#define V(name) (c->reals + R_##name)
+
+char *block_initial_outputs(Instance *c) {
+    memcpy(V(q), V(q_start), 3 * sizeof(double));
+    memcpy(V(qd), V(qd_start), 3 * sizeof(double));
+    /* As the Python FMU: the tip from l1 and l2 before the other parameters are checked. */
+    PhantomArm arm;
+    phantom_arm_defaults(&arm);
+    arm.l1 = *V(l1);
+    arm.l2 = *V(l2);
+    phantom_fkine(&arm, V(q), V(p));
+    return NULL;
+}
+
+/* JointLimits.violation: why q breaks a limit (new text), or NULL. */
+static char *joint_limit_violation(Instance *c) {
+    const double *q = V(q), *q_min = V(q_min), *q_max = V(q_max);
+    for (int i = 0; i < 3; ++i)
+        if (!(q_min[i] <= q[i] && q[i] <= q_max[i]))
+            return text_format("joint q[%d] = %.4f rad is outside its limits [%g, %g] rad", i + 1, q[i], q_min[i],
+                               q_max[i]);
+    double coupling = q[2] - q[1];
+    if (!(*V(q3_minus_q2_min) <= coupling && coupling <= *V(q3_minus_q2_max)))
+        return text_format("parallelogram angle q[3] - q[2] = %.4f rad is outside [%g, %g] rad", coupling,
+                           *V(q3_minus_q2_min), *V(q3_minus_q2_max));
+    return NULL;
+}
+
+static void check_joint_limits(Instance *c, double time) {
+    Plant *plant = c->block;
+    char *violation = joint_limit_violation(c);
+    if (violation != NULL && !plant->outside_joint_limits)
+        warn(c, "at t = %.6g s the arm leaves its joint limits: %s", time, violation);
+    plant->outside_joint_limits = violation != NULL;
+    free(violation);
+}
+
+/* PhantomRobot.check_positive_definite. */
+static char *indefinite(const Instance *c, const PhantomArm *k) {
+    if (!(k->M22 > 0.0 && k->M22 * k->M33 - k->E * k->E / 4 > 0.0))
+        return text_format("%s: these parameters make the mass matrix indefinite: M22 = %.4g, M33 = %.4g, coupling "
+                           "E/2 = %.4g kg.m2 (need M22 > 0 and M22 M33 > E^2/4)", c->name, k->M22, k->M33, k->E / 2);
+    const double degree = 3.141592653589793 / 180.0;
+    double worst = INFINITY, worst_q2 = 0.0, worst_q3 = 0.0;
+    /* The Python grid is meshgrid(grid, grid) searched row by row: q3 outer, q2 inner. */
+    for (int j = 0; j < 72; ++j) {
+        double q3 = (-180.0 + 5.0 * j) * degree;
+        for (int i = 0; i < 72; ++i) {
+            double q2 = (-180.0 + 5.0 * i) * degree;
+            double m11;
+            phantom_m11(k, sin(q2), cos(q2), sin(q3), cos(q3), &m11);
+            if (m11 < worst) worst = m11, worst_q2 = q2, worst_q3 = q3;
+        }
+    }
+    if (worst <= 0.0)
+        return text_format("%s: these parameters make the mass matrix indefinite: M11 = %.4g kg.m2 at q2 = %.3f, "
+                           "q3 = %.3f rad", c->name, worst, worst_q2, worst_q3);
+    return NULL;
+}
+
+char *block_start(Instance *c) {
+    Plant *plant = c->block;
+    char *why = arm_from_parameters(c, &plant->arm);
+    if (why == NULL) why = value_refusal(c, "max_substep", *V(max_substep), PHANTOM_MIN_SUBSTEP, INFINITY, 1, "s");
+    static const char *vectors[] = {"q_start", "qd_start", "q_min", "q_max"};
+    const int vector_slots[] = {R_q_start, R_qd_start, R_q_min, R_q_max};
+    for (int v = 0; why == NULL && v < 4; ++v) {
+        for (int i = 0; why == NULL && i < 3; ++i) {
+            char name[32];
+            snprintf(name, sizeof name, "%s[%d]", vectors[v], i + 1);
+            why = value_refusal(c, name, c->reals[vector_slots[v] + i], -INFINITY, INFINITY, 1, "");
+        }
+    }
+    for (int i = 0; why == NULL && i < 3; ++i) {
+        char name[32];
+        snprintf(name, sizeof name, "tau_max[%d]", i + 1);
+        why = value_refusal(c, name, V(tau_max)[i], 0.0, INFINITY, 0, "N.m");
+        snprintf(name, sizeof name, "q_max[%d]", i + 1);
+        if (why == NULL) why = value_refusal(c, name, V(q_max)[i], V(q_min)[i], INFINITY, 0, "rad");
+    }
+    if (why == NULL)
+        why = value_refusal(c, "q3_minus_q2_max", *V(q3_minus_q2_max), *V(q3_minus_q2_min), INFINITY, 0, "rad");
+    if (why != NULL) return why;
+    why = indefinite(c, &plant->arm);
+    if (why != NULL) return why;
+    block_initial_outputs(c);
+    check_joint_limits(c, 0.0);
+    return NULL;
+}
+
+void block_refresh_outputs(Instance *c) { (void)c; }
+
+fmi2Status block_do_step(Instance *c, double time, double step) {
+    Plant *plant = c->block;
+    char *bad = non_finite_input(c);
+    if (bad != NULL) {
+        log_instance(c, fmi2Discard, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
+        free(bad);
+        return fmi2Discard;
+    }
+    double tau[3];
+    const int saturate = c->integers[I_saturate_torque];
+    for (int i = 0; i < 3; ++i) {
+        double value = V(tau)[i], limit = V(tau_max)[i];
+        int over = fabs(value) > limit;
+        if (over && !plant->over_torque[i])
+            warn(c, "torque tau[%d] = %.4g N.m at t = %.6g s exceeds the actuator limit %.4g N.m%s", i + 1, value, time,
+                 limit, saturate ? " (clipped)" : "");
+        plant->over_torque[i] = over;
+        tau[i] = saturate ? fmin(fmax(value, -limit), limit) : value;
+    }
+    /* integrator.substep_count and integrate_held_torque's loop. */
+    double count = ceil(step / *V(max_substep) * (1.0 - PHANTOM_SUBSTEP_SLACK));
+    long n = count > 1.0 ? (long)count : 1;
+    double dt = step / (double)n;
+    double state[6] = {V(q)[0], V(q)[1], V(q)[2], V(qd)[0], V(qd)[1], V(qd)[2]};
+    for (long i = 0; i < n; ++i) phantom_rk4_substep(&plant->arm, state, tau, dt);
+    memcpy(V(q), state, 3 * sizeof(double));
+    memcpy(V(qd), state + 3, 3 * sizeof(double));
+    phantom_fkine(&plant->arm, V(q), V(p));
+    check_joint_limits(c, time + step);
+    return fmi2OK;
+}

@@ -1,0 +1,67 @@
+"""A block's variables as C (``variables.h``, ``variables.c``), read from its Python FMU class:
+the Python-free FMU has the same variables, value references, start values and ranges."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import re
+from pathlib import Path
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
+
+HEADER_NAME = "variables.h"
+SOURCE_NAME = "variables.c"
+_KINDS = {Real: "KIND_REAL", Integer: "KIND_INTEGER", Boolean: "KIND_BOOLEAN"}
+_CAUSALITIES = {Fmi2Causality.parameter: "CAUSALITY_PARAMETER", Fmi2Causality.input: "CAUSALITY_INPUT",
+                Fmi2Causality.output: "CAUSALITY_OUTPUT"}
+
+
+def block_slave(script: Path, class_name: str):
+    """An instance of the Python FMU class ``class_name`` defined in ``script``."""
+    spec = importlib.util.spec_from_file_location(f"phantom_cosim_native_{class_name}", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return getattr(module, class_name)(instance_name=class_name)
+
+
+def _number(value: float) -> str:
+    if math.isinf(value):
+        return "INFINITY" if value > 0 else "-INFINITY"
+    return repr(float(value))
+
+
+def _base(name: str) -> str:
+    return re.sub(r"\[.*\]$", "", name)
+
+
+def generate(slave, guid: str) -> dict[str, str]:
+    """File name -> text of the block's two variable files; ``guid`` is the FMU's."""
+    variables = list(slave.vars.values())
+    if [v.value_reference for v in variables] != list(range(len(variables))):
+        raise ValueError(f"{slave.modelName}: the value references are not 0..{len(variables) - 1} in order")
+    rows, macros, slots = [], {}, {"KIND_REAL": 0, "KIND_INTEGER": 0}
+    for variable in variables:
+        kind = next(code for cls, code in _KINDS.items() if isinstance(variable, cls))
+        storage = "KIND_REAL" if kind == "KIND_REAL" else "KIND_INTEGER"
+        slot = slots[storage]
+        slots[storage] += 1
+        macros.setdefault(("R_" if storage == "KIND_REAL" else "I_") + _base(variable.name), slot)
+        declared = slave.declared[variable.value_reference]
+        fixed = int(variable.causality == Fmi2Causality.parameter and variable.variability == Fmi2Variability.fixed)
+        start = float(variable.getter())
+        rows.append(f'    {{"{variable.name}", {kind}, {_CAUSALITIES[variable.causality]}, {fixed}, {slot}, '
+                    f"{_number(declared.minimum)}, {_number(declared.maximum)}, {_number(start)}}},")
+    comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
+    header = "\n".join([comment, "#ifndef PHANTOM_VARIABLES_H", "#define PHANTOM_VARIABLES_H", "",
+                        "/* The first slot of each variable (a vector's first element) in Instance.reals (R_) or",
+                        " * Instance.integers (I_). */",
+                        *(f"#define {name} {slot}" for name, slot in macros.items()), "", "#endif", ""])
+    source = "\n".join([
+        comment, "#include <math.h>", "", '#include "native.h"', "",
+        f'const char block_model[] = "{slave.modelName}";', f'const char fmu_guid[] = "{guid}";',
+        f"const int block_direct_feedthrough = {int(slave.direct_feedthrough)};",
+        f"const size_t block_variable_count = {len(variables)}, block_real_count = {slots['KIND_REAL']}, "
+        f"block_integer_count = {slots['KIND_INTEGER']};", "",
+        "const Variable block_variables[] = {", *rows, "};", ""])
+    return {HEADER_NAME: header, SOURCE_NAME: source}
