@@ -93,7 +93,9 @@ def test_the_macos_binary_is_universal_exporting_fmi_and_needing_only_the_system
         assert binary.header.file_type == lief.MachO.Header.FILE_TYPE.DYLIB
         exported = {symbol.name for symbol in binary.exported_symbols} - MACHO_LINKER_SYMBOLS
         assert exported == {f"_{name}" for name in FMI2_COSIMULATION | {PROCESS_RECORD}}
-        assert [library.name for library in binary.libraries][1:] == ["/usr/lib/libSystem.B.dylib"]
+        # First its own install name (not the folder it was linked in), then what it needs.
+        assert [library.name for library in binary.libraries] == ["@rpath/PhantomPlant.dylib",
+                                                                  "/usr/lib/libSystem.B.dylib"]
         imported = {symbol.name for symbol in binary.imported_symbols}
         assert not [name for name in imported if name.startswith(("_Py", "__Py"))]
         oldest = [command.minos for command in binary.commands

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from ..cache import cache_root, made_once
 from ..compiler import WARNINGS, CompilerError, compile_library, run_compiler
-from .platforms import Platform, Toolchain, available_platforms, universal_library
+from .platforms import Platform, Toolchain, available_platforms, library_name_flags, universal_library
 
 SOURCE_DIR = Path(__file__).resolve().parent / "fmi2"
 IDENTITY_SOURCE = SOURCE_DIR / "identity.c"
@@ -98,13 +98,14 @@ def compiled_objects(toolchain: Toolchain) -> list[Path]:
     return [folder / f"{source.stem}.o" for source in sources]
 
 
-def link_binary(target_platform: Platform, identity: list[str], target: Path) -> Path:
-    """One FMU's binary for ``target_platform``: its identity.c linked with the cached objects."""
+def link_binary(target_platform: Platform, identity: list[str], model: str, target: Path) -> Path:
+    """The binary of FMU ``model`` for ``target_platform``: its identity.c linked with the cached objects."""
     parts = []
     for index, toolchain in enumerate(target_platform.toolchains):
         part = target.with_name(f"{target.stem}.{index}{target.suffix}")
         compile_library([*compiled_objects(toolchain), IDENTITY_SOURCE], part,
-                        [*toolchain.flags, f"-I{fmi2_headers()}", *identity], list(toolchain.libraries),
+                        [*toolchain.flags, f"-I{fmi2_headers()}", *identity],
+                        [*toolchain.libraries, *library_name_flags(target_platform, model)],
                         f"the {target_platform.name} binary ({toolchain.described})", list(toolchain.compiler))
         parts.append(part)
     if len(parts) == 1:
@@ -126,7 +127,7 @@ def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: s
         raise CompilerError(f"no compiler for any platform: {'; '.join(f'{k}: {v}' for k, v in missing.items())}")
     identity = identity_flags(f"{package}.{scripts[0].stem}", class_name, guid)
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_binary_") as work:
-        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": link_binary(p, identity,
+        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": link_binary(p, identity, class_name,
                                                                              Path(work) / f"{p.name}{p.suffix}")
                     for p in platforms}
         rewritten = Path(work) / "rewritten.fmu"

@@ -101,6 +101,12 @@ def available_platforms() -> tuple[list[Platform], dict[str, str]]:
     return platforms, {name: how for name, how in HOW_TO_GET.items() if name not in built}
 
 
+def library_name_flags(target_platform: Platform, model: str) -> list[str]:
+    """Linker flags that name the library for what it is: a Mach-O library records its own
+    path (its install name), which would otherwise be the folder it was built in."""
+    return [f"-Wl,-install_name,@rpath/{model}.dylib"] if target_platform.name == "darwin64" else []
+
+
 # Mach-O: a thin 64-bit library starts with MH_MAGIC_64 (little-endian), a universal one with
 # FAT_MAGIC (big-endian), then for each architecture its CPU type, subtype, offset, size and
 # alignment (mach-o/fat.h).

@@ -57,7 +57,8 @@ class LinePath:
         if not (math.isfinite(speed) and speed > 0.0):
             raise TrajectoryError(f"speed = {speed!r} m/s must be a finite number > 0")
         rows = points.tolist()
-        motions = [segment_motion(start, end, float(speed)) for start, end in zip(rows, rows[1:])]
+        with np.errstate(invalid="ignore"):  # coincident waypoints (0 / 0) are refused just below
+            motions = [segment_motion(start, end, float(speed)) for start, end in zip(rows, rows[1:])]
         for i, (length, _, _) in enumerate(motions):
             if length == 0.0:
                 raise TrajectoryError(f"waypoints {i + 1} and {i + 2} coincide at {rows[i]} m")

@@ -16,7 +16,7 @@ from xml.etree import ElementTree
 from ...cache import cache_root, made_once
 from ...compiler import compile_library
 from ..binary import fmi2_headers
-from ..platforms import Platform, available_platforms, universal_library
+from ..platforms import Platform, available_platforms, library_name_flags, universal_library
 from . import equations, variables
 
 C_DIR = Path(__file__).resolve().parent / "c"
@@ -74,7 +74,8 @@ def _binary(platform: Platform, sources: Path, names: list[str], model: str, wor
     for toolchain in platform.toolchains:
         def compile_into(folder: Path, toolchain=toolchain) -> None:
             compile_library([sources / name for name in names], folder / f"{model}{platform.suffix}",
-                            [*toolchain.flags, *C_FLAGS, f"-I{sources}"], list(LIBRARIES[platform.name]),
+                            [*toolchain.flags, *C_FLAGS, f"-I{sources}"],
+                            [*LIBRARIES[platform.name], *library_name_flags(platform, model)],
                             f"the Python-free {model} for {platform.name} ({toolchain.described})",
                             list(toolchain.compiler))
 
