@@ -34,10 +34,10 @@ def java_host(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_fmi4j_runs_the_three_fmus_as_the_project_master_does(java_host, fmus, default_run):
+def test_fmi4j_runs_the_three_fmus_as_the_project_master_does(java_host, flavour_fmus, default_run):
     steps = len(default_run.time) - 1
-    completed = subprocess.run([*java_host, str(steps), "0.001", str(fmus["planner"]), str(fmus["controller"]),
-                                str(fmus["plant"])], capture_output=True, text=True, timeout=600,
+    fmus = [str(flavour_fmus[component]) for component in ("planner", "controller", "plant")]
+    completed = subprocess.run([*java_host, str(steps), "0.001", *fmus], capture_output=True, text=True, timeout=600,
                                env=MINIMAL_ENVIRONMENT)
     assert completed.returncode == 0, completed.stderr[-3000:]
     rows = np.loadtxt(completed.stdout.splitlines())

@@ -8,6 +8,7 @@ from random states and parameters, and compared after every step.
 
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -147,6 +148,18 @@ def test_fmpy_finds_no_problem_in_the_native_fmus(native_fmus, fmus):
         assert (native.defaultExperiment.stopTime, native.defaultExperiment.stepSize) == \
                (python.defaultExperiment.stopTime, python.defaultExperiment.stepSize)
         assert native.coSimulation.canSerializeFMUstate and native.coSimulation.canGetAndSetFMUstate
+
+
+def test_fmutool_finds_each_fmu_of_both_flavours_compliant(flavour_fmus):
+    """fmu-manipulation-toolbox's checker: the XSDs and FMI 2.0's semantic rules."""
+    for component, fmu in flavour_fmus.items():
+        completed = subprocess.run([sys.executable, "-c", "import sys; from fmu_manipulation_toolbox.cli.fmutool "
+                                    "import fmutool; sys.exit(fmutool())", "-input", str(fmu), "-check"],
+                                   capture_output=True, text=True, timeout=300)
+        output = completed.stdout + completed.stderr
+        assert completed.returncode == 0, output[-3000:]
+        assert "This FMU seems to be compliant with FMI-2.0." in output, (component, output[-3000:])
+        assert "No semantic error against the FMI-2 standard." in output, (component, output[-3000:])
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")

@@ -21,8 +21,8 @@ JACOBI_DELAY_BOUND = 2 * STEP * SPEED
 
 
 @pytest.fixture(scope="module")
-def system_and_ours(ssp):
-    with load_system(ssp) as system:
+def system_and_ours(flavour_ssp):
+    with load_system(flavour_ssp) as system:
         values = resolve_parameters(system)
         yield system, values, run_system(system, values, stop_time=STOP, step=STEP)
 

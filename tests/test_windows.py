@@ -183,3 +183,29 @@ def test_a_python_of_another_architecture_is_refused_with_its_machine_type(wine,
                      {"PHANTOM_COSIM_LIBPYTHON": windows_path(other / "python311.dll"),
                       "PHANTOM_COSIM_PYTHONHOME": windows_path(other)})
     assert "is a library for another architecture (machine type 0x14c)" in stderr, stderr
+
+
+@pytest.fixture(scope="module")
+def native_system(native_ssp):
+    from phantom_cosim.master.parameters import resolve_parameters
+    from phantom_cosim.master.ssp import load_system
+
+    with load_system(native_ssp) as loaded:
+        yield loaded, resolve_parameters(loaded)
+
+
+@pytest.mark.parametrize("host_kind", ["C host, no Python registered", "Windows fmpy"])
+def test_the_native_fmus_run_in_windows_hosts(wine, native_system, native_fmus, default_run, tmp_path, host_kind):
+    config = windows_config(native_system, native_fmus, tmp_path / "FMUs ü")
+    output = tmp_path / "rows.txt"
+    if host_kind == "Windows fmpy":
+        command = [windows_path(wine.home / "python.exe"), windows_path(FMPY_HOST), windows_path(config), str(STEPS),
+                   "0.001", windows_path(output)]
+        environment = {}
+    else:
+        registry(wine, None)
+        command = [windows_path(wine.host), windows_path(config), str(STEPS), "0.001", "integer", "in-order"]
+        environment = {"HOST_ROWS": windows_path(output)}
+    completed = run_windows(wine, command, environment)
+    assert completed.returncode == 0 and output.is_file(), completed.log[-3000:]
+    assert np.abs(table(read_rows(output)) - master_table(default_run)).max() <= TOLERANCE
