@@ -18,6 +18,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
+from phantom_cosim.app.metrics import compute_metrics
 from phantom_cosim.app.scenario import waypoint_parameters
 from phantom_cosim.app.tune import DEFAULT_VALIDATION, TUNING_SPEED
 from phantom_cosim.compiler import WARNINGS
@@ -255,3 +256,6 @@ def test_the_native_loop_follows_the_python_loop_to_a_nanometre(ssp, native_ssp,
     assert len(native.time) == len(python.time) == 3001
     assert gap <= 1e-9
     assert np.array_equal(native.vector("planner.p_ref"), python.vector("planner.p_ref"))
+    metrics = [compute_metrics(result) for result in (python, native)]
+    assert metrics[0]["completion_time_s"] == metrics[1]["completion_time_s"]
+    assert np.allclose(metrics[0]["error_mean_m"], metrics[1]["error_mean_m"], rtol=0, atol=1e-12)

@@ -57,7 +57,7 @@ class LinePath:
         if not (math.isfinite(speed) and speed > 0.0):
             raise TrajectoryError(f"speed = {speed!r} m/s must be a finite number > 0")
         rows = points.tolist()
-        with np.errstate(invalid="ignore"):  # coincident waypoints (0 / 0) are refused just below
+        with np.errstate(invalid="ignore", divide="ignore"):  # 0 / 0 of coincident waypoints: refused below
             motions = [segment_motion(start, end, float(speed)) for start, end in zip(rows, rows[1:])]
         for i, (length, _, _) in enumerate(motions):
             if length == 0.0:
