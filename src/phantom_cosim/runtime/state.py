@@ -15,8 +15,8 @@ from .declarations import PARAMETER
 
 class BlockState:
     """The FMU state of a BlockSlave (a mixin over Fmi2Slave): the ``fmi_*`` methods the
-    project's binary calls, and pythonfmu's private names for them, which its own binary (the
-    FMUs' win64 one) calls."""
+    project's binary calls (pythonfmu's own binary, which calls its private names, is not in
+    the FMUs)."""
 
     def internal_state(self) -> dict:
         """State that is not a variable (JSON-serialisable); saved with the FMU state."""
@@ -59,8 +59,3 @@ class BlockState:
             return json.loads(data.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise Refusal(f"the serialized FMU state is damaged: {error}") from None
-
-    _get_fmu_state = fmi_get_state
-    _set_fmu_state = fmi_set_state
-    _fmu_state_to_bytes = fmi_state_to_bytes
-    _fmu_state_from_bytes = fmi_state_from_bytes
