@@ -77,10 +77,13 @@ def default_run(ssp):
 
 @pytest.fixture(scope="session", autouse=True)
 def unpack_cache(tmp_path_factory):
-    """The suite's unpacked archives go to a folder of its own, not the user's cache."""
+    """The suite's cache (unpacked archives, compiled binaries) is a folder of its own, not the
+    user's; the xdist workers of one run share it, as processes may (binaries compiled once)."""
     import os
 
-    folder = tmp_path_factory.mktemp("cache")
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "shared-cache"
+    folder.mkdir(exist_ok=True)
     previous = os.environ.get("PHANTOM_COSIM_CACHE")
     os.environ["PHANTOM_COSIM_CACHE"] = str(folder)
     yield folder

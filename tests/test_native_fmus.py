@@ -163,6 +163,7 @@ def test_fmutool_finds_each_fmu_of_both_flavours_compliant(flavour_fmus):
         assert "No semantic error against the FMI-2 standard." in output, (component, output[-3000:])
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
 def test_the_sources_compile_without_a_warning_under_the_static_analyzer(native_fmus, tmp_path):
     for component, fmu in native_fmus.items():
@@ -206,7 +207,8 @@ def fmpy_build(folder: Path) -> None:
 
 @pytest.mark.parametrize("build", [
     pytest.param(plain_compiler, marks=pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")),
-    pytest.param(fmpy_build, marks=pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy builds with cmake")),
+    pytest.param(fmpy_build, marks=[pytest.mark.slow, pytest.mark.skipif(shutil.which("cmake") is None,
+                                                                          reason="fmpy builds with cmake")]),
 ])
 def test_the_sources_rebuilt_from_an_unpacked_fmu_give_the_same_results(native_fmus, tmp_path, build):
     for component, fmu in native_fmus.items():

@@ -23,7 +23,8 @@ from test_native_host import RECORDED, table, write_config
 
 WINE = next((found for found in (shutil.which("wine64"), "/usr/lib/wine/wine64", shutil.which("wine"))
              if found and Path(found).is_file()), None)
-pytestmark = pytest.mark.skipif(WINE is None, reason="wine is not installed (Debian packages wine, wine64)")
+pytestmark = [pytest.mark.skipif(WINE is None, reason="wine is not installed (Debian packages wine, wine64)"),
+              pytest.mark.slow]  # a wine prefix and a Windows Python: the full suite only
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
 FMPY_HOST = Path(__file__).parent / "native_host" / "fmpy_host.py"
 STEPS = 300
