@@ -14,6 +14,7 @@
 
 #include "fmu_state.h"
 #include "instance.h"
+#include "emit.h"
 #include "text.h"
 
 /* -- the states each function may be called in: fmi_states.h ---------------------------- */

@@ -1,6 +1,7 @@
 #include "fmi_states.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "text.h"
 

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "emit.h"
 #include "text.h"
 
 void log_instance(Instance *c, fmi2Status status, const char *format, ...) {

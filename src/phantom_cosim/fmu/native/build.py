@@ -21,9 +21,11 @@ from . import equations, variables
 
 C_DIR = Path(__file__).resolve().parent / "c"
 FMI2_DIR = C_DIR.parent.parent / "fmi2"
-# The FMI 2.0 layer of the blocks, and what it shares with the Python FMUs' binary.
-COMMON_SOURCES = [C_DIR / "fmi2_native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
+# The core of the blocks' FMUs, and what it shares with the Python FMUs' binary.
+COMMON_SOURCES = [C_DIR / "native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
                   FMI2_DIR / "text.c", FMI2_DIR / "text.h"]
+# The FMI 2.0 layer.
+FMI2_SOURCES = [C_DIR / "fmi2_native.c", FMI2_DIR / "emit.c", FMI2_DIR / "emit.h"]
 ARM_SOURCES = [C_DIR / "arm.c", C_DIR / "arm.h"]
 BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DIR / "controller.c", *ARM_SOURCES],
                  "planner": [C_DIR / "planner.c"]}
@@ -44,7 +46,7 @@ def native_guid(python_guid: str) -> str:
 def write_sources(component: str, slave, guid: str, folder: Path) -> list[str]:
     """The FMU's sources/ into ``folder``; returns the names of its C files (compile them all)."""
     folder.mkdir(parents=True, exist_ok=True)
-    for path in [*COMMON_SOURCES, *BLOCK_SOURCES[component]]:
+    for path in [*COMMON_SOURCES, *FMI2_SOURCES, *BLOCK_SOURCES[component]]:
         shutil.copyfile(path, folder / path.name)
     for name in FMI2_HEADERS:
         shutil.copyfile(fmi2_headers() / name, folder / name)

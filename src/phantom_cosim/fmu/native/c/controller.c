@@ -33,14 +33,14 @@ void block_refresh_outputs(Instance *c) {
                         V(Kp), V(Ki), V(Kd), controller->integral, V(F), V(tau));
 }
 
-fmi2Status block_do_step(Instance *c, double time, double step) {
+Status block_do_step(Instance *c, double time, double step) {
     Controller *controller = c->block;
     char *bad = non_finite_input(c);
     if (bad != NULL) {
-        log_instance(c, fmi2Discard, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
+        log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
         free(bad);
-        return fmi2Discard;
+        return STATUS_DISCARD;
     }
     phantom_advance_integral(controller->integral, V(p_ref), V(p), step);
-    return fmi2OK;
+    return STATUS_OK;
 }

@@ -1,23 +1,27 @@
-/* One instance of a Python-free FMU: the FMI 2.0 layer (fmi2_native.c, the same for every block)
- * keeps the variables and the state machine; the block's file (plant.c, controller.c,
- * planner.c) computes, through the functions at the end. */
+/* One instance of a Python-free FMU. The core (native.c) keeps its variables, FMI's rules on
+ * setting them and its complete state; an FMI layer (fmi2_native.c, fmi3_native.c, each the
+ * same for every block) maps its version's calls onto it; the block's file (plant.c,
+ * controller.c, planner.c) computes, through the functions at the end. */
 #ifndef PHANTOM_NATIVE_H
 #define PHANTOM_NATIVE_H
 
 #include <stddef.h>
 
-#include "fmi2Functions.h"
 #include "fmi_states.h"
+
+/* The statuses FMI 2.0 and 3.0 share, with their values. */
+typedef enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3 } Status;
 
 typedef enum { KIND_REAL, KIND_INTEGER, KIND_BOOLEAN } Kind;
 typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;
 
-/* One variable of the model description; value reference = its index in block_variables. */
+/* One scalar variable (an FMI 2.0 variable, an element of an FMI 3.0 array); its FMI 2.0
+ * value reference is its index in block_variables. */
 typedef struct {
     const char *name;
     Kind kind;
     Causality causality;
-    int fixed;      /* a fixed parameter: settable only before fmi2ExitInitializationMode */
+    int fixed;      /* a fixed parameter: settable only before initialization ends */
     int slot;       /* its place in Instance.reals (Real) or Instance.integers (Integer, Boolean) */
     double minimum, maximum, start;
 } Variable;
@@ -28,27 +32,66 @@ extern const size_t block_variable_count, block_real_count, block_integer_count;
 extern const char block_model[], fmu_guid[];
 extern const int block_direct_feedthrough; /* every output depends on every input at once */
 
-typedef struct {
+typedef struct Instance Instance;
+
+struct Instance {
     char *name;
-    fmi2CallbackFunctions callbacks;
+    void (*sink)(const Instance *c, Status status, const char *text); /* the FMI layer's logger */
+    unsigned char host[64]; /* what the FMI layer keeps of the host's callbacks */
+    const char *exit_initialization; /* the layer's name of the call that leaves Initialization Mode */
     int logging_on;
     Phase phase;
-    double start_time;      /* of fmi2SetupExperiment */
+    double start_time;      /* of the experiment */
     double time;            /* the communication point the next doStep starts from */
-    fmi2Status last_step;   /* what the last doStep returned */
-    int step_mode;          /* fmi2ExitInitializationMode succeeded: block_start ran */
+    Status last_step;       /* what the last doStep returned */
+    int step_mode;          /* initialization ended: block_start ran */
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
-} Instance;
+};
+
+/* -- the core (native.c) --------------------------------------------------------------------- */
+
+/* A new instance at its start values, logging through `sink` (the layer fills `host` after);
+ * NULL when memory is exhausted. */
+Instance *new_instance(const char *name, int logging_on,
+                       void (*sink)(const Instance *c, Status status, const char *text));
+void free_instance(Instance *c);
+/* Every variable at its start value, the block's data cleared: fmi2Reset, fmi3Reset. */
+void start_values(Instance *c);
+/* Why the phase forbids `function` (its name), logged, the instance in error; 0 when allowed. */
+int out_of_state(Instance *c, int allowed, const char *function);
+/* A refused call: logged as "<instance>: <function>: <why>", the instance in error; `why` (a
+ * new text, NULL meaning out of memory) is freed. Returns STATUS_ERROR. */
+Status refuse(Instance *c, const char *function, char *why);
+/* Leaving initialization: the block's start, then step mode. */
+Status start_stepping(Instance *c, const char *function);
+/* One doStep from `point` over `step`, checked against the last point. */
+Status do_step(Instance *c, const char *function, double point, double step);
+/* Before a read: the outputs computed from the parameters and inputs (NULL, or why not). */
+char *outputs_current(Instance *c);
+/* Why `value` may not be set into the scalar variable `index` now (a new text), or NULL. */
+char *not_settable(const Instance *c, size_t index, double value);
+/* The scalar variable `index` as a double (an Integer or Boolean converted), and set from one. */
+double scalar_value(const Instance *c, size_t index);
+void set_scalar(Instance *c, size_t index, double value);
+
+/* The complete state: its size, written into `out`, and read back; why one cannot be restored
+ * here (a state of `size` bytes, or a saved one when size is 0), or NULL. */
+size_t state_size(void);
+void write_state(const Instance *c, unsigned char *out);
+void read_state(Instance *c, const unsigned char *in);
+const char *unusable_state(const void *state, size_t size);
+/* "the state cannot be used: <why> (this is <model>, <token>)", refused. */
+Status refuse_state(Instance *c, const char *function, const char *why);
 
 /* The slot in Instance.reals of the Real variable `name`, or -1. */
 int real_slot(const char *name);
 
 /* A message of the instance to the host's logger, printf-formatted. */
-void log_instance(Instance *c, fmi2Status status, const char *format, ...) __attribute__((format(printf, 3, 4)));
-/* "<instance>: <message>" as fmi2Warning. */
+void log_instance(const Instance *c, Status status, const char *format, ...) __attribute__((format(printf, 3, 4)));
+/* "<instance>: <message>" as a warning. */
 void warn(Instance *c, const char *format, ...) __attribute__((format(printf, 2, 3)));
 
 /* model.check_value: why `value` of parameter `name` is outside [lower, upper] (or (lower, upper]
@@ -66,7 +109,7 @@ char *block_initial_outputs(Instance *c);
 char *block_start(Instance *c);
 /* A direct-feedthrough block's outputs from its inputs (never called for the others). */
 void block_refresh_outputs(Instance *c);
-/* One communication step: fmi2OK, or fmi2Discard with the reason logged (nothing changed). */
-fmi2Status block_do_step(Instance *c, double time, double step);
+/* One communication step: STATUS_OK, or STATUS_DISCARD with the reason logged (nothing changed). */
+Status block_do_step(Instance *c, double time, double step);
 
 #endif

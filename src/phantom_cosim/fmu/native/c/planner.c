@@ -101,7 +101,7 @@ char *block_start(Instance *c) { return block_initial_outputs(c); }
 
 void block_refresh_outputs(Instance *c) { (void)c; }
 
-fmi2Status block_do_step(Instance *c, double time, double step) {
+Status block_do_step(Instance *c, double time, double step) {
     sample(c, time + step);
-    return fmi2OK;
+    return STATUS_OK;
 }

@@ -110,13 +110,13 @@ char *block_start(Instance *c) {
 
 void block_refresh_outputs(Instance *c) { (void)c; }
 
-fmi2Status block_do_step(Instance *c, double time, double step) {
+Status block_do_step(Instance *c, double time, double step) {
     Plant *plant = c->block;
     char *bad = non_finite_input(c);
     if (bad != NULL) {
-        log_instance(c, fmi2Discard, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
+        log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
         free(bad);
-        return fmi2Discard;
+        return STATUS_DISCARD;
     }
     double tau[3];
     const int saturate = c->integers[I_saturate_torque];
@@ -139,5 +139,5 @@ fmi2Status block_do_step(Instance *c, double time, double step) {
     memcpy(V(qd), state + 3, 3 * sizeof(double));
     phantom_fkine(&plant->arm, V(q), V(p));
     check_joint_limits(c, time + step);
-    return fmi2OK;
+    return STATUS_OK;
 }

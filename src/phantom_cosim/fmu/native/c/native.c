@@ -1,0 +1,274 @@
+/* The core of every Python-free FMU, whatever its FMI version: the instance and its variables,
+ * the rules on what may be set when (FMI 2.0 section 2.2.7 and FMI 3.0 section 2.4.7 agree on
+ * them; runtime/access.py states them for the Python FMUs), stepping and the complete state. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "native.h"
+#include "text.h"
+
+void log_instance(const Instance *c, Status status, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    char *text = text_vformat(format, args);
+    va_end(args);
+    c->sink(c, status, text ? text : "(a message was lost: out of memory)");
+    free(text);
+}
+
+void warn(Instance *c, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    char *text = text_vformat(format, args);
+    va_end(args);
+    log_instance(c, STATUS_WARNING, "%s: %s", c->name, text ? text : "(out of memory)");
+    free(text);
+}
+
+int real_slot(const char *name) {
+    for (size_t vr = 0; vr < block_variable_count; ++vr)
+        if (block_variables[vr].kind == KIND_REAL && strcmp(block_variables[vr].name, name) == 0)
+            return block_variables[vr].slot;
+    return -1;
+}
+
+char *value_refusal(const Instance *c, const char *name, double value, double lower, double upper,
+                    int lower_inclusive, const char *unit) {
+    char number[FLOAT_TEXT];
+    const char *space = unit && *unit ? " " : "";
+    if (!isfinite(value))
+        return text_format("%s: parameter %s = %s is not a finite number", c->name, name, float_repr(value, number));
+    if (value < lower || (value == lower && !lower_inclusive) || value > upper)
+        return text_format("%s: parameter %s = %s%s%s is outside the allowed range %c%g, %g]%s%s", c->name, name,
+                           float_repr(value, number), space, unit ? unit : "", lower_inclusive ? '[' : '(', lower,
+                           upper, space, unit ? unit : "");
+    return NULL;
+}
+
+char *non_finite_input(const Instance *c) {
+    char number[FLOAT_TEXT];
+    for (size_t vr = 0; vr < block_variable_count; ++vr) {
+        const Variable *v = &block_variables[vr];
+        if (v->causality == CAUSALITY_INPUT && v->kind == KIND_REAL && !isfinite(c->reals[v->slot]))
+            return text_format("%s = %s", v->name, float_repr(c->reals[v->slot], number));
+    }
+    return NULL;
+}
+
+/* -- the instance -------------------------------------------------------------------------- */
+
+void start_values(Instance *c) {
+    for (size_t vr = 0; vr < block_variable_count; ++vr) {
+        const Variable *v = &block_variables[vr];
+        if (v->kind == KIND_REAL) c->reals[v->slot] = v->start;
+        else c->integers[v->slot] = (int)v->start;
+    }
+    memset(c->block, 0, block_data_size);
+    c->phase = INSTANTIATED;
+    c->start_time = c->time = 0.0;
+    c->last_step = STATUS_OK;
+    c->step_mode = 0;
+    c->outputs_stale = 1;
+}
+
+void free_instance(Instance *c) {
+    if (c == NULL) return;
+    free(c->name);
+    free(c->reals);
+    free(c->integers);
+    free(c->block);
+    free(c);
+}
+
+Instance *new_instance(const char *name, int logging_on,
+                       void (*sink)(const Instance *c, Status status, const char *text)) {
+    Instance *c = calloc(1, sizeof *c);
+    if (c == NULL) return NULL;
+    c->name = strdup(name);
+    c->reals = calloc(block_real_count + 1, sizeof *c->reals);
+    c->integers = calloc(block_integer_count + 1, sizeof *c->integers);
+    c->block = calloc(1, block_data_size + 1);
+    if (!c->name || !c->reals || !c->integers || !c->block) {
+        free_instance(c);
+        return NULL;
+    }
+    c->sink = sink;
+    c->logging_on = logging_on;
+    start_values(c);
+    return c;
+}
+
+int out_of_state(Instance *c, int allowed, const char *function) {
+    if (allowed) return 0;
+    log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, phase_name(c->phase));
+    c->phase = IN_ERROR;
+    return 1;
+}
+
+Status refuse(Instance *c, const char *function, char *why) {
+    log_instance(c, STATUS_ERROR, "%s: %s: %s", c->name, function, why ? why : "out of memory");
+    free(why);
+    c->phase = IN_ERROR;
+    return STATUS_ERROR;
+}
+
+Status start_stepping(Instance *c, const char *function) {
+    char *why = block_start(c);
+    if (why != NULL) return refuse(c, function, why);
+    c->step_mode = 1;
+    c->outputs_stale = 1;
+    c->phase = STEP_COMPLETE;
+    return STATUS_OK;
+}
+
+Status do_step(Instance *c, const char *function, double point, double step) {
+    char *why = step_refusal(c->time, point, step);
+    if (why != NULL) return refuse(c, function, why);
+    Status status = block_do_step(c, point, step);
+    if (status == STATUS_OK) {
+        c->time = point + step;
+        c->phase = STEP_COMPLETE;
+        c->outputs_stale = 1;
+    } else {
+        c->phase = STEP_FAILED; /* nothing of the step was done: the last successful time stays */
+        status = STATUS_DISCARD;
+    }
+    c->last_step = status;
+    return status;
+}
+
+/* -- values -------------------------------------------------------------------------------- */
+
+char *outputs_current(Instance *c) {
+    if (!c->step_mode) {
+        char *why = block_initial_outputs(c);
+        if (why != NULL) return why;
+    }
+    if (block_direct_feedthrough && c->outputs_stale) {
+        block_refresh_outputs(c);
+        c->outputs_stale = 0;
+    }
+    return NULL;
+}
+
+char *not_settable(const Instance *c, size_t index, double value) {
+    const Variable *v = &block_variables[index];
+    char number[FLOAT_TEXT];
+    if (v->causality == CAUSALITY_OUTPUT) return text_format("%s is an output: only the FMU sets it", v->name);
+    if (v->causality != CAUSALITY_PARAMETER) return NULL;
+    if (v->fixed && c->step_mode)
+        return text_format("%s is a fixed parameter: it may be set only before %s", v->name, c->exit_initialization);
+    if (v->kind == KIND_REAL && !isfinite(value))
+        return text_format("parameter %s = %s is not a finite number", v->name, float_repr(value, number));
+    if (!(v->minimum <= value && value <= v->maximum)) {
+        if (v->kind == KIND_REAL) float_repr(value, number);
+        else if (v->kind == KIND_BOOLEAN) strcpy(number, value != 0 ? "True" : "False");
+        else snprintf(number, sizeof number, "%d", (int)value);
+        return text_format("parameter %s = %s is outside its range [%g, %g]", v->name, number, v->minimum, v->maximum);
+    }
+    return NULL;
+}
+
+double scalar_value(const Instance *c, size_t index) {
+    const Variable *v = &block_variables[index];
+    if (v->kind == KIND_REAL) return c->reals[v->slot];
+    return v->kind == KIND_BOOLEAN ? (double)(c->integers[v->slot] != 0) : (double)c->integers[v->slot];
+}
+
+void set_scalar(Instance *c, size_t index, double value) {
+    const Variable *v = &block_variables[index];
+    if (v->kind == KIND_REAL) c->reals[v->slot] = value;
+    else c->integers[v->slot] = v->kind == KIND_BOOLEAN ? value != 0 : (int)value;
+}
+
+/* -- the complete state -------------------------------------------------------------------- */
+
+#define STATE_MAGIC "phantom-cosim native FMU state, v1"
+enum { MAGIC_SIZE = 40, GUID_SIZE = 64 };
+
+/* Saved and serialized alike (native byte order: a serialized state is for the platform that
+ * wrote it): this header, then the reals, the integers and the block's data. */
+typedef struct {
+    char magic[MAGIC_SIZE];
+    char guid[GUID_SIZE];
+    int32_t phase, last_step, step_mode, outputs_stale;
+    double start_time, time;
+    uint64_t size;     /* of the whole state, header included */
+    uint64_t checksum; /* FNV-1a of what follows the header: a damaged state is refused */
+} StateHeader;
+
+static uint64_t checksum(const unsigned char *data, size_t size) {
+    uint64_t hash = 14695981039346656037u;
+    for (size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 1099511628211u;
+    return hash;
+}
+
+size_t state_size(void) {
+    return sizeof(StateHeader) + block_real_count * sizeof(double) + block_integer_count * sizeof(int) +
+           block_data_size;
+}
+
+const char *unusable_state(const void *state, size_t size) {
+    if (state == NULL) return "it is NULL";
+    if (size != 0 && size < sizeof(StateHeader)) return "it is too short";
+    StateHeader header;
+    memcpy(&header, state, sizeof header);
+    if (memcmp(header.magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
+    if (strncmp(header.guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
+    if (header.size != state_size() || (size != 0 && size != header.size)) return "its size is not the size it records";
+    static const Phase phases[] = {INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_FAILED, TERMINATED};
+    int known = 0;
+    for (size_t i = 0; i < sizeof phases / sizeof *phases; ++i) known |= header.phase == (int32_t)phases[i];
+    if (!known) return "its phase is not one a state is saved in";
+    if (header.checksum != checksum((const unsigned char *)state + sizeof header, header.size - sizeof header))
+        return "the serialized FMU state is damaged (its contents do not match their checksum)";
+    return NULL;
+}
+
+Status refuse_state(Instance *c, const char *function, const char *why) {
+    return refuse(c, function, text_format("the state cannot be used: %s (this is %s, GUID %s)", why, block_model,
+                                           fmu_guid));
+}
+
+void write_state(const Instance *c, unsigned char *out) {
+    StateHeader header;
+    memset(&header, 0, sizeof header);
+    memcpy(header.magic, STATE_MAGIC, sizeof STATE_MAGIC);
+    strncpy(header.guid, fmu_guid, GUID_SIZE - 1);
+    header.phase = (int32_t)c->phase;
+    header.last_step = (int32_t)c->last_step;
+    header.step_mode = c->step_mode;
+    header.outputs_stale = c->outputs_stale;
+    header.start_time = c->start_time;
+    header.time = c->time;
+    header.size = state_size();
+    unsigned char *payload = out + sizeof header, *next = payload;
+    memcpy(next, c->reals, block_real_count * sizeof(double));
+    next += block_real_count * sizeof(double);
+    memcpy(next, c->integers, block_integer_count * sizeof(int));
+    next += block_integer_count * sizeof(int);
+    memcpy(next, c->block, block_data_size);
+    header.checksum = checksum(payload, header.size - sizeof header);
+    memcpy(out, &header, sizeof header);
+}
+
+void read_state(Instance *c, const unsigned char *in) {
+    StateHeader header;
+    memcpy(&header, in, sizeof header);
+    in += sizeof header;
+    memcpy(c->reals, in, block_real_count * sizeof(double));
+    in += block_real_count * sizeof(double);
+    memcpy(c->integers, in, block_integer_count * sizeof(int));
+    in += block_integer_count * sizeof(int);
+    memcpy(c->block, in, block_data_size);
+    c->phase = (Phase)header.phase;
+    c->last_step = (Status)header.last_step;
+    c->step_mode = header.step_mode;
+    c->outputs_stale = header.outputs_stale;
+    c->start_time = header.start_time;
+    c->time = header.time;
+}
