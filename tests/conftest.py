@@ -32,6 +32,14 @@ def native_fmus(fmus):
 
 
 @pytest.fixture(scope="session")
+def fmi3_fmus(fmus):
+    """The Python-free FMUs as FMI 3.0 FMUs."""
+    from phantom_cosim.fmu.build import build_native_fmus
+
+    return build_native_fmus(next(iter(fmus.values())).parent.parent, fmus, "3.0")
+
+
+@pytest.fixture(scope="session")
 def native_ssp(native_fmus):
     """The .ssp of the Python-free FMUs."""
     from phantom_cosim.fmu.build import NATIVE_SSP_NAME, build_ssp

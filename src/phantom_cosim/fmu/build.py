@@ -92,12 +92,14 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     return built
 
 
-def build_native_fmus(build_dir: Path, fmus: dict[str, Path]) -> dict[str, Path]:
-    """The Python-free twins of the built FMUs ``fmus`` into ``build_dir/native``."""
+def build_native_fmus(build_dir: Path, fmus: dict[str, Path], fmi_version: str = "2.0") -> dict[str, Path]:
+    """The Python-free twins of the built FMUs ``fmus`` into ``build_dir/native`` (FMI 2.0) or
+    ``build_dir/fmi3`` (FMI 3.0)."""
     from .native.build import build_native_fmu
 
+    folder = Path(build_dir) / ("native" if fmi_version == "2.0" else "fmi3")
     return {block.component: build_native_fmu(fmus[block.component], block.component, block.script, block.model,
-                                              Path(build_dir) / "native" / block.fmu_name)
+                                              folder / block.fmu_name, fmi_version)
             for block in BLOCKS}
 
 
@@ -135,8 +137,9 @@ def missing_platforms() -> str | None:
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
               notify: Callable[[str], None] | None = None) -> Path:
     """Build the FMUs of both flavours and their .ssp files (PhantomCosim.ssp, returned, and
-    PhantomCosimNative.ssp beside it); with force=False only when missing or older than a
-    source. ``notify`` hears of the platforms left out when it builds."""
+    PhantomCosimNative.ssp beside it), and the Python-free FMUs as FMI 3.0 FMUs (``fmi3/``); with
+    force=False only when missing or older than a source. ``notify`` hears of the platforms
+    left out when it builds."""
     target = Path(build_dir) / SSP_NAME
     native = Path(build_dir) / NATIVE_SSP_NAME
     if not force and target.is_file() and native.is_file():
@@ -145,6 +148,7 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
             return target
     fmus = build_fmus(build_dir)
     build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
+    build_native_fmus(build_dir, fmus, "3.0")
     built = build_ssp(build_dir, fmus)
     note = missing_platforms()
     if note and notify:

@@ -17,23 +17,26 @@ from ...cache import cache_root, made_once
 from ...compiler import compile_library
 from ..binary import fmi2_headers
 from ..platforms import Platform, available_platforms, library_name_flags, universal_library
-from . import equations, variables
+from . import equations, fmi3, variables
 
 C_DIR = Path(__file__).resolve().parent / "c"
 FMI2_DIR = C_DIR.parent.parent / "fmi2"
 # The core of the blocks' FMUs, and what it shares with the Python FMUs' binary.
 COMMON_SOURCES = [C_DIR / "native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
                   FMI2_DIR / "text.c", FMI2_DIR / "text.h"]
-# The FMI 2.0 layer.
+# The FMI layers, and the standard's headers each needs (as fmpy ships them).
 FMI2_SOURCES = [C_DIR / "fmi2_native.c", FMI2_DIR / "emit.c", FMI2_DIR / "emit.h"]
+FMI3_SOURCES = [C_DIR / "fmi3_native.c"]
+HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+           "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 ARM_SOURCES = [C_DIR / "arm.c", C_DIR / "arm.h"]
 BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DIR / "controller.c", *ARM_SOURCES],
                  "planner": [C_DIR / "planner.c"]}
-FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 # The C library and libm only; an undefined symbol is an error at link time.
 LIBRARIES = {"linux64": ("-Wl,--no-undefined", "-lm"), "win64": (), "darwin64": ("-Wl,-undefined,error",)}
 C_FLAGS = ("-ffp-contract=off",)  # the same IEEE-754 operations as the Python model: no fused multiply-add
 GENERATION_TOOL = "phantom-cosim (Python-free C, generated from the Python model)"
+FMI3_TUPLES = fmi3.PLATFORM_TUPLES  # FMI 2.0 platform folder -> the FMI 3.0 ones it becomes
 NATIVE_NAMESPACE = uuid.UUID("6c3c5f3e-7f0b-4f9c-9a51-3a7c1f2b9d10")
 
 
@@ -43,14 +46,18 @@ def native_guid(python_guid: str) -> str:
     return str(uuid.uuid5(NATIVE_NAMESPACE, python_guid))
 
 
-def write_sources(component: str, slave, guid: str, folder: Path) -> list[str]:
+def write_sources(component: str, slave, guid: str, folder: Path, fmi_version: str = "2.0") -> list[str]:
     """The FMU's sources/ into ``folder``; returns the names of its C files (compile them all)."""
     folder.mkdir(parents=True, exist_ok=True)
-    for path in [*COMMON_SOURCES, *FMI2_SOURCES, *BLOCK_SOURCES[component]]:
+    layer = FMI2_SOURCES if fmi_version == "2.0" else FMI3_SOURCES
+    for path in [*COMMON_SOURCES, *layer, *BLOCK_SOURCES[component]]:
         shutil.copyfile(path, folder / path.name)
-    for name in FMI2_HEADERS:
+    for name in HEADERS[fmi_version]:
         shutil.copyfile(fmi2_headers() / name, folder / name)
-    for name, text in {**equations.generate(), **variables.generate(slave, guid)}.items():
+    generated = {**equations.generate(), **variables.generate(slave, guid)}
+    if fmi_version == "3.0":
+        generated.update(variables.generate_arrays(slave))
+    for name, text in generated.items():
         (folder / name).write_text(text)
     return sorted(path.name for path in folder.glob("*.c"))
 
@@ -67,8 +74,9 @@ def _model_description(python_xml: bytes, guid: str, sources: list[str]) -> byte
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
 
 
-def _binary(platform: Platform, sources: Path, names: list[str], model: str, work: Path) -> Path:
-    """The FMU's binary for ``platform``, compiled once per toolchain and sources into the cache."""
+def _binaries(platform: Platform, sources: Path, names: list[str], model: str) -> list[Path]:
+    """The FMU's binary for each toolchain of ``platform`` (two for darwin64), compiled once per
+    toolchain and sources into the cache."""
     digest = hashlib.sha256()
     for path in sorted(sources.iterdir()):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
@@ -83,30 +91,40 @@ def _binary(platform: Platform, sources: Path, names: list[str], model: str, wor
 
         folder = made_once(cache_root() / "native" / f"{toolchain.identity}-{digest.hexdigest()[:16]}", compile_into)
         parts.append(folder / f"{model}{platform.suffix}")
-    if len(parts) == 1:
-        return parts[0]
-    return universal_library(parts, work / f"{model}-{platform.name}{platform.suffix}")
+    return parts
 
 
-def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name: str, destination: Path) -> Path:
+def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name: str, destination: Path,
+                     fmi_version: str = "2.0") -> Path:
     """The Python-free twin of ``python_fmu`` (component ``component``, Python class
-    ``class_name`` in ``script``) at ``destination``."""
+    ``class_name`` in ``script``) at ``destination``, an FMI 2.0 or 3.0 FMU."""
     with zipfile.ZipFile(python_fmu) as source:
         python_xml = source.read("modelDescription.xml")
         documents = {item.filename: source.read(item.filename) for item in source.infolist()
                      if item.filename.startswith("documentation/") and not item.is_dir()}
     python_guid = ElementTree.fromstring(python_xml).get("guid").strip("{}")
-    guid = native_guid(python_guid)
+    guid = native_guid(python_guid if fmi_version == "2.0" else f"{python_guid} FMI {fmi_version}")
     platforms, _ = available_platforms()
+    slave = variables.block_slave(script, class_name)
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_native_") as work:
         sources = Path(work) / "sources"
-        names = write_sources(component, variables.block_slave(script, class_name), guid, sources)
-        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": _binary(p, sources, names, class_name, Path(work))
-                    for p in platforms}
+        names = write_sources(component, slave, guid, sources, fmi_version)
+        if fmi_version == "2.0":
+            description = _model_description(python_xml, guid, names)
+            binaries = {}
+            for p in platforms:
+                parts = _binaries(p, sources, names, class_name)
+                binaries[f"binaries/{p.name}/{class_name}{p.suffix}"] = parts[0] if len(parts) == 1 else \
+                    universal_library(parts, Path(work) / f"{class_name}-{p.name}{p.suffix}")
+        else:
+            description = fmi3.model_description(python_xml, slave, guid, class_name)
+            (sources / "buildDescription.xml").write_bytes(fmi3.build_description(class_name, names))
+            binaries = {f"binaries/{tuple_name}/{class_name}{p.suffix}": part for p in platforms
+                        for tuple_name, part in zip(FMI3_TUPLES[p.name], _binaries(p, sources, names, class_name))}
         destination.parent.mkdir(parents=True, exist_ok=True)
         partial = destination.with_name(f".{destination.name}.partial")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as target:
-            target.writestr("modelDescription.xml", _model_description(python_xml, guid, names))
+            target.writestr("modelDescription.xml", description)
             for name, binary in binaries.items():
                 target.write(binary, name)
             for path in sorted(sources.iterdir()):

@@ -12,6 +12,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
 
 HEADER_NAME = "variables.h"
 SOURCE_NAME = "variables.c"
+ARRAYS_NAME = "arrays.c"  # FMI 3.0 FMUs only
 _KINDS = {Real: "KIND_REAL", Integer: "KIND_INTEGER", Boolean: "KIND_BOOLEAN"}
 _CAUSALITIES = {Fmi2Causality.parameter: "CAUSALITY_PARAMETER", Fmi2Causality.input: "CAUSALITY_INPUT",
                 Fmi2Causality.output: "CAUSALITY_OUTPUT"}
@@ -65,3 +66,29 @@ def generate(slave, guid: str) -> dict[str, str]:
         f"block_integer_count = {slots['KIND_INTEGER']};", "",
         "const Variable block_variables[] = {", *rows, "};", ""])
     return {HEADER_NAME: header, SOURCE_NAME: source}
+
+
+def array_groups(slave) -> list[tuple[str, list]]:
+    """The variables as FMI 3.0 declares them: (name, its scalar variables) in value-reference
+    order, a vector's or a matrix's elements (``q[1]``..``q[3]``, ``waypoints[i,j]``) in one."""
+    groups: list[tuple[str, list]] = []
+    for variable in slave.vars.values():
+        base = _base(variable.name)
+        if groups and groups[-1][0] == base and base != variable.name:
+            groups[-1][1].append(variable)
+        else:
+            if any(name == base for name, _ in groups):
+                raise ValueError(f"{slave.modelName}: the elements of {base} are not consecutive")
+            groups.append((base, [variable]))
+    return groups
+
+
+def generate_arrays(slave) -> dict[str, str]:
+    """``arrays.c``: the FMI 3.0 variables over the scalar ones (value reference = index + 1)."""
+    rows = []
+    for name, members in array_groups(slave):
+        kind = next(code for cls, code in _KINDS.items() if isinstance(members[0], cls))
+        rows.append(f'    {{"{name}", {kind}, {members[0].value_reference}, {len(members)}}},')
+    comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
+    return {ARRAYS_NAME: "\n".join([comment, '#include "native.h"', "", "const ArrayVariable block_arrays[] = {", *rows,
+                                     "};", f"const size_t block_array_count = {len(rows)};", ""])}

@@ -32,6 +32,17 @@ extern const size_t block_variable_count, block_real_count, block_integer_count;
 extern const char block_model[], fmu_guid[];
 extern const int block_direct_feedthrough; /* every output depends on every input at once */
 
+/* An FMI 3.0 variable: a scalar or an array of `count` consecutive scalar variables from
+ * `first` (FMI 3.0 value reference = its index + 1; 0 is time). Written with the others. */
+typedef struct {
+    const char *name;
+    Kind kind;
+    size_t first, count;
+} ArrayVariable;
+
+extern const ArrayVariable block_arrays[];
+extern const size_t block_array_count;
+
 typedef struct Instance Instance;
 
 struct Instance {

@@ -1,0 +1,234 @@
+"""The Python-free FMUs as FMI 3.0 co-simulation FMUs: array variables over the same core and
+the same generated model as the FMI 2.0 ones.
+
+A Gauss-Seidel loop of the three in fmpy's FMU3Slave (the project's order: planner, plant,
+controller; an input from earlier in the order set before the block's outputs are read, the
+others just before the steps) must compute what the project's master computes on the FMI 2.0
+Python-free FMUs, and the FMI 3.0 rules must hold: nValues, the arrays' sizes, what may be set
+when, the states.
+"""
+
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
+from fmpy.validation import validate_fmu
+
+from phantom_cosim.app.scenario import waypoint_parameters
+from phantom_cosim.app.tune import DEFAULT_VALIDATION, TUNING_SPEED
+from phantom_cosim.cache import unpacked
+from phantom_cosim.master.run import simulate
+from phantom_cosim.model import PhantomRobot
+
+H = 1e-3
+
+
+class Block3:
+    """One FMI 3.0 instance through fmpy, its variables by name (whole arrays), and its log."""
+
+    def __init__(self, path, name="block", instantiate=True):
+        description = read_model_description(str(path))
+        self.variables = {v.name: v for v in description.modelVariables}
+        self.fmu = FMU3Slave(guid=description.guid, unzipDirectory=str(unpacked(path)),
+                             modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
+        self.log: list[str] = []
+        self._logger = fmi3LogMessageCallback(
+            lambda environment, status, category, message: self.log.append(message.decode()))
+        if instantiate:
+            self.fmu.instantiate(loggingOn=True, logMessage=self._logger)
+
+    def size(self, name: str) -> int:
+        return int(np.prod([int(d.start) for d in self.variables[name].dimensions])) if \
+            self.variables[name].dimensions else 1
+
+    def get(self, name: str) -> np.ndarray:
+        variable = self.variables[name]
+        getter = {"Float64": self.fmu.getFloat64, "Int32": self.fmu.getInt32, "Boolean": self.fmu.getBoolean}
+        return np.array(getter[variable.type]([variable.valueReference], self.size(name)))
+
+    def set(self, name: str, values) -> None:
+        variable = self.variables[name]
+        setter = {"Float64": self.fmu.setFloat64, "Int32": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}
+        setter[variable.type]([variable.valueReference], list(np.ravel(values)))
+
+    def start(self, values: dict | None = None) -> None:
+        for name, value in (values or {}).items():
+            self.set(name, value)
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.fmu.exitInitializationMode()
+
+    def refused(self, call, message: str) -> None:
+        with pytest.raises(FMICallException) as raised:
+            call()
+        assert raised.value.status == 3
+        assert any(re.search(message, line) for line in self.log), self.log
+
+    def close(self) -> None:
+        self.fmu.freeInstance()
+
+
+def array_values(fmi2_fmu, values: dict) -> dict:
+    """``values`` of one component, by FMI 2.0 scalar name (``waypoints[2,3]``), as the FMI 3.0
+    arrays that hold them, the elements not given at the FMI 2.0 FMU's start values."""
+    scalars = read_model_description(str(fmi2_fmu)).modelVariables
+    arrays: dict[str, list] = {}
+    for variable in scalars:
+        base = variable.name.partition("[")[0]
+        if base in {name.partition("[")[0] for name in values}:
+            value = values.get(variable.name, variable.start)
+            arrays.setdefault(base, []).append(float(value) if variable.type == "Real" else value)
+    return arrays
+
+
+def gauss_seidel(fmi3_fmus, fmi2_fmus, parameters: dict, steps: int) -> np.ndarray:
+    """The tip after every step of the loop of the three FMI 3.0 FMUs (row 0: the start), with
+    ``parameters`` by component and FMI 2.0 name."""
+    blocks = {name: Block3(fmi3_fmus[name], name) for name in ("planner", "plant", "controller")}
+    for name, block in blocks.items():
+        block.start(array_values(fmi2_fmus[name], parameters.get(name, {})))
+    planner, plant, controller = blocks["planner"], blocks["plant"], blocks["controller"]
+    tips = []
+    for k in range(steps + 1):
+        p_ref, v_ref = planner.get("p_ref"), planner.get("v_ref")
+        p, q, qd = plant.get("p"), plant.get("q"), plant.get("qd")
+        tips.append(p)
+        if k == steps:
+            break
+        for name, value in (("p_ref", p_ref), ("v_ref", v_ref), ("p", p), ("q", q), ("qd", qd)):
+            controller.set(name, value)
+        plant.set("tau", controller.get("tau"))
+        for block in blocks.values():
+            block.fmu.doStep(k * H, H)
+    for block in blocks.values():
+        block.close()
+    return np.array(tips)
+
+
+def flat_parameters(ssp, overrides: dict) -> dict[str, dict]:
+    from phantom_cosim.master.parameters import resolve_parameters
+    from phantom_cosim.master.ssp import load_system
+
+    with load_system(ssp) as system:
+        return resolve_parameters(system, overrides)
+
+
+@pytest.mark.parametrize("task", ["default", "held-out"])
+def test_the_fmi3_loop_computes_what_the_fmi2_python_free_and_pythonfmu_systems_compute(
+        fmi3_fmus, native_fmus, native_ssp, ssp, task):
+    overrides = waypoint_parameters(DEFAULT_VALIDATION, TUNING_SPEED, PhantomRobot()) if task == "held-out" else {}
+    steps = 3000
+    tips = gauss_seidel(fmi3_fmus, native_fmus, flat_parameters(native_ssp, overrides), steps)
+    native = simulate(native_ssp, parameters=overrides, stop_time=steps * H).vector("plant.p")
+    python = simulate(ssp, parameters=overrides, stop_time=steps * H).vector("plant.p")
+    fmi2_gap, python_gap = np.abs(tips - native).max(), np.abs(tips - python).max()
+    print(f"{task}: tip against FMI 2.0 Python-free {fmi2_gap:.3g} m, against pythonfmu {python_gap:.3g} m")
+    assert fmi2_gap <= 1e-12
+    assert python_gap <= 1e-9
+
+
+def test_fmpy_and_fmutool_find_the_fmi3_fmus_valid(fmi3_fmus):
+    for component, fmu in fmi3_fmus.items():
+        assert validate_fmu(str(fmu)) == [], component
+        completed = subprocess.run([sys.executable, "-c", "import sys; from fmu_manipulation_toolbox.cli.fmutool "
+                                    "import fmutool; sys.exit(fmutool())", "-input", str(fmu), "-check"],
+                                   capture_output=True, text=True, timeout=300)
+        output = completed.stdout + completed.stderr
+        assert "This FMU seems to be compliant with FMI-3.0." in output, (component, output[-3000:])
+        assert "No semantic error against the FMI-3 standard." in output, (component, output[-3000:])
+
+
+def test_the_fmi3_interface_is_the_fmi2_one_in_arrays(fmi3_fmus, native_fmus):
+    for component, fmu in fmi3_fmus.items():
+        fmi3, fmi2 = (read_model_description(str(path)) for path in (fmu, native_fmus[component]))
+        scalars = {v.name: v for v in fmi2.modelVariables}
+        assert fmi3.modelVariables[0].name == "time" and fmi3.modelVariables[0].causality == "independent"
+        counted = 0
+        for variable in fmi3.modelVariables[1:]:
+            elements = [v for name, v in scalars.items()
+                        if name == variable.name or name.startswith(variable.name + "[")]
+            counted += len(elements)
+            shape = [int(d.start) for d in variable.dimensions]
+            assert int(np.prod(shape)) == len(elements), variable.name
+            assert {(v.causality, v.variability, v.unit) for v in elements} == \
+                   {(variable.causality, variable.variability, variable.unit)}, variable.name
+        assert counted == len(scalars)
+        waypoints = next((v for v in fmi3.modelVariables if v.name == "waypoints"), None)
+        if waypoints is not None:
+            assert [int(d.start) for d in waypoints.dimensions] == [16, 3]
+
+
+def test_a_restored_or_deserialized_fmi3_state_continues_bit_for_bit(fmi3_fmus):
+    plant = Block3(fmi3_fmus["plant"], "saved")
+    plant.start()
+
+    def drive(block, start, steps):
+        tips = []
+        for k in range(start, start + steps):
+            block.set("tau", [0.02 * np.sin(10 * k * H), -0.01, 0.005])
+            block.fmu.doStep(k * H, H)
+            tips.append(np.concatenate([block.get("q"), block.get("qd"), block.get("p")]))
+        return np.array(tips)
+
+    drive(plant, 0, 100)
+    state = plant.fmu.getFMUState()
+    serialized = plant.fmu.serializeFMUState(state)
+    first = drive(plant, 100, 100)
+    plant.fmu.setFMUState(state)
+    assert np.array_equal(drive(plant, 100, 100), first)
+    fresh = Block3(fmi3_fmus["plant"], "fresh")
+    fresh.fmu.setFMUState(fresh.fmu.deserializeFMUState(serialized))
+    assert np.array_equal(drive(fresh, 100, 100), first)
+    damaged = bytes(serialized[:-1]) + bytes([serialized[-1] ^ 1])
+    fresh.refused(lambda: fresh.fmu.deserializeFMUState(damaged), "the serialized FMU state is damaged")
+    for block in (plant, fresh):
+        block.close()
+
+
+def test_values_of_the_wrong_size_type_or_moment_are_refused_naming_them(fmi3_fmus):
+    controller = Block3(fmi3_fmus["controller"], "probe")
+    vr = {name: v.valueReference for name, v in controller.variables.items()}
+    controller.refused(lambda: controller.fmu.setFloat64([vr["p_ref"]], [0.1, 0.2]),
+                       r"probe: fmi3SetFloat64: the 1 value reference\(s\) hold 3 values, but nValues is 2")
+    controller = Block3(fmi3_fmus["controller"], "probe")
+    controller.start()
+    controller.refused(lambda: controller.fmu.getInt32([vr["Kp"]], 3), "no Int32 variable has value reference")
+    controller = Block3(fmi3_fmus["controller"], "probe")
+    controller.start()
+    controller.refused(lambda: controller.fmu.setFloat64([vr["F"]], [1.0, 2.0, 3.0]),
+                       r"F\[1\] is an output: only the FMU sets it")
+    controller = Block3(fmi3_fmus["controller"], "probe")
+    controller.start()
+    controller.refused(lambda: controller.fmu.setFloat64([vr["l1"]], [0.3]),
+                       "l1 is a fixed parameter: it may be set only before fmi3ExitInitializationMode")
+    controller = Block3(fmi3_fmus["controller"], "probe")
+    controller.start()
+    controller.set("Kp", [50.0, 60.0, 70.0])  # tunable
+    assert controller.get("Kp").tolist() == [50.0, 60.0, 70.0]
+    controller.refused(lambda: controller.fmu.setFloat64([vr["Kd"]], [1.0, float("nan"), 1.0]),
+                       r"parameter Kd\[2\] = nan is not a finite number")
+    planner = Block3(fmi3_fmus["planner"], "probe")
+    planner.refused(lambda: planner.fmu.setInt32([planner.variables["n_waypoints"].valueReference], [17]),
+                    r"parameter n_waypoints = 17 is outside its range \[1, 16\]")
+    planner = Block3(fmi3_fmus["planner"], "probe")
+    planner.refused(lambda: planner.fmu.doStep(0.0, H), "fmi3DoStep may not be called in the instantiated state")
+    unopened = Block3(fmi3_fmus["planner"], "probe", instantiate=False)
+    with pytest.raises(Exception):
+        unopened.fmu.instantiate(loggingOn=True, eventModeUsed=True, logMessage=unopened._logger)
+    assert any("has no event mode" in line for line in unopened.log), unopened.log
+
+
+def test_outputs_are_readable_in_initialization_mode_and_time_is_variable_zero(fmi3_fmus):
+    plant = Block3(fmi3_fmus["plant"], "plant")
+    plant.fmu.enterInitializationMode(startTime=0.5)
+    q_start = plant.get("q_start")
+    assert plant.get("q").tolist() == q_start.tolist()
+    assert plant.fmu.getFloat64([0]) == [0.5]
+    plant.fmu.exitInitializationMode()
+    plant.fmu.doStep(0.5, H)
+    assert plant.fmu.getFloat64([0]) == [0.5 + H]
+    plant.close()
