@@ -228,6 +228,57 @@ def test_a_row_cut_short_is_run_again_on_resume(ssp, tmp_path):
     assert table.read_bytes() == (tmp_path / "straight" / "sweep.csv").read_bytes()
 
 
+def test_a_row_cut_right_after_its_last_comma_is_run_again_on_resume(ssp, tmp_path):
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path / "straight", serial, stop_time=STOP)
+        run_sweep(ssp, TWO, tmp_path / "cut", serial, stop_time=STOP)
+    table = tmp_path / "cut" / "sweep.csv"
+    text = table.read_bytes()
+    table.write_bytes(text[:text.rstrip(b"\r\n").rindex(b",") + 1])  # every cell there but the last, empty
+    counting = InterruptingExecutor(after=100)
+    run_sweep(ssp, TWO, tmp_path / "cut", counting, stop_time=STOP, resume=True)
+    assert counting.ran == 1
+    assert table.read_bytes() == (tmp_path / "straight" / "sweep.csv").read_bytes()
+
+
+@pytest.mark.parametrize("damage", ["deleted", "truncated"])
+def test_resume_without_a_readable_definition_says_so_and_invents_no_difference(ssp, tmp_path, damage):
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP)
+        definition = tmp_path / "cases.json"
+        if damage == "deleted":
+            definition.unlink()
+        else:
+            definition.write_text(definition.read_text()[:30])
+        with pytest.raises(SweepSpecError, match=r"cases\.json is (missing|damaged)") as caught:
+            run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP, resume=True)
+    assert "differs" not in str(caught.value)
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("random bytes", r"sweep\.csv is not a sweep table"),
+    ("a folder", r"sweep\.csv is a folder, not a sweep table"),
+])
+def test_a_table_that_is_not_one_is_refused_naming_it(ssp, tmp_path, kind, message):
+    import os
+    import shutil
+
+    with Executor(0) as serial:
+        run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP)
+        table = tmp_path / "sweep.csv"
+        table.unlink()
+        if kind == "a folder":
+            table.mkdir()
+        else:
+            table.write_bytes(os.urandom(3000))
+        with pytest.raises(SweepSpecError, match=message):
+            run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP, resume=True)
+        if kind == "a folder":
+            with pytest.raises(SweepSpecError, match=message):
+                run_sweep(ssp, TWO, tmp_path, serial, stop_time=STOP)
+            shutil.rmtree(table)
+
+
 def worker_processes(executor):
     import os
 

@@ -154,11 +154,20 @@ DEFINITION_LABELS = {"ssp_sha256": "the .ssp (by content)", "stop_time": "--stop
 
 
 def _finished_rows(table: Path, columns: list[str], count: int) -> dict[int, dict]:
-    """The rows of an earlier table that ran to their end: every column present, a known
-    status and a ``complete`` cell; any other row (cut by a full disk or a kill) runs again."""
+    """The rows of an earlier table that ran to their end: a whole line (a row without its line
+    end was cut by a full disk or a kill, even right after a comma), every column present, a
+    known status and a ``complete`` cell; any other row runs again."""
+    try:
+        text = table.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise SweepSpecError(f"{table} is not a sweep table ({error}): give another --out") from None
+    reader = csv.DictReader(io.StringIO(text[:text.rfind("\n") + 1], newline=""))
     finished = {}
-    with open(table, newline="") as stream:
-        for row in csv.DictReader(stream):
+    try:
+        if reader.fieldnames is not None and reader.fieldnames != columns:
+            raise SweepSpecError(f"{table} is not a sweep table of these cases (its columns are not theirs): give "
+                                 "another --out")
+        for row in reader:
             if (None in row or any(row.get(c) is None for c in columns) or row["status"] not in STATUSES
                     or row["complete"] not in ("True", "False", "")):
                 continue
@@ -168,6 +177,8 @@ def _finished_rows(table: Path, columns: list[str], count: int) -> dict[int, dic
                 continue
             if 0 <= index < count:
                 finished[index] = row
+    except csv.Error as error:
+        raise SweepSpecError(f"{table} is not a sweep table ({error}): give another --out") from None
     return finished
 
 
@@ -195,13 +206,21 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
     columns = ["run"] + parameter_columns + ["status", "error"] + METRIC_COLUMNS
     definition = sweep_definition(ssp, cases, stop_time, step)
     finished: dict[int, dict] = {}
+    if table.is_dir():
+        raise SweepSpecError(f"{table} is a folder, not a sweep table: give another --out")
     if table.exists() and not resume:
         raise SweepSpecError(f"{table} holds an earlier sweep: continue it with --resume, or give another --out")
     if resume and table.exists():
         try:
             earlier = json.loads(definition_file.read_text())
-        except (OSError, ValueError):
-            earlier = {}
+        except FileNotFoundError:
+            raise SweepSpecError(f"{definition_file} is missing, so the sweep in {out_dir} cannot be told from "
+                                 "another: give another --out to start afresh") from None
+        except (OSError, ValueError) as error:
+            earlier = error
+        if not isinstance(earlier, dict):
+            raise SweepSpecError(f"{definition_file} is damaged ({earlier}), so the sweep in {out_dir} cannot be "
+                                 "told from another: give another --out to start afresh")
         differing = [label for key, label in DEFINITION_LABELS.items() if earlier.get(key) != definition[key]]
         if differing:
             raise SweepSpecError(f"{out_dir}: the sweep there differs in {', '.join(differing)}; use another "
