@@ -243,3 +243,28 @@ def test_two_runs_in_threads_keep_their_own_numbers_and_logs(ssp):
         assert results[name].log == alone[name].log
     assert any("exceeds the actuator limit" in m for m in results["weak"].log)
     assert results["default"].log == []
+
+
+def test_a_folder_where_the_run_writes_a_file_is_refused_before_the_run(native_ssp, tmp_path):
+    (tmp_path / "out" / "results.csv").mkdir(parents=True)
+    completed = cli(["run", "--ssp", str(native_ssp), "--out", "out", "--stop-time", "0.01"], tmp_path)
+    assert completed.returncode == 2
+    assert "results.csv there is a folder where this command writes a file" in completed.stderr
+    assert "Traceback" not in completed.stderr
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["results.csv"]
+
+
+@pytest.mark.parametrize("kind, message", [("a file", "is a file, not a folder"),
+                                           ("a missing parent in /proc", "cannot be used")])
+def test_an_unusable_cache_folder_is_named_before_anything_runs(native_ssp, tmp_path, kind, message):
+    import os
+    from pathlib import Path
+
+    cache = tmp_path / "cache-file" if kind == "a file" else Path("/proc/phantom-cosim-cache")
+    if kind == "a file":
+        cache.write_text("not a folder")
+    completed = cli(["run", "--ssp", str(native_ssp), "--out", "out", "--stop-time", "0.01"], tmp_path,
+                    env={**os.environ, "PHANTOM_COSIM_CACHE": str(cache)})
+    assert completed.returncode == 2
+    assert f"PHANTOM_COSIM_CACHE={cache} {message}" in completed.stderr
+    assert "Traceback" not in completed.stderr

@@ -35,6 +35,21 @@ def cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "phantom-cosim"
 
 
+def unusable_root() -> str | None:
+    """Why the cache folder cannot be used (made if missing, and written in), or None."""
+    root = cache_root()
+    named = f"PHANTOM_COSIM_CACHE={root}" if os.environ.get("PHANTOM_COSIM_CACHE") else f"the cache folder {root}"
+    if root.exists() and not root.is_dir():
+        return f"{named} is a file, not a folder: point PHANTOM_COSIM_CACHE at a folder this user may write"
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        os.rmdir(tempfile.mkdtemp(prefix=".probe-", dir=root))
+    except OSError as error:
+        return (f"{named} cannot be used ({error.strerror or error}): point PHANTOM_COSIM_CACHE at a folder "
+                "this user may write")
+    return None
+
+
 def file_digest(path: Path) -> str:
     """SHA-256 of a file, remembered for this process while the file is not written to."""
     info = path.stat()

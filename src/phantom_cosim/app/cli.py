@@ -11,6 +11,7 @@ import signal
 import sys
 from pathlib import Path
 
+from ..cache import unusable_root
 from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, BuildError, build_all
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
@@ -65,7 +66,7 @@ def _run(args: argparse.Namespace) -> int:
     from .scenario import ScenarioError, implausible_task, parse_waypoints, stop_time_for, task_values
 
     out_dir = args.out
-    check_out(args)
+    check_out(args, RUN_FILES)
     ssp = ssp_of(args)
     with load_system(ssp) as system:
         step = args.step or system.step
@@ -269,7 +270,11 @@ def main(argv: list[str] | None = None) -> int:
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    args = make_parser().parse_args(argv)
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    unusable = unusable_root()
+    if unusable is not None:  # every command unpacks or builds into it
+        parser.error(unusable)
     try:
         # One set of handlers for the whole command: a signal stops a running execution at its
         # next step boundary, or interrupts at once when none runs.

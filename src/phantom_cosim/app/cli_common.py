@@ -13,14 +13,20 @@ def to_stderr(text: str) -> None:
     print(f"phantom-cosim: {text}", file=sys.stderr)
 
 
-def check_out(args) -> None:
-    """Refuse an unusable --out before anything runs (exit 2); creates nothing."""
+def check_out(args, files: tuple[str, ...] = ()) -> None:
+    """Refuse an unusable --out before anything runs (exit 2), and one where a folder stands in
+    the place of one of the ``files`` the command writes; creates nothing."""
     from ..outputs import OutputError, check_folder
 
     try:
         check_folder(args.out)
     except OutputError as error:
         args.parser.error(str(error))
+    folders = [name for name in files if (args.out / name).is_dir()]
+    if folders:
+        verb = "is a folder" if len(folders) == 1 else "are folders"
+        args.parser.error(f"--out {args.out}: {', '.join(folders)} there {verb} where this command writes a file: "
+                          "remove it or give another --out")
 
 
 def resume_command_of(args) -> str:
