@@ -92,3 +92,16 @@ def test_without_zig_the_build_ships_linux64_and_says_what_is_missing(monkeypatc
     with zipfile.ZipFile(tmp_path / "fmus" / "PhantomPlant.fmu") as archive:
         assert sorted(name for name in archive.namelist() if name.startswith("binaries/")) == [
             "binaries/linux64/PhantomPlant.so"]
+
+
+def test_a_build_folder_that_is_a_file_is_refused_with_a_message(tmp_path):
+    import subprocess
+
+    from helpers import COMMAND
+
+    (tmp_path / "build").write_text("a file")
+    completed = subprocess.run(COMMAND + ["build", "--build-dir", str(tmp_path / "build")], capture_output=True,
+                               text=True, timeout=600)
+    assert completed.returncode == 1
+    assert f"phantom-cosim: error: the build folder {tmp_path / 'build'} is a file" in completed.stderr
+    assert "Traceback" not in completed.stderr

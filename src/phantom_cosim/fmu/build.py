@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..cache import cache_root
+from ..compiler import CompilerError
 from .binary import install_binary
 from .bundle import RUNTIME_PARTS
 from .docs import add_documentation
@@ -146,10 +147,15 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
         newest_source = max(path.stat().st_mtime for path in _sources())
         if min(target.stat().st_mtime, native.stat().st_mtime) >= newest_source:
             return target
-    fmus = build_fmus(build_dir)
-    build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
-    build_native_fmus(build_dir, fmus, "3.0")
-    built = build_ssp(build_dir, fmus)
+    if Path(build_dir).exists() and not Path(build_dir).is_dir():
+        raise BuildError(f"the build folder {build_dir} is a file: give another --build-dir")
+    try:
+        fmus = build_fmus(build_dir)
+        build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
+        build_native_fmus(build_dir, fmus, "3.0")
+        built = build_ssp(build_dir, fmus)
+    except (OSError, CompilerError) as error:
+        raise BuildError(f"cannot build into {build_dir}: {error}") from None
     note = missing_platforms()
     if note and notify:
         notify(note)
