@@ -33,8 +33,22 @@ def test_a_grid_of_no_point_or_with_a_part_too_many_is_refused(spec):
         parse_variation(spec)
 
 
+@pytest.mark.parametrize("variations, random_count, message", [
+    (["controller.Kp[1]=1:2:100000", "controller.Kp[2]=1:2:100000"], None,
+     r"the grid has 10,000,000,000 cases \(100000 x 100000\); a sweep runs at most 1,000,000"),
+    (["controller.Kp[1]=1:2"], 10**9, r"1000000000 random draws: give 1 to 1,000,000"),
+])
+def test_a_sweep_too_large_to_list_is_refused_at_once(ssp, variations, random_count, message):
+    import time
+
+    start = time.perf_counter()
+    with pytest.raises(SweepSpecError, match=message):
+        make_cases(ssp, [parse_variation(v) for v in variations], random_count)
+    assert time.perf_counter() - start < 5  # refused before any case is listed
+
+
 def test_random_draws_need_one_at_least_and_booleans_need_a_boolean_parameter(ssp):
-    with pytest.raises(SweepSpecError, match="-3 random draws: give at least 1"):
+    with pytest.raises(SweepSpecError, match="-3 random draws: give 1 to 1,000,000"):
         make_cases(ssp, [parse_variation("plant.ma=0.01:0.03")], random_count=-3)
     with pytest.raises(SweepSpecError, match=r"controller.Kp\[1\] is a Real parameter: true or false"):
         make_cases(ssp, [parse_variation("controller.Kp[1]=true")])

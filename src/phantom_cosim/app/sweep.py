@@ -11,6 +11,7 @@ import hashlib
 import io
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -102,11 +103,20 @@ def _literal(text: str):
     return int(number) if number.is_integer() and "." not in text and "e" not in text.lower() else number
 
 
+# At most this many runs in one sweep (at 30 ms a run, 8 hours on one worker): a grid larger
+# than that is almost surely a typing slip, and listing it would exhaust the memory first.
+MAX_CASES = 1_000_000
+
+
 def make_cases(ssp, variations: list[Variation], random_count: int | None = None,
                seed: int = 0) -> list[dict]:
     """The grid (cartesian product) of the variations, or ``random_count`` random draws."""
-    if random_count is not None and random_count < 1:
-        raise SweepSpecError(f"{random_count} random draws: give at least 1")
+    if random_count is not None and not 1 <= random_count <= MAX_CASES:
+        raise SweepSpecError(f"{random_count} random draws: give 1 to {MAX_CASES:,}")
+    sizes = [len(v.values) if v.values is not None else v.count for v in variations]
+    if random_count is None and math.prod(sizes) > MAX_CASES:
+        raise SweepSpecError(f"the grid has {math.prod(sizes):,} cases ({' x '.join(map(str, sizes))}); a sweep runs "
+                             f"at most {MAX_CASES:,}: give fewer points, or draw --random cases")
     names = [v.name for v in variations]
     twice = sorted({name for name in names if names.count(name) > 1})
     if twice:
