@@ -40,6 +40,13 @@ def _positive(unit: str):
     return convert
 
 
+def _replacement(text: str) -> tuple[str, Path]:
+    component, separator, path = text.partition("=")
+    if not separator or not component or not path:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected COMPONENT=PATH (e.g. controller=MyPid.fmu)")
+    return component, Path(path)
+
+
 def _build(args: argparse.Namespace) -> int:
     ssp = build_all(args.build_dir, notify=to_stderr)
     print(ssp)
@@ -59,7 +66,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
-    from ..master.ssp import load_system
+    from ..master.ssp import ReplacementError, load_system
     from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
     from .metrics import MetricsObserver, summary_table
     from .plots import RUN_FILES, write_arm_animation, write_plots
@@ -68,7 +75,12 @@ def _run(args: argparse.Namespace) -> int:
     out_dir = args.out
     check_out(args, RUN_FILES)
     ssp = ssp_of(args)
-    with load_system(ssp) as system:
+    fmus = dict(args.fmu)
+    try:
+        system = load_system(ssp, fmus)
+    except ReplacementError as error:
+        args.parser.error(str(error))
+    with system:
         step = args.step or system.step
         try:
             waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
@@ -107,6 +119,8 @@ def _run(args: argparse.Namespace) -> int:
                 # results.csv has every stride-th of the points the metrics saw, from the first.
                 metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step,
                                results_rows=math.ceil(metrics["rows"] / stride))
+                if fmus:
+                    metrics["fmus"] = {name: str(path) for name, path in fmus.items()}
                 if real_time is not None:
                     metrics["real_time"] = real_time
                 write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
@@ -196,6 +210,9 @@ def make_parser() -> argparse.ArgumentParser:
         "  phantom-cosim run --waypoints \"-0.03,0,0.04; 0.03,0.02,0.05\" --speed 0.05\n"
         "  phantom-cosim run --stop-time 600 --output-interval 0.01 --real-time")
     run.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
+    run.add_argument("--fmu", action="append", type=_replacement, default=[], metavar="COMPONENT=PATH",
+                     help="run with this FMU in the place of the component's (repeatable); it is checked "
+                          "against the connections and parameter bindings it must serve")
     run.add_argument("--out", type=Path, default=Path("results"),
                      help="output folder (default: %(default)s)")
     run.add_argument("--stop-time", type=_positive("s"),

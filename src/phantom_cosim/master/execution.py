@@ -84,9 +84,11 @@ class Execution:
 
     @classmethod
     def from_ssp(cls, path, parameters: dict[str, object] | None = None, step: float | None = None,
-                 start_time: float | None = None, real_time: float | None = None) -> Execution:
-        """Read and check the .ssp and its parameters (``component.variable`` overrides)."""
-        system = load_system(path)
+                 start_time: float | None = None, real_time: float | None = None,
+                 fmus: dict | None = None) -> Execution:
+        """Read and check the .ssp and its parameters (``component.variable`` overrides);
+        ``fmus`` maps a component to an FMU file that replaces its FMU."""
+        system = load_system(path, fmus)
         try:
             values = resolve_parameters(system, parameters)
             return cls(system, values, step, start_time, real_time, owns_system=True)

@@ -27,7 +27,7 @@ def simulate(ssp, stop_time: float | None = None, step: float | None = None,
              parameters: dict[str, object] | None = None, start_time: float | None = None,
              progress: Callable[[float], None] | None = None, real_time: float | None = None,
              output_interval: float | None = None, results_file=None, keep_rows: bool = True,
-             observers: tuple[Observer, ...] = ()) -> SimulationResult:
+             observers: tuple[Observer, ...] = (), fmus: dict | None = None) -> SimulationResult:
     """Run the .ssp with the Gauss-Seidel master; returns every output at every step.
 
     ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
@@ -38,8 +38,9 @@ def simulate(ssp, stop_time: float | None = None, step: float | None = None,
     see every point, to compute what is needed on the way). Raises SimulationError, carrying the rows kept
     so far, when a component fails, a signal becomes non-finite or an output cannot be
     written, and SimulationInterrupted, carrying them too, on Ctrl-C, SIGTERM or SIGHUP.
+    ``fmus`` maps a component to an FMU file that replaces its FMU (see ``load_system``).
     """
-    with load_system(ssp) as system:
+    with load_system(ssp, fmus) as system:
         values = resolve_parameters(system, parameters)
         return run_system(system, values, stop_time, step, start_time, progress, real_time=real_time,
                           output_interval=output_interval, results_file=results_file, keep_rows=keep_rows,

@@ -27,6 +27,10 @@ MIN_STEP = 1e-6
 TYPES = ("Real", "Integer", "Boolean")
 
 
+class ReplacementError(ValueError):
+    """An FMU given to stand in for a component does not fit the system; the message lists why."""
+
+
 class SystemDescriptionError(ValueError):
     """The .ssp cannot be simulated as written; the message names the offending element."""
 

@@ -13,8 +13,8 @@ from ..units import parse_units
 from .archive import Element, inside, read_description, validate_description
 from .bindings import bind, bind_system_parameters, parameter_sets
 from .components import read_component
-from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, System, SystemDescriptionError
-from .wiring import check_connections, connector_units, evaluation_order, read_connections
+from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, ReplacementError, System, SystemDescriptionError
+from .wiring import check_connections, connector_units, evaluation_order, misfits, read_connections
 
 
 def _time_attribute(element, name: str, default=None) -> float | None:
@@ -66,19 +66,26 @@ _READ: dict[str, System] = {}
 _READ_KEPT = 8
 
 
-def load_system(ssp_path) -> System:
-    """Read, schema-validate and check an .ssp without instantiating any FMU.
+def load_system(ssp_path, fmus: dict[str, Path] | None = None) -> System:
+    """Read, schema-validate and check an .ssp without instantiating any FMU; ``fmus`` maps a
+    component to an FMU file that stands in for the one in the .ssp (checked against the
+    connections and bindings it must serve: ReplacementError lists what does not fit).
 
-    An .ssp with the same content as one read before in this process is not read again: the
-    caller gets its own copy of that System.
+    An .ssp with the same content (and the same replacements) as one read before in this
+    process is not read again: the caller gets its own copy of that System.
     """
     ssp_path = Path(ssp_path)
     if not ssp_path.is_file():
         raise SystemDescriptionError(f"{ssp_path}: no such .ssp file")
-    digest = file_digest(ssp_path)
+    replacements = {name: Path(path) for name, path in (fmus or {}).items()}
+    for name, path in replacements.items():
+        if not path.is_file():
+            raise ReplacementError(f"the FMU given for component {name}, {path}, is not a file")
+    digest = file_digest(ssp_path) + "".join(f"|{name}={file_digest(path)}"
+                                             for name, path in sorted(replacements.items()))
     known = _READ.get(digest)
     if known is None:
-        known = _read_system(ssp_path)
+        known = _read_system(ssp_path, replacements)
         _READ[digest] = known
         while len(_READ) > _READ_KEPT:
             del _READ[next(iter(_READ))]
@@ -96,7 +103,7 @@ def _unpacked(ssp_path: Path) -> Path:
         raise SystemDescriptionError(str(error)) from None
 
 
-def _read_system(ssp_path: Path) -> System:
+def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     root = read_description(ssp_path)
     system = root.find("ssd:System", SSD_NAMESPACES)
     _refuse_unsupported(system)
@@ -104,6 +111,7 @@ def _read_system(ssp_path: Path) -> System:
     ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
     unzip_dir = _unpacked(ssp_path)
     components = {}
+    unbound: dict[str, list[str]] = {}  # a replacement's bindings that name no variable of its FMU
     for element in system.iterfind("ssd:Elements/ssd:Component", SSD_NAMESPACES):
         name, source = element.get("name"), element.get("source")
         if name in components:
@@ -114,16 +122,38 @@ def _read_system(ssp_path: Path) -> System:
         if element.get("type", FMU_TYPE) != FMU_TYPE:
             raise SystemDescriptionError(f"component {name}: type {element.get('type')!r} is not supported "
                                          f"(only {FMU_TYPE})")
-        fmu_path = inside(unzip_dir, source, f"component {name}")
-        if not fmu_path.is_file():
-            raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
-        component = read_component(name, fmu_path, source)
+        if name in replacements:
+            fmu_path = replacements[name]
+            try:
+                component = read_component(name, fmu_path, str(fmu_path))
+            except SystemDescriptionError as error:
+                raise ReplacementError(str(error)) from None
+        else:
+            fmu_path = inside(unzip_dir, source, f"component {name}")
+            if not fmu_path.is_file():
+                raise SystemDescriptionError(f"component {name}: FMU file {source!r} is not in {ssp_path.name}")
+            component = read_component(name, fmu_path, source)
+        unbound[name] = []
         for where, parameter, value, units, mapped in parameter_sets(element, unzip_dir, ssd_units,
                                                                       f"component {name}"):
-            bind(component, parameter, value, units, where, mapped)
+            try:
+                bind(component, parameter, value, units, where, mapped)
+            except SystemDescriptionError as error:
+                if name not in replacements:
+                    raise
+                unbound[name].append(str(error))
         components[name] = component
+    unknown = sorted(set(replacements) - set(components))
+    if unknown:
+        raise ReplacementError(f"no component {', '.join(unknown)} to replace (components: {', '.join(components)})")
     bind_system_parameters(system, components, unzip_dir, ssd_units)
-    connections = check_connections(components, read_connections(system), connector_units(root), ssd_units)
+    declared, connections = connector_units(root), read_connections(system)
+    for name in replacements:
+        problems = misfits(components[name], connections, declared, ssd_units) + unbound[name]
+        if problems:
+            raise ReplacementError(f"{replacements[name]} cannot stand in for component {name}:"
+                                   + "".join(f"\n  - {problem}" for problem in problems))
+    connections = check_connections(components, connections, declared, ssd_units)
     start, stop, step = _experiment(root)
     return System(ssp_path, unzip_dir, components, connections, start,
                   stop if stop is not None else start + 1.0,

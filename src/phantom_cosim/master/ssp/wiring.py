@@ -169,3 +169,31 @@ def evaluation_order(components: dict[str, Component], connections: list[Connect
         for name in ready:
             del remaining[name]
     return order
+
+
+def misfits(component: Component, connections: list[Connection], declared: dict,
+            ssd_units: dict[str, Unit]) -> list[str]:
+    """What the connections need of ``component`` that its FMU lacks: each connected connector a
+    variable of the right causality and type, in a unit convertible to the connector's."""
+    found: dict[str, str] = {}
+    for c in connections:
+        for component_name, name, causality in ((c.start_component, c.start_variable, "output"),
+                                                (c.end_component, c.end_variable, "input")):
+            if component_name != component.name or name in found:
+                continue
+            variable = component.variables.get(name)
+            _, connector_type, connector_unit = declared.get((component_name, name), (None, None, None))
+            if variable is None:
+                found[name] = f"no variable {name} (an {causality} the system connects: {c})"
+            elif variable.causality != causality:
+                found[name] = f"{name} is an {variable.causality}, the system needs an {causality} ({c})"
+            elif connector_type is not None and variable.type != connector_type:
+                found[name] = f"{name} is {variable.type}, its connector {connector_type}"
+            elif connector_unit is not None and variable.unit not in (None, connector_unit):
+                try:
+                    conversion(unit_named(variable.unit, component, ssd_units, name),
+                               unit_named(connector_unit, component, ssd_units, name))
+                except (UnitError, SystemDescriptionError):
+                    found[name] = (f"{name} is in {variable.unit}, which does not convert to its connector's "
+                                   f"{connector_unit}")
+    return list(found.values())

@@ -1,0 +1,66 @@
+"""One block replaced by another FMU: checked against what the system needs of it, then run."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from helpers import COMMAND
+from phantom_cosim.master.execution import Execution
+from phantom_cosim.master.run import simulate
+from phantom_cosim.master.ssp import ReplacementError, load_system
+
+
+def test_a_controller_of_the_other_flavour_runs_in_the_system_and_computes_the_same(ssp, native_fmus, default_run):
+    swapped = simulate(ssp, fmus={"controller": native_fmus["controller"]})
+    assert np.abs(swapped.vector("plant.p") - default_run.vector("plant.p")).max() <= 1e-12
+    with load_system(ssp, {"controller": native_fmus["controller"]}) as system:
+        assert system.components["controller"].fmu_path == native_fmus["controller"]
+        assert system.components["plant"].fmu_path != native_fmus["plant"]
+
+
+def test_the_execution_takes_a_replacement_too(ssp, native_fmus, default_run):
+    with Execution.from_ssp(ssp, fmus={"plant": native_fmus["plant"]}) as execution:
+        execution.initialize()
+        execution.step(100)
+        tip = [execution.get("plant.p[1]"), execution.get("plant.p[2]"), execution.get("plant.p[3]")]
+    assert np.abs(np.array(tip) - default_run.vector("plant.p")[100]).max() <= 1e-12
+
+
+def test_an_fmu_that_does_not_fit_is_refused_with_all_it_lacks(ssp, native_fmus):
+    with pytest.raises(ReplacementError) as caught:
+        load_system(ssp, {"controller": native_fmus["plant"]})
+    text = str(caught.value)
+    assert text.startswith(f"{native_fmus['plant']} cannot stand in for component controller:")
+    assert ("no variable p_ref[1] (an input the system connects: connection planner.p_ref[1] -> "
+            "controller.p_ref[1])") in text
+    assert "tau[1] is an input, the system needs an output" in text
+    assert "controller has no parameter 'Kp[1]'" in text  # a binding of controller.ssv it cannot take
+
+
+@pytest.mark.parametrize("given, message", [
+    ({"regulator": "x.fmu"}, r"the FMU given for component regulator, x.fmu, is not a file"),
+    ({"regulator": "native"}, r"no component regulator to replace \(components: planner, controller, plant\)"),
+    ({"controller": "text"}, r"is not an FMU \(not a zip archive"),
+])
+def test_a_replacement_naming_nothing_usable_is_refused(ssp, native_fmus, tmp_path, given, message):
+    (tmp_path / "text").write_text("not an FMU")
+    paths = {name: native_fmus["controller"] if value == "native" else value if value == "x.fmu" else tmp_path / value
+             for name, value in given.items()}
+    with pytest.raises(ReplacementError, match=message):
+        load_system(ssp, paths)
+
+
+def test_cli_runs_with_a_replacement_and_refuses_a_misfit_with_exit_2(ssp, native_fmus, tmp_path):
+    completed = subprocess.run(COMMAND + ["run", "--ssp", str(ssp), "--fmu", f"controller={native_fmus['controller']}",
+                                          "--out", "out", "--stop-time", "0.5"], cwd=tmp_path, capture_output=True,
+                               text=True, timeout=600)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["fmus"] == {"controller": str(native_fmus["controller"])} and metrics["complete"]
+    completed = subprocess.run(COMMAND + ["run", "--ssp", str(ssp), "--fmu", f"controller={native_fmus['plant']}",
+                                          "--out", "bad"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert completed.returncode == 2
+    assert "cannot stand in for component controller:\n  - no variable p_ref[1]" in completed.stderr
+    assert not (tmp_path / "bad").exists()
