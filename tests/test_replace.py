@@ -64,3 +64,25 @@ def test_cli_runs_with_a_replacement_and_refuses_a_misfit_with_exit_2(ssp, nativ
     assert completed.returncode == 2
     assert "cannot stand in for component controller:\n  - no variable p_ref[1]" in completed.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_sweep_runs_with_a_replacement_packed_into_one_ssp_and_resumes(ssp, native_fmus, tmp_path):
+    from phantom_cosim.app.sweep import read_table
+    from phantom_cosim.master.ssp import write_with_replacements
+
+    arguments = ["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=50,100", "--workers", "0",
+                 "--stop-time", "0.5"]
+    replacing = ["--fmu", f"controller={native_fmus['controller']}"]
+    for out, extra in (("swapped", replacing), ("plain", [])):
+        completed = subprocess.run(COMMAND + arguments + extra + ["--out", out], cwd=tmp_path, capture_output=True,
+                                   text=True, timeout=600)
+        assert completed.returncode == 0, completed.stderr[-2000:]
+    swapped, plain = (read_table(tmp_path / out / "sweep.csv") for out in ("swapped", "plain"))
+    for a, b in zip(swapped, plain):
+        assert np.isclose(float(a["error_mean_z_m"]), float(b["error_mean_z_m"]), rtol=1e-9, atol=0)
+    completed = subprocess.run(COMMAND + arguments + replacing + ["--out", "swapped", "--resume"], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=600)
+    assert completed.returncode == 0, completed.stderr[-2000:]  # the same .ssp again: its table resumes
+    first = write_with_replacements(ssp, {"controller": native_fmus["controller"]}, tmp_path / "a.ssp")
+    second = write_with_replacements(ssp, {"controller": native_fmus["controller"]}, tmp_path / "b.ssp")
+    assert first.read_bytes() == second.read_bytes()

@@ -210,9 +210,7 @@ def make_parser() -> argparse.ArgumentParser:
         "  phantom-cosim run --waypoints \"-0.03,0,0.04; 0.03,0.02,0.05\" --speed 0.05\n"
         "  phantom-cosim run --stop-time 600 --output-interval 0.01 --real-time")
     run.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
-    run.add_argument("--fmu", action="append", type=_replacement, default=[], metavar="COMPONENT=PATH",
-                     help="run with this FMU in the place of the component's (repeatable); it is checked "
-                          "against the connections and parameter bindings it must serve")
+    _add_fmu(run)
     run.add_argument("--out", type=Path, default=Path("results"),
                      help="output folder (default: %(default)s)")
     run.add_argument("--stop-time", type=_positive("s"),
@@ -267,8 +265,15 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_fmu(parser) -> None:
+    parser.add_argument("--fmu", action="append", type=_replacement, default=[], metavar="COMPONENT=PATH",
+                        help="run with this FMU in the place of the component's (repeatable); it is checked "
+                             "against the connections and parameter bindings it must serve")
+
+
 def _add_common(parser, stop_time: bool = True) -> None:
     parser.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
+    _add_fmu(parser)
     if stop_time:
         parser.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
     parser.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")

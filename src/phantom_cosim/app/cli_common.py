@@ -45,3 +45,24 @@ def ssp_of(args) -> Path:
         args.parser.error(f"--ssp {args.ssp}: no such .ssp file")
     return args.ssp
 
+
+def replaced_ssp_of(args) -> Path:
+    """ssp_of(args) with the --fmu replacements packed in (into the cache, named by content), so
+    that every run of a sweep or tuning, on any worker, gets the same whole .ssp; a misfit is
+    refused (exit 2)."""
+    ssp = ssp_of(args)
+    if not args.fmu:
+        return ssp
+    from ..cache import cache_root, file_digest
+    from ..master.ssp import ReplacementError, write_with_replacements
+
+    fmus = dict(args.fmu)
+    replacing = [f"{name}{file_digest(Path(path))[:16]}" for name, path in sorted(fmus.items()) if Path(path).is_file()]
+    key = "-".join([file_digest(ssp)[:16], *replacing])
+    target = cache_root() / "replaced" / f"{ssp.stem}-{key}.ssp"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        return write_with_replacements(ssp, fmus, target)
+    except ReplacementError as error:
+        args.parser.error(str(error))
+

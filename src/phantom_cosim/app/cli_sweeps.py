@@ -8,7 +8,7 @@ import sys
 
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
-from .cli_common import check_out, resume_command_of, ssp_of
+from .cli_common import check_out, replaced_ssp_of, resume_command_of
 
 
 def executor_of(args):
@@ -25,7 +25,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
 
     check_out(args)
-    ssp = ssp_of(args)
+    ssp = replaced_ssp_of(args)
     try:
         variations = [parse_variation(text) for text in args.vary]
         cases = make_cases(ssp, variations, args.random, args.seed)
@@ -83,7 +83,7 @@ def tune_command(args: argparse.Namespace) -> int:
         write_tuning_report,
     )
 
-    ssp = ssp_of(args)
+    ssp = replaced_ssp_of(args)
     if args.max_evaluations < 1:
         args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
     try:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import math
+import zipfile
 from pathlib import Path
 
 from ...cache import ArchiveError, file_digest, unpacked
@@ -173,3 +174,32 @@ def _step_of_the_fmus(components: dict[str, Component], ssp_path: Path) -> float
         raise SystemDescriptionError(f"the FMUs' DefaultExperiment stepSize {step!r} must be a finite number of at "
                                      f"least {MIN_STEP:g} s")
     return step
+
+
+def write_with_replacements(ssp_path, fmus: dict[str, Path], target: Path) -> Path:
+    """``ssp_path`` with the FMU files of the components in ``fmus`` replaced, as one .ssp at
+    ``target`` (checked as load_system checks them first; the same inputs give the same bytes):
+    what a run elsewhere, on a cluster's worker, can be handed whole."""
+    with load_system(ssp_path, fmus):
+        pass
+    with load_system(ssp_path) as original:
+        sources = {name: original.components[name].fmu_path.relative_to(original.unzip_dir.resolve()).as_posix()
+                   for name in fmus}
+        for name, source in sources.items():
+            sharing = [other for other, c in original.components.items()
+                       if other not in fmus and c.fmu_path == original.components[name].fmu_path]
+            if sharing:
+                raise ReplacementError(f"component {name} shares its FMU file {source} with {', '.join(sharing)}: "
+                                       "replace them together")
+    replaced = {source: Path(fmus[name]).read_bytes() for name, source in sources.items()}
+    partial = target.with_name(f".{target.name}.partial")
+    with zipfile.ZipFile(ssp_path) as original_zip, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as out:
+        for item in sorted(original_zip.infolist(), key=lambda info: info.filename):
+            if item.is_dir():
+                continue
+            data = replaced.get(item.filename, None)
+            fixed = zipfile.ZipInfo(item.filename, date_time=(1980, 1, 1, 0, 0, 0))
+            fixed.compress_type = zipfile.ZIP_DEFLATED
+            out.writestr(fixed, original_zip.read(item.filename) if data is None else data)
+    partial.replace(target)
+    return target
