@@ -117,7 +117,7 @@ def flat_parameters(ssp, overrides: dict) -> dict[str, dict]:
         return resolve_parameters(system, overrides)
 
 
-@pytest.mark.parametrize("task", ["default", "held-out"])
+@pytest.mark.parametrize("task", ["default", pytest.param("held-out", marks=pytest.mark.slow)])
 def test_the_fmi3_loop_computes_what_the_fmi2_python_free_and_pythonfmu_systems_compute(
         fmi3_fmus, native_fmus, native_ssp, ssp, task):
     overrides = waypoint_parameters(DEFAULT_VALIDATION, TUNING_SPEED, PhantomRobot()) if task == "held-out" else {}
@@ -131,6 +131,7 @@ def test_the_fmi3_loop_computes_what_the_fmi2_python_free_and_pythonfmu_systems_
     assert python_gap <= 1e-9
 
 
+@pytest.mark.slow
 def test_fmpy_and_fmutool_find_the_fmi3_fmus_valid(fmi3_fmus):
     for component, fmu in fmi3_fmus.items():
         assert validate_fmu(str(fmu)) == [], component

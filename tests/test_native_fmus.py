@@ -151,6 +151,7 @@ def test_fmpy_finds_no_problem_in_the_native_fmus(native_fmus, fmus):
         assert native.coSimulation.canSerializeFMUstate and native.coSimulation.canGetAndSetFMUstate
 
 
+@pytest.mark.slow
 def test_fmutool_finds_each_fmu_of_both_flavours_compliant(flavour_fmus):
     """fmu-manipulation-toolbox's checker: the XSDs and FMI 2.0's semantic rules."""
     for component, fmu in flavour_fmus.items():

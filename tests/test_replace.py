@@ -52,6 +52,7 @@ def test_a_replacement_naming_nothing_usable_is_refused(ssp, native_fmus, tmp_pa
         load_system(ssp, paths)
 
 
+@pytest.mark.slow
 def test_cli_runs_with_a_replacement_and_refuses_a_misfit_with_exit_2(ssp, native_fmus, tmp_path):
     completed = subprocess.run(COMMAND + ["run", "--ssp", str(ssp), "--fmu", f"controller={native_fmus['controller']}",
                                           "--out", "out", "--stop-time", "0.5"], cwd=tmp_path, capture_output=True,
@@ -66,6 +67,7 @@ def test_cli_runs_with_a_replacement_and_refuses_a_misfit_with_exit_2(ssp, nativ
     assert not (tmp_path / "bad").exists()
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_with_a_replacement_packed_into_one_ssp_and_resumes(ssp, native_fmus, tmp_path):
     from phantom_cosim.app.sweep import read_table
     from phantom_cosim.master.ssp import write_with_replacements
