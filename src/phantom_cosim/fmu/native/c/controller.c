@@ -1,7 +1,6 @@
 /* The block of FMU CartesianPid (fmus/controller/cartesian_pid.py, the Python FMU it stands
  * beside): the PID force and tau = J^T F [+ N(q)] follow the inputs within the instant; the
  * integral advances in doStep by the error held over the step. */
-#include <stdlib.h>
 #include <string.h>
 
 #include "arm.h"
@@ -35,12 +34,7 @@ void block_refresh_outputs(Instance *c) {
 
 Status block_do_step(Instance *c, double time, double step) {
     Controller *controller = c->block;
-    char *bad = non_finite_input(c);
-    if (bad != NULL) {
-        log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
-        free(bad);
-        return STATUS_DISCARD;
-    }
+    if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
     phantom_advance_integral(controller->integral, V(p_ref), V(p), step);
     return STATUS_OK;
 }

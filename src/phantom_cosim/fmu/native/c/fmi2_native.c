@@ -244,93 +244,53 @@ fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
 
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *state) {
     BEGIN(fmi2GetFMUstate)
-    if (state == NULL) return (fmi2Status)refuse(c, "fmi2GetFMUstate", text_format("the state pointer is NULL"));
-    if (*state != NULL && unusable_state(*state, 0) != NULL)
-        return (fmi2Status)refuse_state(c, "fmi2GetFMUstate", "the state to overwrite is not one");
-    unsigned char *saved = *state != NULL ? *state : malloc(state_size());
-    if (saved == NULL) return (fmi2Status)refuse(c, "fmi2GetFMUstate", text_format("out of memory"));
-    write_state(c, saved);
-    *state = saved;
-    return fmi2OK;
+    return (fmi2Status)get_state(c, "fmi2GetFMUstate", state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate state) {
     BEGIN(fmi2SetFMUstate)
-    const char *why = unusable_state(state, 0);
-    if (why != NULL) return (fmi2Status)refuse_state(c, "fmi2SetFMUstate", why);
-    read_state(c, state);
-    return fmi2OK;
+    return (fmi2Status)set_state(c, "fmi2SetFMUstate", state);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *state) {
     BEGIN(fmi2FreeFMUstate)
-    if (state == NULL || *state == NULL) return fmi2OK;
-    const char *why = unusable_state(*state, 0);
-    if (why != NULL) return (fmi2Status)refuse_state(c, "fmi2FreeFMUstate", why);
-    memset(*state, 0, state_size()); /* a second free is then refused, not a crash */
-    free(*state);
-    *state = NULL;
-    return fmi2OK;
+    return (fmi2Status)free_state(c, "fmi2FreeFMUstate", state);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate state, size_t *size) {
     BEGIN(fmi2SerializedFMUstateSize)
-    const char *why = unusable_state(state, 0);
-    if (why != NULL) return (fmi2Status)refuse_state(c, "fmi2SerializedFMUstateSize", why);
-    *size = state_size();
-    return fmi2OK;
+    return (fmi2Status)serialized_size(c, "fmi2SerializedFMUstateSize", state, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state, fmi2Byte serialized[], size_t size) {
     BEGIN(fmi2SerializeFMUstate)
-    const char *why = unusable_state(state, 0);
-    if (why != NULL) return (fmi2Status)refuse_state(c, "fmi2SerializeFMUstate", why);
-    if (size != state_size())
-        return (fmi2Status)refuse(c, "fmi2SerializeFMUstate",
-                                  text_format("the buffer holds %zu bytes, the state needs %zu (from "
-                                              "fmi2SerializedFMUstateSize)", size, state_size()));
-    memcpy(serialized, state, size);
-    return fmi2OK;
+    return (fmi2Status)serialize_state(c, "fmi2SerializeFMUstate", "fmi2SerializedFMUstateSize", state,
+                                       (unsigned char *)serialized, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte serialized[], size_t size,
                                    fmi2FMUstate *state) {
     BEGIN(fmi2DeSerializeFMUstate)
-    if (state == NULL) return (fmi2Status)refuse(c, "fmi2DeSerializeFMUstate", text_format("the state pointer is NULL"));
-    const char *why = unusable_state(serialized, size);
-    if (why != NULL) return (fmi2Status)refuse_state(c, "fmi2DeSerializeFMUstate", why);
-    if (*state != NULL && unusable_state(*state, 0) != NULL) *state = NULL; /* not ours: a new one */
-    unsigned char *saved = *state != NULL ? *state : malloc(size);
-    if (saved == NULL) return (fmi2Status)refuse(c, "fmi2DeSerializeFMUstate", text_format("out of memory"));
-    memcpy(saved, serialized, size);
-    *state = saved;
-    return fmi2OK;
+    return (fmi2Status)deserialize_state(c, "fmi2DeSerializeFMUstate", (const unsigned char *)serialized, size, state);
 }
 
 /* -- declared unsupported by the model description: refused with a message ---------------- */
-
-static fmi2Status unsupported(fmi2Component component, const char *function) {
-    Instance *c = component;
-    if (c) log_instance(c, STATUS_ERROR, "%s: %s is not supported by %s (see modelDescription.xml)", c->name, function,
-                        block_model);
-    return fmi2Error;
-}
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
                                         fmi2Real dz[]) {
     (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    return (fmi2Status)unsupported(c, "fmi2GetDirectionalDerivative");
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     (void)vr, (void)nvr, (void)order, (void)value;
-    return unsupported(c, "fmi2SetRealInputDerivatives");
+    return (fmi2Status)unsupported(c, "fmi2SetRealInputDerivatives");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[]) {
     (void)vr, (void)nvr, (void)order, (void)value;
-    return unsupported(c, "fmi2GetRealOutputDerivatives");
+    return (fmi2Status)unsupported(c, "fmi2GetRealOutputDerivatives");
 }

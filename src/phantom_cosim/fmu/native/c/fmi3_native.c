@@ -321,87 +321,46 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     BEGIN(fmi3GetFMUState, fmi3FMUState)
-    if (FMUState == NULL) return (fmi3Status)refuse(c, "fmi3GetFMUState", text_format("the state pointer is NULL"));
-    if (*FMUState != NULL && unusable_state(*FMUState, 0) != NULL)
-        return (fmi3Status)refuse_state(c, "fmi3GetFMUState", "the state to overwrite is not one");
-    unsigned char *saved = *FMUState != NULL ? *FMUState : malloc(state_size());
-    if (saved == NULL) return (fmi3Status)refuse(c, "fmi3GetFMUState", text_format("out of memory"));
-    write_state(c, saved);
-    *FMUState = saved;
-    return fmi3OK;
+    return (fmi3Status)get_state(c, "fmi3GetFMUState", FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     BEGIN(fmi3SetFMUState, fmi3FMUState)
-    const char *why = unusable_state(FMUState, 0);
-    if (why != NULL) return (fmi3Status)refuse_state(c, "fmi3SetFMUState", why);
-    read_state(c, FMUState);
-    return fmi3OK;
+    return (fmi3Status)set_state(c, "fmi3SetFMUState", FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     BEGIN(fmi3FreeFMUState, fmi3FMUState)
-    if (FMUState == NULL || *FMUState == NULL) return fmi3OK;
-    const char *why = unusable_state(*FMUState, 0);
-    if (why != NULL) return (fmi3Status)refuse_state(c, "fmi3FreeFMUState", why);
-    memset(*FMUState, 0, state_size()); /* a second free is then refused, not a crash */
-    free(*FMUState);
-    *FMUState = NULL;
-    return fmi3OK;
+    return (fmi3Status)free_state(c, "fmi3FreeFMUState", FMUState);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size) {
     BEGIN(fmi3SerializedFMUStateSize, fmi3FMUState)
-    const char *why = unusable_state(FMUState, 0);
-    if (why != NULL) return (fmi3Status)refuse_state(c, "fmi3SerializedFMUStateSize", why);
-    *size = state_size();
-    return fmi3OK;
+    return (fmi3Status)serialized_size(c, "fmi3SerializedFMUStateSize", FMUState, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
                                  size_t size) {
     BEGIN(fmi3SerializeFMUState, fmi3FMUState)
-    const char *why = unusable_state(FMUState, 0);
-    if (why != NULL) return (fmi3Status)refuse_state(c, "fmi3SerializeFMUState", why);
-    if (size != state_size())
-        return (fmi3Status)refuse(c, "fmi3SerializeFMUState",
-                                  text_format("the buffer holds %zu bytes, the state needs %zu (from "
-                                              "fmi3SerializedFMUStateSize)", size, state_size()));
-    memcpy(serializedState, FMUState, size);
-    return fmi3OK;
+    return (fmi3Status)serialize_state(c, "fmi3SerializeFMUState", "fmi3SerializedFMUStateSize", FMUState,
+                                       serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *FMUState) {
     BEGIN(fmi3DeserializeFMUState, fmi3FMUState)
-    if (FMUState == NULL)
-        return (fmi3Status)refuse(c, "fmi3DeserializeFMUState", text_format("the state pointer is NULL"));
-    const char *why = unusable_state(serializedState, size);
-    if (why != NULL) return (fmi3Status)refuse_state(c, "fmi3DeserializeFMUState", why);
-    if (*FMUState != NULL && unusable_state(*FMUState, 0) != NULL) *FMUState = NULL; /* not ours: a new one */
-    unsigned char *saved = *FMUState != NULL ? *FMUState : malloc(size);
-    if (saved == NULL) return (fmi3Status)refuse(c, "fmi3DeserializeFMUState", text_format("out of memory"));
-    memcpy(saved, serializedState, size);
-    *FMUState = saved;
-    return fmi3OK;
+    return (fmi3Status)deserialize_state(c, "fmi3DeserializeFMUState", serializedState, size, FMUState);
 }
 
 /* -- what the model description does not declare: refused with a message ------------------ */
-
-static fmi3Status unsupported(fmi3Instance instance, const char *function) {
-    Instance *c = instance;
-    if (c) log_instance(c, STATUS_ERROR, "%s: %s is not supported by %s (see modelDescription.xml)", c->name,
-                        function, block_model);
-    return fmi3Error;
-}
 
 /* Their parameters go unused: each of them only says no. */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #define UNSUPPORTED(name, ...) \
-    fmi3Status name(fmi3Instance instance, __VA_ARGS__) { return unsupported(instance, #name); }
+    fmi3Status name(fmi3Instance instance, __VA_ARGS__) { return (fmi3Status)unsupported(instance, #name); }
 #define UNSUPPORTED_PLAIN(name) \
-    fmi3Status name(fmi3Instance instance) { return unsupported(instance, #name); }
+    fmi3Status name(fmi3Instance instance) { return (fmi3Status)unsupported(instance, #name); }
 
 UNSUPPORTED_PLAIN(fmi3EnterEventMode)
 UNSUPPORTED(fmi3GetClock, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[])

@@ -49,7 +49,8 @@ char *value_refusal(const Instance *c, const char *name, double value, double lo
     return NULL;
 }
 
-char *non_finite_input(const Instance *c) {
+/* "name = value" of the first non-finite input (a new text), or NULL. */
+static char *non_finite_input(const Instance *c) {
     char number[FLOAT_TEXT];
     for (size_t vr = 0; vr < block_variable_count; ++vr) {
         const Variable *v = &block_variables[vr];
@@ -207,12 +208,13 @@ static uint64_t checksum(const unsigned char *data, size_t size) {
     return hash;
 }
 
-size_t state_size(void) {
+static size_t state_size(void) {
     return sizeof(StateHeader) + block_real_count * sizeof(double) + block_integer_count * sizeof(int) +
            block_data_size;
 }
 
-const char *unusable_state(const void *state, size_t size) {
+/* Why a state (of `size` bytes, or a saved one when size is 0) cannot be restored here, or NULL. */
+static const char *unusable_state(const void *state, size_t size) {
     if (state == NULL) return "it is NULL";
     if (size != 0 && size < sizeof(StateHeader)) return "it is too short";
     StateHeader header;
@@ -229,12 +231,12 @@ const char *unusable_state(const void *state, size_t size) {
     return NULL;
 }
 
-Status refuse_state(Instance *c, const char *function, const char *why) {
+static Status refuse_state(Instance *c, const char *function, const char *why) {
     return refuse(c, function, text_format("the state cannot be used: %s (this is %s, GUID %s)", why, block_model,
                                            fmu_guid));
 }
 
-void write_state(const Instance *c, unsigned char *out) {
+static void write_state(const Instance *c, unsigned char *out) {
     StateHeader header;
     memset(&header, 0, sizeof header);
     memcpy(header.magic, STATE_MAGIC, sizeof STATE_MAGIC);
@@ -256,7 +258,7 @@ void write_state(const Instance *c, unsigned char *out) {
     memcpy(out, &header, sizeof header);
 }
 
-void read_state(Instance *c, const unsigned char *in) {
+static void read_state(Instance *c, const unsigned char *in) {
     StateHeader header;
     memcpy(&header, in, sizeof header);
     in += sizeof header;
@@ -271,4 +273,79 @@ void read_state(Instance *c, const unsigned char *in) {
     c->outputs_stale = header.outputs_stale;
     c->start_time = header.start_time;
     c->time = header.time;
+}
+
+Status get_state(Instance *c, const char *function, void **state) {
+    if (state == NULL) return refuse(c, function, text_format("the state pointer is NULL"));
+    if (*state != NULL && unusable_state(*state, 0) != NULL)
+        return refuse_state(c, function, "the state to overwrite is not one");
+    unsigned char *saved = *state != NULL ? *state : malloc(state_size());
+    if (saved == NULL) return refuse(c, function, text_format("out of memory"));
+    write_state(c, saved);
+    *state = saved;
+    return STATUS_OK;
+}
+
+Status set_state(Instance *c, const char *function, const void *state) {
+    const char *why = unusable_state(state, 0);
+    if (why != NULL) return refuse_state(c, function, why);
+    read_state(c, state);
+    return STATUS_OK;
+}
+
+Status free_state(Instance *c, const char *function, void **state) {
+    if (state == NULL || *state == NULL) return STATUS_OK;
+    const char *why = unusable_state(*state, 0);
+    if (why != NULL) return refuse_state(c, function, why);
+    memset(*state, 0, state_size()); /* a second free is then refused, not a crash */
+    free(*state);
+    *state = NULL;
+    return STATUS_OK;
+}
+
+Status serialized_size(Instance *c, const char *function, const void *state, size_t *size) {
+    const char *why = unusable_state(state, 0);
+    if (why != NULL) return refuse_state(c, function, why);
+    *size = state_size();
+    return STATUS_OK;
+}
+
+Status serialize_state(Instance *c, const char *function, const char *size_function, const void *state,
+                       unsigned char serialized[], size_t size) {
+    const char *why = unusable_state(state, 0);
+    if (why != NULL) return refuse_state(c, function, why);
+    if (size != state_size())
+        return refuse(c, function, text_format("the buffer holds %zu bytes, the state needs %zu (from %s)", size,
+                                               state_size(), size_function));
+    memcpy(serialized, state, size);
+    return STATUS_OK;
+}
+
+Status deserialize_state(Instance *c, const char *function, const unsigned char serialized[], size_t size,
+                         void **state) {
+    if (state == NULL) return refuse(c, function, text_format("the state pointer is NULL"));
+    const char *why = unusable_state(serialized, size);
+    if (why != NULL) return refuse_state(c, function, why);
+    if (*state != NULL && unusable_state(*state, 0) != NULL) *state = NULL; /* not ours: a new one */
+    unsigned char *saved = *state != NULL ? *state : malloc(size);
+    if (saved == NULL) return refuse(c, function, text_format("out of memory"));
+    memcpy(saved, serialized, size);
+    *state = saved;
+    return STATUS_OK;
+}
+
+/* -- refusals the layers share ------------------------------------------------------------- */
+
+Status unsupported(Instance *c, const char *function) {
+    if (c) log_instance(c, STATUS_ERROR, "%s: %s is not supported by %s (see modelDescription.xml)", c->name,
+                        function, block_model);
+    return STATUS_ERROR;
+}
+
+Status discard_non_finite_input(Instance *c, double time) {
+    char *bad = non_finite_input(c);
+    if (bad == NULL) return STATUS_OK;
+    log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
+    free(bad);
+    return STATUS_DISCARD;
 }

@@ -88,14 +88,23 @@ char *not_settable(const Instance *c, size_t index, double value);
 double scalar_value(const Instance *c, size_t index);
 void set_scalar(Instance *c, size_t index, double value);
 
-/* The complete state: its size, written into `out`, and read back; why one cannot be restored
- * here (a state of `size` bytes, or a saved one when size is 0), or NULL. */
-size_t state_size(void);
-void write_state(const Instance *c, unsigned char *out);
-void read_state(Instance *c, const unsigned char *in);
-const char *unusable_state(const void *state, size_t size);
-/* "the state cannot be used: <why> (this is <model>, <token>)", refused. */
-Status refuse_state(Instance *c, const char *function, const char *why);
+/* The FMU-state calls of both FMI versions (`function` names the caller in messages): a state
+ * is one flat copy of the instance (its variables, the block's data, phase and times) with a
+ * header and a checksum; a state of another FMU, or a damaged one, is refused. */
+Status get_state(Instance *c, const char *function, void **state);
+Status set_state(Instance *c, const char *function, const void *state);
+Status free_state(Instance *c, const char *function, void **state);
+Status serialized_size(Instance *c, const char *function, const void *state, size_t *size);
+Status serialize_state(Instance *c, const char *function, const char *size_function, const void *state,
+                       unsigned char serialized[], size_t size);
+Status deserialize_state(Instance *c, const char *function, const unsigned char serialized[], size_t size,
+                         void **state);
+
+/* "<function> is not supported by <model>", an error (a NULL instance is only refused). */
+Status unsupported(Instance *c, const char *function);
+/* BlockSlave.non_finite_input and discard: STATUS_DISCARD, logged naming the first non-finite
+ * input, its value and the time; STATUS_OK when every input is finite. */
+Status discard_non_finite_input(Instance *c, double time);
 
 /* The slot in Instance.reals of the Real variable `name`, or -1. */
 int real_slot(const char *name);
@@ -109,8 +118,6 @@ void warn(Instance *c, const char *format, ...) __attribute__((format(printf, 2,
  * when !lower_inclusive), as a new text naming the component, or NULL. */
 char *value_refusal(const Instance *c, const char *name, double value, double lower, double upper,
                     int lower_inclusive, const char *unit);
-/* BlockSlave.non_finite_input: "name = value" of the first non-finite input, new text, or NULL. */
-char *non_finite_input(const Instance *c);
 
 /* -- what each block defines --------------------------------------------------------------- */
 extern const size_t block_data_size;

@@ -112,12 +112,7 @@ void block_refresh_outputs(Instance *c) { (void)c; }
 
 Status block_do_step(Instance *c, double time, double step) {
     Plant *plant = c->block;
-    char *bad = non_finite_input(c);
-    if (bad != NULL) {
-        log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
-        free(bad);
-        return STATUS_DISCARD;
-    }
+    if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
     double tau[3];
     const int saturate = c->integers[I_saturate_torque];
     for (int i = 0; i < 3; ++i) {
