@@ -36,7 +36,6 @@ BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DI
 LIBRARIES = {"linux64": ("-Wl,--no-undefined", "-lm"), "win64": (), "darwin64": ("-Wl,-undefined,error",)}
 C_FLAGS = ("-ffp-contract=off",)  # the same IEEE-754 operations as the Python model: no fused multiply-add
 GENERATION_TOOL = "phantom-cosim (Python-free C, generated from the Python model)"
-FMI3_TUPLES = fmi3.PLATFORM_TUPLES  # FMI 2.0 platform folder -> the FMI 3.0 ones it becomes
 NATIVE_NAMESPACE = uuid.UUID("6c3c5f3e-7f0b-4f9c-9a51-3a7c1f2b9d10")
 
 
@@ -120,7 +119,8 @@ def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name:
             description = fmi3.model_description(python_xml, slave, guid, class_name)
             (sources / "buildDescription.xml").write_bytes(fmi3.build_description(class_name, names))
             binaries = {f"binaries/{tuple_name}/{class_name}{p.suffix}": part for p in platforms
-                        for tuple_name, part in zip(FMI3_TUPLES[p.name], _binaries(p, sources, names, class_name))}
+                        for tuple_name, part in zip(fmi3.PLATFORM_TUPLES[p.name],
+                                                    _binaries(p, sources, names, class_name))}
         destination.parent.mkdir(parents=True, exist_ok=True)
         partial = destination.with_name(f".{destination.name}.partial")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as target:

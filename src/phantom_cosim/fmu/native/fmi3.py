@@ -53,9 +53,8 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
         attributes = {"name": name, "valueReference": str(vr),
                       "description": _base_description(first.get("description")),
                       "causality": first.get("causality"), "variability": first.get("variability")}
-        for key in ("initial",):
-            if first.get(key):
-                attributes[key] = first.get(key)
+        if first.get("initial"):
+            attributes["initial"] = first.get("initial")
         attributes.update({k: v for k, v in typed.attrib.items() if k in ("unit", "min", "max")})
         starts = [scalars[m.value_reference][0].get("start") for m in members]
         if starts[0] is not None:
