@@ -101,3 +101,15 @@ def test_the_macos_binary_is_universal_exporting_fmi_and_needing_only_the_system
         oldest = [command.minos for command in binary.commands
                   if command.command == lief.MachO.LoadCommand.TYPE.BUILD_VERSION]
         assert oldest == [[int(part) for part in MACOS_FLOOR.split(".")] + [0]]  # loads from macOS 11 on
+
+
+def test_asking_a_compiler_its_version_leaves_nothing_where_it_is_asked(tmp_path, monkeypatch):
+    from phantom_cosim.fmu.platforms import compiler_version
+
+    platforms, _ = available_platforms()
+    monkeypatch.chdir(tmp_path)
+    compiler_version.cache_clear()
+    for platform in platforms:
+        for toolchain in platform.toolchains:
+            assert compiler_version(toolchain.compiler)
+    assert list(tmp_path.iterdir()) == []

@@ -17,6 +17,7 @@ import shutil
 import struct
 import subprocess
 import sys
+import tempfile
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -55,7 +56,10 @@ class Platform:
 
 @cache
 def compiler_version(compiler: tuple[str, ...]) -> str:
-    completed = subprocess.run([*compiler, "--version"], capture_output=True, text=True)
+    # In a folder of its own: zig cc for a macOS target leaves an empty a.o where it runs, even
+    # for --version (it had landed in the checkout, and been committed).
+    with tempfile.TemporaryDirectory(prefix="phantom_cosim_cc_") as folder:
+        completed = subprocess.run([*compiler, "--version"], capture_output=True, text=True, cwd=folder)
     return completed.stdout.strip()
 
 
