@@ -47,6 +47,14 @@ def native_ssp(native_fmus):
     return build_ssp(next(iter(native_fmus.values())).parent.parent, native_fmus, NATIVE_SSP_NAME)
 
 
+@pytest.fixture(scope="session")
+def fmi3_ssp(fmi3_fmus):
+    """The .ssp of the FMI 3.0 FMUs (the same SSD)."""
+    from phantom_cosim.fmu.build import FMI3_SSP_NAME, build_ssp
+
+    return build_ssp(next(iter(fmi3_fmus.values())).parent.parent, fmi3_fmus, FMI3_SSP_NAME)
+
+
 @pytest.fixture(scope="session", params=["python", "native"])
 def flavour(request):
     """Each flavour of the FMUs in turn: the tests that take it hold for both."""

@@ -233,3 +233,140 @@ def test_outputs_are_readable_in_initialization_mode_and_time_is_variable_zero(f
     plant.fmu.doStep(0.5, H)
     assert plant.fmu.getFloat64([0]) == [0.5 + H]
     plant.close()
+
+
+# -- the project's master on FMI 3.0 components ---------------------------------------------
+
+@pytest.mark.parametrize("task", ["default", pytest.param("held-out", marks=pytest.mark.slow)])
+def test_the_master_runs_the_fmi3_system_as_the_fmi2_ones(fmi3_ssp, native_ssp, ssp, task):
+    overrides = waypoint_parameters(DEFAULT_VALIDATION, TUNING_SPEED, PhantomRobot()) if task == "held-out" else {}
+    fmi3 = simulate(fmi3_ssp, parameters=overrides)
+    native = simulate(native_ssp, parameters=overrides)
+    python = simulate(ssp, parameters=overrides)
+    assert fmi3.names == native.names == python.names
+    fmi2_gap = np.abs(fmi3.data - native.data).max()
+    python_gap = np.abs(fmi3.vector("plant.p") - python.vector("plant.p")).max()
+    print(f"{task}: every signal against FMI 2.0 Python-free {fmi2_gap:.3g}, tip against pythonfmu {python_gap:.3g} m")
+    assert fmi2_gap <= 1e-12
+    assert python_gap <= 1e-9
+
+
+def test_a_pythonfmu_fmi2_controller_runs_between_the_fmi3_plant_and_planner(fmi3_ssp, ssp, fmus):
+    mixed = simulate(fmi3_ssp, fmus={"controller": fmus["controller"]})
+    python = simulate(ssp)
+    gap = np.abs(mixed.vector("plant.p") - python.vector("plant.p")).max()
+    print(f"FMI 2.0 pythonfmu controller in the FMI 3.0 system: tip {gap:.3g} m from the pythonfmu system")
+    assert gap <= 1e-9
+
+
+@pytest.mark.parametrize("system_name", ["fmi3_ssp", "native_ssp"])
+def test_the_execution_gets_and_sets_elements_and_whole_arrays(system_name, request):
+    from phantom_cosim.master.execution import Execution
+    from phantom_cosim.master.parameters import ParameterValueError
+
+    with Execution.from_ssp(request.getfixturevalue(system_name)) as execution:
+        execution.initialize()
+        execution.step(20)
+        q = execution.get("plant.q")
+        assert q == [execution.get(f"plant.q[{i}]") for i in (1, 2, 3)]
+        assert len(execution.get("planner.waypoints")) == 48
+        assert execution.get("planner.waypoints")[3:6] == [execution.get(f"planner.waypoints[2,{j}]")
+                                                          for j in (1, 2, 3)]
+        execution.set("controller.Kp", [50.0, 60.0, 70.0])
+        assert execution.get("controller.Kp") == [50.0, 60.0, 70.0]
+        execution.set("controller.Kp[2]", 65.0)
+        assert execution.get("controller.Kp") == [50.0, 65.0, 70.0]
+        execution.set("plant.tau", [0.01, -0.02, 0.03])  # held against the controller's torque
+        execution.step(3)
+        assert execution.get("plant.tau") == [0.01, -0.02, 0.03]
+        assert execution.get("controller.tau") != [0.01, -0.02, 0.03]
+        execution.release("plant.tau")
+        assert execution.get("plant.tau") == execution.get("controller.tau")
+        with pytest.raises(ParameterValueError, match="controller.Kd has 3 elements, 2 values given"):
+            execution.set("controller.Kd", [1.0, 2.0])
+
+
+def _array_connectors(ssd: bytes, connector_edits: dict, connections: list[tuple[str, str, str, str]]) -> bytes:
+    """The SSD with the element connectors ``component -> [names]`` replaced by SSP 2.0 array
+    connectors (name, kind, type element, size), and the element connections between them by
+    ``connections`` of whole arrays."""
+    text = ssd.decode()
+    for component, arrays in connector_edits.items():
+        start = text.index(f'<ssd:Component name="{component}"')
+        end = text.index("</ssd:Connectors>", start)
+        block = text[start:end]
+        for name, kind, type_element, size in arrays:
+            block = re.sub(rf'\s*<ssd:Connector name="{re.escape(name)}\[\d\]"[^\n]*</ssd:Connector>', "", block)
+            block += (f'  <ssd:Connector name="{name}" kind="{kind}">{type_element}'
+                      f'<ssc:Dimension size="{size}"/></ssd:Connector>\n        ')
+        text = text[:start] + block + text[end:]
+    for start_component, start_name, end_component, end_name in connections:
+        text = re.sub(rf'\s*<ssd:Connection startElement="{start_component}" '
+                      rf'startConnector="{re.escape(start_name)}\[\d\]" endElement="{end_component}"[^\n]*/>', "", text)
+        text = text.replace("</ssd:Connections>", f'  <ssd:Connection startElement="{start_component}" '
+                            f'startConnector="{start_name}" endElement="{end_component}" endConnector="{end_name}"/>\n'
+                            "    </ssd:Connections>")
+    return text.encode()
+
+
+def _with_ssd(ssp, target, edit):
+    from helpers import edited_ssp
+
+    return edited_ssp(ssp, target, lambda name, data: edit(data) if name == "SystemStructure.ssd" else data)
+
+
+def test_array_connectors_connect_whole_arrays_as_ssp2_declares_them(fmi3_ssp, native_ssp, tmp_path):
+    arrays = {"plant": [("q", "output", '<ssc:Real unit="rad"/>', 3), ("tau", "input", '<ssc:Real unit="N.m"/>', 3)],
+              "controller": [("q", "input", '<ssc:Real unit="rad"/>', 3),
+                             ("tau", "output", '<ssc:Real unit="N.m"/>', 3)]}
+    connections = [("plant", "q", "controller", "q"), ("controller", "tau", "plant", "tau")]
+    reference = simulate(fmi3_ssp, stop_time=0.5)
+    for name, ssp_file in (("fmi3", fmi3_ssp), ("fmi2", native_ssp)):
+        edited = _with_ssd(ssp_file, tmp_path / f"{name}.ssp", lambda ssd: _array_connectors(ssd, arrays, connections))
+        result = simulate(edited, stop_time=0.5)
+        assert np.array_equal(result.data, reference.data), name
+
+
+def test_array_connections_of_other_sizes_shapes_or_units_are_refused_naming_them(fmi3_ssp, tmp_path):
+    from phantom_cosim.master.ssp import SystemDescriptionError, load_system
+
+    def refused(arrays, connections, message):
+        edited = _with_ssd(fmi3_ssp, tmp_path / "edited.ssp", lambda ssd: _array_connectors(ssd, arrays, connections))
+        with pytest.raises(SystemDescriptionError, match=message):
+            load_system(edited)
+
+    plant_q = ("q", "output", '<ssc:Real unit="rad"/>', 3)
+    controller_q = ("q", "input", '<ssc:Real unit="rad"/>', 3)
+    refused({"plant": [("q", "output", '<ssc:Real unit="rad"/>', 4)], "controller": [controller_q]},
+            [("plant", "q", "controller", "q")],
+            r"connection plant.q -> controller.q: joins an array of 4 to an array of 3")
+    refused({"plant": [plant_q]}, [("plant", "q", "controller", "q")],
+            r"connection plant.q -> controller.q: joins an array of 3 to a scalar")
+    refused({"plant": [plant_q], "controller": [("q", "input", '<ssc:Real unit="m"/>', 3)]},
+            [("plant", "q", "controller", "q")],
+            r"connection plant.q\[1\] -> controller.q\[1\]: .*(rad|m)")
+    refused({"plant": [("q", "output", '<ssc:Real unit="rad"/>', 0)], "controller": [controller_q]},
+            [("plant", "q", "controller", "q")],
+            r"component plant: array connector q: each Dimension needs a fixed size of at least 1")
+
+
+def test_an_fmi3_input_array_connected_in_part_is_refused(fmi3_ssp, native_ssp, tmp_path):
+    from helpers import edited_ssp
+    from phantom_cosim.master.ssp import SystemDescriptionError, load_system
+
+    def bind_tau3_instead(name: str, data: bytes) -> bytes:
+        text = data.decode() if name.endswith((".ssd", "plant.ssv")) else None
+        if name == "SystemStructure.ssd":
+            text = re.sub(r'\s*<ssd:Connection startElement="controller" startConnector="tau\[3\]"[^\n]*/>', "", text)
+            text = text.replace('<ssd:Connector name="tau[3]" kind="input"><ssc:Real unit="N.m"/></ssd:Connector>',
+                                "")
+        elif name.endswith("plant.ssv"):
+            text = text.replace("<ssv:Parameters>", '<ssv:Parameters><ssv:Parameter name="tau[3]">'
+                                '<ssv:Real value="0.0" unit="N.m"/></ssv:Parameter>')
+        return data if text is None else text.encode()
+
+    with pytest.raises(SystemDescriptionError, match=r"component plant: of the FMI 3.0 input array tau only "
+                       r"tau\[1\], tau\[2\] are connected; the master sets an array whole"):
+        load_system(edited_ssp(fmi3_ssp, tmp_path / "fmi3.ssp", bind_tau3_instead))
+    with load_system(edited_ssp(native_ssp, tmp_path / "fmi2.ssp", bind_tau3_instead)):
+        pass  # FMI 2.0 scalars are set one by one

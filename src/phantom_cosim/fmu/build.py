@@ -41,6 +41,7 @@ SSP_SOURCE_DIR = SOURCES_ROOT / "ssp"
 DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "build"
 SSP_NAME = "PhantomCosim.ssp"
 NATIVE_SSP_NAME = "PhantomCosimNative.ssp"  # the same system of the Python-free FMUs
+FMI3_SSP_NAME = "PhantomCosimFmi3.ssp"  # and of their FMI 3.0 twins
 
 @dataclass(frozen=True)
 class Block:
@@ -138,21 +139,21 @@ def missing_platforms() -> str | None:
 def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
               notify: Callable[[str], None] | None = None) -> Path:
     """Build the FMUs of both flavours and their .ssp files (PhantomCosim.ssp, returned, and
-    PhantomCosimNative.ssp beside it), and the Python-free FMUs as FMI 3.0 FMUs (``fmi3/``); with
-    force=False only when missing or older than a source. ``notify`` hears of the platforms
-    left out when it builds."""
+    PhantomCosimNative.ssp beside it), and the Python-free FMUs as FMI 3.0 FMUs (``fmi3/``) with
+    theirs (PhantomCosimFmi3.ssp); with force=False only when missing or older than a source.
+    ``notify`` hears of the platforms left out when it builds."""
     target = Path(build_dir) / SSP_NAME
-    native = Path(build_dir) / NATIVE_SSP_NAME
-    if not force and target.is_file() and native.is_file():
+    outputs = [target, Path(build_dir) / NATIVE_SSP_NAME, Path(build_dir) / FMI3_SSP_NAME]
+    if not force and all(path.is_file() for path in outputs):
         newest_source = max(path.stat().st_mtime for path in _sources())
-        if min(target.stat().st_mtime, native.stat().st_mtime) >= newest_source:
+        if min(path.stat().st_mtime for path in outputs) >= newest_source:
             return target
     if Path(build_dir).exists() and not Path(build_dir).is_dir():
         raise BuildError(f"the build folder {build_dir} is a file: give another --build-dir")
     try:
         fmus = build_fmus(build_dir)
         build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
-        build_native_fmus(build_dir, fmus, "3.0")
+        build_ssp(build_dir, build_native_fmus(build_dir, fmus, "3.0"), FMI3_SSP_NAME)
         built = build_ssp(build_dir, fmus)
     except (OSError, CompilerError) as error:
         raise BuildError(f"cannot build into {build_dir}: {error}") from None

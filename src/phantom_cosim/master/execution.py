@@ -18,7 +18,7 @@ from fmpy.fmi1 import FMICallException
 from ..outputs import OutputError
 from .exchange import Exchange, NonFiniteSignalError, plan_transfers
 from .grid import GRID_TOLERANCE, check_step, grid_index
-from .instances import FmuError, FmuInstance, InstancePool, check_status
+from .instances import FmuError, FmuInstance, InstancePool
 from .observers import Observer
 from .pacing import RealTimePacer
 from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, typed_value
@@ -184,7 +184,7 @@ class Execution:
         else:
             for exchange in self.exchanges:
                 self._current = exchange.name
-                check_status("fmi2DoStep", exchange.do_step(exchange.component, t, h, 1))
+                exchange.step(t, h)
         self._time = next_time
         if on_grid:
             self._grid_index += 1
@@ -272,16 +272,36 @@ class Execution:
             raise ParameterValueError(f"{component_name} has no variable {variable_name!r}")
         return component, component.variables[variable_name]
 
+    def _array(self, name: str) -> list[str] | None:
+        """The element names of ``name`` if it names a whole vector or matrix (``plant.q``)."""
+        component_name, _, variable_name = name.partition(".")
+        component = self.system.components.get(component_name)
+        if component is None or variable_name in component.variables:
+            return None
+        return [f"{component_name}.{v.name}" for v in component.array(variable_name)] or None
+
     def get(self, name: str):
-        """The current value of any variable, ``component.variable``."""
+        """The current value of any variable, ``component.variable``; of a whole vector or
+        matrix (``plant.q``, ``planner.waypoints``) a list of its elements in order (row-major)."""
         self._require_running()
+        elements = self._array(name)
+        if elements is not None:
+            return [self.get(element) for element in elements]
         component, variable = self._variable(name)
         return self.instances[component.name].get(variable)
 
     def set(self, name: str, value) -> None:
         """Between steps: hold an input at ``value`` (until :meth:`release`), or change a tunable
-        parameter."""
+        parameter; a whole vector or matrix takes a sequence of its elements' values."""
         self._require_running()
+        elements = self._array(name)
+        if elements is not None:
+            values = list(np.ravel(value))
+            if len(values) != len(elements):
+                raise ParameterValueError(f"{name} has {len(elements)} elements, {len(values)} values given")
+            for element, element_value in zip(elements, values):
+                self.set(element, element_value)
+            return
         component, variable = self._variable(name)
         value = typed_value(value, variable.type, name)
         if variable.causality == "input":
@@ -305,8 +325,13 @@ class Execution:
     def release(self, name: str) -> None:
         """End an override: the input takes its connection's value again, at once; an input
         with no connection takes the value it had before any override (its binding in the
-        .ssp's parameter sets, or its start value)."""
+        .ssp's parameter sets, or its start value). A whole vector's elements are released together."""
         self._require_running()
+        elements = self._array(name)
+        if elements is not None:
+            for element in elements:
+                self.release(element)
+            return
         component, variable = self._variable(name)
         if self._held.pop((component.name, variable.name), None) is None:
             raise ParameterValueError(f"{name} is not overridden")

@@ -1,14 +1,16 @@
 """The master's FMU instances: instantiation, their logs, raw FMI calls, Ctrl-C between steps.
 
-Built on fmpy's FMU2Slave. The per-step calls go straight to the FMI functions on
+Built on fmpy's FMU2Slave and FMU3Slave. The per-step calls go straight to the FMI functions on
 preallocated ctypes buffers (see :mod:`phantom_cosim.master.exchange`); :class:`FmiFunctions` is the
 one place that reaches into fmpy for them, and :func:`check_status` the one place that judges
-a raw call's status.
+a raw call's status. An element of an FMI 3.0 array is a variable of its own to the master
+(``q[2]``, as the FMI 2.0 FMUs name their scalars); the calls here set and get arrays whole.
 """
 
 from __future__ import annotations
 
 import ctypes
+import os
 import threading
 import time
 from ctypes import byref
@@ -21,7 +23,7 @@ if TYPE_CHECKING:
 
     from .ssp import Component, Variable
 
-# fmi2Status values above this are failures: fmi2Discard, fmi2Error, fmi2Fatal.
+# fmi2Status (and fmi3Status) values above this are failures: Discard, Error, Fatal.
 FMI2_WARNING = 1
 FMI2_ERROR = 3
 FMI2_FATAL = 4
@@ -56,33 +58,51 @@ def get_typed(fmu: FMU2Slave, type_name: str, value_reference: int):
     return bool(fmu.getBoolean([value_reference])[0])
 
 
+# The raw functions of the per-step calls per FMI version, by the master's (SSP 1.0) type names,
+# and the C type of their values.
+RAW_NAMES = {
+    "2.0": {"get": {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"},
+            "set": {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"},
+            "doStep": "fmi2DoStep"},
+    "3.0": {"get": {"Real": "fmi3GetFloat64", "Integer": "fmi3GetInt32", "Boolean": "fmi3GetBoolean"},
+            "set": {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"},
+            "doStep": "fmi3DoStep"},
+}
+C_TYPES = {"2.0": {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int},
+           "3.0": {"Real": ctypes.c_double, "Integer": ctypes.c_int32, "Boolean": ctypes.c_bool}}
+
 # The per-step FMI functions are called through ctypes prototypes without argument
 # conversion: the exchange hands them ctypes objects built once (about 0.3 instead of 0.7 us
 # a call). doStep takes Python floats, so its prototype converts those.
 _UNCONVERTED = ctypes.CFUNCTYPE(ctypes.c_int)
 _DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
-RAW_FUNCTIONS = (_UNCONVERTED, _DO_STEP)  # the types of what FmiFunctions gives untimed
+_BOOLEAN_OUT = ctypes.POINTER(ctypes.c_bool)
+_DO_STEP3 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
+                             _BOOLEAN_OUT, _BOOLEAN_OUT, _BOOLEAN_OUT, ctypes.POINTER(ctypes.c_double))
+RAW_FUNCTIONS = (_UNCONVERTED, _DO_STEP, _DO_STEP3)  # the types of what FmiFunctions gives untimed
+_PROTOTYPES = {"fmi2DoStep": _DO_STEP, "fmi3DoStep": _DO_STEP3}
 
 
 class FmiFunctions:
-    """The raw FMI 2.0 functions of one instance, optionally timed (seconds per kind of call).
+    """The raw FMI functions of one instance, optionally timed (seconds per kind of call).
 
     Every argument but doStep's times is a ctypes object: ``component`` (a c_void_p), value
     reference and value arrays or pointers, and sizes as c_size_t.
     """
 
-    def __init__(self, fmu: FMU2Slave, name: str, timing: dict | None):
+    def __init__(self, fmu, version: str, name: str, timing: dict | None):
+        self.raw_names = RAW_NAMES[version]
         self.component = ctypes.c_void_p(fmu.component)
         self._library = fmu.dll  # fmpy's ctypes handle of the binary; read nowhere else
         self._name = name
         self._timing = timing
 
     def __getitem__(self, function_name: str):
-        prototype = _DO_STEP if function_name == "fmi2DoStep" else _UNCONVERTED
+        prototype = _PROTOTYPES.get(function_name, _UNCONVERTED)
         function = prototype(ctypes.cast(getattr(self._library, function_name), ctypes.c_void_p).value)
         if self._timing is None:
             return function
-        key = f"{self._name} {'doStep' if function_name == 'fmi2DoStep' else 'get/set'}"
+        key = f"{self._name} {'doStep' if function_name in _PROTOTYPES else 'get/set'}"
         timing = self._timing
 
         def timed(*args):
@@ -105,8 +125,10 @@ class _LogRouter:
 
     def __init__(self):
         from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        from fmpy.fmi3 import fmi3LogMessageCallback
 
         self.logger = fmi2CallbackLoggerTYPE(self._record)
+        self.logger3 = fmi3LogMessageCallback(self._record3)  # FMI 3.0's: no instance name, no format
         self.by_key: dict[int, tuple[str, list[str], object]] = {}  # key -> (name, log, callbacks)
         self.by_name: dict[str, list[str]] = {}
         self._next_key = 1
@@ -147,6 +169,11 @@ class _LogRouter:
         log = entry[1] if entry is not None and entry[0] == name else self.by_name.setdefault(name, [])
         log.append(" ".join(text.split()))
 
+    def _record3(self, environment, status, category, message):
+        entry = self.by_key.get(environment or 0)
+        if entry is not None:
+            entry[1].append(" ".join((message.decode("utf-8", "replace") if message else "").split()))
+
 
 _LOG_ROUTER: "_LogRouter | None" = None
 
@@ -159,9 +186,14 @@ def _log_router() -> _LogRouter:
 
 
 def log_callbacks(name: str, log: list[str]):
-    """FMI callbacks for a new instance ``name`` that collect its messages in ``log``;
-    returns (key, callbacks); :func:`release_log` with the key once it is freed."""
+    """FMI 2.0 callbacks for a new instance ``name`` that collect its messages in ``log``;
+    returns (key, callbacks); :func:`release_log` with the key once it is freed. For FMI 3.0 the
+    key is the instance environment and :func:`fmi3_logger` the callback."""
     return _log_router().register(name, log)
+
+
+def fmi3_logger():
+    return _log_router().logger3
 
 
 def release_log(key: int) -> None:
@@ -169,44 +201,81 @@ def release_log(key: int) -> None:
 
 
 class FmuInstance:
-    """One instantiated FMU with its captured log."""
+    """One instantiated FMU (FMI 2.0 or 3.0) with its captured log."""
 
     def __init__(self, component: Component):
-        from fmpy.fmi2 import FMU2Slave
-
         from ..cache import unpacked
 
         self.component = component
+        self.fmi3 = component.fmi_version == "3.0"
         self.log: list[str] = []
         self._log_key, callbacks = log_callbacks(component.name, self.log)
         self.instantiated = False
-        self.status = 0  # the worst fmi2Status a call of this instance returned
+        self.status = 0  # the worst status a call of this instance returned
         try:
-            self.fmu = FMU2Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
-                                 modelIdentifier=component.model_identifier, instanceName=component.name)
+            if self.fmi3:
+                from fmpy.fmi3 import FMU3Slave as Slave
+            else:
+                from fmpy.fmi2 import FMU2Slave as Slave
+            self.fmu = Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
+                             modelIdentifier=component.model_identifier, instanceName=component.name)
         except Exception as error:  # fmpy: OSError from the loader, or a missing function
             release_log(self._log_key)
             raise FmuError(f"its binary cannot be loaded: {error}") from None
         try:
-            self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+            if self.fmi3:
+                self._instantiate3()
+            else:
+                self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         except Exception:
             # The FMU's own message says why; fmpy's exception only that it failed.
             release_log(self._log_key)
             detail = "; ".join(self.log)
-            raise FmuError(f"fmi2Instantiate failed{': ' + detail if detail else ''}") from None
+            function = "fmi3InstantiateCoSimulation" if self.fmi3 else "fmi2Instantiate"
+            raise FmuError(f"{function} failed{': ' + detail if detail else ''}") from None
         self.instantiated = True
 
+    def _instantiate3(self) -> None:
+        """fmi3InstantiateCoSimulation with this instance's log key as its environment (fmpy's
+        instantiate passes none, so messages could not be told apart)."""
+        from fmpy.fmi3 import fmi3IntermediateUpdateCallback, fmi3ValueReference
+
+        resources = os.path.join(self.fmu.unzipDirectory, "resources") + os.path.sep
+        self.fmu.logMessage = fmi3_logger()
+        self.fmu.intermediateUpdate = fmi3IntermediateUpdateCallback()
+        component = self.fmu.fmi3InstantiateCoSimulation(
+            self.component.name.encode("utf-8"), self.component.guid.encode("utf-8"), resources.encode("utf-8"),
+            False, True, False, False, (fmi3ValueReference * 0)(), 0, self._log_key, self.fmu.logMessage,
+            self.fmu.intermediateUpdate)
+        if not component:
+            raise FmuError("fmi3InstantiateCoSimulation returned no instance")
+        self.fmu.component = component
+
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
-        self.fmu.setupExperiment(startTime=start_time)
-        for name, value in values.items():
-            variable = self.component.variables[name]
-            self.set(variable, value)
-        self.fmu.enterInitializationMode()
+        if not self.fmi3:
+            self.fmu.setupExperiment(startTime=start_time)
+            for name, value in values.items():
+                self.set(self.component.variables[name], value)
+            self.fmu.enterInitializationMode()
+        else:
+            # Arrays are set whole: the given elements over the others' start values.
+            arrays: dict[int, tuple[Variable, list]] = {}
+            for name, value in values.items():
+                variable = self.component.variables[name]
+                if variable.element is None:
+                    self._set_array(variable, [value])
+                    continue
+                if variable.value_reference not in arrays:
+                    arrays[variable.value_reference] = (variable, [v.start for v in self._elements(variable)])
+                arrays[variable.value_reference][1][variable.element] = value
+            for variable, elements in arrays.values():
+                self._set_array(variable, elements)
+            self.fmu.enterInitializationMode(startTime=start_time)
         self.fmu.exitInitializationMode()
 
     def reset(self) -> bool:
-        """Back to the instantiated state for another run (fmi2Terminate, fmi2Reset), with an
-        empty log; False if the instance failed before or refuses."""
+        """Back to the instantiated state for another run (terminate, reset), with an empty log;
+        False if the instance failed before or refuses."""
         if not self.instantiated or self.status >= FMI2_ERROR:
             return False
         try:
@@ -217,19 +286,43 @@ class FmuInstance:
         self.log.clear()
         return True
 
+    def _elements(self, variable: Variable) -> list[Variable]:
+        """Every element of the FMI 3.0 array ``variable`` belongs to, in order."""
+        elements = [v for v in self.component.variables.values() if v.value_reference == variable.value_reference]
+        return sorted(elements, key=lambda v: v.element)
+
+    def _set_array(self, variable: Variable, values: list) -> None:
+        setter = {"Real": self.fmu.setFloat64, "Integer": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}
+        convert = {"Real": float, "Integer": int, "Boolean": bool}[variable.type]
+        setter[variable.type]([variable.value_reference], [convert(value) for value in values])
+
+    def _get_array(self, variable: Variable) -> list:
+        getter = {"Real": self.fmu.getFloat64, "Integer": self.fmu.getInt32, "Boolean": self.fmu.getBoolean}
+        return getter[variable.type]([variable.value_reference], variable.array_size)
+
     def set(self, variable: Variable, value) -> None:
-        set_typed(self.fmu, variable.type, variable.value_reference, value)
+        if not self.fmi3:
+            set_typed(self.fmu, variable.type, variable.value_reference, value)
+        elif variable.element is None:
+            self._set_array(variable, [value])
+        else:
+            values = self._get_array(variable)
+            values[variable.element] = value
+            self._set_array(variable, values)
 
     def get(self, variable: Variable):
-        return get_typed(self.fmu, variable.type, variable.value_reference)
+        if not self.fmi3:
+            return get_typed(self.fmu, variable.type, variable.value_reference)
+        value = self._get_array(variable)[variable.element or 0]
+        return bool(value) if variable.type == "Boolean" else value
 
     def functions(self, timing: dict | None = None) -> FmiFunctions:
-        return FmiFunctions(self.fmu, self.component.name, timing)
+        return FmiFunctions(self.fmu, self.component.fmi_version, self.component.name, timing)
 
     def close(self) -> None:
-        # After fmi2Error only fmi2FreeInstance (or a reset) is allowed, after fmi2Fatal nothing
-        # (FMI 2.0, 2.1.3): an instance in error is freed without terminating, a fatal one is
-        # left to the process exit.
+        # After an Error only FreeInstance (or a reset) is allowed, after a Fatal nothing
+        # (FMI 2.0, 2.1.3; FMI 3.0, 2.2.3): an instance in error is freed without terminating,
+        # a fatal one is left to the process exit.
         if self.instantiated and self.status < FMI2_FATAL:
             if self.status < FMI2_ERROR:
                 try:

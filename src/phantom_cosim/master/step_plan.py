@@ -22,16 +22,17 @@ from fmpy.fmi1 import FMICallException
 
 from ..cache import cache_root
 from .exchange import Exchange
-from .instances import RAW_FUNCTIONS
+from .instances import RAW_FUNCTIONS, FmuError
 
 SOURCE = Path(__file__).with_name("step_plan.c")
-READ_REAL, READ_INTEGER, WRITE_REAL = 0, 1, 2
+READ_REAL, READ_INTEGER, WRITE_REAL, READ_BOOLEAN = 0, 1, 2, 3
+TERMINATE_REQUESTED = -2  # step_plan.c's status for an FMI 3.0 doStep that asks to terminate
 
 
 class _Action(ctypes.Structure):
     _fields_ = [("op", ctypes.c_int), ("function", ctypes.c_void_p), ("component", ctypes.c_void_p),
                 ("vrs", ctypes.c_void_p), ("n", ctypes.c_size_t), ("column", ctypes.c_size_t),
-                ("integers", ctypes.c_void_p)]
+                ("buffer", ctypes.c_void_p), ("n_values", ctypes.c_size_t)]
 
 
 _library: ctypes.CDLL | None = None
@@ -67,14 +68,23 @@ def library() -> ctypes.CDLL | None:
             return None
         loaded.phantom_run_actions.argtypes = [ctypes.POINTER(_Action), ctypes.c_int, ctypes.c_void_p,
                                                ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_int)]
-        loaded.phantom_do_steps.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_double,
-                                            ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
+        loaded.phantom_do_steps.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
+                                            ctypes.c_double, ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
         _library = loaded
     return _library
 
 
 def unavailable() -> str | None:
     return _unavailable
+
+
+def _action(op: int, function: int, arguments: tuple, column: int, buffer: int | None) -> tuple:
+    """The fields of an Action from an exchange call's arguments: (component, value references,
+    their count, values[, nValues]); nValues 0 for an FMI 2.0 call."""
+    component, vrs, n = arguments[:3]
+    address = ctypes.addressof(vrs) if isinstance(vrs, ctypes.Array) else vrs.value
+    n_values = arguments[4].value if len(arguments) == 5 else 0
+    return op, function, component.value, address, n.value, column, buffer, n_values
 
 
 def _address(function) -> int | None:
@@ -95,9 +105,11 @@ class StepPlan:
         self._owners = owners  # (component, FMI function name, write or None, its first position) per action
         self._signals = ctypes.c_void_p(signals.ctypes.data)
         self._signal_values = signals
-        self._step_names = [name for name, _, _ in steps]
-        self._step_functions = (ctypes.c_void_p * len(steps))(*[address for _, address, _ in steps])
-        self._step_components = (ctypes.c_void_p * len(steps))(*[component for _, _, component in steps])
+        self._step_names = [name for name, _, _, _ in steps]
+        self._step_function_names = [function_name for _, function_name, _, _ in steps]
+        self._step_functions = (ctypes.c_void_p * len(steps))(*[address for _, _, address, _ in steps])
+        self._step_components = (ctypes.c_void_p * len(steps))(*[component for _, _, _, component in steps])
+        self._step_fmi3 = (ctypes.c_int * len(steps))(*[name == "fmi3DoStep" for _, name, _, _ in steps])
         self._status, self._position = ctypes.c_int(), ctypes.c_int()
 
     @classmethod
@@ -113,32 +125,30 @@ class StepPlan:
                 address = _address(target.function)
                 if address is None or not target.direct:
                     return None
-                base = ctypes.addressof(target.vrs)
-                for _, n, _, _, first, column in target.direct:
-                    actions.append((WRITE_REAL, address, target.component.value, base + 4 * first, n.value, column,
-                                    None))
+                for arguments, _, first, column in target.direct:
+                    actions.append(_action(WRITE_REAL, address, arguments, column, None))
                     owners.append((name, target.function_name, target, first))
             else:
-                for function_name, function, vrs, n, destination, view, columns in target.reads:
-                    address = _address(function)
+                for read in target.reads:
+                    address = _address(read.function)
                     if address is None:
                         return None
-                    if view is None:  # Real outputs straight into the signal vector
-                        column = (destination.value - signals.ctypes.data) // 8
-                        actions.append((READ_REAL, address, target.component.value, ctypes.addressof(vrs),
-                                        n.value, column, None))
-                    elif isinstance(columns, slice) and function_name != "fmi2GetReal":
-                        actions.append((READ_INTEGER, address, target.component.value, ctypes.addressof(vrs),
-                                        n.value, columns.start, ctypes.addressof(destination)))
+                    if read.view is None:  # Real outputs straight into the signal vector
+                        column = (read.target.value - signals.ctypes.data) // 8
+                        actions.append(_action(READ_REAL, address, read.arguments, column, None))
+                    elif isinstance(read.columns, slice) and read.view.dtype != float:
+                        op = READ_BOOLEAN if read.view.dtype == bool else READ_INTEGER
+                        actions.append(_action(op, address, read.arguments, read.columns.start,
+                                               ctypes.addressof(read.target)))
                     else:
                         return None
-                    owners.append((name, function_name, None, 0))
+                    owners.append((name, read.function_name, None, 0))
         steps = []
         for exchange in exchanges:
             address = _address(exchange.do_step)
             if address is None:
                 return None
-            steps.append((exchange.name, address, exchange.component.value))
+            steps.append((exchange.name, exchange.do_step_name, address, exchange.component.value))
         return cls(native, actions, owners, steps, signals)
 
     def exchange(self) -> tuple[str, Exception] | None:
@@ -155,8 +165,11 @@ class StepPlan:
 
     def step(self, t: float, h: float) -> tuple[str, Exception] | None:
         """The doSteps from t over h; (component, error) if one failed."""
-        failed = self._do_steps(self._step_functions, self._step_components, len(self._step_names), t, h,
-                                ctypes.byref(self._status))
+        failed = self._do_steps(self._step_functions, self._step_components, self._step_fmi3, len(self._step_names),
+                                t, h, ctypes.byref(self._status))
         if failed < 0:
             return None
-        return self._step_names[failed], FMICallException("fmi2DoStep", self._status.value)
+        function_name = self._step_function_names[failed]
+        if self._status.value == TERMINATE_REQUESTED:
+            return self._step_names[failed], FmuError(f"{function_name} asked to terminate the simulation")
+        return self._step_names[failed], FMICallException(function_name, self._status.value)

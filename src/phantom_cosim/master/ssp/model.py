@@ -46,6 +46,10 @@ class Variable:
     start: object
     minimum: float | None
     maximum: float | None
+    # An element of an FMI 3.0 array: its flat (row-major) position in the array whose value
+    # reference it shares, and the array's number of elements; None and 1 for a scalar.
+    element: int | None = None
+    array_size: int = 1
 
 
 @dataclass
@@ -60,9 +64,16 @@ class Component:
     bindings: dict[str, object] = field(default_factory=dict)
     units: dict[str, Unit] = field(default_factory=dict)
     default_step: float | None = None  # the stepSize of the FMU's DefaultExperiment
+    fmi_version: str = "2.0"  # "2.0" or "3.0"
 
     def of_causality(self, causality: str) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == causality]
+
+    def array(self, name: str) -> list[Variable]:
+        """The elements ``name[1]``.. (or ``name[i,j]``) of a vector or matrix, in order; [] if
+        ``name`` is no array of this component (the same for FMI 2.0 scalars and FMI 3.0 arrays)."""
+        return [v for v in self.variables.values() if v.name.startswith(name + "[") and v.name.endswith("]")
+                and v.name.count("[") == 1]
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,14 @@ from .archive import Element, inside, read_description, validate_description
 from .bindings import bind, bind_system_parameters, parameter_sets
 from .components import read_component
 from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, ReplacementError, System, SystemDescriptionError
-from .wiring import check_connections, connector_units, evaluation_order, misfits, read_connections
+from .wiring import (
+    check_connections,
+    connector_units,
+    evaluation_order,
+    misfits,
+    read_connections,
+    take_array_connectors,
+)
 
 
 def _time_attribute(element, name: str, default=None) -> float | None:
@@ -108,6 +115,7 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     root = read_description(ssp_path)
     system = root.find("ssd:System", SSD_NAMESPACES)
     _refuse_unsupported(system)
+    shapes = take_array_connectors(root)
     validate_description(root, ssp_path)
     ssd_units = parse_units(root.find("ssd:Units", SSD_NAMESPACES), SSD_NAMESPACES["ssc"])
     unzip_dir = _unpacked(ssp_path)
@@ -148,7 +156,7 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     if unknown:
         raise ReplacementError(f"no component {', '.join(unknown)} to replace (components: {', '.join(components)})")
     bind_system_parameters(system, components, unzip_dir, ssd_units)
-    declared, connections = connector_units(root), read_connections(system)
+    declared, connections = connector_units(root, shapes), read_connections(system, shapes)
     for name in replacements:
         problems = misfits(components[name], connections, declared, ssd_units) + unbound[name]
         if problems:

@@ -1,20 +1,56 @@
 """Connections: read with their transformations, checked against the connectors the SSD and the
 FMUs declare (types, causality, units, converted as SSP units are), each input driven once; and
-the order in which the components are evaluated."""
+the order in which the components are evaluated.
+
+Array connectors are written as SSP 2.0 writes them, a connector with ``ssc:Dimension size``
+children (``q`` with a Dimension of 3), in an SSD otherwise SSP 1.0: the master reads them as
+their elements (``q[1]``..``q[3]``, as the FMUs name the scalars of a vector or the elements
+of an FMI 3.0 array) and a connection between two array connectors as one connection per
+element.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
 
+from ...naming import array_element_names
 from ..parameters import ParameterValueError, typed_value
 from ..units import Unit, UnitError, conversion
 from .archive import Element
 from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError
 
 
-def connector_units(root: Element) -> dict[tuple[str, str], tuple[str, str, str | None]]:
-    """(component, connector) -> (kind, type, unit) as declared in the SSD."""
+def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
+    """(component, connector) -> shape of each SSP 2.0 array connector, its ssc:Dimension
+    elements removed from the tree (fmpy ships the SSP 1.0 schema only, which has no
+    Dimension)."""
+    shapes = {}
+    for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
+        for connector in component.iterfind("ssd:Connectors/ssd:Connector", SSD_NAMESPACES):
+            dimensions = connector.findall("ssc:Dimension", SSD_NAMESPACES)
+            if not dimensions:
+                continue
+            where = f"component {component.get('name')}: array connector {connector.get('name')}"
+            shape = []
+            for dimension in dimensions:
+                size = dimension.get("size")
+                if size is None or not size.isdigit() or int(size) < 1:
+                    raise SystemDescriptionError(f"{where}: each Dimension needs a fixed size of at least 1 "
+                                                 f"(size = {size!r}; sizeFrom is not supported)")
+                shape.append(int(size))
+                connector.remove(dimension)
+            if len(shape) > 2:
+                raise SystemDescriptionError(f"{where}: {len(shape)} dimensions; the master runs vectors and "
+                                             "matrices")
+            shapes[(component.get("name"), connector.get("name"))] = shape
+    return shapes
+
+
+def connector_units(root: Element, shapes: dict[tuple[str, str], list[int]]
+                    ) -> dict[tuple[str, str], tuple[str, str, str | None]]:
+    """(component, connector) -> (kind, type, unit) as declared in the SSD; an array connector
+    (``shapes``) as its elements."""
     connectors = {}
     for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
         for connector in component.iterfind("ssd:Connectors/ssd:Connector", SSD_NAMESPACES):
@@ -23,8 +59,9 @@ def connector_units(root: Element) -> dict[tuple[str, str], tuple[str, str, str 
                 element = connector.find(f"ssc:{candidate}", SSD_NAMESPACES)
                 if element is not None:
                     type_name, unit = candidate, element.get("unit")
-            connectors[(component.get("name"), connector.get("name"))] = (
-                connector.get("kind"), type_name, unit)
+            key = (component.get("name"), connector.get("name"))
+            for name in array_element_names(key[1], shapes.get(key, [])):
+                connectors[(key[0], name)] = (connector.get("kind"), type_name, unit)
     return connectors
 
 
@@ -53,7 +90,9 @@ TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "Inte
                    "EnumerationMappingTransformation")
 
 
-def read_connections(system: Element) -> list[Connection]:
+def read_connections(system: Element, shapes: dict[tuple[str, str], list[int]]) -> list[Connection]:
+    """The connections with their transformations; one between array connectors (``shapes``)
+    as one per element."""
     connections = []
     for element in system.iterfind("ssd:Connections/ssd:Connection", SSD_NAMESPACES):
         c = Connection(element.get("startElement"), element.get("startConnector"), element.get("endElement"),
@@ -69,7 +108,19 @@ def read_connections(system: Element) -> list[Connection]:
                 c = replace(c, scale=scale, shift=shift)
             else:
                 raise SystemDescriptionError(f"{c}: {transformation} is not supported")
-        connections.append(c)
+        start_shape = shapes.get((c.start_component, c.start_variable))
+        end_shape = shapes.get((c.end_component, c.end_variable))
+        if start_shape is None and end_shape is None:
+            connections.append(c)
+            continue
+        if start_shape != end_shape:
+            def described(shape):
+                return "a scalar" if shape is None else "an array of " + " x ".join(map(str, shape))
+            raise SystemDescriptionError(f"{c}: joins {described(start_shape)} to {described(end_shape)}; "
+                                         "an array connector connects to an array connector of its shape")
+        connections.extend(replace(c, start_variable=start, end_variable=end)
+                           for start, end in zip(array_element_names(c.start_variable, start_shape),
+                                                 array_element_names(c.end_variable, end_shape)))
     return connections
 
 
@@ -143,11 +194,23 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                 f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
                 f"FMU declares {variable.unit!r}")
     for component in components.values():
+        arrays: dict[int, list[str]] = {}  # FMI 3.0 input array -> its connected elements
         for variable in component.of_causality("input"):
             key = (component.name, variable.name)
             if key not in drivers and variable.name not in component.bindings:
                 raise SystemDescriptionError(
                     f"input {component.name}.{variable.name} is neither connected nor bound to a value")
+            if variable.element is not None:
+                arrays.setdefault(variable.value_reference, [])
+                if key in drivers:
+                    arrays[variable.value_reference].append(variable.name)
+        for value_reference, connected in arrays.items():
+            elements = [v.name for v in component.variables.values() if v.value_reference == value_reference]
+            if connected and len(connected) < len(elements):
+                raise SystemDescriptionError(
+                    f"component {component.name}: of the FMI 3.0 input array {elements[0].partition('[')[0]} only "
+                    f"{', '.join(connected)} are connected; the master sets an array whole, so connect every "
+                    "element or none")
     return checked
 
 
