@@ -194,8 +194,9 @@ def make_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = _command(commands, "build", "build the three FMUs and the .ssp into the build folder",
-                     "Builds PhantomPlant.fmu, CartesianPid.fmu and LinePlanner.fmu (with their own linux64\n"
-                     "binary) and packs them with ssp/ into PhantomCosim.ssp.",
+                     "Builds PhantomPlant.fmu, CartesianPid.fmu and LinePlanner.fmu in both flavours (pythonfmu\n"
+                     "in fmus/, Python-free in native/) and their FMI 3.0 twins (fmi3/), and packs each set\n"
+                     "with ssp/ into PhantomCosim.ssp, PhantomCosimNative.ssp and PhantomCosimFmi3.ssp.",
                      "  phantom-cosim build\n  phantom-cosim build --build-dir /tmp/fmus")
     build.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     build.set_defaults(handler=_build)
