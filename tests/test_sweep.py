@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from helpers import COMMAND, stopped_by_signal
+from helpers import COMMAND, edited_ssp, stopped_by_signal
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
 from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
@@ -462,3 +462,31 @@ def test_a_sweep_holds_its_folder_until_its_plots_are_written(ssp, tmp_path, mon
     assert main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10,20", "--stop-time", "0.05",
                  "--workers", "0", "--out", str(tmp_path / "s")]) == 0
     assert seen == [True]
+
+
+def two_plant_ssp(native_ssp, target):
+    """The loop with a second plant driven by the same torques: a system a run accepts (with
+    no task metrics) but whose one loop a sweep or a tuning cannot tell."""
+    def edit(name, data):
+        if name != "SystemStructure.ssd":
+            return data
+        text = data.decode()
+        start = text.index('<ssd:Component name="plant"')
+        end = text.index("</ssd:Component>", start) + len("</ssd:Component>")
+        text = text[:end] + text[start:end].replace('name="plant"', 'name="plant2"') + text[end:]
+        driven = "".join(f'<ssd:Connection startElement="controller" startConnector="tau[{i}]" endElement="plant2" '
+                         f'endConnector="tau[{i}]"/>' for i in (1, 2, 3))
+        return text.replace("</ssd:Connections>", driven + "</ssd:Connections>").encode()
+    return edited_ssp(native_ssp, target, edit)
+
+
+@pytest.mark.parametrize("command", [["sweep", "--vary", "controller.Kp[1]=500,600"],
+                                     ["tune", "--max-evaluations", "2"]])
+def test_a_sweep_or_tuning_of_a_system_with_two_plants_is_refused_before_any_run(native_ssp, tmp_path, command):
+    ssp = two_plant_ssp(native_ssp, tmp_path / "two.ssp")
+    completed = subprocess.run([*COMMAND, *command, "--ssp", str(ssp), "--workers", "0", "--out", "out"],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert completed.returncode == 2, completed.stderr
+    assert "exactly one PhantomPlant component (the plant); the system has 2: plant, plant2" in completed.stderr
+    assert "Traceback" not in completed.stderr
+    assert not (tmp_path / "out").exists()

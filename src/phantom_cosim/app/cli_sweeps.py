@@ -21,6 +21,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..outputs import FolderLock, prepare_folder
     from . import sweep
+    from .roles import MissingRoleError
     from .runs import Progress, WorkersLost
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
 
@@ -29,7 +30,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     try:
         variations = [parse_variation(text) for text in args.vary]
         cases = make_cases(ssp, variations, args.random, args.seed)
-    except (SweepSpecError, ParameterValueError) as error:
+    except (SweepSpecError, ParameterValueError, MissingRoleError) as error:
         args.parser.error(str(error))
     done_before = 0
     table = args.out / "sweep.csv"
@@ -68,6 +69,7 @@ def tune_command(args: argparse.Namespace) -> int:
     from ..cache import file_digest
     from ..master.results import SimulationError
     from ..outputs import FolderLock, prepare_folder
+    from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
     from .tune import (
@@ -90,7 +92,7 @@ def tune_command(args: argparse.Namespace) -> int:
         tuning = [parse_waypoints(t) for t in args.trajectory] or DEFAULT_TUNING
         validation = parse_waypoints(args.validate) if args.validate else DEFAULT_VALIDATION
         check_tuning(ssp, tuning, validation, args.speed)
-    except ScenarioError as error:
+    except (ScenarioError, MissingRoleError) as error:
         args.parser.error(str(error))
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],

@@ -26,22 +26,40 @@ class MissingRoleError(ValueError):
     """The system has no single component in a role that metrics or plots need."""
 
 
+def role_players(system: System, role: str) -> list[str]:
+    """The components that could play ``role``: those of the model's name, else those with the
+    role's connectors."""
+    playing = [name for name, c in system.components.items() if c.model_identifier == ROLE_MODELS[role]]
+    if not playing:
+        inputs, outputs = ROLE_CONNECTORS[role]
+        playing = [name for name, c in system.components.items()
+                   if inputs <= {v.name for v in c.of_causality("input")}
+                   and outputs <= {v.name for v in c.of_causality("output")}]
+    return playing
+
+
 def roles_of(system: System | None) -> dict[str, str]:
     """Role -> component name, for each role exactly one component plays; without a system
     (rows from elsewhere), the components are named after their roles."""
     if system is None:
         return {role: role for role in ROLE_MODELS}
     roles = {}
-    for role, model in ROLE_MODELS.items():
-        playing = [name for name, c in system.components.items() if c.model_identifier == model]
-        if not playing:
-            inputs, outputs = ROLE_CONNECTORS[role]
-            playing = [name for name, c in system.components.items()
-                       if inputs <= {v.name for v in c.of_causality("input")}
-                       and outputs <= {v.name for v in c.of_causality("output")}]
+    for role in ROLE_MODELS:
+        playing = role_players(system, role)
         if len(playing) == 1:
             roles[role] = playing[0]
     return roles
+
+
+def require_roles(system: System, what: str) -> None:
+    """Refuse a system in which a role is played by no component or by several: ``what`` (a
+    sweep, a tuning) needs the metrics of one loop."""
+    for role, model in ROLE_MODELS.items():
+        playing = role_players(system, role)
+        if len(playing) != 1:
+            found = f"{len(playing)}: {', '.join(playing)}" if playing else "none"
+            raise MissingRoleError(f"{what} needs exactly one {model} component (the {role}); the system has "
+                                   f"{found}")
 
 
 def role_component(roles: dict[str, str], role: str) -> str:

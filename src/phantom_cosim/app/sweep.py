@@ -22,6 +22,7 @@ import numpy as np
 from ..master.parameters import find_parameter, parameter_value, resolve_parameters
 from ..master.ssp import load_system
 from ..outputs import save_figure, write_atomically
+from .roles import require_roles
 from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
 
 TABLE_NAME = "sweep.csv"
@@ -123,6 +124,7 @@ def make_cases(ssp, variations: list[Variation], random_count: int | None = None
         raise SweepSpecError(f"{', '.join(twice)} varied twice: give each parameter one --vary "
                              f"(a list of values: NAME=A,B,C)")
     with load_system(ssp) as system:
+        require_roles(system, "a sweep")
         values = resolve_parameters(system)
         defaults = {}
         for variation in variations:

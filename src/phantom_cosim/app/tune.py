@@ -96,11 +96,13 @@ def check_tuning(ssp: Path, trajectories, validation, speed: float) -> None:
     naming which trajectory)."""
     from ..master.parameters import resolve_parameters
     from ..master.ssp import load_system
+    from .roles import require_roles
     from .scenario import ScenarioError, task_of, waypoint_parameters
 
     if not trajectories:
         raise ScenarioError("no tuning trajectory given")
     with load_system(ssp) as system:
+        require_roles(system, "tuning")
         task = task_of(system, resolve_parameters(system))
     if task is None:
         raise ScenarioError(f"{Path(ssp).name} has no planner and plant whose gains could be tuned")
