@@ -3,6 +3,7 @@
 import os
 import time
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -92,6 +93,33 @@ def test_files_written_whole_get_the_mode_of_any_other_file(tmp_path):
     written = tmp_path / "metrics.json"
     write_atomically(written, "{}")
     assert written.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777 != 0o600
+
+
+@pytest.mark.parametrize("stop", [KeyboardInterrupt, OSError(28, "No space left on device")])
+def test_a_file_whose_writing_is_stopped_leaves_no_temporary_file_and_keeps_the_old_one(tmp_path, monkeypatch, stop):
+    """A second Ctrl-C or a full disk while a file is written: the earlier file stays whole, and
+    no .partial file is left beside it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from phantom_cosim import outputs
+
+    (tmp_path / "metrics.json").write_text("earlier")
+    (tmp_path / "plot.png").write_text("earlier")
+
+    def stopped(*args, **kwargs):
+        raise stop
+    monkeypatch.setattr(outputs.os, "fchmod", stopped)
+    figure = plt.figure()
+    monkeypatch.setattr(figure, "savefig", lambda path, **kwargs: (Path(path).write_bytes(b"half"), stopped()))
+    for write in (lambda: outputs.write_atomically(tmp_path / "metrics.json", "{}"),
+                  lambda: outputs.save_figure(figure, tmp_path / "plot.png", dpi=50)):
+        with pytest.raises(KeyboardInterrupt if stop is KeyboardInterrupt else outputs.OutputError):
+            write()
+    plt.close(figure)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["metrics.json", "plot.png"]
+    assert {p.read_text() for p in tmp_path.iterdir()} == {"earlier"}
 
 
 def test_a_folder_that_lost_a_file_is_unpacked_again(tmp_path, cache_root):

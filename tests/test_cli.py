@@ -140,8 +140,42 @@ def test_animate_writes_the_arm_following_its_task(ssp, tmp_path):
     completed = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.5", "--animate"], tmp_path)
     assert completed.returncode == 0, completed.stderr
     with Image.open(tmp_path / "out" / "arm.gif") as animation:
-        assert animation.format == "GIF" and animation.n_frames > 10
+        assert animation.format == "GIF"
+        durations = []
+        for frame in range(animation.n_frames):
+            animation.seek(frame)
+            durations.append(animation.info["duration"])
+    # Real time: the frames between the first and the last span the 0.5 s simulated.
+    assert sum(durations[:-1]) == pytest.approx(500, abs=1)
     assert (tmp_path / "out" / "arm.png").is_file()
+    assert "writing out/arm.gif" in completed.stderr
+
+
+@pytest.mark.slow
+def test_a_second_ctrl_c_while_the_outputs_are_written_stops_at_once_and_leaves_no_partial_file(ssp, tmp_path):
+    import signal
+    import time
+
+    from helpers import wait_until
+
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "120", "--animate"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_until(lambda: (tmp_path / "out").exists(), 120)
+    time.sleep(2.0)  # well into the run: the out folder is made just before it starts
+    process.send_signal(signal.SIGINT)
+    said = []
+    for line in process.stderr:  # what it says while it writes, line by line
+        said.append(line)
+        if "arm.gif" in line:
+            break
+    assert re.search(r"interrupted at t = [0-9.]+ s: writing the metrics and plots of the rows so far",
+                     "".join(said)), said
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=120)
+    assert process.returncode == 130, rest
+    assert "Traceback" not in rest
+    assert not [p.name for p in (tmp_path / "out").iterdir() if "partial" in p.name]
+    assert not (tmp_path / "out" / "arm.gif").exists()
 
 
 @pytest.mark.parametrize("command", ["run", "sweep", "tune"])

@@ -13,6 +13,7 @@ import fcntl
 import os
 import sys
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 LOCK_NAME = ".phantom-cosim.lock"
@@ -117,33 +118,38 @@ def _read_umask() -> int:
 _UMASK = _read_umask()
 
 
+@contextmanager
+def replacing(path: Path, temporary: Path):
+    """Write ``temporary`` inside the block, then rename it to ``path``; whatever stops the
+    writing (an OSError, a second Ctrl-C) takes the temporary file away with it."""
+    try:
+        yield temporary
+        os.replace(temporary, path)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+
+
 def write_atomically(path: Path, data: bytes | str) -> None:
     """Write ``path`` whole or not at all: a temporary name of this writer's own, then a rename
     (so processes writing the same file at once each rename a whole one)."""
     path = Path(path)
-    temporary = None
     try:
         descriptor, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-        temporary = Path(name)
-        with os.fdopen(descriptor, "wb") as stream:
-            stream.write(data.encode("utf-8") if isinstance(data, str) else data)
-            # mkstemp makes the file 0600; the file gets the mode any other file gets (the umask's).
-            os.fchmod(stream.fileno(), 0o666 & ~_UMASK)
-        os.replace(temporary, path)
     except OSError as error:
-        if temporary is not None:
-            temporary.unlink(missing_ok=True)
         raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
+    with replacing(path, Path(name)), os.fdopen(descriptor, "wb") as stream:
+        stream.write(data.encode("utf-8") if isinstance(data, str) else data)
+        # mkstemp makes the file 0600; the file gets the mode any other file gets (the umask's).
+        os.fchmod(stream.fileno(), 0o666 & ~_UMASK)
 
 
 def save_figure(figure, path: Path, dpi: int) -> Path:
     """A matplotlib figure as a PNG at ``path``, whole or not at all."""
     path = Path(path)
-    temporary = path.with_name(f".{path.name}.partial")
-    try:
+    with replacing(path, path.with_name(f".{path.name}.partial")) as temporary:
         figure.savefig(temporary, dpi=dpi, format="png")
-        os.replace(temporary, path)
-    except OSError as error:
-        temporary.unlink(missing_ok=True)
-        raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
     return path

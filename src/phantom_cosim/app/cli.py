@@ -113,6 +113,9 @@ def _run(args: argparse.Namespace) -> int:
             except (SimulationError, SimulationInterrupted) as error:
                 failure, real_time = error, error.result.real_time
             result = plotted.result(None if failure is None else str(failure))
+            if isinstance(failure, SimulationInterrupted):
+                to_stderr(f"{failure}: writing the metrics and plots of the rows so far (a second signal "
+                          "stops at once, without them)")
             # A signal now waits until the outputs are written, so that each of them is whole.
             with SIGNALS.honoured():
                 metrics = metrics_observer.metrics(result.error, result.log)
@@ -128,6 +131,7 @@ def _run(args: argparse.Namespace) -> int:
                 if len(result.time) and metrics_observer.unavailable is None:
                     written += [p.name for p in write_plots(result, out_dir)]
                     if args.animate:
+                        to_stderr(f"writing {out_dir / 'arm.gif'} (some seconds)")
                         written.append(write_arm_animation(result, out_dir).name)
                 # Files an earlier run wrote and this one did not (an old arm.gif) would pass for
                 # this run's: only the project's own names go, never another file of the user's.

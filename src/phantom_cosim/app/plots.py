@@ -6,7 +6,6 @@ planner's segment corners and a dashed line at the trajectory's end.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -135,18 +134,23 @@ def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
     return path
 
 
-def write_arm_animation(result, out_dir: Path, frames: int = 80, fps: int = 20) -> Path:
-    """arm.gif: the arm following its task, with the tip's path so far (matplotlib's Pillow writer)."""
+def write_arm_animation(result, out_dir: Path, fps: int = 20, max_frames: int = 120) -> Path:
+    """arm.gif: the arm following its task, with the tip's path so far (matplotlib's Pillow writer),
+    played in real time; a run longer than ``max_frames`` frames plays faster, and says so."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from ..outputs import OutputError
+    from ..outputs import replacing
 
     arm = _arm_of(result)
     q, tip = role_vector(result, "plant", "q"), role_vector(result, "plant", "p")
-    frames_at = np.linspace(0, len(q) - 1, min(frames, len(q))).round().astype(int)
+    duration = float(result.time[-1] - result.time[0])
+    frames = int(min(len(q), max_frames, max(2, round(duration * fps) + 1)))
+    frames_at = np.linspace(0, len(q) - 1, frames).round().astype(int)
+    speed = duration / ((frames - 1) / fps) if frames > 1 and duration > 0 else 1.0
+    played = "" if abs(speed - 1.0) < 0.02 else f" (played at {speed:.2g}x real time)"
     figure, ax = _draw_arm_axes(plt, "")
     ax.plot(*_links(role_vector(result, "planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
     every = arm.link_points(q[frames_at])
@@ -160,17 +164,14 @@ def write_arm_animation(result, out_dir: Path, frames: int = 80, fps: int = 20) 
         x, z, y = _links(every[frame])
         links.set_data_3d(x, z, y)
         path.set_data_3d(*_links(tip[:k + 1]))
-        ax.set_title(f"t = {result.time[k]:.2f} s")
+        ax.set_title(f"t = {result.time[k]:.2f} s{played}")
         return links, path
 
     target = Path(out_dir) / "arm.gif"
-    temporary = target.with_name(".arm.partial.gif")  # Pillow picks the format by the extension
-    try:
-        FuncAnimation(figure, draw, frames=len(frames_at), blit=False).save(temporary, writer=PillowWriter(fps=fps))
-        os.replace(temporary, target)
-    except OSError as error:
-        temporary.unlink(missing_ok=True)
-        raise OutputError(f"cannot write {target}: {error.strerror or error}") from None
+    try:  # Pillow picks the format by the extension: .gif last
+        with replacing(target, target.with_name(".arm.partial.gif")) as temporary:
+            FuncAnimation(figure, draw, frames=len(frames_at), blit=False).save(temporary,
+                                                                               writer=PillowWriter(fps=fps))
     finally:
         plt.close(figure)
     return target
