@@ -9,6 +9,7 @@ import os
 import shutil
 import signal
 import sys
+import time
 from pathlib import Path
 
 from ..cache import unusable_root
@@ -167,13 +168,16 @@ def _scheduler_address(text: str) -> str:
     return text
 
 
-def _progress_printer(stop_time: float):
-    last = [-1]
+def _progress_printer(stop_time: float, clock=time.monotonic, every: float = 1.0):
+    """A progress line on the terminal, rewritten at each tenth of the run and at least every
+    ``every`` seconds of wall time (a run in real time moves slowly)."""
+    last = {"tenth": -1, "at": clock()}
 
     def report(t: float) -> None:
         percent = int(100 * t / stop_time) if stop_time > 0 else 100
-        if percent // 10 != last[0]:
-            last[0] = percent // 10
+        now = clock()
+        if percent // 10 != last["tenth"] or now - last["at"] >= every:
+            last["tenth"], last["at"] = percent // 10, now
             print(f"\rsimulating: {percent:3d} % (t = {t:.3f} s)", end="" if percent < 100 else "\n",
                   file=sys.stderr, flush=True)
 
