@@ -268,3 +268,19 @@ def test_an_unusable_cache_folder_is_named_before_anything_runs(native_ssp, tmp_
     assert completed.returncode == 2
     assert f"PHANTOM_COSIM_CACHE={cache} {message}" in completed.stderr
     assert "Traceback" not in completed.stderr
+
+
+@pytest.mark.slow
+def test_an_output_folder_removed_during_a_run_is_made_again_with_every_row(native_ssp, tmp_path):
+    import shutil
+
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(native_ssp), "--out", "out", "--stop-time", "60"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_until(lambda: (tmp_path / "out" / "results.csv.partial").exists(), 120)
+    shutil.rmtree(tmp_path / "out")
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    assert "warning: out was removed during the run: made again, with results.csv from the rows kept" in stderr
+    times = np.loadtxt(tmp_path / "out" / "results.csv", delimiter=",", skiprows=1, usecols=0)
+    assert np.allclose(times, np.arange(60001) * 1e-3, rtol=0, atol=1e-9)  # every row, in order
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["complete"] is True

@@ -63,7 +63,7 @@ CSV_BYTES_PER_ROW = 420
 
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
-    from ..master.observers import MemoryRecorder
+    from ..master.observers import CsvRecorder, MemoryRecorder
     from ..master.parameters import ParameterValueError
     from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
@@ -103,17 +103,20 @@ def _run(args: argparse.Namespace) -> int:
                               "with --output-interval")
         plotted = MemoryRecorder(every=stride * max(1, math.ceil(rows / stride / PLOT_POINTS)))
         metrics_observer = MetricsObserver()
+        results = CsvRecorder(out_dir / "results.csv", every=stride)
         progress = _progress_printer(stop) if sys.stderr.isatty() else None
         with FolderLock(prepare_folder(out_dir)):
             failure, real_time = None, None
             try:
                 real_time = run_system(
                     system, values, stop_time=stop, step=step, progress=progress, real_time=args.real_time,
-                    observers=(metrics_observer, plotted), output_interval=args.output_interval,
-                    results_file=out_dir / "results.csv", keep_rows=False).real_time
+                    observers=(metrics_observer, plotted, results), keep_rows=False).real_time
             except (SimulationError, SimulationInterrupted) as error:
                 failure, real_time = error, error.result.real_time
             result = plotted.result(None if failure is None else str(failure))
+            if results.restored:
+                to_stderr(f"warning: {out_dir} was removed during the run: made again, with results.csv "
+                          "from the rows kept")
             if isinstance(failure, SimulationInterrupted):
                 to_stderr(f"{failure}: writing the metrics and plots of the rows so far (a second signal "
                           "stops at once, without them)")

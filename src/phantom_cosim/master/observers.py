@@ -4,6 +4,7 @@ memory, a CSV file written as it comes, progress, step timing)."""
 from __future__ import annotations
 
 import os
+import shutil
 import time
 from array import array
 from pathlib import Path
@@ -70,7 +71,9 @@ class CsvRecorder(Observer):
     Rows go to ``<name>.partial`` in whole lines, ``flush_every`` rows at a time; when the
     execution closes (complete or not) the file is renamed to ``path``. If writing fails (a
     full disk), the file is cut back to the last whole flush and the run stops with an
-    OutputError that names the file; a killed process leaves only the ``.partial`` file.
+    OutputError that names the file; a killed process leaves only the ``.partial`` file. If
+    the file or its folder was removed during the run, both are made again from the rows still
+    held by the open file (``restored`` is then true).
     """
 
     def __init__(self, path, every: int = 1, flush_every: int = 1000):
@@ -83,11 +86,12 @@ class CsvRecorder(Observer):
         self._lines: list[str] = []
         self._seen = 0
         self._written = 0  # bytes on disk in whole lines
+        self.restored = False
 
     def start(self, execution):
         self._formats = ["%.17g" if t == "Real" else "%d" for t in execution.types]
         try:
-            self._stream = open(self.partial, "wb")
+            self._stream = open(self.partial, "w+b")  # read back if the file is removed meanwhile
         except OSError as error:
             raise OutputError(f"cannot write {self.partial}: {error.strerror}") from None
         self._lines.append(csv_header(execution.names))
@@ -121,8 +125,27 @@ class CsvRecorder(Observer):
             if self._lines:
                 self._write()
         finally:
-            self._stream.close()
+            try:
+                if not self._in_place():
+                    self._restore()
+            finally:
+                self._stream.close()
             os.replace(self.partial, self.path)
+
+    def _in_place(self) -> bool:
+        """Whether the open file is still the one at its path."""
+        try:
+            here, opened = os.stat(self.partial), os.fstat(self._stream.fileno())
+        except FileNotFoundError:
+            return False
+        return (here.st_dev, here.st_ino) == (opened.st_dev, opened.st_ino)
+
+    def _restore(self) -> None:
+        self.partial.parent.mkdir(parents=True, exist_ok=True)
+        self._stream.seek(0)
+        with open(self.partial, "wb") as copy:
+            shutil.copyfileobj(self._stream, copy)
+        self.restored = True
 
 
 class ProgressObserver(Observer):
