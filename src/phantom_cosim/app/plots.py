@@ -1,7 +1,8 @@
 """The report's figures (13-16) from a run: force, tip position, joint angles, error.
 
-Every figure has three panels of one size, a legend on each, and dotted lines at the
-planner's segment corners and a dashed line at the trajectory's end.
+Every figure has three panels of one size, dotted lines at the planner's segment corners and a
+dashed line at the trajectory's end (said in the title); a figure with more than one curve
+per panel has one legend for all of them. The y axis is up (gravity acts along -y).
 """
 
 from __future__ import annotations
@@ -14,6 +15,9 @@ from ..outputs import save_figure
 from .roles import role_vector, roles_of
 
 AXES = ("x", "y", "z")
+# The actual path wide and below, the desired one dashed on top of it, so both show.
+ACTUAL_STYLE = {"color": "tab:orange", "linewidth": 2.2, "zorder": 2}
+DESIRED_STYLE = {"color": "black", "linestyle": "--", "linewidth": 1.1, "zorder": 3}
 
 
 def _events(result) -> tuple[np.ndarray, float | None]:
@@ -40,37 +44,44 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     time = result.time
     corners, end = _events(result)
     desired, actual = role_vector(result, "planner", "p_ref"), role_vector(result, "plant", "p")
+    up = {"y": ", up"}
     panels = {
         "force.png": ("Controller force output",
-                      [(f"F{a} (N)", [("F", role_vector(result, "controller", "F")[:, i], "-")])
+                      [(f"F{a} (N){up.get(a, '')}", [("F", role_vector(result, "controller", "F")[:, i], {})])
                        for i, a in enumerate(AXES)]),
         "tip_position.png": ("End-effector position, desired and actual",
-                             [(f"{a} (mm)", [("desired", desired[:, i] * 1e3, "--"),
-                                             ("actual", actual[:, i] * 1e3, "-")])
+                             [(f"{a} (mm){up.get(a, '')}", [("actual", actual[:, i] * 1e3, ACTUAL_STYLE),
+                                                             ("desired", desired[:, i] * 1e3, DESIRED_STYLE)])
                               for i, a in enumerate(AXES)]),
         "joint_angles.png": ("Joint angles",
-                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], "-")])
+                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], {})])
                               for i in range(3)]),
         "tracking_error.png": ("Desired minus actual end-effector position",
-                               [(f"e{a} (mm)", [(f"e{a}", (desired - actual)[:, i] * 1e3, "-")])
+                               [(f"e{a} (mm){up.get(a, '')}", [(f"e{a}", (desired - actual)[:, i] * 1e3, {})])
                                 for i, a in enumerate(AXES)]),
     }
+    marks = [text for text, shown in (("dotted: segment corners", len(corners)),
+                                      ("dashed: trajectory end", end is not None)) if shown]
     written = []
     for name, (title, rows) in panels.items():
         figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7.2))
         for ax, (label, lines) in zip(axes, rows):
             for line_label, values, style in lines:
-                ax.plot(time, values, style, label=line_label)
+                ax.plot(time, values, label=line_label, **style)
             for corner in corners:
                 ax.axvline(corner, color="0.6", linestyle=":", linewidth=0.8)
             if end is not None:
-                ax.axvline(end, color="0.3", linestyle="--", linewidth=0.8, label="trajectory end")
+                ax.axvline(end, color="0.3", linestyle="--", linewidth=0.8)
             ax.set_ylabel(label)
             ax.grid(True, alpha=0.3)
-            ax.legend(loc="best", fontsize="small")
         axes[-1].set_xlabel("time (s)")
-        figure.suptitle(title + ("" if not len(corners) else " (dotted: segment corners)"))
+        figure.suptitle(title + (f" ({'; '.join(marks)})" if marks else ""))
         figure.tight_layout()
+        if len(rows[0][1]) > 1:
+            handles, labels = axes[0].get_legend_handles_labels()
+            figure.legend(handles[::-1], labels[::-1], loc="upper right", ncols=len(labels), fontsize="small",
+                          bbox_to_anchor=(0.98, 0.955))
+            figure.subplots_adjust(top=0.9)
         written.append(save_figure(figure, out_dir / name, dpi=110))
         plt.close(figure)
     written.append(write_arm_figure(result, out_dir))
@@ -110,8 +121,20 @@ def _true_scale(ax, points) -> None:
     ax.set_box_aspect(high - low)
 
 
+def _distinct_poses(arm, q, poses: int, apart_mm: float = 3.0) -> np.ndarray:
+    """Up to ``poses`` evenly spaced rows of ``q``, leaving out a pose whose joints all lie within
+    ``apart_mm`` of one drawn before (an arm at rest would hide the poses under it)."""
+    kept = []
+    for k in np.linspace(0, len(q) - 1, poses).round().astype(int):
+        points = arm.link_points(q[k]) * 1e3
+        if all(np.abs(points - arm.link_points(q[j]) * 1e3).max() > apart_mm for j in kept):
+            kept.append(k)
+    return np.array(kept)
+
+
 def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
-    """arm.png: the arm's links at evenly spaced instants, with the desired and actual tip paths."""
+    """arm.png: the arm's links at evenly spaced instants (those it moved between), with the
+    desired and actual tip paths."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -119,10 +142,10 @@ def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
     arm = _arm_of(result)
     q = role_vector(result, "plant", "q")
     figure, ax = _draw_arm_axes(plt, "The arm along its task (links at evenly spaced instants)")
-    ax.plot(*_links(role_vector(result, "planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
-    ax.plot(*_links(role_vector(result, "plant", "p")), color="tab:orange", label="actual tip path")
-    colors = plt.cm.viridis(np.linspace(0.0, 0.9, poses))
-    instants = np.linspace(0, len(q) - 1, poses).round().astype(int)
+    ax.plot(*_links(role_vector(result, "planner", "p_ref")), label="desired tip path", **DESIRED_STYLE)
+    ax.plot(*_links(role_vector(result, "plant", "p")), label="actual tip path", **ACTUAL_STYLE)
+    instants = _distinct_poses(arm, q, poses)
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(instants)))
     for color, k in zip(colors, instants):
         x, z, y = _links(arm.link_points(q[k]))
         ax.plot(x, z, y, "o-", color=color, linewidth=2.5, markersize=4, label=f"t = {result.time[k]:.2f} s")
@@ -152,7 +175,7 @@ def write_arm_animation(result, out_dir: Path, fps: int = 20, max_frames: int = 
     speed = duration / ((frames - 1) / fps) if frames > 1 and duration > 0 else 1.0
     played = "" if abs(speed - 1.0) < 0.02 else f" (played at {speed:.2g}x real time)"
     figure, ax = _draw_arm_axes(plt, "")
-    ax.plot(*_links(role_vector(result, "planner", "p_ref")), "--", color="tab:blue", label="desired tip path")
+    ax.plot(*_links(role_vector(result, "planner", "p_ref")), label="desired tip path", **DESIRED_STYLE)
     every = arm.link_points(q[frames_at])
     _true_scale(ax, every)
     (links,) = ax.plot([], [], [], "o-", color="tab:green", linewidth=3, label="arm")

@@ -1,0 +1,67 @@
+"""What the figures show: checked on the matplotlib figures as they are saved."""
+
+import numpy as np
+import pytest
+
+from phantom_cosim.app import plots, sweep
+
+
+@pytest.fixture
+def saved(monkeypatch):
+    """Figure file name -> the figure, as the writers hand them to save_figure."""
+    figures = {}
+
+    def keep(figure, path, dpi):
+        figures[path.name] = figure
+        return path
+    monkeypatch.setattr(plots, "save_figure", keep)
+    monkeypatch.setattr(sweep, "save_figure", keep)
+    return figures
+
+
+def test_each_run_figure_has_at_most_one_legend_and_the_desired_path_shows_above_the_actual(default_run, tmp_path,
+                                                                                            saved):
+    plots.write_plots(default_run, tmp_path)
+    for name in ("force.png", "tip_position.png", "joint_angles.png", "tracking_error.png"):
+        figure = saved[name]
+        assert not [ax for ax in figure.axes if ax.get_legend() is not None], name  # no legend per panel
+        assert len(figure.legends) == (1 if name == "tip_position.png" else 0), name
+        assert "dashed: trajectory end" in figure._suptitle.get_text()
+        assert figure.axes[1].get_ylabel().endswith(", up") == (name != "joint_angles.png")
+    tip = saved["tip_position.png"]
+    assert [t.get_text() for t in tip.legends[0].get_texts()] == ["desired", "actual"]
+    for ax in tip.axes:
+        actual, desired = (next(line for line in ax.get_lines() if line.get_label() == label)
+                           for label in ("actual", "desired"))
+        assert desired.get_zorder() > actual.get_zorder() and desired.get_linewidth() < actual.get_linewidth()
+
+
+def test_the_arm_figure_draws_no_pose_hidden_under_another(default_run, tmp_path, saved):
+    plots.write_plots(default_run, tmp_path)
+    ax = saved["arm.png"].axes[0]
+    poses = [line for line in ax.get_lines() if line.get_label().startswith("t = ")]
+    assert 2 <= len(poses) <= 6
+    points = [np.array(line.get_data_3d()) for line in poses]
+    for i in range(len(points)):
+        for j in range(i):
+            assert np.abs(points[i] - points[j]).max() > 3.0  # mm: any two differ somewhere
+    # The arm rests from the trajectory's end (2 s) to the run's end (3 s): one pose stands for it.
+    assert sum(float(line.get_label()[4:-2]) >= 2.0 for line in poses) <= 1
+
+
+def _row(kp, kd, error):
+    return {"status": "ok", "controller.Kp[1]": kp, "controller.Kd[1]": kd, "completion_time_s": 2.0,
+            **{f"error_mean_abs_{a}_m": error for a in "xyz"}, **{f"tau_peak_{j}_Nm": 0.1 for j in (1, 2, 3)}}
+
+
+def test_a_two_parameter_sweep_plot_tells_the_other_parameters_values_apart(tmp_path, saved):
+    rows = [_row(kp, kd, 1e-3 * kp / kd) for kp in (500, 700, 900) for kd in (5, 10)]
+    sweep.write_sweep_plots(rows, ["controller.Kp[1]", "controller.Kd[1]"], tmp_path)
+    figure = saved[sweep.sweep_plot_name("controller.Kp[1]")]
+    labels = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
+    assert labels == ["controller.Kd[1] = 5", "controller.Kd[1] = 10"]
+    first_color = figure.axes[0].get_lines()[0].get_color()
+    x_error = [line for line in figure.axes[0].get_lines() if line.get_color() == first_color]
+    # one line per Kd, each through its own three points: error = Kp / Kd mm
+    assert sorted(tuple(np.round(line.get_ydata(), 9)) for line in x_error) == [(50.0, 70.0, 90.0),
+                                                                                 (100.0, 140.0, 180.0)]
