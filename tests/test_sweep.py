@@ -321,6 +321,27 @@ def test_a_run_on_a_worker_that_dies_is_run_again_elsewhere(ssp, tmp_path):
     assert [r["error_mean_z_m"] for r in rows] == [r["error_mean_z_m"] for r in expected]
 
 
+def test_a_sweep_goes_on_when_every_worker_dies_at_once_and_the_cluster_starts_new_ones(ssp, tmp_path):
+    """The workers' copy of the .ssp dies with them: the new workers must get it again."""
+    import os
+    import signal
+
+    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(6)]
+    with Executor(0) as serial:
+        expected = run_sweep(ssp, cases, tmp_path / "serial", serial, stop_time=2.0)
+    killed = []
+    with Executor(2) as cluster:
+        def kill_every_worker(row):
+            if not killed:
+                killed.extend(worker_processes(cluster).values())
+                for pid in killed:
+                    os.kill(pid, signal.SIGKILL)
+
+        rows = run_sweep(ssp, cases, tmp_path / "cluster", cluster, stop_time=2.0, progress=kill_every_worker)
+    assert len(killed) == 2 and [r["status"] for r in rows] == ["ok"] * 6
+    assert [r["error_mean_z_m"] for r in rows] == [r["error_mean_z_m"] for r in expected]
+
+
 def test_when_the_workers_are_lost_for_good_the_sweep_stops_with_its_rows(ssp, tmp_path):
     import os
     import signal
@@ -490,3 +511,21 @@ def test_a_sweep_or_tuning_of_a_system_with_two_plants_is_refused_before_any_run
     assert "exactly one PhantomPlant component (the plant); the system has 2: plant, plant2" in completed.stderr
     assert "Traceback" not in completed.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("command", [["sweep", "--vary", "controller.Kp[1]=500,600"],
+                                     ["tune", "--max-evaluations", "2"]])
+def test_workers_that_die_while_the_cluster_starts_end_the_command_with_a_message(native_ssp, tmp_path, command):
+    import os
+
+    # Every worker process Dask spawns ends at once, as one killed while it starts.
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "sitecustomize.py").write_text(
+        "import os, sys\nif any('spawn_main' in a for a in sys.orig_argv):\n    os._exit(3)\n")
+    environment = dict(os.environ, PYTHONPATH=str(tmp_path / "site"))
+    completed = subprocess.run([*COMMAND, *command, "--ssp", str(native_ssp), "--workers", "2", "--out", "out"],
+                               cwd=tmp_path, capture_output=True, text=True, timeout=300, env=environment)
+    assert completed.returncode == 1, completed.stderr
+    assert "Traceback" not in completed.stderr
+    assert "error: the Dask cluster of 2 worker process(es) did not start" in completed.stderr
+    assert "run serially with --workers 0" in completed.stderr

@@ -35,11 +35,22 @@ def test_a_resumed_tuning_ends_where_an_uninterrupted_one_does(ssp, tmp_path):
 
 def test_a_checkpoint_left_in_the_folder_is_not_overwritten_without_resume(ssp, tmp_path):
     (tmp_path / "t").mkdir()
-    (tmp_path / "t" / "tune_evaluations.jsonl").write_text('{"settings": {}}\n')
+    stored = '{"settings": {}}\n{"gains": [1, 2, 3, 4, 5, 6, 7, 8, 9], "cost": 1.0, "rows": []}\n'
+    (tmp_path / "t" / "tune_evaluations.jsonl").write_text(stored)
     completed = tune(ssp, "t", "--max-evaluations", "2", cwd=tmp_path)
     assert completed.returncode == 2 and "holds the evaluations of an earlier tuning: continue it with --resume" \
         in completed.stderr
-    assert (tmp_path / "t" / "tune_evaluations.jsonl").read_text() == '{"settings": {}}\n'
+    assert (tmp_path / "t" / "tune_evaluations.jsonl").read_text() == stored
+
+
+def test_a_checkpoint_of_a_tuning_that_evaluated_nothing_is_started_afresh(ssp, tmp_path):
+    """What a tuning leaves when its cluster did not start: its settings and no evaluation."""
+    (tmp_path / "t").mkdir()
+    (tmp_path / "t" / "tune_evaluations.jsonl").write_text('{"settings": {"speed": 0.2}}\n')
+    completed = tune(ssp, "t", "--max-evaluations", "2", cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    lines = (tmp_path / "t" / "tune_evaluations.jsonl").read_text().splitlines()
+    assert json.loads(lines[0])["settings"]["speed"] != 0.2 and len(lines) == 1 + 1 + 2
 
 
 def test_resuming_with_other_settings_names_what_differs(ssp, tmp_path):

@@ -300,7 +300,7 @@ def _add_common(parser, stop_time: bool = True) -> None:
 def main(argv: list[str] | None = None) -> int:
     from ..master.ssp import SystemDescriptionError
     from ..outputs import FolderInUse, OutputError
-    from .runs import SchedulerUnreachable
+    from .runs import ClusterStartFailed, SchedulerUnreachable
 
     # Past a file-size limit a write then fails with a message instead of killing the process.
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
@@ -327,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     except FolderInUse as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 2
-    except (BuildError, SystemDescriptionError, OutputError, SchedulerUnreachable) as error:
+    except (BuildError, SystemDescriptionError, OutputError, SchedulerUnreachable, ClusterStartFailed) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # a second signal while the first was being handled

@@ -32,6 +32,10 @@ class WorkersLost(RuntimeError):
     """The Dask cluster lost every worker (or its scheduler) before all runs finished."""
 
 
+class ClusterStartFailed(RuntimeError):
+    """The local Dask cluster's worker processes did not start."""
+
+
 class SchedulerUnreachable(RuntimeError):
     """No Dask scheduler answered at the address given."""
 
@@ -86,6 +90,10 @@ METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
                   + ["tau_limit_exceeded", "joint_limit_margin_min_rad", "complete"])
 
 
+def _the_bytes(data: bytes) -> bytes:
+    return data
+
+
 def flatten_metrics(metrics: dict | None) -> dict:
     row = {name: "" for name in METRIC_COLUMNS}
     if not metrics or "error_mean_m" not in metrics:
@@ -114,7 +122,7 @@ class Executor:
     def __init__(self, workers: int = 0, scheduler: str | None = None):
         self.client = None
         self.cluster = None
-        self._scattered: dict[Path, object] = {}  # .ssp path -> its bytes on the cluster
+        self._on_cluster: dict[Path, object] = {}  # .ssp path -> the future of its bytes
         if scheduler is not None or workers > 0:
             from dask.distributed import Client, LocalCluster
 
@@ -136,9 +144,19 @@ class Executor:
                 with dask.config.set({"distributed.worker.profile.enabled": False}):
                     # The scheduler's HTTP server (its health routes) on a free port: on its default
                     # one, a second cluster on the machine warns that the port is taken.
-                    self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": False},
-                                                silence_logs=logging.CRITICAL)
+                    try:
+                        self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                    dashboard_address="127.0.0.1:0",
+                                                    scheduler_kwargs={"dashboard": False},
+                                                    silence_logs=logging.CRITICAL)
+                    except Exception as error:  # a worker process killed or failing while it starts
+                        cause = f"{type(error).__name__}: {error}"
+                        if error.__cause__ is not None:
+                            cause += f" ({error.__cause__})"
+                        raise ClusterStartFailed(
+                            f"the Dask cluster of {workers} worker process(es) did not start ({cause}); run "
+                            "serially with --workers 0, or check that a new Python process starts here "
+                            "(its sitecustomize, PYTHONPATH, memory)") from None
                 self.client = Client(self.cluster)
 
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
@@ -150,9 +168,11 @@ class Executor:
         from dask.distributed import as_completed
 
         ssp = Path(ssp)
-        if ssp not in self._scattered:
-            self._scattered[ssp] = self.client.scatter(ssp.read_bytes(), broadcast=True)
-        ssp_data = self._scattered[ssp]
+        if ssp not in self._on_cluster:
+            # A task's result, not scattered data: when every worker holding it dies, the
+            # scheduler computes it again from the task (which holds the bytes) on a new worker.
+            self._on_cluster[ssp] = self.client.submit(_the_bytes, ssp.read_bytes(), pure=False)
+        ssp_data = self._on_cluster[ssp]
         # A run on a worker that dies is moved to another (retries covers errors raised on the
         # way); when none is left the sweep stops, its finished rows written.
         from concurrent.futures import CancelledError

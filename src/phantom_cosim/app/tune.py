@@ -135,9 +135,11 @@ class TuningCheckpoint:
     def __init__(self, path: Path, settings: dict, resume: bool):
         self.path, self.replay = Path(path), []
         lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True) if self.path.is_file() else []
-        if lines and not resume:
-            raise CheckpointError(f"{self.path} holds the evaluations of an earlier tuning: continue it with "
-                                  "--resume, or choose another --out")
+        if not resume:
+            if len(lines) > 1:
+                raise CheckpointError(f"{self.path} holds the evaluations of an earlier tuning: continue it "
+                                      "with --resume, or choose another --out")
+            lines = []  # at most the settings of a tuning that evaluated nothing: start afresh
         whole = [line for line in lines if line.endswith("\n")]  # a line cut by a stop is left out
         try:
             records = [json.loads(line) for line in whole]
