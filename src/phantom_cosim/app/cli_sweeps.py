@@ -81,6 +81,7 @@ def tune_command(args: argparse.Namespace) -> int:
         CheckpointError,
         Tuner,
         TuningCheckpoint,
+        check_report_gains_run,
         check_tuning,
         write_tuning_report,
     )
@@ -98,17 +99,22 @@ def tune_command(args: argparse.Namespace) -> int:
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
                 "speed": args.speed, "step": args.step}
     resume_command = resume_command_of(args)
-    with FolderLock(prepare_folder(args.out)):
+    with executor_of(args) as executor:
+        tuner = Tuner(ssp, executor, tuning, args.speed, args.step)
         try:
-            checkpoint = TuningCheckpoint(args.out / CHECKPOINT_NAME, settings, args.resume)
-        except CheckpointError as error:
+            check_report_gains_run(tuner, validation)
+        except ScenarioError as error:
             args.parser.error(str(error))
-        with executor_of(args) as executor:
+        with FolderLock(prepare_folder(args.out)):
+            try:
+                tuner.checkpoint = TuningCheckpoint(args.out / CHECKPOINT_NAME, settings, args.resume)
+            except CheckpointError as error:
+                args.parser.error(str(error))
+            checkpoint = tuner.checkpoint
             replayed = max(0, len(checkpoint.replay) - 1)  # the first is the report's gains, not a search step
             progress = Progress(args.max_evaluations, already_done=min(replayed, args.max_evaluations),
                                 unit="evaluations")
-            tuner = Tuner(ssp, executor, tuning, args.speed, args.step, checkpoint=checkpoint,
-                          on_evaluation=lambda cost, best: progress.update(detail=f"best cost {best:.4f}"))
+            tuner.on_evaluation = lambda cost, best: progress.update(detail=f"best cost {best:.4f}")
             try:
                 before = tuner.search_evaluation(REPORT_GAINS)
                 best = tuner.run(args.max_evaluations)

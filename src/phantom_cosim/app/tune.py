@@ -228,6 +228,22 @@ class Tuner:
         return min(self.evaluations, key=lambda e: e.cost)
 
 
+def check_report_gains_run(tuner: Tuner, validation) -> None:
+    """Refuse a search whose starting point does not run: the report's gains on every tuning
+    trajectory and on the validation one (a speed or a step far off makes every run fail, and
+    the search would only wander among failures)."""
+    from .scenario import ScenarioError
+
+    trajectories = [*tuner.trajectories, validation]
+    rows = tuner.evaluate(REPORT_GAINS, trajectories).rows
+    for i, row in enumerate(rows):
+        if row["status"] != "ok":
+            which = f"tuning trajectory {i + 1}" if i < len(tuner.trajectories) else "the validation trajectory"
+            step = "the .ssp's" if tuner.step is None else f"{tuner.step:g} s"
+            raise ScenarioError(f"with the report's gains the run of {which} fails ({row['error']}): a search "
+                                f"cannot start there; check the speed ({tuner.speed:g} m/s) and the step ({step})")
+
+
 def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
     """The report's gains and n vertices each doubling one gain (log step 0.7)."""
     return np.vstack([np.zeros(n), spread * np.eye(n)])
