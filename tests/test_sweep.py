@@ -3,6 +3,7 @@
 import csv
 import io
 import json
+import re
 import subprocess
 
 import numpy as np
@@ -529,3 +530,24 @@ def test_workers_that_die_while_the_cluster_starts_end_the_command_with_a_messag
     assert "Traceback" not in completed.stderr
     assert "error: the Dask cluster of 2 worker process(es) did not start" in completed.stderr
     assert "run serially with --workers 0" in completed.stderr
+
+
+def test_a_full_disk_stops_a_sweep_with_whole_rows_and_the_command_that_resumes_it(native_ssp, tmp_path):
+    import resource
+
+    arguments = [*COMMAND, "sweep", "--ssp", str(native_ssp), "--vary", "controller.Kp[1]=100:1000:12", "--workers",
+                 "0", "--stop-time", "0.2"]
+    whole = subprocess.run([*arguments, "--out", "whole"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert whole.returncode == 0, whole.stderr  # and the FMUs are unpacked in the cache from here on
+    limit = 4000  # bytes a file may grow to: a disk that fills after a few rows
+    cut = subprocess.run([*arguments, "--out", "cut"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                         preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit)))
+    assert cut.returncode == 1 and "Traceback" not in cut.stderr, cut.stderr
+    assert re.search(r"cannot write cut/sweep.csv: File too large \(its \d+ rows before are kept\); once there is "
+                     r"room, continue with: .* --resume", cut.stderr)
+    text = (tmp_path / "cut" / "sweep.csv").read_text()
+    assert text.endswith("\n") and 1 < len(read_table(tmp_path / "cut" / "sweep.csv")) < 12
+    resumed = subprocess.run([*arguments, "--out", "cut", "--resume"], cwd=tmp_path, capture_output=True, text=True,
+                             timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert (tmp_path / "cut" / "sweep.csv").read_bytes() == (tmp_path / "whole" / "sweep.csv").read_bytes()

@@ -19,7 +19,7 @@ def executor_of(args):
 
 def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
-    from ..outputs import FolderLock, prepare_folder
+    from ..outputs import FolderLock, OutputError, prepare_folder
     from . import sweep
     from .roles import MissingRoleError
     from .runs import Progress, WorkersLost
@@ -50,6 +50,10 @@ def sweep_command(args: argparse.Namespace) -> int:
             except WorkersLost as error:
                 print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
                       f"{resume_command}", file=sys.stderr)
+                return 1
+            except OutputError as error:
+                print(f"\nphantom-cosim: error: {error}; once there is room, continue with: {resume_command}",
+                      file=sys.stderr)
                 return 1
             except (KeyboardInterrupt, SimulationInterrupted):
                 print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",

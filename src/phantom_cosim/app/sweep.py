@@ -21,7 +21,7 @@ import numpy as np
 
 from ..master.parameters import find_parameter, parameter_value, resolve_parameters
 from ..master.ssp import load_system
-from ..outputs import save_figure, write_atomically
+from ..outputs import OutputError, save_figure, write_atomically
 from .roles import require_roles
 from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
 
@@ -202,6 +202,19 @@ def _write_table(table: Path, columns: list[str], rows: list[dict]) -> None:
     write_atomically(table, buffer.getvalue())
 
 
+def _append_whole(stream, data: bytes, table: Path, rows_before: int) -> None:
+    """Append one row's line, or (a full disk) cut the table back to its whole rows and say so."""
+    kept = stream.tell()
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[stream.write(view):]
+    except OSError as error:
+        stream.truncate(kept)
+        raise OutputError(f"cannot write {table}: {error.strerror or error} (its {rows_before} rows before are "
+                          "kept)") from None
+
+
 def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_time=None, step=None,
               resume: bool = False, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every case; rows are appended to ``out_dir/sweep.csv`` as they finish (so an
@@ -243,12 +256,15 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
     # The table as it stands, whole, before rows are appended to it.
     _write_table(table, columns, [finished[i] for i in sorted(finished)])
     pending = {i: case for i, case in enumerate(cases) if i not in finished}
-    with open(table, "a", newline="") as stream:
-        writer = csv.DictWriter(stream, columns)
+    line = io.StringIO()
+    writer = csv.DictWriter(line, columns)
+    with open(table, "ab", buffering=0) as stream:  # unbuffered: a failed write leaves nothing to flush
         for index, row in executor.map(ssp, pending, stop_time, step):
             record = {"run": index, **{k: _cell(v) for k, v in cases[index].items()}, **row}
+            line.seek(0)
+            line.truncate()
             writer.writerow(record)
-            stream.flush()
+            _append_whole(stream, line.getvalue().encode("utf-8"), table, len(finished))
             finished[index] = record
             if progress is not None:
                 progress(row)
