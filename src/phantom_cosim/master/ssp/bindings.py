@@ -133,13 +133,19 @@ def bind(component: Component, name: str, element, units, where: str, mapped: Ma
 
 
 def bind_system_parameters(system: Element, components: dict[str, Component], unzip_dir: Path,
-                     ssd_units: dict[str, Unit]) -> None:
+                           ssd_units: dict[str, Unit], unbound: dict[str, list[str]] | None = None) -> None:
     """System-level bindings name parameters hierarchically (``component.variable``) and take
-    precedence over the components' own bindings (SSP 1.0)."""
+    precedence over the components' own bindings (SSP 1.0). A binding of a component listed in
+    ``unbound`` that does not fit goes to its list instead of being refused at once."""
     label = f"system {system.get('name')}"
     for where, name, element, units, mapped in parameter_sets(system, unzip_dir, ssd_units, label):
         component_name, dot, variable_name = name.partition(".")
         if not dot or component_name not in components:
             raise SystemDescriptionError(f"{where}: {name!r} names no component's parameter (expected "
                                          f"COMPONENT.VARIABLE with COMPONENT one of {', '.join(components)})")
-        bind(components[component_name], variable_name, element, units, where, mapped)
+        try:
+            bind(components[component_name], variable_name, element, units, where, mapped)
+        except SystemDescriptionError as error:
+            if unbound is None or component_name not in unbound:
+                raise
+            unbound[component_name].append(str(error))

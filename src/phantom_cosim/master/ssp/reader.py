@@ -155,7 +155,7 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     unknown = sorted(set(replacements) - set(components))
     if unknown:
         raise ReplacementError(f"no component {', '.join(unknown)} to replace (components: {', '.join(components)})")
-    bind_system_parameters(system, components, unzip_dir, ssd_units)
+    bind_system_parameters(system, components, unzip_dir, ssd_units, {name: unbound[name] for name in replacements})
     declared, connections = connector_units(root, shapes), read_connections(system, shapes)
     for name in replacements:
         problems = misfits(components[name], connections, declared, ssd_units) + unbound[name]
