@@ -107,3 +107,14 @@ def test_compare_refuses_runs_of_different_tasks_unless_told(native_ssp, tmp_pat
     assert "--any-task" in refused.stderr and not (tmp_path / "compare").exists()
     assert run(["compare", "base", "other", "--any-task"], tmp_path).returncode == 0
     assert run(["compare", "base", "missing"], tmp_path).returncode == 2
+
+
+def test_a_run_with_a_replacement_says_which_of_its_own_values_the_system_overrides(stiff_pid, native_ssp, tmp_path):
+    warned = run(["run", "--ssp", str(native_ssp), "--fmu", f"controller={stiff_pid}", "--stop-time", "0.1"],
+                 tmp_path)
+    assert warned.returncode == 0, warned.stderr
+    assert ("warning: the system's parameter sets give controller.Kp[1], controller.Kp[2] other values than "
+            "StiffPid.fmu's own start values") in warned.stderr
+    given = run(["run", "--ssp", str(native_ssp), "--fmu", f"controller={stiff_pid}", "--stop-time", "0.1",
+                 "--param", "controller.Kp[1]=200", "--param", "controller.Kp[2]=400"], tmp_path)
+    assert given.returncode == 0 and "parameter sets give" not in given.stderr

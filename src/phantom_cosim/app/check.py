@@ -209,8 +209,7 @@ def closed_loop(ssp: Path, fmus: dict, waypoints=None, own_parameters: str | Non
     from .scenario import stop_time_for, task_values
 
     with load_system(ssp, fmus) as system:
-        overridden = sorted(name for role in fmus for name, value in system.components[role].bindings.items()
-                            if value != system.components[role].variables[name].start)
+        overridden = [name for role in fmus for name in system.components[role].bound_over_starts()]
         if own_parameters is not None:
             system.components[own_parameters].bindings.clear()
         values = task_values(system, {}, waypoints)

@@ -94,6 +94,13 @@ def _run(args: argparse.Namespace) -> int:
             args.parser.error(str(error))
         for warning in implausible_task(system, values):
             to_stderr(f"warning: {warning}")
+        for name, path in fmus.items():
+            overridden = [f"{name}.{parameter}" for parameter in system.components[name].bound_over_starts()
+                          if f"{name}.{parameter}" not in dict(args.param)]
+            if overridden:
+                to_stderr(f"warning: the system's parameter sets give {', '.join(overridden)} other values than "
+                          f"{Path(path).name}'s own start values, and those are what it runs with (--param "
+                          "sets others)")
         # Every k-th point is kept in memory for the plots, whatever the run's length.
         rows = grid_index(system.start_time, stop, step) + 1
         needed = rows / stride * CSV_BYTES_PER_ROW

@@ -69,6 +69,11 @@ class Component:
     def of_causality(self, causality: str) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == causality]
 
+    def bound_over_starts(self) -> list[str]:
+        """The parameters the system's parameter sets give other values than the FMU's own start
+        values (what a replacement FMU does not run with, unless overridden)."""
+        return sorted(name for name, value in self.bindings.items() if value != self.variables[name].start)
+
     def array(self, name: str) -> list[Variable]:
         """The elements ``name[1]``.. (or ``name[i,j]``) of a vector or matrix, in order; [] if
         ``name`` is no array of this component (the same for FMI 2.0 scalars and FMI 3.0 arrays)."""
