@@ -88,3 +88,42 @@ def test_a_sweep_runs_with_a_replacement_packed_into_one_ssp_and_resumes(ssp, na
     first = write_with_replacements(ssp, {"controller": native_fmus["controller"]}, tmp_path / "a.ssp")
     second = write_with_replacements(ssp, {"controller": native_fmus["controller"]}, tmp_path / "b.ssp")
     assert first.read_bytes() == second.read_bytes()
+
+
+def test_a_copy_of_the_systems_own_controller_gives_the_default_results_bit_for_bit(ssp, fmus, default_run, tmp_path):
+    import shutil
+
+    copy = shutil.copy(fmus["controller"], tmp_path / "MyCopy.fmu")
+    swapped = simulate(ssp, fmus={"controller": copy})
+    assert swapped.names == default_run.names and np.array_equal(swapped.data, default_run.data)
+
+
+def controller_measuring_in(unit: str, definition: str, fmus, target):
+    """The controller with its measured tip position p declared in ``unit`` (defined by
+    ``definition``), everything else as it is."""
+    from helpers import edited_ssp
+
+    def edit(name, data):
+        if name != "modelDescription.xml":
+            return data
+        text = data.decode()
+        for i in (1, 2, 3):
+            start = text.index(f'name="p[{i}]"')
+            end = text.index("/>", start)
+            text = text[:start] + text[start:end].replace('unit="m"', f'unit="{unit}"') + text[end:]
+        return text.replace("<UnitDefinitions>", f"<UnitDefinitions>{definition}", 1).encode()
+    return edited_ssp(fmus["controller"], target, edit)
+
+
+def test_a_controller_measuring_in_millimetres_gets_millimetres_and_one_in_radians_is_refused(ssp, fmus, tmp_path):
+    in_mm = controller_measuring_in("mm", '<Unit name="mm"><BaseUnit m="1" factor="0.001"/></Unit>', fmus,
+                                    tmp_path / "MillimetrePid.fmu")
+    with Execution.from_ssp(ssp, fmus={"controller": in_mm}) as execution:
+        execution.initialize()
+        execution.step(5)
+        for i in (1, 2, 3):
+            metres = execution.get(f"plant.p[{i}]")
+            assert execution.get(f"controller.p[{i}]") == pytest.approx(1000.0 * metres, rel=1e-15, abs=1e-15)
+    in_rad = controller_measuring_in("rad", "", fmus, tmp_path / "RadianPid.fmu")
+    with pytest.raises(ReplacementError, match=r"p\[1\] is in rad, which does not convert to its connector's m"):
+        load_system(ssp, {"controller": in_rad})

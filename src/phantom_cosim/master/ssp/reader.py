@@ -162,6 +162,12 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
         if problems:
             raise ReplacementError(f"{replacements[name]} cannot stand in for component {name}:"
                                    + "".join(f"\n  - {problem}" for problem in problems))
+        # The SSD's connectors carry the units of the FMU it was written for; a replacement's own
+        # (convertible, as misfits checked) take their place, so connections convert to them.
+        for (component_name, connector), (kind, type_name, unit) in list(declared.items()):
+            variable = components[name].variables.get(connector)
+            if component_name == name and variable is not None and unit is not None and variable.unit is not None:
+                declared[(component_name, connector)] = (kind, type_name, variable.unit)
     connections = check_connections(components, connections, declared, ssd_units)
     start, stop, step = _experiment(root)
     return System(ssp_path, unzip_dir, components, connections, start,
