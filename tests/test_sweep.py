@@ -82,9 +82,11 @@ CASES = [{"controller.Kp[3]": 31.0, "plant.ma": 0.0202}, {"controller.Kp[3]": 60
 def test_rows_do_not_depend_on_the_executor_and_failures_are_recorded(ssp, tmp_path):
     with Executor(0) as serial:
         rows = run_sweep(ssp, CASES, tmp_path / "serial", serial, stop_time=STOP)
-    with Executor(2) as cluster:
-        run_sweep(ssp, CASES, tmp_path / "cluster", cluster, stop_time=STOP)
-    assert (tmp_path / "serial" / "sweep.csv").read_bytes() == (tmp_path / "cluster" / "sweep.csv").read_bytes()
+    for batch in (1, 3):  # runs per Dask task
+        with Executor(2, batch=batch) as cluster:
+            run_sweep(ssp, CASES, tmp_path / f"cluster{batch}", cluster, stop_time=STOP)
+        table = (tmp_path / f"cluster{batch}" / "sweep.csv").read_bytes()
+        assert table == (tmp_path / "serial" / "sweep.csv").read_bytes()
     # An existing cluster, reached by its scheduler address as --scheduler does.
     from dask.distributed import LocalCluster
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as existing:
@@ -551,3 +553,15 @@ def test_a_full_disk_stops_a_sweep_with_whole_rows_and_the_command_that_resumes_
                              timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert (tmp_path / "cut" / "sweep.csv").read_bytes() == (tmp_path / "whole" / "sweep.csv").read_bytes()
+
+
+@pytest.mark.slow
+def test_a_scheduler_without_workers_is_refused_before_anything_runs():
+    from dask.distributed import LocalCluster
+
+    from phantom_cosim.app.runs import SchedulerUnreachable
+
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=None) as empty:
+        with pytest.raises(SchedulerUnreachable, match=r"has no worker \(none joined within 10 s\): start one with "
+                                                        r"'dask worker tcp://"):
+            Executor(scheduler=empty.scheduler_address)

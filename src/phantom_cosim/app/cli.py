@@ -42,6 +42,18 @@ def _positive(unit: str):
     return convert
 
 
+def _at_least(lowest: int, what: str):
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of {what}") from None
+        if value < lowest:
+            raise argparse.ArgumentTypeError(f"{value} {what}: give at least {lowest}")
+        return value
+    return convert
+
+
 def _replacement(text: str) -> tuple[str, Path]:
     component, separator, path = text.partition("=")
     if not separator or not component or not path:
@@ -326,9 +338,12 @@ def _add_common(parser, stop_time: bool = True) -> None:
     if stop_time:
         parser.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
     parser.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+    parser.add_argument("--workers", type=_at_least(0, "workers"), default=os.cpu_count() or 1,
                         help="Dask worker processes on this machine (default: one per core; 0 runs "
                              "serially in this process)")
+    parser.add_argument("--batch", type=_at_least(1, "runs per task"), default=1, metavar="N",
+                        help="runs per Dask task (default 1); more keeps runs of milliseconds (the "
+                             "Python-free FMUs) from spending their time in scheduling")
     parser.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
                         help="send the runs to this Dask scheduler instead (tcp://HOST:PORT)")
     parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)

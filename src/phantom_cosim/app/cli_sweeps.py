@@ -14,7 +14,7 @@ from .cli_common import check_out, replaced_ssp_of, resume_command_of
 def executor_of(args):
     from .runs import Executor
 
-    return Executor(workers=args.workers, scheduler=args.scheduler)
+    return Executor(workers=args.workers, scheduler=args.scheduler, batch=args.batch)
 
 
 def sweep_command(args: argparse.Namespace) -> int:

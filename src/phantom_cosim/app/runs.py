@@ -78,10 +78,12 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
     return row
 
 
-def run_case_from_bytes(ssp_bytes: bytes, case: dict, stop_time, step) -> dict:
-    """:func:`run_case` on a worker that may not see the client's files: the .ssp travels as
-    bytes, into the worker's cache, written once per content."""
-    return run_case(stored(ssp_bytes, ".ssp"), case, stop_time, step)
+def run_batch_from_bytes(ssp_bytes: bytes, batch: list[tuple[int, dict]], stop_time, step) -> list[tuple[int, dict]]:
+    """:func:`run_case` of each (index, case) on a worker that may not see the client's files:
+    the .ssp travels as bytes, into the worker's cache, written once per content. Several runs
+    in one task keep short runs from spending their time in Dask's scheduling."""
+    ssp = stored(ssp_bytes, ".ssp")
+    return [(index, run_case(ssp, case, stop_time, step)) for index, case in batch]
 
 
 METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
@@ -119,7 +121,10 @@ class Executor:
     """Runs cases serially in this process (workers=0) or on Dask (a LocalCluster of worker
     processes, or an existing scheduler)."""
 
-    def __init__(self, workers: int = 0, scheduler: str | None = None):
+    def __init__(self, workers: int = 0, scheduler: str | None = None, batch: int = 1):
+        if batch < 1:
+            raise ValueError(f"batch {batch}: a task carries at least one run")
+        self.batch = batch  # runs per Dask task
         self.client = None
         self.cluster = None
         self._on_cluster: dict[Path, object] = {}  # .ssp path -> the future of its bytes
@@ -133,6 +138,13 @@ class Executor:
                     raise SchedulerUnreachable(f"no Dask scheduler answered at {scheduler} within "
                                                f"{SCHEDULER_TIMEOUT:g} s ({error}); is it running, and is the "
                                                "address right?") from None
+                try:
+                    self.client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT)
+                except TimeoutError:
+                    self.client.close()
+                    raise SchedulerUnreachable(f"the Dask scheduler at {scheduler} has no worker (none joined "
+                                               f"within {SCHEDULER_TIMEOUT:g} s): start one with 'dask worker "
+                                               f"{scheduler}'") from None
             else:
                 import dask
 
@@ -180,17 +192,18 @@ class Executor:
         from distributed import KilledWorker
         from distributed.comm.core import CommClosedError
 
-        futures = {self.client.submit(run_case_from_bytes, ssp_data, case, stop_time, step, pure=False,
-                                      retries=2): index
-                   for index, case in cases.items()}
+        items = list(cases.items())
+        futures = [self.client.submit(run_batch_from_bytes, ssp_data, items[first:first + self.batch], stop_time,
+                                      step, pure=False, retries=2)
+                   for first in range(0, len(items), self.batch)]
         try:
             for future in as_completed(futures):
                 try:
-                    row = future.result()
+                    rows = future.result()
                 except (CancelledError, KilledWorker, CommClosedError) as error:
                     raise WorkersLost(f"the Dask cluster lost its workers ({type(error).__name__}: {error})") \
                         from None
-                yield futures[future], row
+                yield from rows
         finally:
             for future in futures:
                 future.cancel()
