@@ -59,7 +59,7 @@ def test_resuming_with_other_settings_names_what_differs(ssp, tmp_path):
     checkpoint.write_text(json.dumps({"settings": {"speed": 0.2}}) + "\n")
     completed = tune(ssp, "t", "--max-evaluations", "2", "--resume", cwd=tmp_path)
     assert completed.returncode == 2, completed.stderr
-    assert "is of a tuning with other settings (speed, ssp, trajectories)" in completed.stderr
+    assert "is of a tuning with other settings (method, speed, ssp, trajectories)" in completed.stderr
 
 
 @pytest.mark.slow
@@ -73,3 +73,46 @@ def test_a_tuning_stopped_by_sigterm_keeps_its_evaluations_and_says_how_to_resum
     assert len(checkpoint.read_text().splitlines()) >= 3
     resumed = tune(ssp, "t", "--max-evaluations", "3", "--resume", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
+
+
+CMAES = ["--method", "cmaes", "--population", "6", "--seed", "3"]
+
+
+def test_a_cmaes_tuning_resumed_ends_where_an_uninterrupted_one_does(native_ssp, tmp_path):
+    whole = tune(native_ssp, "whole", *CMAES, "--max-evaluations", "19", cwd=tmp_path)
+    assert whole.returncode == 0, whole.stderr
+    first = tune(native_ssp, "parts", *CMAES, "--max-evaluations", "7", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    second = tune(native_ssp, "parts", *CMAES, "--max-evaluations", "19", "--resume", cwd=tmp_path)
+    assert second.returncode == 0, second.stderr
+    expected, resumed = (json.loads((tmp_path / name / "tune.json").read_text()) for name in ("whole", "parts"))
+    assert expected["search"] == {"method": "cmaes", "population": 6, "seed": 3}
+    assert expected["evaluations"] == 1 + 3 * 6  # the start, then three generations
+    assert resumed["tuned_gains"] == expected["tuned_gains"] and resumed["evaluations"] == expected["evaluations"]
+    other_seed = tune(native_ssp, "seed4", *CMAES[:-1], "4", "--max-evaluations", "19", cwd=tmp_path)
+    assert json.loads((tmp_path / "seed4" / "tune.json").read_text())["tuned_gains"] != expected["tuned_gains"]
+    assert other_seed.returncode == 0
+
+
+def test_a_cmaes_tuning_gives_the_same_gains_serially_and_on_workers_in_batches(native_ssp, tmp_path):
+    serial = tune(native_ssp, "serial", *CMAES, "--max-evaluations", "13", cwd=tmp_path)
+    assert serial.returncode == 0, serial.stderr
+    command = [c if c != "0" else "2" for c in TUNE]  # --workers 2
+    batched = subprocess.run(COMMAND + command + ["--ssp", str(native_ssp), "--out", "batched", *CMAES,
+                                                  "--max-evaluations", "13", "--batch", "4"],
+                             cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert batched.returncode == 0, batched.stderr
+    first, second = (json.loads((tmp_path / name / "tune.json").read_text()) for name in ("serial", "batched"))
+    assert first["tuned_gains"] == second["tuned_gains"] and first["tuning"] == second["tuning"]
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--population", "1"], "1 candidates: give at least 2"),
+    (["--population", "8", "--max-evaluations", "8"], "--max-evaluations 8 is less than the start and one "
+                                                      "generation of 8 candidates"),
+    (["--seed", "0"], "give at least 1"),
+])
+def test_a_population_search_that_cannot_run_is_refused(native_ssp, tmp_path, options, message):
+    completed = tune(native_ssp, "t", "--method", "cmaes", *options, cwd=tmp_path)
+    assert completed.returncode == 2 and message in completed.stderr, completed.stderr
+    assert not (tmp_path / "t").exists()

@@ -283,12 +283,19 @@ def make_parser() -> argparse.ArgumentParser:
         "Nelder-Mead on the logarithm of the nine gains; writes tune.json and two plots to --out.\n"
         "Each evaluation goes to --out/tune_evaluations.jsonl as it finishes: a stopped search\n"
         "continues with --resume, to the result an uninterrupted one gives.",
-        "  phantom-cosim tune\n  phantom-cosim tune --max-evaluations 50 --workers 0")
+        "  phantom-cosim tune\n  phantom-cosim tune --max-evaluations 50 --workers 0\n"
+        "  phantom-cosim tune --method cmaes --population 16 --seed 3 --ssp build/PhantomCosimNative.ssp")
     tune.add_argument("--trajectory", action="append", default=[], metavar='"x,y,z; ..."',
                       help="a tuning trajectory (repeatable; default: three built-in ones)")
     tune.add_argument("--validate", metavar='"x,y,z; ..."', help="held-out trajectory (default: built-in)")
     tune.add_argument("--speed", type=_positive("m/s"), default=0.1, help="tip speed (default %(default)s m/s)")
     tune.add_argument("--max-evaluations", type=int, default=150, help="cost evaluations (default %(default)s)")
+    tune.add_argument("--method", choices=("nelder-mead", "cmaes"), default="nelder-mead",
+                      help="nelder-mead (one point at a time, the default) or cmaes (a population a "
+                           "generation, evaluated at once on the workers)")
+    tune.add_argument("--population", type=_at_least(2, "candidates"), metavar="N",
+                      help="cmaes: candidates a generation (default: 10, or one per worker if more)")
+    tune.add_argument("--seed", type=_at_least(1, "as a seed"), default=1, help="cmaes: seed (default 1)")
     tune.add_argument("--out", type=Path, default=Path("tune"), help="output folder (default: %(default)s)")
     tune.add_argument("--resume", action="store_true",
                       help="continue the search whose evaluations are in --out/tune_evaluations.jsonl")

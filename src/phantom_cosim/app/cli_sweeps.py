@@ -73,6 +73,7 @@ def tune_command(args: argparse.Namespace) -> int:
     from ..cache import file_digest
     from ..master.results import SimulationError
     from ..outputs import FolderLock, prepare_folder
+    from .population import default_population, run_cmaes
     from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
@@ -101,7 +102,13 @@ def tune_command(args: argparse.Namespace) -> int:
         args.parser.error(str(error))
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
-                "speed": args.speed, "step": args.step}
+                "speed": args.speed, "step": args.step, "method": args.method}
+    if args.method == "cmaes":
+        population = args.population or default_population(args.workers)
+        if args.max_evaluations < 1 + population:
+            args.parser.error(f"--max-evaluations {args.max_evaluations} is less than the start and one generation "
+                              f"of {population} candidates")
+        settings.update(population=population, seed=args.seed)
     resume_command = resume_command_of(args)
     with executor_of(args) as executor:
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step)
@@ -121,7 +128,10 @@ def tune_command(args: argparse.Namespace) -> int:
             tuner.on_evaluation = lambda cost, best: progress.update(detail=f"best cost {best:.4f}")
             try:
                 before = tuner.search_evaluation(REPORT_GAINS)
-                best = tuner.run(args.max_evaluations)
+                if args.method == "cmaes":
+                    best = run_cmaes(tuner, args.max_evaluations, settings["population"], args.seed)
+                else:
+                    best = tuner.run(args.max_evaluations)
             except (KeyboardInterrupt, SimulationInterrupted):
                 print(f"\ninterrupted: the evaluations so far are in {checkpoint.path}; continue with: "
                       f"{resume_command}", file=sys.stderr)
@@ -133,7 +143,8 @@ def tune_command(args: argparse.Namespace) -> int:
                 checkpoint.close()
             gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
             try:
-                print(write_tuning_report(tuner, before, best, validation, args.out))
+                search = {key: settings[key] for key in ("method", "population", "seed") if key in settings}
+                print(write_tuning_report(tuner, before, best, validation, args.out, search))
             except SimulationError as error:
                 print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",
                       file=sys.stderr)

@@ -187,36 +187,55 @@ class Tuner:
         return self.checkpoint is not None and self.replayed < len(self.checkpoint.replay)
 
     def search_evaluation(self, gains: np.ndarray) -> Evaluation:
-        """The tuning trajectories' evaluation of ``gains``: the checkpoint's next one if it has
-        one (it must be of the same gains), else run and checkpointed."""
-        if self.replaying:
-            stored = self.checkpoint.replay[self.replayed]
-            if not np.array_equal(stored.gains, gains):
+        """The tuning trajectories' evaluation of ``gains``; see :meth:`search_evaluations`."""
+        return self.search_evaluations([gains])[0]
+
+    def search_evaluations(self, candidates: list[np.ndarray]) -> list[Evaluation]:
+        """The evaluations of ``candidates``, in order: the checkpoint's next ones while it has
+        them (each must be of the same gains), the others run at once (all their runs in one
+        batch for the executor) and checkpointed."""
+        stored = []
+        while self.replaying and len(stored) < len(candidates):
+            evaluation = self.checkpoint.replay[self.replayed]
+            if not np.array_equal(evaluation.gains, candidates[len(stored)]):
                 raise CheckpointError(f"{self.checkpoint.path}: evaluation {self.replayed + 1} is of other gains "
                                       "than this search asks for: it is not this tuning's checkpoint")
             self.replayed += 1
-            return stored
-        evaluation = self.evaluate(gains)
+            stored.append(evaluation)
+        fresh = self.evaluate_many(candidates[len(stored):]) if len(stored) < len(candidates) else []
         if self.checkpoint is not None:
-            self.checkpoint.record(evaluation)
-        return evaluation
+            for evaluation in fresh:
+                self.checkpoint.record(evaluation)
+        return stored + fresh
 
     def evaluate(self, gains: np.ndarray, trajectories=None) -> Evaluation:
+        return self.evaluate_many([gains], trajectories)[0]
+
+    def evaluate_many(self, candidates: list[np.ndarray], trajectories=None) -> list[Evaluation]:
+        """Each candidate's mean cost over the trajectories; every run of every candidate goes
+        to the executor at once, so a population keeps as many workers busy as it has runs."""
         trajectories = self.trajectories if trajectories is None else trajectories
-        cases = {i: _case(gains, w, self.speed) for i, w in enumerate(trajectories)}
-        stop = stop_time_of(trajectories, self.speed)
-        rows = dict(self.executor.map(self.ssp, cases, stop, self.step))
-        ordered = [rows[i] for i in range(len(trajectories))]
-        return Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])), ordered)
+        count = len(trajectories)
+        cases = {i * count + j: _case(gains, w, self.speed)
+                 for i, gains in enumerate(candidates) for j, w in enumerate(trajectories)}
+        rows = dict(self.executor.map(self.ssp, cases, stop_time_of(trajectories, self.speed), self.step))
+        evaluations = []
+        for i, gains in enumerate(candidates):
+            ordered = [rows[i * count + j] for j in range(count)]
+            evaluations.append(Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])),
+                                          ordered))
+        return evaluations
+
+    def record(self, evaluation: Evaluation, replayed: bool) -> None:
+        """One evaluation of the search, for its progress and its result."""
+        self.evaluations.append(evaluation)
+        if self.on_evaluation is not None and not replayed:
+            self.on_evaluation(evaluation.cost, min(e.cost for e in self.evaluations))
 
     def _objective(self, log_ratio: np.ndarray) -> float:
-        gains = REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
         replaying = self.replaying
-        evaluation = self.search_evaluation(gains)
-        self.evaluations.append(evaluation)
-        best = min(e.cost for e in self.evaluations)
-        if self.on_evaluation is not None and not replaying:
-            self.on_evaluation(evaluation.cost, best)
+        evaluation = self.search_evaluation(gains_of(log_ratio))
+        self.record(evaluation, replaying)
         return evaluation.cost
 
     def run(self, max_evaluations: int = 150) -> Evaluation:
@@ -244,6 +263,11 @@ def check_report_gains_run(tuner: Tuner, validation) -> None:
                                 f"cannot start there; check the speed ({tuner.speed:g} m/s) and the step ({step})")
 
 
+def gains_of(log_ratio: np.ndarray) -> np.ndarray:
+    """The gains at a point of the search space: the log of their ratio to the report's, bounded."""
+    return REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
+
+
 def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
     """The report's gains and n vertices each doubling one gain (log step 0.7)."""
     return np.vstack([np.zeros(n), spread * np.eye(n)])
@@ -261,7 +285,8 @@ def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, st
     return result.time, role_vector(result, "planner", "p_ref") - role_vector(result, "plant", "p")
 
 
-def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path) -> str:
+def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, validation, out_dir: Path,
+                        search: dict | None = None) -> str:
     """tune.json, tune_progress.png and tune_validation.png in out_dir; returns a summary."""
     import matplotlib
     matplotlib.use("Agg")
@@ -277,6 +302,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
                 "failed, incomplete or outside the joint limits",
         "report_gains": dict(zip(GAIN_NAMES, REPORT_GAINS.tolist())),
         "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
+        "search": search or {"method": "nelder-mead"},
         "evaluations": len(tuner.evaluations),
         "tuning_trajectories": [[list(p) for p in w] for w in tuner.trajectories],
         "validation_trajectory": [list(p) for p in validation],
@@ -298,7 +324,8 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     ax.axhline(before.cost, color="gray", linestyle="--", label="report's gains")
     ax.set_xlabel("evaluation")
     ax.set_ylabel("cost (mm; +100 per penalty)")
-    ax.set_title("Gain tuning: cost of each evaluation (Nelder-Mead)")
+    method = {"nelder-mead": "Nelder-Mead", "cmaes": "CMA-ES"}[(search or {}).get("method", "nelder-mead")]
+    ax.set_title(f"Gain tuning: cost of each evaluation ({method})")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     figure.tight_layout()
