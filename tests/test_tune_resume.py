@@ -6,6 +6,7 @@ import json
 import signal
 import subprocess
 
+import numpy as np
 import pytest
 
 from helpers import COMMAND, stopped_by_signal
@@ -115,4 +116,25 @@ def test_a_cmaes_tuning_gives_the_same_gains_serially_and_on_workers_in_batches(
 def test_a_population_search_that_cannot_run_is_refused(native_ssp, tmp_path, options, message):
     completed = tune(native_ssp, "t", "--method", "cmaes", *options, cwd=tmp_path)
     assert completed.returncode == 2 and message in completed.stderr, completed.stderr
+    assert not (tmp_path / "t").exists()
+
+
+def test_a_robust_tuning_averages_its_cost_over_the_declared_plant_variations(native_ssp, tmp_path):
+    from phantom_cosim.app.tune import trajectory_cost
+
+    completed = tune(native_ssp, "t", "--vary", "plant.ma=+-20%:3", "--max-evaluations", "3", cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    assert "cost on the tuning trajectories and 3 variations" in completed.stdout
+    report = json.loads((tmp_path / "t" / "tune.json").read_text())
+    masses = [v["plant.ma"] for v in report["search"]["variations"]]
+    assert masses == pytest.approx([0.0202 * 0.8, 0.0202, 0.0202 * 1.2])
+    rows = report["tuning"]["report_rows"]  # one trajectory, three masses
+    assert len(rows) == 3 and len({row["error_mean_abs_z_m"] for row in rows}) == 3
+    assert report["tuning"]["report_cost"] == pytest.approx(np.mean([trajectory_cost(row) for row in rows]))
+
+
+def test_a_variation_the_report_gains_cannot_run_is_refused_before_the_search(native_ssp, tmp_path):
+    completed = tune(native_ssp, "t", "--vary", "plant.tau_max[2]=0.32,0.0", "--max-evaluations", "3", cwd=tmp_path)
+    assert completed.returncode == 2, completed.stderr
+    assert "with the report's gains the run of tuning trajectory 1 with plant.tau_max[2] = 0 fails" in completed.stderr
     assert not (tmp_path / "t").exists()

@@ -284,7 +284,8 @@ def make_parser() -> argparse.ArgumentParser:
         "Each evaluation goes to --out/tune_evaluations.jsonl as it finishes: a stopped search\n"
         "continues with --resume, to the result an uninterrupted one gives.",
         "  phantom-cosim tune\n  phantom-cosim tune --max-evaluations 50 --workers 0\n"
-        "  phantom-cosim tune --method cmaes --population 16 --seed 3 --ssp build/PhantomCosimNative.ssp")
+        "  phantom-cosim tune --method cmaes --population 16 --seed 3 --ssp build/PhantomCosimNative.ssp\n"
+        '  phantom-cosim tune --vary "plant.ma=+-20%:3" --vary "plant.mc=+-20%:3" --workers 2')
     tune.add_argument("--trajectory", action="append", default=[], metavar='"x,y,z; ..."',
                       help="a tuning trajectory (repeatable; default: three built-in ones)")
     tune.add_argument("--validate", metavar='"x,y,z; ..."', help="held-out trajectory (default: built-in)")
@@ -296,6 +297,9 @@ def make_parser() -> argparse.ArgumentParser:
     tune.add_argument("--population", type=_at_least(2, "candidates"), metavar="N",
                       help="cmaes: candidates a generation (default: 10, or one per worker if more)")
     tune.add_argument("--seed", type=_at_least(1, "as a seed"), default=1, help="cmaes: seed (default 1)")
+    tune.add_argument("--vary", action="append", default=[], metavar="COMPONENT.VARIABLE=SPEC",
+                      help="robust tuning: average the cost over these cases too, as sweep --vary declares "
+                           "them (e.g. plant.ma=+-20%%:3; repeat for a grid)")
     tune.add_argument("--out", type=Path, default=Path("tune"), help="output folder (default: %(default)s)")
     tune.add_argument("--resume", action="store_true",
                       help="continue the search whose evaluations are in --out/tune_evaluations.jsonl")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import sys
 
@@ -71,12 +72,14 @@ def sweep_command(args: argparse.Namespace) -> int:
 
 def tune_command(args: argparse.Namespace) -> int:
     from ..cache import file_digest
+    from ..master.parameters import ParameterValueError
     from ..master.results import SimulationError
     from ..outputs import FolderLock, prepare_folder
     from .population import default_population, run_cmaes
     from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
+    from .sweep import SweepSpecError, make_cases, parse_variation
     from .tune import (
         CHECKPOINT_NAME,
         DEFAULT_TUNING,
@@ -100,9 +103,14 @@ def tune_command(args: argparse.Namespace) -> int:
         check_tuning(ssp, tuning, validation, args.speed)
     except (ScenarioError, MissingRoleError) as error:
         args.parser.error(str(error))
+    try:
+        variations = make_cases(ssp, [parse_variation(text) for text in args.vary])
+    except (SweepSpecError, ParameterValueError) as error:
+        args.parser.error(str(error))
+    variations = json.loads(json.dumps(variations))  # as the checkpoint stores them
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
-                "speed": args.speed, "step": args.step, "method": args.method}
+                "speed": args.speed, "step": args.step, "method": args.method, "variations": variations}
     if args.method == "cmaes":
         population = args.population or default_population(args.workers)
         if args.max_evaluations < 1 + population:
@@ -111,7 +119,7 @@ def tune_command(args: argparse.Namespace) -> int:
         settings.update(population=population, seed=args.seed)
     resume_command = resume_command_of(args)
     with executor_of(args) as executor:
-        tuner = Tuner(ssp, executor, tuning, args.speed, args.step)
+        tuner = Tuner(ssp, executor, tuning, args.speed, args.step, variations=variations)
         try:
             check_report_gains_run(tuner, validation)
         except ScenarioError as error:
@@ -143,7 +151,8 @@ def tune_command(args: argparse.Namespace) -> int:
                 checkpoint.close()
             gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
             try:
-                search = {key: settings[key] for key in ("method", "population", "seed") if key in settings}
+                search = {key: settings[key] for key in ("method", "population", "seed", "variations")
+                          if key in settings}
                 print(write_tuning_report(tuner, before, best, validation, args.out, search))
             except SimulationError as error:
                 print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",

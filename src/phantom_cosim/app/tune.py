@@ -173,9 +173,10 @@ class TuningCheckpoint:
 class Tuner:
     def __init__(self, ssp: Path, executor: Executor, trajectories=DEFAULT_TUNING, speed=TUNING_SPEED,
                  step: float | None = None, on_evaluation: Callable[[float, float], None] | None = None,
-                 checkpoint: TuningCheckpoint | None = None):
+                 checkpoint: TuningCheckpoint | None = None, variations: list[dict] | None = None):
         self.ssp, self.executor = Path(ssp), executor
         self.trajectories, self.speed, self.step = trajectories, speed, step
+        self.variations = variations or [{}]  # parameter cases (plant variations) the cost averages over
         self.evaluations: list[Evaluation] = []
         self.on_evaluation = on_evaluation  # called with (cost, best cost so far)
         self.checkpoint = checkpoint
@@ -212,16 +213,18 @@ class Tuner:
         return self.evaluate_many([gains], trajectories)[0]
 
     def evaluate_many(self, candidates: list[np.ndarray], trajectories=None) -> list[Evaluation]:
-        """Each candidate's mean cost over the trajectories; every run of every candidate goes
-        to the executor at once, so a population keeps as many workers busy as it has runs."""
+        """Each candidate's mean cost over the tuning trajectories and plant variations (over
+        ``trajectories`` on the nominal plant, when given); every run of every candidate goes to
+        the executor at once, so a population keeps as many workers busy as it has runs."""
+        variations = self.variations if trajectories is None else [{}]
         trajectories = self.trajectories if trajectories is None else trajectories
-        count = len(trajectories)
-        cases = {i * count + j: _case(gains, w, self.speed)
-                 for i, gains in enumerate(candidates) for j, w in enumerate(trajectories)}
+        runs = [(w, variation) for w in trajectories for variation in variations]
+        cases = {i * len(runs) + j: {**_case(gains, w, self.speed), **variation}
+                 for i, gains in enumerate(candidates) for j, (w, variation) in enumerate(runs)}
         rows = dict(self.executor.map(self.ssp, cases, stop_time_of(trajectories, self.speed), self.step))
         evaluations = []
         for i, gains in enumerate(candidates):
-            ordered = [rows[i * count + j] for j in range(count)]
+            ordered = [rows[i * len(runs) + j] for j in range(len(runs))]
             evaluations.append(Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])),
                                           ordered))
         return evaluations
@@ -249,18 +252,26 @@ class Tuner:
 
 def check_report_gains_run(tuner: Tuner, validation) -> None:
     """Refuse a search whose starting point does not run: the report's gains on every tuning
-    trajectory and on the validation one (a speed or a step far off makes every run fail, and
-    the search would only wander among failures)."""
+    trajectory and plant variation, and on the validation trajectory (a speed or a step far off,
+    or a variation the arm cannot follow, makes runs fail, and the search would only wander among
+    failures)."""
     from .scenario import ScenarioError
 
-    trajectories = [*tuner.trajectories, validation]
-    rows = tuner.evaluate(REPORT_GAINS, trajectories).rows
-    for i, row in enumerate(rows):
+    labels = [f"tuning trajectory {j + 1}" + (f" with {_described(variation)}" if variation else "")
+              for j in range(len(tuner.trajectories)) for variation in tuner.variations]
+    runs = list(zip(labels, tuner.evaluate_many([REPORT_GAINS])[0].rows))
+    runs.append(("the validation trajectory", tuner.evaluate(REPORT_GAINS, [validation]).rows[0]))
+    for which, row in runs:
         if row["status"] != "ok":
-            which = f"tuning trajectory {i + 1}" if i < len(tuner.trajectories) else "the validation trajectory"
             step = "the .ssp's" if tuner.step is None else f"{tuner.step:g} s"
             raise ScenarioError(f"with the report's gains the run of {which} fails ({row['error']}): a search "
-                                f"cannot start there; check the speed ({tuner.speed:g} m/s) and the step ({step})")
+                                f"cannot start there; check the speed ({tuner.speed:g} m/s), the step ({step}) "
+                                "and the variations")
+
+
+def _described(variation: dict) -> str:
+    return ", ".join(f"{name} = {value:g}" if isinstance(value, float) else f"{name} = {value}"
+                     for name, value in variation.items())
 
 
 def gains_of(log_ratio: np.ndarray) -> np.ndarray:
@@ -351,7 +362,8 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     lines = [f"{'gain':<22}{'report':>10}{'tuned':>12}"]
     for name, old, new in zip(GAIN_NAMES, REPORT_GAINS, best.gains):
         lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}")
-    lines.append(f"cost on the tuning trajectories: {before.cost:.4f} -> {best.cost:.4f}")
+    varied = f" and {len(tuner.variations)} variations" if len(tuner.variations) > 1 else ""
+    lines.append(f"cost on the tuning trajectories{varied}: {before.cost:.4f} -> {best.cost:.4f}")
     old, new = (tracking_error_mm(e.rows[0]) for e in (held_out_before, held_out_after))
     peaks = ", ".join(f"{float(held_out_after.rows[0][f'tau_peak_{j}_Nm']):.3f}" for j in (1, 2, 3))
     limits = ", ".join(f"{limit:.3f}" for limit in CONTINUOUS_TORQUE)
