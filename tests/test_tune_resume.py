@@ -60,7 +60,7 @@ def test_resuming_with_other_settings_names_what_differs(ssp, tmp_path):
     checkpoint.write_text(json.dumps({"settings": {"speed": 0.2}}) + "\n")
     completed = tune(ssp, "t", "--max-evaluations", "2", "--resume", cwd=tmp_path)
     assert completed.returncode == 2, completed.stderr
-    assert "is of a tuning with other settings (method, speed, ssp, trajectories)" in completed.stderr
+    assert "is of a tuning with other settings (method, speed, ssp, trajectories, variations)" in completed.stderr
 
 
 @pytest.mark.slow

@@ -151,8 +151,9 @@ def tune_command(args: argparse.Namespace) -> int:
                 checkpoint.close()
             gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
             try:
-                search = {key: settings[key] for key in ("method", "population", "seed", "variations")
-                          if key in settings}
+                search = {key: settings[key] for key in ("method", "population", "seed") if key in settings}
+                if args.vary:
+                    search["variations"] = variations
                 print(write_tuning_report(tuner, before, best, validation, args.out, search))
             except SimulationError as error:
                 print(f"phantom-cosim: error: the tuned gains ({gains}) failed their validation run: {error}",
