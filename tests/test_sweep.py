@@ -565,3 +565,54 @@ def test_a_scheduler_without_workers_is_refused_before_anything_runs():
         with pytest.raises(SchedulerUnreachable, match=r"has no worker \(none joined within 10 s\): start one with "
                                                         r"'dask worker tcp://"):
             Executor(scheduler=empty.scheduler_address)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.mark.slow
+def test_a_cluster_of_separate_scheduler_and_worker_processes_gives_the_serial_results(native_ssp, tmp_path):
+    """`dask scheduler` and two `dask worker` processes, as a user starts them (not a LocalCluster)."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    dask = Path(sys.executable).with_name("dask")
+    if not dask.exists():
+        dask = shutil.which("dask")
+    if dask is None:
+        pytest.skip("no dask command-line tool next to this Python")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    processes = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", address.rsplit(":", 1)[1],
+                                   "--no-dashboard"], **quiet)]
+    try:
+        processes += [subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--nworkers", "1",
+                                        "--no-dashboard"], **quiet) for _ in range(2)]
+        from dask.distributed import Client
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(2, timeout=60)
+        sweep = ["sweep", "--ssp", str(native_ssp), "--vary", "controller.Kp[1]=60:140:6", "--stop-time", "1"]
+        tune = ["tune", "--ssp", str(native_ssp), "--method", "cmaes", "--population", "4", "--max-evaluations", "9",
+                "--trajectory", "-0.03,0,0.04; 0.03,0,0.04"]
+        for name, arguments in (("sweep", sweep), ("tune", tune)):
+            for where, executor in (("serial", ["--workers", "0"]), ("cluster", ["--scheduler", address,
+                                                                                  "--batch", "2"])):
+                completed = subprocess.run([*COMMAND, *arguments, *executor, "--out", f"{name}-{where}"],
+                                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
+                assert completed.returncode == 0, completed.stderr
+        assert (tmp_path / "sweep-serial" / "sweep.csv").read_bytes() == \
+            (tmp_path / "sweep-cluster" / "sweep.csv").read_bytes()
+        serial, cluster = (json.loads((tmp_path / f"tune-{where}" / "tune.json").read_text())
+                           for where in ("serial", "cluster"))
+        assert serial["tuned_gains"] == cluster["tuned_gains"] and serial["tuning"] == cluster["tuning"]
+    finally:
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.wait(timeout=30)
