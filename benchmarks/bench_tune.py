@@ -1,0 +1,168 @@
+"""The two searches of `phantom-cosim tune` side by side, their throughput on Dask, and what a
+larger cluster would give (a projection, said to be one).
+
+    python benchmarks/bench_tune.py [--evaluations 300] [--quick]
+
+(1) Search quality: Nelder-Mead and CMA-ES (population 10, seed 1) on the Python-free FMUs, 2
+workers, the best cost after 50, 100, 150, ... evaluations and the wall time to get there.
+(2) Throughput: evaluations per second for 1 and 2 workers, and 4 on this 2-core machine
+(oversubscribed, labelled so), for both searches and both FMU flavours, cluster start excluded.
+(3) Dask's cost per task: empty tasks on 2 workers, and Python-free runs in tasks of 1 and 8.
+(4) A projection for 16 and 64 workers from the measured time of one run and Dask's cost per
+task: Nelder-Mead evaluates one point at a time (its three runs in parallel at most), CMA-ES a
+generation of max(10, workers) candidates at once. Configurations alternate within each part.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import statistics
+import time
+from datetime import date
+
+from phantom_cosim.app.population import default_population, run_cmaes
+from phantom_cosim.app.runs import Executor
+from phantom_cosim.app.tune import DEFAULT_TUNING, REPORT_GAINS, TUNING_SPEED, Tuner, _case, stop_time_of
+from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, SSP_NAME, build_all
+
+FLAVOURS = {"pythonfmu": SSP_NAME, "native": NATIVE_SSP_NAME}
+
+
+class Clock:
+    """The best cost and the wall time at each evaluation of a search."""
+
+    def __init__(self):
+        self.start = time.perf_counter()
+        self.points: list[tuple[float, float]] = []  # (seconds, best cost so far)
+
+    def __call__(self, cost: float, best: float) -> None:
+        self.points.append((time.perf_counter() - self.start, best))
+
+
+def search(ssp, executor, method: str, evaluations: int, population: int = 10) -> Clock:
+    clock = Clock()
+    tuner = Tuner(ssp, executor, DEFAULT_TUNING, TUNING_SPEED, on_evaluation=clock)
+    if method == "cmaes":
+        run_cmaes(tuner, evaluations, population, seed=1)
+    else:
+        tuner.run(evaluations)
+    return clock
+
+
+def quality(ssp, evaluations: int) -> None:
+    with Executor(2) as executor:
+        clocks = {method: search(ssp, executor, method, evaluations) for method in ("nelder-mead", "cmaes")}
+    marks = list(range(50, evaluations + 1, 50))
+    print(f"\n(1) best cost after n evaluations (wall s), Python-free FMUs, 2 workers, {evaluations} evaluations:")
+    print("| search | " + " | ".join(f"n = {m}" for m in marks) + " |")
+    print("|---" * (len(marks) + 1) + "|")
+    for method, clock in clocks.items():
+        cells = []
+        for mark in marks:
+            if mark <= len(clock.points):
+                seconds, best = clock.points[mark - 1]
+                cells.append(f"{best:.3f} ({seconds:.1f} s)")
+            else:
+                cells.append("-")
+        print(f"| {method} | " + " | ".join(cells) + " |")
+
+
+def throughput(ssps: dict, quick: bool) -> dict:
+    workers = (1, 2) if quick else (1, 2, 4)
+    budget = {"pythonfmu": (6, 9), "native": (30, 33)}  # (Nelder-Mead, CMA-ES: the start + generations of 8)
+    rates = {}
+    for count in workers:
+        with Executor(count) as executor:
+            for flavour, ssp in ssps.items():
+                for method, evaluations in zip(("nelder-mead", "cmaes"), budget[flavour]):
+                    clock = search(ssp, executor, method, evaluations, population=8)
+                    rates[(flavour, method, count)] = len(clock.points) / clock.points[-1][0]
+    print("\n(2) evaluations per second (3 runs each; cluster start excluded; CMA-ES population 8):")
+    print("| FMUs | search | " + " | ".join(f"{c} worker{'s' if c > 1 else ''}" + (" (oversubscribed: 2 cores)"
+                                                                             if c > 2 else "") for c in workers) + " |")
+    print("|---|---" + "|---" * len(workers) + "|")
+    for flavour in ssps:
+        for method in ("nelder-mead", "cmaes"):
+            cells = [f"{rates[(flavour, method, c)]:.2f}" for c in workers]
+            print(f"| {flavour} | {method} | " + " | ".join(cells) + " |")
+    return rates
+
+
+def _empty() -> None:
+    return None
+
+
+def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
+    """Seconds of Dask per task (empty tasks on 2 workers), and the wall of 48 short runs in
+    tasks of 1 and of 8."""
+    cases = {i: _case(REPORT_GAINS, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(48)}
+    stop = stop_time_of(DEFAULT_TUNING, TUNING_SPEED)
+    walls, batched = [], {1: [], 8: []}
+    with Executor(2) as executor:
+        executor.client.submit(_empty).result()
+        for _ in range(repeats):
+            start = time.perf_counter()
+            executor.client.gather(executor.client.map(lambda i: _empty(), range(400), pure=False))
+            walls.append((time.perf_counter() - start) / 400)
+        list(executor.map(native_ssp, cases, stop, None))  # the FMUs unpacked on both workers
+        for _ in range(repeats):
+            for batch in (1, 8):
+                executor.batch = batch
+                start = time.perf_counter()
+                list(executor.map(native_ssp, cases, stop, None))
+                batched[batch].append(time.perf_counter() - start)
+    per_task = statistics.median(walls)
+    print(f"\n(3) Dask: {per_task * 1e3:.2f} ms per empty task on 2 workers (400 tasks, median of {repeats}); "
+          f"48 Python-free runs: {statistics.median(batched[1]):.2f} s in tasks of 1, "
+          f"{statistics.median(batched[8]):.2f} s in tasks of 8")
+    return per_task, {batch: statistics.median(v) for batch, v in batched.items()}
+
+
+def projection(rates: dict, per_task: float) -> None:
+    """From the measured time of one run on one worker, Dask's cost per task included (r, from
+    the 1-worker CMA-ES rate): Nelder-Mead's three runs of a point in parallel at most, CMA-ES's
+    generation of max(10, W) candidates spread over the W workers."""
+    runs = len(DEFAULT_TUNING)
+    print("\n(4) PROJECTION, not a measurement: evaluations per second on W workers from r, one run's time on "
+          "one worker here (from the measured 1-worker CMA-ES rate, Dask's cost per task included), assuming "
+          "every worker as fast and a scheduler that keeps up; the W = 2 column is set against the measurement")
+    print("| FMUs | r (s) | search | W = 2 (measured) | W = 16 | W = 64 | tasks/s asked of the scheduler at W = 64 |")
+    print("|---|---|---|---|---|---|---|")
+    for flavour in FLAVOURS:
+        r = 1.0 / (rates[(flavour, "cmaes", 1)] * runs)
+        for method in ("nelder-mead", "cmaes"):
+            cells = []
+            for workers in (2, 16, 64):
+                if method == "nelder-mead":
+                    rate = 1.0 / (math.ceil(runs / min(workers, runs)) * r)
+                else:
+                    population = default_population(workers) if workers > 2 else 8  # as measured at W = 2
+                    rate = population / (math.ceil(population * runs / workers) * r)
+                cells.append(f"{rate:.1f}")
+            cells[0] += f" ({rates[(flavour, method, 2)]:.1f})"
+            load = (min(64, runs) if method == "nelder-mead" else 64) / r
+            print(f"| {flavour} | {r:.3f} | {method} | " + " | ".join(cells) + f" | {load:.0f} |")
+    print(f"Dask's scheduler spends about {per_task * 1e3:.1f} ms per task here: past a few hundred tasks per "
+          "second give each task several runs (--batch).")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--evaluations", type=int, default=300, help="of each search in part (1)")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="1 and 2 workers only, 100 evaluations")
+    args = parser.parse_args()
+    build_all(DEFAULT_BUILD_DIR, force=False)
+    ssps = {flavour: DEFAULT_BUILD_DIR / name for flavour, name in FLAVOURS.items()}
+    print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
+          f"Python {platform.python_version()}; {date.today()}")
+    quality(ssps["native"], 100 if args.quick else args.evaluations)
+    rates = throughput(ssps, args.quick)
+    per_task, _ = task_cost(ssps["native"], args.repeats)
+    projection(rates, per_task)
+
+
+if __name__ == "__main__":
+    main()
