@@ -138,3 +138,11 @@ def test_a_variation_the_report_gains_cannot_run_is_refused_before_the_search(na
     assert completed.returncode == 2, completed.stderr
     assert "with the report's gains the run of tuning trajectory 1 with plant.tau_max[2] = 0 fails" in completed.stderr
     assert not (tmp_path / "t").exists()
+
+
+def test_a_variation_that_makes_the_task_unreachable_is_refused_naming_it(native_ssp, tmp_path):
+    completed = tune(native_ssp, "t", "--vary", "plant.l1=0.02", "--vary", "plant.l2=0.02", "--max-evaluations", "3",
+                     cwd=tmp_path)
+    assert completed.returncode == 2, completed.stderr
+    assert ("the run of tuning trajectory 1 with plant.l1 = 0.02, plant.l2 = 0.02 fails (waypoint 1 point "
+            "(-0.03, 0, 0.04) m is unreachable") in completed.stderr
