@@ -118,3 +118,8 @@ def test_a_run_with_a_replacement_says_which_of_its_own_values_the_system_overri
     given = run(["run", "--ssp", str(native_ssp), "--fmu", f"controller={stiff_pid}", "--stop-time", "0.1",
                  "--param", "controller.Kp[1]=200", "--param", "controller.Kp[2]=400"], tmp_path)
     assert given.returncode == 0 and "parameter sets give" not in given.stderr
+
+
+def test_an_fmi3_controller_passes_every_check_in_the_fmi3_system(fmi3_fmus, fmi3_ssp):
+    checks, _ = run_checks(fmi3_fmus["controller"], "controller", fmi3_ssp)
+    assert set(statuses(checks).values()) == {"pass"}, [(c.name, c.detail) for c in checks if c.status != "pass"]

@@ -46,13 +46,14 @@ def guess_role(fmu_path: Path) -> str | None:
     """The role whose connectors the FMU has, when exactly one fits."""
     from fmpy import read_model_description
 
-    variables = read_model_description(str(fmu_path)).modelVariables
-    names = {causality: {v.name for v in variables if v.causality == causality} for causality in ("input", "output")}
+    description = read_model_description(str(fmu_path))
+    names = {causality: {v.name for v in description.modelVariables if v.causality == causality}
+             for causality in ("input", "output")}
     fitting = [role for role, (inputs, outputs) in ROLE_CONNECTORS.items()
                if inputs <= names["input"] and outputs <= names["output"]]
     if len(fitting) != 1:
         fitting = [role for role, block in ROLE_BLOCKS.items()
-                   if read_model_description(str(fmu_path)).coSimulation.modelIdentifier == block.model]
+                   if description.coSimulation.modelIdentifier == block.model]
     return fitting[0] if len(fitting) == 1 else None
 
 
@@ -84,13 +85,18 @@ def _initialized(fmu_path: Path, role: str):
 
     component = _component(fmu_path, role)
     instance = FmuInstance(component)
-    if component.fmi_version == "3.0":
-        instance.fmu.enterInitializationMode(startTime=0.0)
-    else:
-        instance.fmu.setupExperiment(startTime=0.0)
-        instance.fmu.enterInitializationMode()
-    outputs = {v.name: instance.get(v) for v in component.of_causality("output")}
-    instance.fmu.exitInitializationMode()
+    try:
+        if component.fmi_version == "3.0":
+            instance.fmu.enterInitializationMode(startTime=0.0)
+        else:
+            instance.fmu.setupExperiment(startTime=0.0)
+            instance.fmu.enterInitializationMode()
+        outputs = {v.name: instance.get(v) for v in component.of_causality("output")}
+        instance.fmu.exitInitializationMode()
+    except Exception:
+        instance.status = FMI2_ERROR  # freed without terminate
+        instance.close()
+        raise
     return component, instance, outputs
 
 
