@@ -43,17 +43,14 @@ class Check:
 
 
 def guess_role(fmu_path: Path) -> str | None:
-    """The role whose connectors the FMU has, when exactly one fits."""
-    from fmpy import read_model_description
-
-    description = read_model_description(str(fmu_path))
-    names = {causality: {v.name for v in description.modelVariables if v.causality == causality}
-             for causality in ("input", "output")}
+    """The role whose connectors the FMU has (FMI 3.0 arrays seen as their elements), when
+    exactly one fits; else the role of its model name."""
+    component = _component(Path(fmu_path), "candidate")
+    names = {causality: {v.name for v in component.of_causality(causality)} for causality in ("input", "output")}
     fitting = [role for role, (inputs, outputs) in ROLE_CONNECTORS.items()
                if inputs <= names["input"] and outputs <= names["output"]]
     if len(fitting) != 1:
-        fitting = [role for role, block in ROLE_BLOCKS.items()
-                   if description.coSimulation.modelIdentifier == block.model]
+        fitting = [role for role, block in ROLE_BLOCKS.items() if component.model_identifier == block.model]
     return fitting[0] if len(fitting) == 1 else None
 
 
