@@ -96,10 +96,10 @@ def _empty() -> None:
 
 def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
     """Seconds of Dask per task (empty tasks on 2 workers), and the wall of 48 short runs in
-    tasks of 1 and of 8."""
+    tasks of 1, of 8 and of the automatic size."""
     cases = {i: _case(REPORT_GAINS, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(48)}
     stop = stop_time_of(DEFAULT_TUNING, TUNING_SPEED)
-    walls, batched = [], {1: [], 8: []}
+    walls, batched = [], {1: [], 8: [], None: []}
     with Executor(2) as executor:
         executor.client.submit(_empty).result()
         for _ in range(repeats):
@@ -108,7 +108,7 @@ def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
             walls.append((time.perf_counter() - start) / 400)
         list(executor.map(native_ssp, cases, stop, None))  # the FMUs unpacked on both workers
         for _ in range(repeats):
-            for batch in (1, 8):
+            for batch in batched:
                 executor.batch = batch
                 start = time.perf_counter()
                 list(executor.map(native_ssp, cases, stop, None))
@@ -116,7 +116,8 @@ def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
     per_task = statistics.median(walls)
     print(f"\n(3) Dask: {per_task * 1e3:.2f} ms per empty task on 2 workers (400 tasks, median of {repeats}); "
           f"48 Python-free runs: {statistics.median(batched[1]):.2f} s in tasks of 1, "
-          f"{statistics.median(batched[8]):.2f} s in tasks of 8")
+          f"{statistics.median(batched[8]):.2f} s in tasks of 8, {statistics.median(batched[None]):.2f} s in "
+          "automatic batches")
     return per_task, {batch: statistics.median(v) for batch, v in batched.items()}
 
 

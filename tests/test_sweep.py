@@ -82,7 +82,7 @@ CASES = [{"controller.Kp[3]": 31.0, "plant.ma": 0.0202}, {"controller.Kp[3]": 60
 def test_rows_do_not_depend_on_the_executor_and_failures_are_recorded(ssp, tmp_path):
     with Executor(0) as serial:
         rows = run_sweep(ssp, CASES, tmp_path / "serial", serial, stop_time=STOP)
-    for batch in (1, 3):  # runs per Dask task
+    for batch in (None, 3):  # runs per Dask task: chosen from the first runs' times, or given
         with Executor(2, batch=batch) as cluster:
             run_sweep(ssp, CASES, tmp_path / f"cluster{batch}", cluster, stop_time=STOP)
         table = (tmp_path / f"cluster{batch}" / "sweep.csv").read_bytes()
@@ -616,3 +616,17 @@ def test_a_cluster_of_separate_scheduler_and_worker_processes_gives_the_serial_r
             process.terminate()
         for process in processes:
             process.wait(timeout=30)
+
+
+def test_an_automatic_batch_lasts_about_a_tenth_of_a_second_and_leaves_every_worker_two_tasks():
+    from phantom_cosim.app.runs import MAX_BATCH, TASK_SECONDS, automatic_batch
+
+    assert automatic_batch(0.005, 1000, 2) == 20  # 20 runs of 5 ms: a task of 0.1 s
+    assert automatic_batch(0.5, 1000, 2) == 1  # a long run is a task of its own
+    assert automatic_batch(0.001, 20, 4) == 2  # 20 runs left on 4 workers: two tasks each
+    assert automatic_batch(1e-9, 10**6, 1) == MAX_BATCH
+    for run_seconds in (0.001, 0.004, 0.02):
+        for remaining, workers in ((7, 2), (100, 3), (5000, 64)):
+            batch = automatic_batch(run_seconds, remaining, workers)
+            assert 1 <= batch <= max(1, remaining // (2 * workers))
+            assert batch * run_seconds <= TASK_SECONDS + run_seconds

@@ -325,9 +325,9 @@ def _add_common(parser, stop_time: bool = True) -> None:
     parser.add_argument("--workers", type=_at_least(0, "workers"), default=os.cpu_count() or 1,
                         help="Dask worker processes on this machine (default: one per core; 0 runs "
                              "serially in this process)")
-    parser.add_argument("--batch", type=_at_least(1, "runs per task"), default=1, metavar="N",
-                        help="runs per Dask task (default 1); more keeps runs of milliseconds (the "
-                             "Python-free FMUs) from spending their time in scheduling")
+    parser.add_argument("--batch", type=_at_least(1, "runs per task"), metavar="N",
+                        help="runs per Dask task (default: from the first runs' times, tasks of about 0.1 s, "
+                             "so that runs of milliseconds do not spend their time in scheduling)")
     parser.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
                         help="send the runs to this Dask scheduler instead (tcp://HOST:PORT)")
     parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)

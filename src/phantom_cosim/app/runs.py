@@ -78,12 +78,30 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
     return row
 
 
-def run_batch_from_bytes(ssp_bytes: bytes, batch: list[tuple[int, dict]], stop_time, step) -> list[tuple[int, dict]]:
+def run_batch_from_bytes(ssp_bytes: bytes, batch: list[tuple[int, dict]], stop_time,
+                         step) -> tuple[list[tuple[int, dict]], float]:
     """:func:`run_case` of each (index, case) on a worker that may not see the client's files:
     the .ssp travels as bytes, into the worker's cache, written once per content. Several runs
-    in one task keep short runs from spending their time in Dask's scheduling."""
+    in one task keep short runs from spending their time in Dask's scheduling. Returns the rows
+    and the seconds the runs took on the worker."""
     ssp = stored(ssp_bytes, ".ssp")
-    return [(index, run_case(ssp, case, stop_time, step)) for index, case in batch]
+    start = time.perf_counter()
+    rows = [(index, run_case(ssp, case, stop_time, step)) for index, case in batch]
+    return rows, time.perf_counter() - start
+
+
+# An automatic batch holds about this long of runs: some 50 times Dask's cost per task (about
+# 2 ms measured by benchmarks/bench_tune.py), so scheduling takes some 2 % of the time.
+TASK_SECONDS = 0.1
+MAX_BATCH = 64
+
+
+def automatic_batch(run_seconds: float, remaining: int, workers: int) -> int:
+    """Runs per task for the rest of a map, from the measured time of one run: enough for a task
+    to last TASK_SECONDS, but at least two tasks per worker left, so none waits idle at the end."""
+    wanted = math.ceil(TASK_SECONDS / max(run_seconds, 1e-6))
+    balanced = max(1, remaining // (2 * max(workers, 1)))
+    return max(1, min(wanted, balanced, MAX_BATCH))
 
 
 METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
@@ -121,10 +139,10 @@ class Executor:
     """Runs cases serially in this process (workers=0) or on Dask (a LocalCluster of worker
     processes, or an existing scheduler)."""
 
-    def __init__(self, workers: int = 0, scheduler: str | None = None, batch: int = 1):
-        if batch < 1:
+    def __init__(self, workers: int = 0, scheduler: str | None = None, batch: int | None = None):
+        if batch is not None and batch < 1:
             raise ValueError(f"batch {batch}: a task carries at least one run")
-        self.batch = batch  # runs per Dask task
+        self.batch = batch  # runs per Dask task; None: chosen from the first runs' times
         self.client = None
         self.cluster = None
         self._on_cluster: dict[Path, object] = {}  # .ssp path -> the future of its bytes
@@ -193,16 +211,30 @@ class Executor:
         from distributed.comm.core import CommClosedError
 
         items = list(cases.items())
-        futures = [self.client.submit(run_batch_from_bytes, ssp_data, items[first:first + self.batch], stop_time,
-                                      step, pure=False, retries=2)
-                   for first in range(0, len(items), self.batch)]
+
+        def submit(chunk):
+            return self.client.submit(run_batch_from_bytes, ssp_data, chunk, stop_time, step, pure=False, retries=2)
+        if self.batch is not None:
+            futures = [submit(items[first:first + self.batch]) for first in range(0, len(items), self.batch)]
+            items = []
+        else:  # one run per worker first, to time them; the rest in batches of the measured size
+            workers = max(1, len(self.client.scheduler_info()["workers"]))
+            futures = [submit([item]) for item in items[:workers]]
+            items = items[workers:]
+        completed = as_completed(futures)
         try:
-            for future in as_completed(futures):
+            for future in completed:
                 try:
-                    rows = future.result()
+                    rows, seconds = future.result()
                 except (CancelledError, KilledWorker, CommClosedError) as error:
                     raise WorkersLost(f"the Dask cluster lost its workers ({type(error).__name__}: {error})") \
                         from None
+                if items:
+                    batch = automatic_batch(seconds / len(rows), len(items), workers)
+                    for first in range(0, len(items), batch):
+                        futures.append(submit(items[first:first + batch]))
+                        completed.add(futures[-1])
+                    items = []
                 yield from rows
         finally:
             for future in futures:
