@@ -43,10 +43,9 @@ def run_cmaes(tuner: Tuner, max_evaluations: int, population: int, seed: int) ->
     tuner.record(tuner.search_evaluation(gains_of(start)), replaying)
     while not strategy.stop() and len(tuner.evaluations) + population <= max_evaluations:
         points = strategy.ask()
-        replaying = [tuner.replayed + k < len(tuner.checkpoint.replay) if tuner.checkpoint else False
-                     for k in range(len(points))]
+        stored = tuner.replays_left
         evaluations = tuner.search_evaluations([gains_of(point) for point in points])
-        for evaluation, replayed in zip(evaluations, replaying):
-            tuner.record(evaluation, replayed)
+        for k, evaluation in enumerate(evaluations):
+            tuner.record(evaluation, replayed=k < stored)
         strategy.tell(points, [evaluation.cost for evaluation in evaluations])
     return min(tuner.evaluations, key=lambda e: e.cost)

@@ -183,9 +183,13 @@ class Tuner:
         self.replayed = 0  # evaluations taken from the checkpoint instead of run
 
     @property
+    def replays_left(self) -> int:
+        """How many of the next search evaluations come from the checkpoint."""
+        return len(self.checkpoint.replay) - self.replayed if self.checkpoint is not None else 0
+
+    @property
     def replaying(self) -> bool:
-        """Whether the next search evaluation comes from the checkpoint."""
-        return self.checkpoint is not None and self.replayed < len(self.checkpoint.replay)
+        return self.replays_left > 0
 
     def search_evaluation(self, gains: np.ndarray) -> Evaluation:
         """The tuning trajectories' evaluation of ``gains``; see :meth:`search_evaluations`."""
