@@ -107,6 +107,10 @@ def test_compare_refuses_runs_of_different_tasks_unless_told(native_ssp, tmp_pat
     assert "--any-task" in refused.stderr and not (tmp_path / "compare").exists()
     assert run(["compare", "base", "other", "--any-task"], tmp_path).returncode == 0
     assert run(["compare", "base", "missing"], tmp_path).returncode == 2
+    # The same task recorded every 10 ms is the same task.
+    assert run(["run", "--ssp", str(native_ssp), "--out", "coarse", "--output-interval", "0.01"],
+               tmp_path).returncode == 0
+    assert run(["compare", "base", "coarse", "--out", "coarse-vs-base"], tmp_path).returncode == 0
 
 
 def test_a_run_with_a_replacement_says_which_of_its_own_values_the_system_overrides(stiff_pid, native_ssp, tmp_path):

@@ -55,15 +55,19 @@ def read_run(folder: Path) -> Run:
 
 
 def task_difference(first: Run, other: Run) -> str | None:
-    """What makes ``other`` a run of another task than ``first``, or None."""
-    if len(first.time) != len(other.time) or not np.allclose(first.time, other.time, rtol=0, atol=1e-12):
-        return (f"{other.folder} has {len(other.time)} rows to t = {other.time[-1]:g} s, {first.folder} "
-                f"{len(first.time)} to t = {first.time[-1]:g} s")
-    gap = np.abs(first.vector("planner", "p_ref") - other.vector("planner", "p_ref")).max(axis=1)
+    """What makes ``other`` a run of another task than ``first``, or None: another duration, or
+    desired paths that differ at the times both recorded (runs may record at other intervals)."""
+    if abs(first.time[-1] - other.time[-1]) > 1e-9 or abs(first.time[0] - other.time[0]) > 1e-9:
+        return (f"{other.folder} runs from t = {other.time[0]:g} to {other.time[-1]:g} s, {first.folder} from "
+                f"{first.time[0]:g} to {first.time[-1]:g} s")
+    common, mine, theirs = np.intersect1d(np.round(first.time, 9), np.round(other.time, 9), return_indices=True)
+    if not len(common):
+        return f"{first.folder} and {other.folder} recorded at no common time"
+    gap = np.abs(first.vector("planner", "p_ref")[mine] - other.vector("planner", "p_ref")[theirs]).max(axis=1)
     if gap.max() > PATH_TOLERANCE:
         at = int(np.argmax(gap > PATH_TOLERANCE))
         return (f"the desired paths of {first.folder} and {other.folder} differ by up to {gap.max() * 1e3:.3g} mm, "
-                f"from t = {first.time[at]:g} s on")
+                f"from t = {common[at]:g} s on")
     return None
 
 
