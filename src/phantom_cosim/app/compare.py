@@ -96,7 +96,8 @@ def metric_table(runs: list[Run]) -> tuple[str, list[dict]]:
     width = max(12, *(len(h) for h in header[1:]))
     lines = [f"{header[0]:26}" + "".join(f"{h:>{width + 2}}" for h in header[1:])]
     for row in rows:
-        cells = [("not reached" if v is None else f"{v:.4f}") for v in row["values"] + row["minus_first"]]
+        missing = "not reached" if row["metric"].startswith("completion") else "-"
+        cells = [(missing if v is None else f"{v:.4f}") for v in row["values"] + row["minus_first"]]
         lines.append(f"{row['metric']:26}" + "".join(f"{c:>{width + 2}}" for c in cells))
     return "\n".join(lines), rows
 
