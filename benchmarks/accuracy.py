@@ -4,7 +4,8 @@
 
 IK round trip; the plant FMU against scipy for each sub-step setting (with its doStep cost);
 the co-simulation against the in-process loop, the continuous-time loop, fmpy's
-simulate_ssp and libcosim.
+simulate_ssp and libcosim; what stepping to the planner's segment switches (FMI 3.0 events)
+would change.
 """
 
 from __future__ import annotations
@@ -100,12 +101,38 @@ def loop_references(ssp: Path):
               f"{gap[lc['time'] >= 0.2].max() * 1e3:.4f} mm from 0.2 s on")
 
 
+def segment_switch_instants(ssp: Path, h: float = 1e-3, stop: float = 3.0):
+    """What FMI 3.0 events at the planner's segment switches could give a master that steps to
+    them: the loop without FMUs (on the 1 ms grid it equals the co-simulation to 1e-15, tested),
+    on that grid and on it with the switch instants added, each against the continuous-time
+    loop, compared at the 1 ms points."""
+    with load_system(ssp) as system:
+        setup = LoopSetup.from_system(system, resolve_parameters(system))
+    grid = np.arange(round(stop / h) + 1) * h
+    switches = np.array([t for t in setup.path.switch_times if 0.0 < t < stop])
+    with_switches = np.unique(np.concatenate([grid, switches]))
+    on_grid = np.isin(np.round(with_switches, 12), np.round(grid, 12))
+    continuous = simulate_continuous(setup, with_switches)["p"][on_grid]
+    print(f"\nsegment switches at {', '.join(f'{t:.6f}' for t in switches)} s, off the 1 ms grid by "
+          f"{', '.join(f'{(t - round(t / h) * h) * 1e3:+.4f}' for t in switches)} ms:")
+    for label, times, kept in (("1 ms grid", grid, slice(None)),
+                               ("1 ms grid + switch instants", with_switches, on_grid)):
+        rows = simulate_in_process(setup, times)
+        tip, desired = rows["p"][kept], rows["p_ref"][kept]
+        gap = np.linalg.norm(tip - continuous, axis=1) * 1e3
+        tracking = np.linalg.norm(desired - tip, axis=1).mean() * 1e3
+        print(f"  {label:28}: tip vs continuous loop max {gap.max():.4f} mm, mean {gap.mean():.4f} mm; "
+              f"mean |p_ref - p| {tracking:.4f} mm")
+
+
 def main():
     inverse_kinematics_round_trip()
     with tempfile.TemporaryDirectory() as build_dir:
         fmus = build_fmus(Path(build_dir))
         plant_settings(fmus["plant"])
-        loop_references(build_ssp(Path(build_dir), fmus))
+        ssp = build_ssp(Path(build_dir), fmus)
+        loop_references(ssp)
+        segment_switch_instants(ssp)
 
 
 if __name__ == "__main__":
