@@ -84,6 +84,7 @@ def test_rows_do_not_depend_on_the_executor_and_failures_are_recorded(ssp, tmp_p
         rows = run_sweep(ssp, CASES, tmp_path / "serial", serial, stop_time=STOP)
     for batch in (None, 3):  # runs per Dask task: chosen from the first runs' times, or given
         with Executor(2, batch=batch) as cluster:
+            assert cluster.workers == 2  # what a default CMA-ES population is sized by
             run_sweep(ssp, CASES, tmp_path / f"cluster{batch}", cluster, stop_time=STOP)
         table = (tmp_path / f"cluster{batch}" / "sweep.csv").read_bytes()
         assert table == (tmp_path / "serial" / "sweep.csv").read_bytes()

@@ -111,14 +111,19 @@ def tune_command(args: argparse.Namespace) -> int:
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
                 "speed": args.speed, "step": args.step, "method": args.method, "variations": variations}
-    if args.method == "cmaes":
-        population = args.population or default_population(args.workers)
+
+    def check_budget(population: int) -> None:
         if args.max_evaluations < 1 + population:
             args.parser.error(f"--max-evaluations {args.max_evaluations} is less than the start and one generation "
                               f"of {population} candidates")
-        settings.update(population=population, seed=args.seed)
+    if args.method == "cmaes" and args.population is not None:
+        check_budget(args.population)  # before any cluster starts
     resume_command = resume_command_of(args)
     with executor_of(args) as executor:
+        if args.method == "cmaes":  # by default one candidate per worker of the cluster, at least 10
+            population = args.population or default_population(executor.workers)
+            check_budget(population)
+            settings.update(population=population, seed=args.seed)
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step, variations=variations)
         try:
             check_report_gains_run(tuner, validation)

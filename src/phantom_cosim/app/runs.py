@@ -189,6 +189,11 @@ class Executor:
                             "(its sitecustomize, PYTHONPATH, memory)") from None
                 self.client = Client(self.cluster)
 
+    @property
+    def workers(self) -> int:
+        """The Dask workers the runs go to (0: serially in this process)."""
+        return len(self.client.scheduler_info()["workers"]) if self.client is not None else 0
+
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
         """Yield (case index, row) as runs finish."""
         if self.client is None:
@@ -218,7 +223,7 @@ class Executor:
             futures = [submit(items[first:first + self.batch]) for first in range(0, len(items), self.batch)]
             items = []
         else:  # one run per worker first, to time them; the rest in batches of the measured size
-            workers = max(1, len(self.client.scheduler_info()["workers"]))
+            workers = max(1, self.workers)
             futures = [submit([item]) for item in items[:workers]]
             items = items[workers:]
         completed = as_completed(futures)
