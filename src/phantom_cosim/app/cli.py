@@ -240,7 +240,8 @@ def make_parser() -> argparse.ArgumentParser:
         "  phantom-cosim run\n"
         "  phantom-cosim run --param controller.gravity_compensation=true --out gc\n"
         "  phantom-cosim run --waypoints \"-0.03,0,0.04; 0.03,0.02,0.05\" --speed 0.05\n"
-        "  phantom-cosim run --stop-time 600 --output-interval 0.01 --real-time")
+        "  phantom-cosim run --stop-time 600 --output-interval 0.01 --real-time\n"
+        "  phantom-cosim run --fmu controller=MyPid.fmu --out mine")
     run.add_argument("--ssp", type=Path, help="system to run (default: build it if missing)")
     _add_fmu(run)
     run.add_argument("--out", type=Path, default=Path("results"),
