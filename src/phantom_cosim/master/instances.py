@@ -266,7 +266,7 @@ class FmuInstance:
                     self._set_array(variable, [value])
                     continue
                 if variable.value_reference not in arrays:
-                    arrays[variable.value_reference] = (variable, [v.start for v in self._elements(variable)])
+                    arrays[variable.value_reference] = (variable, [v.start for v in self.component.elements(variable)])
                 arrays[variable.value_reference][1][variable.element] = value
             for variable, elements in arrays.values():
                 self._set_array(variable, elements)
@@ -285,11 +285,6 @@ class FmuInstance:
             return False
         self.log.clear()
         return True
-
-    def _elements(self, variable: Variable) -> list[Variable]:
-        """Every element of the FMI 3.0 array ``variable`` belongs to, in order."""
-        elements = [v for v in self.component.variables.values() if v.value_reference == variable.value_reference]
-        return sorted(elements, key=lambda v: v.element)
 
     def _set_array(self, variable: Variable, values: list) -> None:
         setter = {"Real": self.fmu.setFloat64, "Integer": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}

@@ -69,6 +69,14 @@ class Component:
     def of_causality(self, causality: str) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == causality]
 
+    def elements(self, variable: Variable) -> list[Variable]:
+        """Every element of the FMI 3.0 array ``variable`` belongs to (those sharing its value
+        reference), in order; ``[variable]`` for a scalar."""
+        if variable.element is None:
+            return [variable]
+        return sorted((v for v in self.variables.values() if v.value_reference == variable.value_reference),
+                      key=lambda v: v.element)
+
     def bound_over_starts(self) -> list[str]:
         """The parameters the system's parameter sets give other values than the FMU's own start
         values (what a replacement FMU does not run with, unless overridden)."""

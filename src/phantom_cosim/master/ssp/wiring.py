@@ -18,7 +18,7 @@ from ...naming import array_element_names
 from ..parameters import ParameterValueError, typed_value
 from ..units import Unit, UnitError, conversion
 from .archive import Element
-from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError
+from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError, Variable
 
 
 def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
@@ -194,22 +194,22 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                 f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
                 f"FMU declares {variable.unit!r}")
     for component in components.values():
-        arrays: dict[int, list[str]] = {}  # FMI 3.0 input array -> its connected elements
+        arrays: dict[int, tuple[Variable, list[str]]] = {}  # FMI 3.0 input array -> its connected elements
         for variable in component.of_causality("input"):
             key = (component.name, variable.name)
             if key not in drivers and variable.name not in component.bindings:
                 raise SystemDescriptionError(
                     f"input {component.name}.{variable.name} is neither connected nor bound to a value")
             if variable.element is not None:
-                arrays.setdefault(variable.value_reference, [])
+                connected = arrays.setdefault(variable.value_reference, (variable, []))[1]
                 if key in drivers:
-                    arrays[variable.value_reference].append(variable.name)
-        for value_reference, connected in arrays.items():
-            elements = [v.name for v in component.variables.values() if v.value_reference == value_reference]
+                    connected.append(variable.name)
+        for variable, connected in arrays.values():
+            elements = component.elements(variable)
             if connected and len(connected) < len(elements):
                 raise SystemDescriptionError(
-                    f"component {component.name}: of the FMI 3.0 input array {elements[0].partition('[')[0]} only "
-                    f"{', '.join(connected)} are connected; the master sets an array whole, so connect every "
+                    f"component {component.name}: of the FMI 3.0 input array {elements[0].name.partition('[')[0]} "
+                    f"only {', '.join(connected)} are connected; the master sets an array whole, so connect every "
                     "element or none")
     return checked
 
