@@ -181,6 +181,7 @@ class Tuner:
         self.on_evaluation = on_evaluation  # called with (cost, best cost so far)
         self.checkpoint = checkpoint
         self.replayed = 0  # evaluations taken from the checkpoint instead of run
+        self._known: dict[tuple[bytes, str], Evaluation] = {}  # (gains, the runs) -> their evaluation
 
     @property
     def replays_left(self) -> int:
@@ -219,19 +220,24 @@ class Tuner:
     def evaluate_many(self, candidates: list[np.ndarray], trajectories=None) -> list[Evaluation]:
         """Each candidate's mean cost over the tuning trajectories and plant variations (over
         ``trajectories`` on the nominal plant, when given); every run of every candidate goes to
-        the executor at once, so a population keeps as many workers busy as it has runs."""
+        the executor at once, so a population keeps as many workers busy as it has runs. A run
+        is deterministic, so gains evaluated before on the same runs are not run again (the
+        report's gains: the check before the search, its start, the held-out comparison)."""
         variations = self.variations if trajectories is None else [{}]
         trajectories = self.trajectories if trajectories is None else trajectories
         runs = [(w, variation) for w in trajectories for variation in variations]
+        which = json.dumps([runs, self.speed, self.step])
+        keys = [(np.asarray(gains, dtype=float).tobytes(), which) for gains in candidates]
+        missing = list({key: gains for key, gains in zip(keys, candidates) if key not in self._known}.items())
         cases = {i * len(runs) + j: {**_case(gains, w, self.speed), **variation}
-                 for i, gains in enumerate(candidates) for j, (w, variation) in enumerate(runs)}
-        rows = dict(self.executor.map(self.ssp, cases, stop_time_of(trajectories, self.speed), self.step))
-        evaluations = []
-        for i, gains in enumerate(candidates):
+                 for i, (_, gains) in enumerate(missing) for j, (w, variation) in enumerate(runs)}
+        rows = dict(self.executor.map(self.ssp, cases, stop_time_of(trajectories, self.speed), self.step)) \
+            if cases else {}
+        for i, (key, gains) in enumerate(missing):
             ordered = [rows[i * len(runs) + j] for j in range(len(runs))]
-            evaluations.append(Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])),
-                                          ordered))
-        return evaluations
+            self._known[key] = Evaluation(np.array(gains), float(np.mean([trajectory_cost(r) for r in ordered])),
+                                          ordered)
+        return [self._known[key] for key in keys]
 
     def record(self, evaluation: Evaluation, replayed: bool) -> None:
         """One evaluation of the search, for its progress and its result."""
