@@ -75,7 +75,7 @@ def tune_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..master.results import SimulationError
     from ..outputs import FolderLock, prepare_folder
-    from .population import default_population, run_cmaes
+    from .population import check_budget, default_population, run_cmaes
     from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
@@ -112,17 +112,18 @@ def tune_command(args: argparse.Namespace) -> int:
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
                 "speed": args.speed, "step": args.step, "method": args.method, "variations": variations}
 
-    def check_budget(population: int) -> None:
-        if args.max_evaluations < 1 + population:
-            args.parser.error(f"--max-evaluations {args.max_evaluations} is less than the start and one generation "
-                              f"of {population} candidates")
+    def check_population(population: int) -> None:
+        try:
+            check_budget(args.max_evaluations, population)
+        except ValueError as error:
+            args.parser.error(str(error))
     if args.method == "cmaes" and args.population is not None:
-        check_budget(args.population)  # before any cluster starts
+        check_population(args.population)  # before any cluster starts
     resume_command = resume_command_of(args)
     with executor_of(args) as executor:
         if args.method == "cmaes":  # by default one candidate per worker of the cluster, at least 10
             population = args.population or default_population(executor.workers)
-            check_budget(population)
+            check_population(population)
             settings.update(population=population, seed=args.seed)
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step, variations=variations)
         try:

@@ -24,16 +24,22 @@ def default_population(workers: int) -> int:
     return max(4 + int(3 * np.log(len(GAIN_NAMES))), workers)
 
 
+def check_budget(max_evaluations: int, population: int) -> None:
+    """Refuse (ValueError) a search that cannot run a generation: a population below 2, or fewer
+    evaluations than the start and one generation."""
+    if population < 2:
+        raise ValueError(f"a population of {population}: CMA-ES needs at least 2 candidates a generation")
+    if max_evaluations < 1 + population:
+        raise ValueError(f"--max-evaluations {max_evaluations} is less than the start and one generation of "
+                         f"{population} candidates")
+
+
 def run_cmaes(tuner: Tuner, max_evaluations: int, population: int, seed: int) -> Evaluation:
     """The start, then generations of ``population`` candidates until the next would pass
     ``max_evaluations`` (or CMA-ES stops by its own criteria); returns the best evaluation."""
     import cma
 
-    if population < 2:
-        raise ValueError(f"a population of {population}: CMA-ES needs at least 2 candidates a generation")
-    if max_evaluations < 1 + population:
-        raise ValueError(f"--max-evaluations {max_evaluations} is less than the start and one generation of "
-                         f"{population}")
+    check_budget(max_evaluations, population)
     options = {"bounds": [LOG_LOWER.tolist(), LOG_UPPER.tolist()], "popsize": population, "seed": seed,
                "verbose": -9, "verb_log": 0, "verb_disp": 0}
     start = np.zeros(len(GAIN_NAMES))
