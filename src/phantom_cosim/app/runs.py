@@ -192,7 +192,9 @@ class Executor:
     @property
     def workers(self) -> int:
         """The Dask workers the runs go to (0: serially in this process)."""
-        return len(self.client.scheduler_info()["workers"]) if self.client is not None else 0
+        # nthreads() asks the scheduler for every worker (scheduler_info() lists at most 5 in some
+        # versions of distributed)
+        return len(self.client.nthreads()) if self.client is not None else 0
 
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
         """Yield (case index, row) as runs finish."""
