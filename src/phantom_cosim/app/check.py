@@ -151,7 +151,9 @@ def _state(fmu_path: Path, role: str):
         fmu.freeFMUState(state)
     finally:
         instance.close()
-    same = [a == b for a, b in zip(first, again)] + ([a == b for a, b in zip(first, restored)] if restored else [])
+    same = [a == b for a, b in zip(first, again)]
+    if restored is not None:
+        same += [a == b for a, b in zip(first, restored)]
     how = "saved and serialized" if serialized is not None else "saved"
     if not all(same):
         return "fail", f"a state {how} and restored gives other outputs after {SANITY_STEPS // 2} steps", {}
