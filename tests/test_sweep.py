@@ -303,46 +303,29 @@ def worker_processes(executor):
     return executor.client.run(os.getpid)
 
 
-def test_a_run_on_a_worker_that_dies_is_run_again_elsewhere(ssp, tmp_path):
+@pytest.mark.parametrize("dying, cases, stop", [(1, 4, 4.0), (2, 6, 2.0)], ids=["one worker", "every worker"])
+def test_a_run_whose_worker_dies_is_run_again_on_another_or_a_new_one(ssp, tmp_path, dying, cases, stop):
+    """When every worker dies at once their copy of the .ssp dies with them: the new workers
+    the cluster starts must get it again."""
     import os
     import signal
 
-    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(4)]
+    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(cases)]
     with Executor(0) as serial:
-        expected = run_sweep(ssp, cases, tmp_path / "serial", serial, stop_time=4.0)
+        expected = run_sweep(ssp, cases, tmp_path / "serial", serial, stop_time=stop)
     killed = []
     with Executor(2) as cluster:
         pids = list(worker_processes(cluster).values())
 
-        def kill_one_worker(row):
+        def kill_workers(row):
             if not killed:
-                killed.append(pids[0])
-                os.kill(pids[0], signal.SIGKILL)
-
-        rows = run_sweep(ssp, cases, tmp_path / "cluster", cluster, stop_time=4.0, progress=kill_one_worker)
-    assert killed and [r["status"] for r in rows] == ["ok"] * 4
-    assert (tmp_path / "cluster" / "sweep.csv").read_bytes() == (tmp_path / "serial" / "sweep.csv").read_bytes()
-    assert [r["error_mean_z_m"] for r in rows] == [r["error_mean_z_m"] for r in expected]
-
-
-def test_a_sweep_goes_on_when_every_worker_dies_at_once_and_the_cluster_starts_new_ones(ssp, tmp_path):
-    """The workers' copy of the .ssp dies with them: the new workers must get it again."""
-    import os
-    import signal
-
-    cases = [{"controller.Kp[3]": 20.0 + 10 * i} for i in range(6)]
-    with Executor(0) as serial:
-        expected = run_sweep(ssp, cases, tmp_path / "serial", serial, stop_time=2.0)
-    killed = []
-    with Executor(2) as cluster:
-        def kill_every_worker(row):
-            if not killed:
-                killed.extend(worker_processes(cluster).values())
+                killed.extend(pids[:dying])
                 for pid in killed:
                     os.kill(pid, signal.SIGKILL)
 
-        rows = run_sweep(ssp, cases, tmp_path / "cluster", cluster, stop_time=2.0, progress=kill_every_worker)
-    assert len(killed) == 2 and [r["status"] for r in rows] == ["ok"] * 6
+        rows = run_sweep(ssp, cases, tmp_path / "cluster", cluster, stop_time=stop, progress=kill_workers)
+    assert len(killed) == dying and [r["status"] for r in rows] == ["ok"] * len(cases)
+    assert (tmp_path / "cluster" / "sweep.csv").read_bytes() == (tmp_path / "serial" / "sweep.csv").read_bytes()
     assert [r["error_mean_z_m"] for r in rows] == [r["error_mean_z_m"] for r in expected]
 
 
