@@ -137,8 +137,6 @@ def broken_copy(ssp, tmp_path, old, new):
      r"connection planer.p_ref\[1\] -> controller.p_ref\[1\]: unknown component 'planer'"),
     ('startConnector="p_ref[1]" endElement="controller"', 'startConnector="p_ref[9]" endElement="controller"',
      r"component planner declares no connector 'p_ref\[9\]'"),
-    ('<ssd:Connection startElement="controller" startConnector="tau[2]" endElement="plant" endConnector="tau[2]"/>', '',
-     r"input plant.tau\[2\] is neither connected nor bound"),
     ('startElement="planner" startConnector="p_ref[2]" endElement="controller" endConnector="p_ref[2]"',
      'startElement="planner" startConnector="p_ref[2]" endElement="controller" endConnector="p_ref[1]"',
      r"input controller.p_ref\[1\] is driven 2 times \(planner.p_ref\[1\], planner.p_ref\[2\]\)"),

@@ -103,7 +103,7 @@ def test_an_integer_value_for_a_real_parameter_is_converted(ssp, tmp_path, defau
     ("resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>', b'<ssv:Boolean value="true"/>',
      r"Kp\[1\]: an ssv:Boolean value for a Real parameter"),
     ("resources/controller.ssv", b'<ssv:Real value="100.0" unit="N/m"/>', b'<ssv:String value="100"/>',
-     r"Kp\[1\]: ssv:String values are not supported"),
+     r"Kp\[1\]: an ssv:String value for a Real parameter"),
     ("resources/robot.ssv", PLANT_L1, PLANT_L1 + PLANT_L1,
      r"system PhantomLoop, parameter set resources/robot.ssv: plant.l1 is listed twice"),
 ])

@@ -18,14 +18,23 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .instances import C_TYPES, FmuError, check_status
+from .instances import FmuError, call_type, check_status
+from .types import EXACT_INTEGER, FmiType
 
 if TYPE_CHECKING:
     from .instances import FmuInstance
     from .ssp import System, Variable
 
-TYPES = ("Real", "Integer", "Boolean")
-_DTYPES = {ctypes.c_double: float, ctypes.c_int: np.intc, ctypes.c_bool: np.bool_}
+
+
+def _by_call(variables: list) -> list[tuple[FmiType, list]]:
+    """``variables`` grouped by the type of the Get/Set functions that carry them, in the order
+    of first appearance."""
+    groups: dict[str, tuple[FmiType, list]] = {}
+    for v in variables:
+        kind = call_type(v)
+        groups.setdefault(kind.name, (kind, []))[1].append(v)
+    return list(groups.values())
 
 
 class NonFiniteSignalError(RuntimeError):
@@ -109,42 +118,45 @@ class _Layout:
 
 
 class _Write:
-    """The Set<Type> calls for the connected inputs of one type and one phase.
+    """The Set<Type> calls for the connected inputs of one FMI type and one phase.
 
-    Inputs are in call order (:func:`in_call_order`, by source column). Real inputs taken
+    Inputs are in call order (:func:`in_call_order`, by source column). Float64 inputs taken
     unchanged are set straight from the signal vector, one call per stretch of consecutive
-    columns (of whole arrays, for FMI 3.0); with a transformation, a mapping or a held override,
-    the values are assembled in a buffer first.
+    columns (of whole arrays, for FMI 3.0); with a transformation, a mapping, a held override or
+    another type, the values are assembled in a buffer first, each checked to fit its input's
+    type (an integer within its range, a Float32 finite).
     """
 
-    def __init__(self, functions, version: str, type_name: str, transfers: list[Transfer],
-                 signals: np.ndarray):
-        fmi3 = version == "3.0"
+    def __init__(self, functions, kind: FmiType, transfers: list[Transfer], signals: np.ndarray,
+                 texts: dict[int, str]):
+        fmi3 = functions.prefix == "fmi3"
         column_of_input = {t[0].name: t[1] for t in transfers}
         order = in_call_order([t[0] for t in transfers], fmi3, lambda v: column_of_input[v.name])
         by_name = {t[0].name: t for t in transfers}
         transfers = [by_name[v.name] for v in order]
+        self.kind = kind
         self.component = functions.component
-        self.function_name = functions.raw_names["set"][type_name]
+        self.function_name = functions.value_function("Set", kind)
         self.function = functions[self.function_name]
         self.signals = signals
+        self.texts = texts
         self.names = [t[0].name for t in transfers]
         self.layout = _Layout([t[0] for t in transfers], fmi3)
-        c_type = C_TYPES[version][type_name]
-        self.buffer = (c_type * len(transfers))()
-        self.view = np.frombuffer(self.buffer, dtype=_DTYPES[c_type])
+        self.buffer = (kind.c_type * len(transfers))()
+        self.string = kind.kind == "String"
+        self.view = None if self.string else np.ctypeslib.as_array(self.buffer)
         self.arguments = self.layout.arguments(self.component, self.buffer)
         self.columns = np.array([t[1] - 1 for t in transfers])
         self.labels = [t[2] for t in transfers]
-        self.real = type_name == "Real"
+        self.real = kind.kind == "Real"
         self.scale = np.array([t[3] for t in transfers])
         self.shift = np.array([t[4] for t in transfers])
         self.transformed = bool(np.any(self.scale != 1.0) or np.any(self.shift != 0.0))
         self.tables = [(position, t[5]) for position, t in enumerate(transfers) if t[5] is not None]
-        self.held: dict[int, float] = {}  # position -> value overriding the connection
+        self.held: dict[int, object] = {}  # position -> value overriding the connection
         # (call arguments, source values, first position, first column) per direct call
         self.direct = []
-        if self.real and not self.transformed:
+        if kind.c_type is ctypes.c_double and not self.transformed:
             runs = _runs(list(self.columns))
             if all(self.layout.aligned(first, length) for first, length in runs):
                 for first, length in runs:
@@ -161,20 +173,46 @@ class _Write:
                     self._refuse_non_finite(source, first)
                 check_status(self.function_name, self.function(*arguments))
             return
-        view = self.view
-        if self.real:
-            np.take(self.signals, self.columns, out=view)
+        if self.string:
+            for position, column in enumerate(self.columns.tolist()):
+                text = self.held.get(position, self.texts.get(column, ""))
+                self.buffer[position] = text.encode("utf-8")
+            check_status(self.function_name, self.function(*self.arguments))
+            return
+        if self.kind.c_type is ctypes.c_double:  # assembled in place: no array made per step
+            values = self.view
+            np.take(self.signals, self.columns, out=values)
             if self.transformed:
-                view *= self.scale
-                view += self.shift
+                values *= self.scale
+                values += self.shift
+            for position, value in self.held.items():
+                values[position] = value
+            if not math.isfinite(sum(values.tolist())):
+                self._refuse_non_finite(values, 0)
+            check_status(self.function_name, self.function(*self.arguments))
+            return
+        values = self.signals[self.columns]
+        if self.real:
+            values *= self.scale
+            values += self.shift
         else:
-            view[:] = self.signals[self.columns]
             for position, table in self.tables:
-                view[position] = table.get(int(view[position]), view[position])
+                values[position] = table.get(int(values[position]), values[position])
         for position, value in self.held.items():
-            view[position] = value
-        if self.real and not math.isfinite(sum(view.tolist())):
-            self._refuse_non_finite(view, 0)
+            values[position] = value
+        if self.real and not math.isfinite(sum(values.tolist())):
+            self._refuse_non_finite(values, 0)
+        if self.kind.low is not None:
+            outside = np.flatnonzero((values < self.kind.low) | (values > self.kind.high))
+            if len(outside):
+                position = int(outside[0])
+                raise NonFiniteSignalError(f"signal {self.labels[position]} = {values[position]:.17g} does not fit "
+                                           f"the input's type {self.kind.name} [{self.kind.low}, {self.kind.high}]")
+        self.view[:] = values
+        if self.view.dtype == np.float32 and not np.all(np.isfinite(self.view)):
+            position = int(np.flatnonzero(~np.isfinite(self.view))[0])
+            raise NonFiniteSignalError(f"signal {self.labels[position]} = {values[position]:.17g} does not fit the "
+                                       "input's type Float32")
         check_status(self.function_name, self.function(*self.arguments))
 
     def non_finite_error(self, position: int, value: float) -> NonFiniteSignalError:
@@ -188,49 +226,71 @@ class _Write:
 
 
 class _Read:
-    """The Get<Type> call for the outputs of one type: straight into the signal vector when
-    they fill consecutive columns in call order (Real), else into a buffer copied to them."""
+    """The Get<Type> call for the outputs of one FMI type: straight into the signal vector when
+    they are Float64 in consecutive columns in call order, else into a buffer copied to them
+    (a String's text to the execution's texts)."""
 
-    def __init__(self, functions, version: str, type_name: str, outputs: list, columns: list[int],
-                 signals: np.ndarray):
-        self.function_name = functions.raw_names["get"][type_name]
+    def __init__(self, functions, kind: FmiType, outputs: list, columns: list[int], signals: np.ndarray,
+                 texts: dict[int, str]):
+        self.kind = kind
+        self.function_name = functions.value_function("Get", kind)
         self.function = functions[self.function_name]
-        self.layout = _Layout(outputs, version == "3.0")
+        self.layout = _Layout(outputs, functions.prefix == "fmi3")
+        self.names = [v.name for v in outputs]
+        self.signals, self.texts = signals, texts
+        self.column_list = columns
         consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
-        if type_name == "Real" and consecutive:
+        if kind.c_type is ctypes.c_double and consecutive:
             self.target = ctypes.c_void_p(signals.ctypes.data + 8 * columns[0])
             self.view = self.columns = None
         else:
-            c_type = C_TYPES[version][type_name]
-            self.target = (c_type * len(outputs))()
-            self.view = np.frombuffer(self.target, dtype=_DTYPES[c_type])
+            self.target = (kind.c_type * len(outputs))()
+            self.view = None if kind.kind == "String" else np.ctypeslib.as_array(self.target)
             self.columns = slice(columns[0], columns[0] + len(columns)) if consecutive else np.array(columns)
+        # Integers past 2^53 would not be exact in the signal vector of doubles.
+        self.checked = kind.high is not None and kind.high > EXACT_INTEGER
         self.arguments = self.layout.arguments(functions.component, self.target)
+
+    def store(self) -> None:
+        """The values of the last call into the signal vector (or the texts)."""
+        if self.kind.kind == "String":
+            for column, text in zip(self.column_list, self.target):
+                self.texts[column] = text.decode("utf-8", "replace") if text is not None else ""
+            return
+        if self.view is None:
+            return
+        if self.checked:
+            inexact = np.flatnonzero(np.abs(self.view.astype(float)) > EXACT_INTEGER)
+            if len(inexact):
+                position = int(inexact[0])
+                raise FmuError(f"output {self.names[position]} = {int(self.view[position])} is past 2^53, beyond "
+                               "what the master's signals hold exactly")
+        self.signals[self.columns] = self.view
 
 
 class Exchange:
     """Buffers and raw FMI functions for one component's per-step calls."""
 
     def __init__(self, instance: FmuInstance, signals: np.ndarray, column_of: dict,
-                 transfers: dict[str, list[Transfer]], timing: dict | None):
+                 transfers: dict[str, list[Transfer]], timing: dict | None, texts: dict[int, str] | None = None):
         functions = instance.functions(timing)
         version = instance.component.fmi_version
         self.name = instance.component.name
         self.component = functions.component
         self.signals = signals
+        texts = {} if texts is None else texts
         self.reads: list[_Read] = []
-        for type_name in TYPES:
-            outputs = [v for v in instance.component.of_causality("output") if v.type == type_name]
-            if not outputs:
-                continue
+        outputs_by_call = _by_call(instance.component.exchanged("output"))
+        for kind, outputs in outputs_by_call:
             outputs = in_call_order(outputs, version == "3.0", lambda v: column_of[(self.name, v.name)])
-            self.reads.append(_Read(functions, version, type_name, outputs,
-                                    [column_of[(self.name, v.name)] - 1 for v in outputs], signals))
-        self.writes = {phase: [_Write(functions, version, type_name, [t for t in entries if t[0].type == type_name],
-                                      signals)
-                               for type_name in TYPES if any(t[0].type == type_name for t in entries)]
-                       for phase, entries in transfers.items()}
-        self.do_step_name = functions.raw_names["doStep"]
+            self.reads.append(_Read(functions, kind, outputs, [column_of[(self.name, v.name)] - 1 for v in outputs],
+                                    signals, texts))
+        self.writes = {}
+        for phase, entries in transfers.items():
+            by_name = {t[0].name: t for t in entries}
+            self.writes[phase] = [_Write(functions, kind, [by_name[v.name] for v in inputs], signals, texts)
+                                  for kind, inputs in _by_call([t[0] for t in entries])]
+        self.do_step_name = functions.do_step_name
         self.do_step = functions[self.do_step_name]
         if version == "3.0":
             flags = [ctypes.c_bool() for _ in range(3)]  # eventHandlingNeeded, terminateSimulation, earlyReturn
@@ -249,11 +309,9 @@ class Exchange:
             raise FmuError(f"{self.do_step_name} asked to terminate the simulation")
 
     def read(self) -> None:
-        signals = self.signals
         for read in self.reads:
             check_status(read.function_name, read.function(*read.arguments))
-            if read.view is not None:
-                signals[read.columns] = read.view
+            read.store()
 
     def actions(self, phase: str) -> list:
         """The calls of one phase: the writes, then (early) the reads."""

@@ -21,7 +21,7 @@ from .grid import GRID_TOLERANCE, check_step, grid_index
 from .instances import FmuError, FmuInstance, InstancePool
 from .observers import Observer
 from .pacing import RealTimePacer
-from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, typed_value
+from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, variable_value
 from .results import SimulationError, SimulationInterrupted
 from .ssp import System, load_system
 from .step_plan import StepPlan
@@ -63,11 +63,14 @@ class Execution:
         self._pool = pool
         self._final_log: list[str] | None = None  # the log as it was when the execution closed
         # Column layout: time, then every output of every component, in SSD order.
-        outputs = [(name, v) for name, c in system.components.items() for v in c.of_causality("output")]
+        outputs = [(name, v) for name, c in system.components.items() for v in c.exchanged("output")]
         self.names = ["time"] + [f"{name}.{v.name}" for name, v in outputs]
         self.types = ["Real"] + [v.type for _, v in outputs]
         self._column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(outputs)}
         self.signals = np.zeros(len(outputs))
+        # The String outputs' values, by their position in signals (where they are NaN: not numbers).
+        self.texts: dict[int, str] = {i: "" for i, (_, v) in enumerate(outputs) if v.type == "String"}
+        self.signals[list(self.texts)] = math.nan
         self.observers: list[Observer] = []
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
@@ -142,7 +145,7 @@ class Execution:
             self.instances[name].initialize(self.start_time, self.values[name])
         transfers = plan_transfers(self.system, self._column_of)
         self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
-                                   self._timing) for name in self.system.order]
+                                   self._timing, self.texts) for name in self.system.order]
         self._exchange_plan = ([(e.name, action) for e in self.exchanges for action in e.actions("early")]
                                + [(e.name, action) for e in self.exchanges for action in e.actions("late")])
         self.step_plan = StepPlan.of(self._exchange_plan, self.exchanges, self.signals)
@@ -266,11 +269,14 @@ class Execution:
     def _variable(self, name: str):
         component_name, _, variable_name = name.partition(".")
         component = self.system.components.get(component_name)
-        if component is None or variable_name not in component.variables:
+        if component is None or component.resolve(variable_name) not in component.variables:
             if component is None:
                 find_parameter(self.system, name)  # raises with the closest component
             raise ParameterValueError(f"{component_name} has no variable {variable_name!r}")
-        return component, component.variables[variable_name]
+        variable = component.variables[component.resolve(variable_name)]
+        if variable.type in ("Binary", "Clock"):
+            raise ParameterValueError(f"{name} is a {variable.fmi_type} variable, which the master does not get or set")
+        return component, variable
 
     def _array(self, name: str) -> list[str] | None:
         """The element names of ``name`` if it names a whole vector or matrix (``plant.q``)."""
@@ -303,7 +309,7 @@ class Execution:
                 self.set(element, element_value)
             return
         component, variable = self._variable(name)
-        value = typed_value(value, variable.type, name)
+        value = variable_value(variable, value, name)
         if variable.causality == "input":
             if isinstance(value, float) and not math.isfinite(value):
                 raise ParameterValueError(f"{name} = {value!r} is not finite")
@@ -342,7 +348,7 @@ class Execution:
             write.send()  # the connection's value (transformed) at once
         else:
             before = self.values[component.name].get(variable.name, variable.start)
-            self.instances[component.name].set(variable, typed_value(before, variable.type, name))
+            self.instances[component.name].set(variable, variable_value(variable, before, name))
 
     @property
     def overrides(self) -> dict[str, object]:

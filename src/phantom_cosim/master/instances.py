@@ -18,9 +18,10 @@ from typing import TYPE_CHECKING
 
 from fmpy.fmi1 import FMICallException
 
-if TYPE_CHECKING:
-    from fmpy.fmi2 import FMU2Slave
+from .parameters import fmi_type_of
+from .types import FmiType, fmi_type
 
+if TYPE_CHECKING:
     from .ssp import Component, Variable
 
 # fmi2Status (and fmi3Status) values above this are failures: Discard, Error, Fatal.
@@ -39,37 +40,23 @@ def check_status(function_name: str, status: int) -> None:
         raise FMICallException(function_name, status)
 
 
-def set_typed(fmu: FMU2Slave, type_name: str, value_reference: int, value) -> None:
-    """Set one variable of an FMI 2.0 FMU through the setter of its type."""
-    if type_name == "Real":
-        fmu.setReal([value_reference], [float(value)])
-    elif type_name == "Integer":
-        fmu.setInteger([value_reference], [int(value)])
-    else:
-        fmu.setBoolean([value_reference], [bool(value)])
+def call_type(variable: Variable) -> FmiType:
+    """The type whose Get/Set functions carry ``variable``'s values (FMI 2.0 Enumeration: Integer;
+    FMI 3.0 Enumeration: Int64)."""
+    kind = fmi_type_of(variable)
+    return fmi_type(variable.fmi_version, kind.call) if kind.call != kind.name else kind
 
 
-def get_typed(fmu: FMU2Slave, type_name: str, value_reference: int):
-    """Get one variable of an FMI 2.0 FMU through the getter of its type."""
-    if type_name == "Real":
-        return fmu.getReal([value_reference])[0]
-    if type_name == "Integer":
-        return fmu.getInteger([value_reference])[0]
-    return bool(fmu.getBoolean([value_reference])[0])
+def python_value(variable: Variable, value):
+    """``value`` as the Python type of the variable's kind."""
+    if variable.type == "Real":
+        return float(value)
+    if variable.type == "Boolean":
+        return bool(value)
+    if variable.type == "String":
+        return value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)
+    return int(value)
 
-
-# The raw functions of the per-step calls per FMI version, by the master's (SSP 1.0) type names,
-# and the C type of their values.
-RAW_NAMES = {
-    "2.0": {"get": {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"},
-            "set": {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"},
-            "doStep": "fmi2DoStep"},
-    "3.0": {"get": {"Real": "fmi3GetFloat64", "Integer": "fmi3GetInt32", "Boolean": "fmi3GetBoolean"},
-            "set": {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"},
-            "doStep": "fmi3DoStep"},
-}
-C_TYPES = {"2.0": {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int},
-           "3.0": {"Real": ctypes.c_double, "Integer": ctypes.c_int32, "Boolean": ctypes.c_bool}}
 
 # The per-step FMI functions are called through ctypes prototypes without argument
 # conversion: the exchange hands them ctypes objects built once (about 0.3 instead of 0.7 us
@@ -91,11 +78,16 @@ class FmiFunctions:
     """
 
     def __init__(self, fmu, version: str, name: str, timing: dict | None):
-        self.raw_names = RAW_NAMES[version]
+        self.prefix = "fmi3" if version == "3.0" else "fmi2"
+        self.do_step_name = f"{self.prefix}DoStep"
         self.component = ctypes.c_void_p(fmu.component)
         self._library = fmu.dll  # fmpy's ctypes handle of the binary; read nowhere else
         self._name = name
         self._timing = timing
+
+    def value_function(self, direction: str, kind: FmiType) -> str:
+        """The name of the Get or Set function (``direction`` "Get" or "Set") of a type."""
+        return f"{self.prefix}{direction}{kind.call}"
 
     def __getitem__(self, function_name: str):
         prototype = _PROTOTYPES.get(function_name, _UNCONVERTED)
@@ -252,26 +244,44 @@ class FmuInstance:
         self.fmu.component = component
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
-        if not self.fmi3:
+        """Set ``values`` where FMI lets each be set (see :func:`settable_in_instantiated`), in
+        Instantiated and then in Initialization Mode, and initialize at ``start_time``."""
+        variables = self.component.variables
+        early = {name: value for name, value in values.items() if settable_in_instantiated(variables[name], self.fmi3)}
+        late = {name: value for name, value in values.items() if name not in early}
+        for name in late:
+            if not settable_in_initialization(variables[name]):
+                v = variables[name]
+                raise FmuError(f"{self.component.name}.{name} cannot be given a value: FMI lets a variable of "
+                               f"causality {v.causality}, variability {v.variability} and initial {v.initial} be set "
+                               "neither in Instantiated nor in Initialization Mode")
+        if self.fmi3:
+            self._set_values(early)
+            self.fmu.enterInitializationMode(startTime=start_time)
+        else:
             self.fmu.setupExperiment(startTime=start_time)
+            self._set_values(early)
+            self.fmu.enterInitializationMode()
+        self._set_values(late)
+        self.fmu.exitInitializationMode()
+
+    def _set_values(self, values: dict[str, object]) -> None:
+        """Set values by name; an FMI 3.0 array whole, its other elements at their start values."""
+        if not self.fmi3:
             for name, value in values.items():
                 self.set(self.component.variables[name], value)
-            self.fmu.enterInitializationMode()
-        else:
-            # Arrays are set whole: the given elements over the others' start values.
-            arrays: dict[int, tuple[Variable, list]] = {}
-            for name, value in values.items():
-                variable = self.component.variables[name]
-                if variable.element is None:
-                    self._set_array(variable, [value])
-                    continue
-                if variable.value_reference not in arrays:
-                    arrays[variable.value_reference] = (variable, [v.start for v in self.component.elements(variable)])
-                arrays[variable.value_reference][1][variable.element] = value
-            for variable, elements in arrays.values():
-                self._set_array(variable, elements)
-            self.fmu.enterInitializationMode(startTime=start_time)
-        self.fmu.exitInitializationMode()
+            return
+        arrays: dict[int, tuple[Variable, list]] = {}
+        for name, value in values.items():
+            variable = self.component.variables[name]
+            if variable.element is None:
+                self._set_array(variable, [value])
+                continue
+            if variable.value_reference not in arrays:
+                arrays[variable.value_reference] = (variable, [v.start for v in self.component.elements(variable)])
+            arrays[variable.value_reference][1][variable.element] = value
+        for variable, elements in arrays.values():
+            self._set_array(variable, elements)
 
     def reset(self) -> bool:
         """Back to the instantiated state for another run (terminate, reset), with an empty log;
@@ -287,17 +297,17 @@ class FmuInstance:
         return True
 
     def _set_array(self, variable: Variable, values: list) -> None:
-        setter = {"Real": self.fmu.setFloat64, "Integer": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}
-        convert = {"Real": float, "Integer": int, "Boolean": bool}[variable.type]
-        setter[variable.type]([variable.value_reference], [convert(value) for value in values])
+        setter = getattr(self.fmu, f"set{call_type(variable).call}")
+        setter([variable.value_reference], [python_value(variable, value) for value in values])
 
     def _get_array(self, variable: Variable) -> list:
-        getter = {"Real": self.fmu.getFloat64, "Integer": self.fmu.getInt32, "Boolean": self.fmu.getBoolean}
-        return getter[variable.type]([variable.value_reference], variable.array_size)
+        getter = getattr(self.fmu, f"get{call_type(variable).call}")
+        return getter([variable.value_reference], variable.array_size)
 
     def set(self, variable: Variable, value) -> None:
         if not self.fmi3:
-            set_typed(self.fmu, variable.type, variable.value_reference, value)
+            setter = getattr(self.fmu, f"set{call_type(variable).call}")
+            setter([variable.value_reference], [python_value(variable, value)])
         elif variable.element is None:
             self._set_array(variable, [value])
         else:
@@ -307,9 +317,9 @@ class FmuInstance:
 
     def get(self, variable: Variable):
         if not self.fmi3:
-            return get_typed(self.fmu, variable.type, variable.value_reference)
-        value = self._get_array(variable)[variable.element or 0]
-        return bool(value) if variable.type == "Boolean" else value
+            getter = getattr(self.fmu, f"get{call_type(variable).call}")
+            return python_value(variable, getter([variable.value_reference])[0])
+        return python_value(variable, self._get_array(variable)[variable.element or 0])
 
     def functions(self, timing: dict | None = None) -> FmiFunctions:
         return FmiFunctions(self.fmu, self.component.fmi_version, self.component.name, timing)
@@ -326,6 +336,19 @@ class FmuInstance:
                     pass  # an FMU that refuses to terminate is freed anyway
             self.fmu.freeInstance()
             release_log(self._log_key)
+
+
+def settable_in_instantiated(variable: Variable, fmi3: bool) -> bool:
+    """Whether FMI lets ``variable`` be set in the Instantiated state: one that is not a constant
+    with initial exact or approx, and in FMI 3.0 an input (FMI 2.0, 4.2.4; FMI 3.0, 2.3.2)."""
+    return ((fmi3 and variable.causality == "input")
+            or (variable.variability != "constant" and variable.initial in ("exact", "approx")))
+
+
+def settable_in_initialization(variable: Variable) -> bool:
+    """Whether FMI lets ``variable`` be set in Initialization Mode: an input, or one that is not a
+    constant with initial exact."""
+    return variable.causality == "input" or (variable.variability != "constant" and variable.initial == "exact")
 
 
 class InstancePool:

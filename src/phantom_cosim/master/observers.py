@@ -14,7 +14,7 @@ import numpy as np
 
 from ..outputs import OutputError
 from .parameters import parameter_values
-from .results import SimulationResult, csv_header
+from .results import SimulationResult, csv_formats, csv_header, csv_text
 
 
 class Observer:
@@ -41,6 +41,7 @@ class MemoryRecorder(Observer):
     def __init__(self, every: int = 1):
         self.every = every
         self._rows: list[np.ndarray] = []
+        self._texts: list[list[str]] = []  # per kept point, the String outputs' values
         self._seen = 0
         self._execution = None  # the Execution, from start()
 
@@ -53,16 +54,20 @@ class MemoryRecorder(Observer):
             row[0] = t
             row[1:] = signals
             self._rows.append(row)
+            if self._execution.texts:
+                self._texts.append(list(self._execution.texts.values()))
         self._seen += 1
 
     def result(self, error: str | None = None) -> SimulationResult:
         execution = self._execution
         width = len(execution.names)
         data = np.array(self._rows) if self._rows else np.empty((0, width))
+        texts = {execution.names[column + 1]: [row[i] for row in self._texts]
+                 for i, column in enumerate(execution.texts)}
         return SimulationResult(execution.names, data, execution.types,
                                 parameter_values(execution.system, execution.values), execution.step_size,
                                 execution.start_time, execution.time, error, list(execution.log),
-                                system=execution.system)
+                                system=execution.system, texts=texts)
 
 
 class CsvRecorder(Observer):
@@ -83,13 +88,15 @@ class CsvRecorder(Observer):
         self.flush_every = flush_every
         self._stream = None
         self._formats: list[str] = []
+        self._texts: dict[int, str] = {}
         self._lines: list[str] = []
         self._seen = 0
         self._written = 0  # bytes on disk in whole lines
         self.restored = False
 
     def start(self, execution):
-        self._formats = ["%.17g" if t == "Real" else "%d" for t in execution.types]
+        self._formats = csv_formats(execution.types)
+        self._texts = execution.texts
         try:
             self._stream = open(self.partial, "w+b")  # read back if the file is removed meanwhile
         except OSError as error:
@@ -99,9 +106,10 @@ class CsvRecorder(Observer):
 
     def record(self, t, signals):
         if self._seen % self.every == 0:
-            formats = self._formats
-            self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], signals.tolist())])
-                               + "\n")
+            formats, values = self._formats, signals.tolist()
+            for column, text in self._texts.items():
+                values[column] = csv_text(text)
+            self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], values)]) + "\n")
             if len(self._lines) >= self.flush_every:
                 self._write()
         self._seen += 1

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..naming import element_names
+from .types import fmi_type
 
 if TYPE_CHECKING:
     from .ssp.model import Component, System, Variable
@@ -23,27 +24,66 @@ class ParameterValueError(ValueError):
 
 
 def typed_value(value, type_name: str, where: str):
-    """A parameter value of the FMI type, from a string (SSV, CLI) or a Python value."""
+    """A value of the SSP connector type (Real, Integer, Boolean, String, Enumeration), from a
+    string (SSV, CLI) or a Python value; an Enumeration as its integer value."""
     try:
         if type_name == "Real":
             return float(value)
-        if type_name == "Integer":
-            number = float(value)
-            if not number.is_integer():
+        if type_name in ("Integer", "Enumeration"):
+            if isinstance(value, str):
+                try:
+                    return int(value.strip())  # exact, however large (Int64, UInt64)
+                except ValueError:
+                    value = float(value)  # "4.0", "1e3"
+            if isinstance(value, float) and not value.is_integer():
                 raise ValueError
-            return int(number)
+            return int(value)
+        if type_name == "String":
+            if not isinstance(value, str):
+                raise TypeError
+            return value
+        if type_name != "Boolean":
+            raise ParameterValueError(f"{where}: a {type_name} value cannot be given (the master exchanges Real, "
+                                      "Integer, Boolean, String and Enumeration values)")
         text = value.strip().lower() if isinstance(value, str) else value
         if text in ("true", "1", True, 1):
             return True
         if text in ("false", "0", False, 0):
             return False
         raise ValueError
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterValueError(f"{where}: {value!r} is not a valid {type_name} value") from None
 
 
+def variable_value(variable: Variable, value, where: str):
+    """A value for ``variable``: of its type, an Enumeration's given by item name or value, an
+    integer within its FMI type's range."""
+    if variable.type == "Enumeration" and isinstance(value, str) and variable.items and value.strip() in variable.items:
+        return variable.items[value.strip()]
+    typed = typed_value(value, variable.type, where)
+    kind = fmi_type_of(variable)
+    if kind.low is not None and not kind.low <= typed <= kind.high:
+        raise ParameterValueError(f"{where}: {typed!r} is outside the range [{kind.low}, {kind.high}] of its "
+                                  f"type {kind.name}")
+    if variable.type == "Enumeration" and variable.items and typed not in variable.items.values():
+        items = ", ".join(f"{name}={number}" for name, number in variable.items.items())
+        raise ParameterValueError(f"{where}: {value!r} is no item of its enumeration ({items})")
+    return typed
+
+
+def fmi_type_of(variable: Variable):
+    """The FMI type of ``variable`` (master.types)."""
+    return fmi_type(variable.fmi_version, variable.fmi_type)
+
+
 def parameter_variable(component: Component, name: str, where: str) -> Variable:
-    variable = component.variables.get(name)
+    """The parameter or input ``name`` (or an alias of one) of ``component``; an error suggests
+    the closest names."""
+    variable = component.variables.get(component.resolve(name))
+    if variable is not None and variable.type in ("Binary", "Clock") and variable.causality in ("parameter", "input"):
+        raise ParameterValueError(f"{where}: {component.name}.{name} is a {variable.fmi_type} variable, which the "
+                                  "master does not set (it exchanges Real, Integer, Boolean, String and Enumeration "
+                                  "values)")
     if variable is None or variable.causality not in ("parameter", "input"):
         close = []
         for causality in ("parameter", "input"):  # inputs are suggested only when no parameter is close
@@ -84,7 +124,7 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
     values = {name: dict(component.bindings) for name, component in system.components.items()}
     for key, value in (overrides or {}).items():
         component, variable = find_parameter(system, key)
-        values[component.name][variable.name] = typed_value(value, variable.type, f"parameter {key}")
+        values[component.name][variable.name] = variable_value(variable, value, f"parameter {key}")
     drivers = {(c.end_component, c.end_variable): c for c in system.connections}
     for component_name, assigned in values.items():
         component = system.components[component_name]
@@ -100,7 +140,7 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
 
 
 def check_range(component: Component, variable: Variable, value) -> None:
-    if variable.type == "Boolean":
+    if variable.type in ("Boolean", "String"):
         return
     unit = f" {variable.unit}" if variable.unit else ""
     if isinstance(value, float) and not math.isfinite(value):

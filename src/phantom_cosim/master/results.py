@@ -31,6 +31,7 @@ class SimulationResult:
     log: list[str] = field(default_factory=list)
     real_time: dict | None = None  # deadline statistics of a paced run
     system: System | None = None   # the system that produced the rows
+    texts: dict[str, list[str]] = field(default_factory=dict)  # a String column's values (NaN in data)
 
     @property
     def complete(self) -> bool:
@@ -41,6 +42,8 @@ class SimulationResult:
         return self.data[:, 0]
 
     def __getitem__(self, name: str) -> np.ndarray:
+        if name in self.texts:
+            return np.array(self.texts[name], dtype=object)
         try:
             return self.data[:, self.names.index(name)]
         except ValueError:
@@ -52,10 +55,28 @@ class SimulationResult:
         return np.column_stack([self[element] for element in element_names(name, n)])
 
     def write_csv(self, path) -> None:
-        formats = ["%.17g" if t == "Real" else "%d" for t in self.types]
+        formats = csv_formats(self.types)
         with open(path, "w", encoding="utf-8", newline="\n") as stream:
             stream.write(csv_header(self.names))
-            np.savetxt(stream, self.data, fmt=formats, delimiter=",")
+            if not self.texts:
+                np.savetxt(stream, self.data, fmt=formats, delimiter=",")
+                return
+            columns = {self.names.index(name): values for name, values in self.texts.items()}
+            for i, row in enumerate(self.data.tolist()):
+                for column, values in columns.items():
+                    row[column] = csv_text(values[i])
+                stream.write(",".join(f % v for f, v in zip(formats, row)) + "\n")
+
+
+def csv_formats(types: list[str]) -> list[str]:
+    """The format of each results column by its type: Reals to the last bit, integers as
+    integers, Strings as they are (quoted by :func:`csv_text`)."""
+    return ["%.17g" if t == "Real" else "%s" if t == "String" else "%d" for t in types]
+
+
+def csv_text(text: str) -> str:
+    """A String value as one quoted CSV field."""
+    return '"' + text.replace('"', '""') + '"'
 
 
 def csv_header(names: list[str]) -> str:

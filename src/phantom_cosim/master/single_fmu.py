@@ -8,7 +8,7 @@ import numpy as np
 
 from ..naming import element_names
 from .instances import FmuInstance
-from .parameters import typed_value
+from .parameters import variable_value
 from .ssp.components import read_component
 
 
@@ -28,7 +28,7 @@ class SingleFmu:
         self.instance = FmuInstance(self.component)
         self.fmu = self.instance.fmu
         self.log = self.instance.log
-        values = {name: typed_value(value, self.variables[name].type, f"{instance_name}.{name}")
+        values = {name: variable_value(self.variables[name], value, f"{instance_name}.{name}")
                   for name, value in (start_values or {}).items()}
         self.instance.initialize(start_time, values)
 

@@ -27,6 +27,8 @@ from .instances import RAW_FUNCTIONS, FmuError
 SOURCE = Path(__file__).with_name("step_plan.c")
 READ_REAL, READ_INTEGER, WRITE_REAL, READ_BOOLEAN = 0, 1, 2, 3
 TERMINATE_REQUESTED = -2  # step_plan.c's status for an FMI 3.0 doStep that asks to terminate
+# The C types of the outputs step_plan.c reads into a buffer (other types: the Python exchange).
+_NATIVE_READS = {ctypes.c_int: READ_INTEGER, ctypes.c_bool: READ_BOOLEAN}
 
 
 class _Action(ctypes.Structure):
@@ -136,10 +138,9 @@ class StepPlan:
                     if read.view is None:  # Real outputs straight into the signal vector
                         column = (read.target.value - signals.ctypes.data) // 8
                         actions.append(_action(READ_REAL, address, read.arguments, column, None))
-                    elif isinstance(read.columns, slice) and read.view.dtype != float:
-                        op = READ_BOOLEAN if read.view.dtype == bool else READ_INTEGER
-                        actions.append(_action(op, address, read.arguments, read.columns.start,
-                                               ctypes.addressof(read.target)))
+                    elif isinstance(read.columns, slice) and read.kind.c_type in _NATIVE_READS:
+                        actions.append(_action(_NATIVE_READS[read.kind.c_type], address, read.arguments,
+                                               read.columns.start, ctypes.addressof(read.target)))
                     else:
                         return None
                     owners.append((name, read.function_name, None, 0))

@@ -6,13 +6,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..parameters import ParameterValueError, parameter_variable, typed_value
+from ..parameters import ParameterValueError, parameter_variable, typed_value, variable_value
 from ..units import Unit, UnitError, conversion, parse_units
 from .archive import Element, read_xml
 from .model import SSD_NAMESPACES, Component, SystemDescriptionError, Variable
 from .wiring import linear_transformation, mapping_table, unit_named
 
-SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
+SSV_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary")
 
 
 @dataclass(frozen=True)
@@ -60,14 +60,17 @@ def _binding_value(element: Element, variable: Variable, component: Component, u
     """A parameter set's value for ``variable``, in the variable's type and unit, through the
     mapping entry's transformation if there is one."""
     kind = element.tag.rsplit("}", 1)[-1]
-    if kind not in ("Real", "Integer", "Boolean"):
-        raise SystemDescriptionError(f"{where}: ssv:{kind} values are not supported")
+    if kind == "Binary":
+        raise SystemDescriptionError(f"{where}: ssv:Binary values are not supported")
     # SSP lets an Integer stand for a Real; any other pair of types is refused.
     if kind != variable.type and not (kind == "Integer" and variable.type == "Real"):
-        raise SystemDescriptionError(f"{where}: an ssv:{kind} value for a {variable.type} parameter")
+        raise SystemDescriptionError(f"{where}: an ssv:{kind} value for a {variable.fmi_type} parameter")
+    text = element.get("value")
     try:
-        value = typed_value(element.get("value"), kind, where)
-        value = typed_value(value, variable.type, where)
+        if kind == "Enumeration" and text not in (variable.items or {}):
+            items = ", ".join(variable.items or {}) or "none declared"
+            raise ParameterValueError(f"{where}: {text!r} is no item of its enumeration (items: {items})")
+        value = variable_value(variable, typed_value(text, kind, where) if kind == "Integer" else text, where)
     except ParameterValueError as error:
         raise SystemDescriptionError(str(error)) from None
     unit = element.get("unit")

@@ -8,8 +8,9 @@ from pathlib import Path
 from ...cache import ArchiveError, check_archive
 from ...naming import array_element_names
 from ..parameters import typed_value
+from ..types import fmi_type
 from ..units import fmu_units
-from .model import TYPES, Component, SystemDescriptionError, Variable
+from .model import Component, SystemDescriptionError, Variable
 
 
 def read_component(name: str, fmu_path: Path, source: str) -> Component:
@@ -40,38 +41,76 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
     binary = f"binaries/{_platform(fmi3)}/{identifier}{_library_suffix()}"
     if binary not in members:
         raise SystemDescriptionError(f"{where} has no binary for this platform ({binary})")
-    variables = {}
+    version = "3.0" if fmi3 else "2.0"
+    variables: dict[str, Variable] = {}
     elements_of: dict[str, list[str]] = {}  # an FMI 3.0 variable -> the names of its elements
+    shape_of: dict[str, list[int]] = {}
+    owners = _alias_owners(description.modelVariables, version)
     for v in description.modelVariables:
-        type_name = FMI3_TYPES.get(v.type) if fmi3 else v.type
-        if type_name not in TYPES or v.causality == "independent":  # FMI 3.0 declares time; no master sets it
+        kind = fmi_type(version, v.type)
+        if v.causality == "independent" or owners.get(v.name, v.name) != v.name:  # time, or an alias
             continue
-        minimum = float(v.min) if getattr(v, "min", None) is not None else None
-        maximum = float(v.max) if getattr(v, "max", None) is not None else None
-        unit = v.declaredType.unit if v.unit is None and v.declaredType is not None else v.unit
+        declared = v.declaredType
+        minimum = _bound(v, declared, "min")
+        maximum = _bound(v, declared, "max")
+        unit = v.unit if v.unit is not None else getattr(declared, "unit", None)
+        items = ({item.name: int(item.value) for item in declared.items}
+                 if kind.kind == "Enumeration" and declared is not None else None)
         shape = _shape(v, f"{where}: variable {v.name}") if fmi3 else []
         names = array_element_names(v.name, shape)
-        starts = _starts(v, type_name, len(names), f"{name}.{v.name} start")
+        starts = (_starts(v, kind.kind, len(names), f"{name}.{v.name} start") if kind.exchanged
+                  else [v.start] * len(names))
         for position, (element, start) in enumerate(zip(names, starts)):
-            variables[element] = Variable(element, v.valueReference, type_name, v.causality, v.variability, unit,
-                                          start, minimum, maximum, position if shape else None, len(names))
-        elements_of[v.name] = names
+            variables[element] = Variable(element, v.valueReference, kind.kind, v.causality, v.variability, unit,
+                                          start, minimum, maximum, position if shape else None, len(names),
+                                          fmi_type=kind.name, fmi_version=version,
+                                          initial=v.initial, items=items)
+        elements_of[v.name], shape_of[v.name] = names, shape
+    aliases = {alias_element: element for alias, owner in owners.items() if alias != owner
+               for alias_element, element in zip(array_element_names(alias, shape_of[owner]), elements_of[owner])}
     inputs = {v.name for v in variables.values() if v.causality == "input"}
     feedthrough = {}
     for unknown in description.outputs:
         depends = (set(inputs) if unknown.dependencies is None  # not declared: FMI says on all inputs
-                   else {e for d in unknown.dependencies for e in elements_of.get(d.name, [d.name])} & inputs)
-        for output in elements_of.get(unknown.variable.name, [unknown.variable.name]):
+                   else {e for d in unknown.dependencies
+                         for e in elements_of.get(owners.get(d.name, d.name), [d.name])} & inputs)
+        output_name = owners.get(unknown.variable.name, unknown.variable.name)
+        for output in elements_of.get(output_name, [output_name]):
             feedthrough[output] = depends
     experiment = description.defaultExperiment
     default_step = float(experiment.stepSize) if experiment is not None and experiment.stepSize else None
     return Component(name, fmu_path, description.guid, identifier, variables, feedthrough,
-                     units=fmu_units(description), default_step=default_step,
-                     fmi_version="3.0" if fmi3 else "2.0")
+                     units=fmu_units(description), default_step=default_step, fmi_version=version, aliases=aliases)
 
 
-# FMI 3.0 types the master exchanges, as the SSP 1.0 connector types it knows them by.
-FMI3_TYPES = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"}
+# Of FMI 2.0 variables sharing a value reference (aliases), the one the master keeps is the first
+# by causality: an output or input over the locals that name the same value.
+_CAUSALITY_ORDER = ("output", "input", "parameter", "calculatedParameter", "structuralParameter", "local")
+
+
+def _alias_owners(model_variables, version: str) -> dict[str, str]:
+    """Each exchanged variable's name -> the name of the variable the master keeps for its value:
+    itself, or for an alias the variable it names (FMI 3.0's ``<Alias>``; in FMI 2.0 one of the
+    variables of one type and value reference, chosen by causality)."""
+    rank = {causality: i for i, causality in enumerate(_CAUSALITY_ORDER)}
+    owners, owner_of = {}, {}
+    for v in sorted(model_variables, key=lambda v: rank.get(v.causality, len(rank))):
+        kind = fmi_type(version, v.type)
+        if not kind.exchanged or v.causality == "independent":
+            continue
+        if version == "3.0":
+            owners[v.name] = v.alias.name if v.alias is not None else v.name
+        else:
+            owners[v.name] = owner_of.setdefault((kind.call, v.valueReference), v.name)
+    return owners
+
+
+def _bound(variable, declared, attribute: str) -> float | None:
+    """A variable's min or max, else its declared type's (FMI lets the variable's override it)."""
+    text = getattr(variable, attribute, None)
+    if text is None:
+        text = getattr(declared, attribute, None)
+    return float(text) if text is not None else None
 
 
 def _shape(variable, where: str) -> list[int]:

@@ -24,9 +24,6 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 MIN_STEP = 1e-6
 
 
-TYPES = ("Real", "Integer", "Boolean")
-
-
 class ReplacementError(ValueError):
     """An FMU given to stand in for a component does not fit the system; the message lists why."""
 
@@ -39,7 +36,7 @@ class SystemDescriptionError(ValueError):
 class Variable:
     name: str
     value_reference: int
-    type: str
+    type: str  # the SSP connector type it connects as (master.types): Real, Integer, Boolean, String, ...
     causality: str
     variability: str
     unit: str | None
@@ -50,6 +47,10 @@ class Variable:
     # reference it shares, and the array's number of elements; None and 1 for a scalar.
     element: int | None = None
     array_size: int = 1
+    fmi_type: str = "Real"  # as the model description names it: Float32, Int64, Enumeration, ...
+    fmi_version: str = "2.0"  # of the FMU it belongs to: "2.0" or "3.0"
+    initial: str | None = None
+    items: dict[str, int] | None = None  # an Enumeration's items, name -> value
 
 
 @dataclass
@@ -65,9 +66,18 @@ class Component:
     units: dict[str, Unit] = field(default_factory=dict)
     default_step: float | None = None  # the stepSize of the FMU's DefaultExperiment
     fmi_version: str = "2.0"  # "2.0" or "3.0"
+    aliases: dict[str, str] = field(default_factory=dict)  # another name of a variable -> its own name
+
+    def resolve(self, name: str) -> str:
+        """The variable's own name for ``name``, which may be an alias of it."""
+        return self.aliases.get(name, name)
 
     def of_causality(self, causality: str) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == causality]
+
+    def exchanged(self, causality: str) -> list[Variable]:
+        """The variables of ``causality`` the master exchanges: all but Binary and Clock ones."""
+        return [v for v in self.of_causality(causality) if v.type not in ("Binary", "Clock")]
 
     def elements(self, variable: Variable) -> list[Variable]:
         """Every element of the FMI 3.0 array ``variable`` belongs to (those sharing its value
@@ -118,6 +128,10 @@ class System:
     stop_time: float
     step: float
     order: list[str]
+    # Inputs neither connected nor bound (COMPONENT.VARIABLE): they keep the FMU's start values.
+    inputs_at_start: list[str] = field(default_factory=list)
+    # The connectors of a replacement FMU whose unit differs from the system's (converted on each connection).
+    unit_conversions: list[str] = field(default_factory=list)
 
     def close(self) -> None:
         """Nothing to release: the unpacked folder belongs to the cache (:mod:`phantom_cosim.cache`)."""

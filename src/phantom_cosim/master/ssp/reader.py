@@ -17,10 +17,13 @@ from .components import read_component
 from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, ReplacementError, System, SystemDescriptionError
 from .wiring import (
     check_connections,
+    complete_connectors,
     connector_units,
     evaluation_order,
+    inputs_at_start,
     misfits,
     read_connections,
+    resolve_aliases,
     take_array_connectors,
 )
 
@@ -156,7 +159,9 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     if unknown:
         raise ReplacementError(f"no component {', '.join(unknown)} to replace (components: {', '.join(components)})")
     bind_system_parameters(system, components, unzip_dir, ssd_units, {name: unbound[name] for name in replacements})
-    declared, connections = connector_units(root, shapes), read_connections(system, shapes)
+    declared = complete_connectors(connector_units(root, shapes), components)
+    connections = resolve_aliases(read_connections(system, shapes), components)
+    converted = []
     for name in replacements:
         problems = misfits(components[name], connections, declared, ssd_units) + unbound[name]
         if problems:
@@ -168,12 +173,14 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
             variable = components[name].variables.get(connector)
             if component_name == name and variable is not None and unit is not None and variable.unit is not None:
                 declared[(component_name, connector)] = (kind, type_name, variable.unit)
+                if variable.unit != unit:
+                    converted.append(f"{name}.{connector} is in {variable.unit}, its connector in {unit}")
     connections = check_connections(components, connections, declared, ssd_units)
     start, stop, step = _experiment(root)
     return System(ssp_path, unzip_dir, components, connections, start,
                   stop if stop is not None else start + 1.0,
                   step if step is not None else _step_of_the_fmus(components, ssp_path),
-                  evaluation_order(components, connections))
+                  evaluation_order(components, connections), inputs_at_start(components, connections), converted)
 
 
 def _step_of_the_fmus(components: dict[str, Component], ssp_path: Path) -> float:

@@ -16,9 +16,10 @@ from dataclasses import replace
 
 from ...naming import array_element_names
 from ..parameters import ParameterValueError, typed_value
+from ..types import CONNECTOR_TYPES
 from ..units import Unit, UnitError, conversion
 from .archive import Element
-from .model import SSD_NAMESPACES, TYPES, Component, Connection, SystemDescriptionError, Variable
+from .model import SSD_NAMESPACES, Component, Connection, SystemDescriptionError, Variable
 
 
 def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
@@ -55,7 +56,7 @@ def connector_units(root: Element, shapes: dict[tuple[str, str], list[int]]
     for component in root.iterfind("ssd:System/ssd:Elements/ssd:Component", SSD_NAMESPACES):
         for connector in component.iterfind("ssd:Connectors/ssd:Connector", SSD_NAMESPACES):
             type_name, unit = None, None
-            for candidate in TYPES:
+            for candidate in CONNECTOR_TYPES:
                 element = connector.find(f"ssc:{candidate}", SSD_NAMESPACES)
                 if element is not None:
                     type_name, unit = candidate, element.get("unit")
@@ -151,6 +152,12 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                 raise SystemDescriptionError(
                     f"{c}: {component_name}.{variable_name} is not an {causality} of "
                     f"{components[component_name].fmu_path.name}")
+        for component_name, variable_name, _ in ends:
+            variable = components[component_name].variables[variable_name]
+            if variable.type in ("Binary", "Clock"):
+                raise SystemDescriptionError(f"{c}: {component_name}.{variable_name} is a {variable.fmi_type} "
+                                             "variable, which the master does not exchange (it exchanges Real, "
+                                             "Integer, Boolean, String and Enumeration values)")
         _, start_type, start_unit = declared[(c.start_component, c.start_variable)]
         _, end_type, end_unit = declared[(c.end_component, c.end_variable)]
         if start_type != end_type:
@@ -160,9 +167,8 @@ def check_connections(components: dict[str, Component], connections: list[Connec
         if c.table is not None and start_type not in ("Integer", "Boolean"):
             raise SystemDescriptionError(f"{c}: a mapping transformation needs Integer or Boolean connectors, "
                                          f"not {start_type}")
-        if start_unit != end_unit:
-            if start_unit is None or end_unit is None:
-                raise SystemDescriptionError(f"{c}: unit {start_unit!r} -> {end_unit!r}: one end has no unit")
+        # A value of an end without a unit is taken as it is (SSP and FMI define no conversion to or from it).
+        if start_unit != end_unit and start_unit is not None and end_unit is not None:
             if (c.scale, c.shift) != (1.0, 0.0):
                 raise SystemDescriptionError(f"{c}: a LinearTransformation between different units "
                                              f"({start_unit} -> {end_unit}) is not supported")
@@ -189,6 +195,10 @@ def check_connections(components: dict[str, Component], connections: list[Connec
             raise SystemDescriptionError(
                 f"component {component_name}: connector {connector_name} is declared {kind!r} but the "
                 f"FMU's variable is {variable.causality!r}")
+        if type_name != variable.type:
+            raise SystemDescriptionError(
+                f"component {component_name}: connector {connector_name} is declared {type_name} but the "
+                f"FMU's variable is {variable.fmi_type}")
         if unit != variable.unit:
             raise SystemDescriptionError(
                 f"component {component_name}: connector {connector_name} has unit {unit!r} but the "
@@ -197,9 +207,6 @@ def check_connections(components: dict[str, Component], connections: list[Connec
         arrays: dict[int, tuple[Variable, list[str]]] = {}  # FMI 3.0 input array -> its connected elements
         for variable in component.of_causality("input"):
             key = (component.name, variable.name)
-            if key not in drivers and variable.name not in component.bindings:
-                raise SystemDescriptionError(
-                    f"input {component.name}.{variable.name} is neither connected nor bound to a value")
             if variable.element is not None:
                 connected = arrays.setdefault(variable.value_reference, (variable, []))[1]
                 if key in drivers:
@@ -212,6 +219,40 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                     f"only {', '.join(connected)} are connected; the master sets an array whole, so connect every "
                     "element or none")
     return checked
+
+
+def inputs_at_start(components: dict[str, Component], connections: list[Connection]) -> list[str]:
+    """The inputs (COMPONENT.VARIABLE) neither connected nor bound: each keeps its start value,
+    which FMI requires every input to have."""
+    connected = {(c.end_component, c.end_variable) for c in connections}
+    return [f"{component.name}.{variable.name}" for component in components.values()
+            for variable in component.of_causality("input")
+            if (component.name, variable.name) not in connected and variable.name not in component.bindings]
+
+
+def complete_connectors(declared: dict, components: dict[str, Component]) -> dict:
+    """The connectors with their names resolved through the FMUs' aliases and, where the SSD
+    gives no type or no unit, the FMU variable's (SSP 1.0: a unit not supplied is the
+    variable's)."""
+    completed = {}
+    for (component_name, connector), (kind, type_name, unit) in declared.items():
+        component = components.get(component_name)
+        name = component.resolve(connector) if component is not None else connector
+        variable = component.variables.get(name) if component is not None else None
+        if variable is not None:
+            type_name = variable.type if type_name is None else type_name
+            unit = variable.unit if unit is None else unit
+        completed[(component_name, name)] = (kind, type_name, unit)
+    return completed
+
+
+def resolve_aliases(connections: list[Connection], components: dict[str, Component]) -> list[Connection]:
+    """The connections with every end named by its variable's own name (not an alias of it)."""
+    def own(component_name: str, name: str) -> str:
+        component = components.get(component_name)
+        return component.resolve(name) if component is not None else name
+    return [replace(c, start_variable=own(c.start_component, c.start_variable),
+                    end_variable=own(c.end_component, c.end_variable)) for c in connections]
 
 
 def evaluation_order(components: dict[str, Component], connections: list[Connection]) -> list[str]:
