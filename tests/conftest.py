@@ -130,3 +130,12 @@ def system(ssp):
 
     with load_system(ssp) as loaded:
         yield loaded, resolve_parameters(loaded)
+
+
+@pytest.fixture(scope="session")
+def foreign(tmp_path_factory):
+    """The foreign fixture FMUs of tests/foreign/ by name (FMUs this project did not build), built once."""
+    from foreign_fmus import NAMES, build
+
+    folder = tmp_path_factory.mktemp("foreign")
+    return {name: build(name, folder) for name in NAMES}

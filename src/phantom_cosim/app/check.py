@@ -259,9 +259,14 @@ def run_checks(fmu_path: Path, role: str, ssp: Path, interface_only: bool = Fals
               _guarded("fmi: state save and restore", lambda: _state(fmu_path, role)),
               _guarded("fmi: forbidden sets refused", lambda: _forbidden_sets(fmu_path, role))]
     try:
-        load_system(ssp, {role: fmu_path}).close()
+        with load_system(ssp, {role: fmu_path}) as system:
+            at_start = [name for name in system.inputs_at_start if name.startswith(f"{role}.")]
+            said = ([f"inputs left at their start values: {', '.join(at_start)}"] if at_start else []) + [
+                f"converted: {conversion}" for conversion in system.unit_conversions]
         checks.append(Check(f"interface: fits the system as the {role}", "pass",
-                            "every connector the system connects, with its causality, type and unit"))
+                            "; ".join(["every connector the system connects, with its causality, type and unit",
+                                       *said]),
+                            {"inputs_at_start": at_start, "unit_conversions": system.unit_conversions}))
     except (ReplacementError, SystemDescriptionError) as error:
         checks.append(Check(f"interface: fits the system as the {role}", "fail", str(error)))
         return checks, {}

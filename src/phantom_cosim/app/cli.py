@@ -77,7 +77,7 @@ CSV_BYTES_PER_ROW = 420
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
     from ..master.observers import CsvRecorder, MemoryRecorder
-    from ..master.parameters import ParameterValueError
+    from ..master.parameters import ParameterValueError, inputs_at_start
     from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
     from ..master.ssp import ReplacementError, load_system
@@ -106,6 +106,12 @@ def _run(args: argparse.Namespace) -> int:
             args.parser.error(str(error))
         for warning in implausible_task(system, values):
             to_stderr(f"warning: {warning}")
+        at_start = inputs_at_start(system, values)
+        if at_start:
+            to_stderr("inputs left at their start values (not connected, bound or given): "
+                      + ", ".join(f"{name} = {value!r}" for name, value in at_start.items()))
+        for conversion in system.unit_conversions:
+            to_stderr(f"converted: {conversion}")
         for name, path in fmus.items():
             overridden = [f"{name}.{parameter}" for parameter in system.components[name].bound_over_starts()
                           if f"{name}.{parameter}" not in dict(args.param)]
@@ -148,6 +154,9 @@ def _run(args: argparse.Namespace) -> int:
                                results_rows=math.ceil(metrics["rows"] / stride))
                 if fmus:
                     metrics["fmus"] = {name: str(path) for name, path in fmus.items()}
+                metrics["inputs_at_start"] = at_start
+                if system.unit_conversions:
+                    metrics["unit_conversions"] = system.unit_conversions
                 if real_time is not None:
                     metrics["real_time"] = real_time
                 write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")

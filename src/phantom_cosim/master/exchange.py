@@ -128,7 +128,7 @@ class _Write:
     """
 
     def __init__(self, functions, kind: FmiType, transfers: list[Transfer], signals: np.ndarray,
-                 texts: dict[int, str]):
+                 exact: dict[int, object]):
         fmi3 = functions.prefix == "fmi3"
         column_of_input = {t[0].name: t[1] for t in transfers}
         order = in_call_order([t[0] for t in transfers], fmi3, lambda v: column_of_input[v.name])
@@ -139,12 +139,15 @@ class _Write:
         self.function_name = functions.value_function("Set", kind)
         self.function = functions[self.function_name]
         self.signals = signals
-        self.texts = texts
+        self.exact = exact
         self.names = [t[0].name for t in transfers]
         self.layout = _Layout([t[0] for t in transfers], fmi3)
         self.buffer = (kind.c_type * len(transfers))()
         self.string = kind.kind == "String"
         self.view = None if self.string else np.ctypeslib.as_array(self.buffer)
+        # Sources whose exact values are not in the signal vector (64-bit integers), by position.
+        self.exact_sources = [(position, column) for position, column in enumerate(t[1] - 1 for t in transfers)
+                              if column in exact and not self.string]
         self.arguments = self.layout.arguments(self.component, self.buffer)
         self.columns = np.array([t[1] - 1 for t in transfers])
         self.labels = [t[2] for t in transfers]
@@ -175,7 +178,7 @@ class _Write:
             return
         if self.string:
             for position, column in enumerate(self.columns.tolist()):
-                text = self.held.get(position, self.texts.get(column, ""))
+                text = self.held.get(position, self.exact.get(column, ""))
                 self.buffer[position] = text.encode("utf-8")
             check_status(self.function_name, self.function(*self.arguments))
             return
@@ -192,6 +195,10 @@ class _Write:
             check_status(self.function_name, self.function(*self.arguments))
             return
         values = self.signals[self.columns]
+        if self.exact_sources:  # 64-bit integers: exact as Python integers
+            values = values.astype(object)
+            for position, column in self.exact_sources:
+                values[position] = self.exact[column]
         if self.real:
             values *= self.scale
             values += self.shift
@@ -208,7 +215,11 @@ class _Write:
                 position = int(outside[0])
                 raise NonFiniteSignalError(f"signal {self.labels[position]} = {values[position]:.17g} does not fit "
                                            f"the input's type {self.kind.name} [{self.kind.low}, {self.kind.high}]")
-        self.view[:] = values
+        if values.dtype == object:
+            for position, value in enumerate(values.tolist()):
+                self.buffer[position] = int(value)
+        else:
+            self.view[:] = values
         if self.view.dtype == np.float32 and not np.all(np.isfinite(self.view)):
             position = int(np.flatnonzero(~np.isfinite(self.view))[0])
             raise NonFiniteSignalError(f"signal {self.labels[position]} = {values[position]:.17g} does not fit the "
@@ -228,67 +239,64 @@ class _Write:
 class _Read:
     """The Get<Type> call for the outputs of one FMI type: straight into the signal vector when
     they are Float64 in consecutive columns in call order, else into a buffer copied to them
-    (a String's text to the execution's texts)."""
+    (Strings, and 64-bit integers exactly, to the execution's ``exact`` values)."""
 
     def __init__(self, functions, kind: FmiType, outputs: list, columns: list[int], signals: np.ndarray,
-                 texts: dict[int, str]):
+                 exact: dict[int, object]):
         self.kind = kind
         self.function_name = functions.value_function("Get", kind)
         self.function = functions[self.function_name]
         self.layout = _Layout(outputs, functions.prefix == "fmi3")
         self.names = [v.name for v in outputs]
-        self.signals, self.texts = signals, texts
+        self.signals, self.exact = signals, exact
         self.column_list = columns
         consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
-        if kind.c_type is ctypes.c_double and consecutive:
+        self.direct = kind.c_type is ctypes.c_double and consecutive  # into the signal vector itself
+        if self.direct:
             self.target = ctypes.c_void_p(signals.ctypes.data + 8 * columns[0])
             self.view = self.columns = None
         else:
             self.target = (kind.c_type * len(outputs))()
             self.view = None if kind.kind == "String" else np.ctypeslib.as_array(self.target)
             self.columns = slice(columns[0], columns[0] + len(columns)) if consecutive else np.array(columns)
-        # Integers past 2^53 would not be exact in the signal vector of doubles.
-        self.checked = kind.high is not None and kind.high > EXACT_INTEGER
+        self.wide = kind.high is not None and kind.high > EXACT_INTEGER  # not exact as a double past 2^53
         self.arguments = self.layout.arguments(functions.component, self.target)
 
     def store(self) -> None:
-        """The values of the last call into the signal vector (or the texts)."""
+        """The values of the last call into the signal vector (and the exact values)."""
         if self.kind.kind == "String":
             for column, text in zip(self.column_list, self.target):
-                self.texts[column] = text.decode("utf-8", "replace") if text is not None else ""
+                self.exact[column] = text.decode("utf-8", "replace") if text is not None else ""
             return
         if self.view is None:
             return
-        if self.checked:
-            inexact = np.flatnonzero(np.abs(self.view.astype(float)) > EXACT_INTEGER)
-            if len(inexact):
-                position = int(inexact[0])
-                raise FmuError(f"output {self.names[position]} = {int(self.view[position])} is past 2^53, beyond "
-                               "what the master's signals hold exactly")
         self.signals[self.columns] = self.view
+        if self.wide:
+            for column, value in zip(self.column_list, self.view.tolist()):
+                self.exact[column] = value
 
 
 class Exchange:
     """Buffers and raw FMI functions for one component's per-step calls."""
 
     def __init__(self, instance: FmuInstance, signals: np.ndarray, column_of: dict,
-                 transfers: dict[str, list[Transfer]], timing: dict | None, texts: dict[int, str] | None = None):
+                 transfers: dict[str, list[Transfer]], timing: dict | None, exact: dict[int, object] | None = None):
         functions = instance.functions(timing)
         version = instance.component.fmi_version
         self.name = instance.component.name
         self.component = functions.component
         self.signals = signals
-        texts = {} if texts is None else texts
+        exact = {} if exact is None else exact
         self.reads: list[_Read] = []
         outputs_by_call = _by_call(instance.component.exchanged("output"))
         for kind, outputs in outputs_by_call:
             outputs = in_call_order(outputs, version == "3.0", lambda v: column_of[(self.name, v.name)])
             self.reads.append(_Read(functions, kind, outputs, [column_of[(self.name, v.name)] - 1 for v in outputs],
-                                    signals, texts))
+                                    signals, exact))
         self.writes = {}
         for phase, entries in transfers.items():
             by_name = {t[0].name: t for t in entries}
-            self.writes[phase] = [_Write(functions, kind, [by_name[v.name] for v in inputs], signals, texts)
+            self.writes[phase] = [_Write(functions, kind, [by_name[v.name] for v in inputs], signals, exact)
                                   for kind, inputs in _by_call([t[0] for t in entries])]
         self.do_step_name = functions.do_step_name
         self.do_step = functions[self.do_step_name]

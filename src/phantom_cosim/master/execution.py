@@ -21,11 +21,19 @@ from .grid import GRID_TOLERANCE, check_step, grid_index
 from .instances import FmuError, FmuInstance, InstancePool
 from .observers import Observer
 from .pacing import RealTimePacer
-from .parameters import ParameterValueError, check_range, find_parameter, resolve_parameters, variable_value
+from .parameters import (
+    ParameterValueError,
+    check_range,
+    find_parameter,
+    fmi_type_of,
+    resolve_parameters,
+    variable_value,
+)
 from .results import SimulationError, SimulationInterrupted
 from .ssp import System, load_system
 from .step_plan import StepPlan
 from .stopping import SIGNALS, StopRequest
+from .types import EXACT_INTEGER
 
 # What an FMU's failure looks like to the master: a call's status, a failed load or
 # instantiation, a non-finite value on its way between FMUs.
@@ -68,9 +76,12 @@ class Execution:
         self.types = ["Real"] + [v.type for _, v in outputs]
         self._column_of = {(name, v.name): i + 1 for i, (name, v) in enumerate(outputs)}
         self.signals = np.zeros(len(outputs))
-        # The String outputs' values, by their position in signals (where they are NaN: not numbers).
-        self.texts: dict[int, str] = {i: "" for i, (_, v) in enumerate(outputs) if v.type == "String"}
-        self.signals[list(self.texts)] = math.nan
+        # The values of outputs a double cannot hold, by their position in signals: Strings (NaN
+        # there) and 64-bit integers (rounded there).
+        self.exact: dict[int, object] = {i: "" if v.type == "String" else 0 for i, (_, v) in enumerate(outputs)
+                                         if v.type == "String" or fmi_type_of(v).high is not None
+                                         and fmi_type_of(v).high > EXACT_INTEGER}
+        self.signals[[i for i, value in self.exact.items() if value == ""]] = math.nan
         self.observers: list[Observer] = []
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
@@ -145,7 +156,7 @@ class Execution:
             self.instances[name].initialize(self.start_time, self.values[name])
         transfers = plan_transfers(self.system, self._column_of)
         self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
-                                   self._timing, self.texts) for name in self.system.order]
+                                   self._timing, self.exact) for name in self.system.order]
         self._exchange_plan = ([(e.name, action) for e in self.exchanges for action in e.actions("early")]
                                + [(e.name, action) for e in self.exchanges for action in e.actions("late")])
         self.step_plan = StepPlan.of(self._exchange_plan, self.exchanges, self.signals)

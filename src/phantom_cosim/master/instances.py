@@ -340,9 +340,12 @@ class FmuInstance:
 
 def settable_in_instantiated(variable: Variable, fmi3: bool) -> bool:
     """Whether FMI lets ``variable`` be set in the Instantiated state: one that is not a constant
-    with initial exact or approx, and in FMI 3.0 an input (FMI 2.0, 4.2.4; FMI 3.0, 2.3.2)."""
-    return ((fmi3 and variable.causality == "input")
-            or (variable.variability != "constant" and variable.initial in ("exact", "approx")))
+    with initial exact or approx, and in FMI 3.0 an input. FMI 2.0 gives inputs no ``initial``
+    and sets them in Initialization Mode only (its state machine, section 4.2.4); fmpy, reading
+    FMI 3.0's default of exact into them, sets them here."""
+    if variable.causality == "input":
+        return fmi3
+    return variable.variability != "constant" and variable.initial in ("exact", "approx")
 
 
 def settable_in_initialization(variable: Variable) -> bool:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..outputs import OutputError
 from .parameters import parameter_values
-from .results import SimulationResult, csv_formats, csv_header, csv_text
+from .results import SimulationResult, csv_field, csv_formats, csv_header
 
 
 class Observer:
@@ -41,7 +41,7 @@ class MemoryRecorder(Observer):
     def __init__(self, every: int = 1):
         self.every = every
         self._rows: list[np.ndarray] = []
-        self._texts: list[list[str]] = []  # per kept point, the String outputs' values
+        self._exact: list[list] = []  # per kept point, the execution's exact values (Strings, 64-bit integers)
         self._seen = 0
         self._execution = None  # the Execution, from start()
 
@@ -54,20 +54,20 @@ class MemoryRecorder(Observer):
             row[0] = t
             row[1:] = signals
             self._rows.append(row)
-            if self._execution.texts:
-                self._texts.append(list(self._execution.texts.values()))
+            if self._execution.exact:
+                self._exact.append(list(self._execution.exact.values()))
         self._seen += 1
 
     def result(self, error: str | None = None) -> SimulationResult:
         execution = self._execution
         width = len(execution.names)
         data = np.array(self._rows) if self._rows else np.empty((0, width))
-        texts = {execution.names[column + 1]: [row[i] for row in self._texts]
-                 for i, column in enumerate(execution.texts)}
+        exact = {execution.names[column + 1]: [row[i] for row in self._exact]
+                 for i, column in enumerate(execution.exact)}
         return SimulationResult(execution.names, data, execution.types,
                                 parameter_values(execution.system, execution.values), execution.step_size,
                                 execution.start_time, execution.time, error, list(execution.log),
-                                system=execution.system, texts=texts)
+                                system=execution.system, exact=exact)
 
 
 class CsvRecorder(Observer):
@@ -88,7 +88,7 @@ class CsvRecorder(Observer):
         self.flush_every = flush_every
         self._stream = None
         self._formats: list[str] = []
-        self._texts: dict[int, str] = {}
+        self._exact: dict[int, object] = {}
         self._lines: list[str] = []
         self._seen = 0
         self._written = 0  # bytes on disk in whole lines
@@ -96,7 +96,7 @@ class CsvRecorder(Observer):
 
     def start(self, execution):
         self._formats = csv_formats(execution.types)
-        self._texts = execution.texts
+        self._exact = execution.exact
         try:
             self._stream = open(self.partial, "w+b")  # read back if the file is removed meanwhile
         except OSError as error:
@@ -107,8 +107,8 @@ class CsvRecorder(Observer):
     def record(self, t, signals):
         if self._seen % self.every == 0:
             formats, values = self._formats, signals.tolist()
-            for column, text in self._texts.items():
-                values[column] = csv_text(text)
+            for column, value in self._exact.items():
+                values[column] = csv_field(value)
             self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], values)]) + "\n")
             if len(self._lines) >= self.flush_every:
                 self._write()

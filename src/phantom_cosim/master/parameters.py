@@ -153,6 +153,17 @@ def check_range(component: Component, variable: Variable, value) -> None:
             f"[{low:g}, {high:g}]{unit}")
 
 
+def inputs_at_start(system: System, values: dict[str, dict[str, object]]) -> dict[str, object]:
+    """The inputs a run leaves at the FMUs' start values (COMPONENT.VARIABLE -> start): neither
+    connected, bound nor given a value."""
+    at_start = {}
+    for key in system.inputs_at_start:
+        component, _, variable = key.partition(".")
+        if variable not in values[component]:
+            at_start[key] = system.components[component].variables[variable].start
+    return at_start
+
+
 def parameter_value(system: System, values: dict[str, dict[str, object]], component: str,
                     variable: str):
     """The value a parameter will have: assigned, else the FMU's start value."""

@@ -31,7 +31,8 @@ class SimulationResult:
     log: list[str] = field(default_factory=list)
     real_time: dict | None = None  # deadline statistics of a paced run
     system: System | None = None   # the system that produced the rows
-    texts: dict[str, list[str]] = field(default_factory=dict)  # a String column's values (NaN in data)
+    # The exact values of the columns a double cannot hold: Strings (NaN in data), 64-bit integers
+    exact: dict[str, list] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -42,8 +43,9 @@ class SimulationResult:
         return self.data[:, 0]
 
     def __getitem__(self, name: str) -> np.ndarray:
-        if name in self.texts:
-            return np.array(self.texts[name], dtype=object)
+        if name in self.exact:
+            values = self.exact[name]
+            return np.array(values, dtype=object if values and isinstance(values[0], str) else None)
         try:
             return self.data[:, self.names.index(name)]
         except ValueError:
@@ -58,25 +60,25 @@ class SimulationResult:
         formats = csv_formats(self.types)
         with open(path, "w", encoding="utf-8", newline="\n") as stream:
             stream.write(csv_header(self.names))
-            if not self.texts:
+            if not self.exact:
                 np.savetxt(stream, self.data, fmt=formats, delimiter=",")
                 return
-            columns = {self.names.index(name): values for name, values in self.texts.items()}
+            columns = {self.names.index(name): values for name, values in self.exact.items()}
             for i, row in enumerate(self.data.tolist()):
                 for column, values in columns.items():
-                    row[column] = csv_text(values[i])
+                    row[column] = csv_field(values[i])
                 stream.write(",".join(f % v for f, v in zip(formats, row)) + "\n")
 
 
 def csv_formats(types: list[str]) -> list[str]:
     """The format of each results column by its type: Reals to the last bit, integers as
-    integers, Strings as they are (quoted by :func:`csv_text`)."""
+    integers, Strings as they are (quoted by :func:`csv_field`)."""
     return ["%.17g" if t == "Real" else "%s" if t == "String" else "%d" for t in types]
 
 
-def csv_text(text: str) -> str:
-    """A String value as one quoted CSV field."""
-    return '"' + text.replace('"', '""') + '"'
+def csv_field(value):
+    """An exact value for its column's format: a String quoted as one CSV field, an integer as it is."""
+    return '"' + value.replace('"', '""') + '"' if isinstance(value, str) else value
 
 
 def csv_header(names: list[str]) -> str:

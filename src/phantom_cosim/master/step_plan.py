@@ -135,7 +135,7 @@ class StepPlan:
                     address = _address(read.function)
                     if address is None:
                         return None
-                    if read.view is None:  # Real outputs straight into the signal vector
+                    if read.direct:  # Float64 outputs straight into the signal vector
                         column = (read.target.value - signals.ctypes.data) // 8
                         actions.append(_action(READ_REAL, address, read.arguments, column, None))
                     elif isinstance(read.columns, slice) and read.kind.c_type in _NATIVE_READS:

@@ -35,7 +35,12 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
     except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
         raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {error}") from None
     if description.coSimulation is None:
-        raise SystemDescriptionError(f"{where} is not a co-simulation FMU")
+        interfaces = (("Model Exchange", description.modelExchange),
+                      ("Scheduled Execution", getattr(description, "scheduledExecution", None)))
+        offered = [name for name, interface in interfaces if interface is not None]
+        raise SystemDescriptionError(f"{where} is not a co-simulation FMU: it offers only "
+                                     f"{' and '.join(offered) or 'no interface'}, and the master runs FMI "
+                                     "co-simulation FMUs (their <CoSimulation> interface)")
     fmi3 = description.fmiVersion.startswith("3.")
     identifier = description.coSimulation.modelIdentifier
     binary = f"binaries/{_platform(fmi3)}/{identifier}{_library_suffix()}"
