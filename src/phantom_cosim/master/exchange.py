@@ -19,12 +19,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .instances import FmuError, call_type, check_status
-from .types import EXACT_INTEGER, FmiType
+from .types import FmiType
 
 if TYPE_CHECKING:
     from .instances import FmuInstance
     from .ssp import System, Variable
-
 
 
 def _by_call(variables: list) -> list[tuple[FmiType, list]]:
@@ -259,7 +258,7 @@ class _Read:
             self.target = (kind.c_type * len(outputs))()
             self.view = None if kind.kind == "String" else np.ctypeslib.as_array(self.target)
             self.columns = slice(columns[0], columns[0] + len(columns)) if consecutive else np.array(columns)
-        self.wide = kind.high is not None and kind.high > EXACT_INTEGER  # not exact as a double past 2^53
+        self.wide = kind.beyond_double and kind.kind != "String"  # an integer not exact as a double
         self.arguments = self.layout.arguments(functions.component, self.target)
 
     def store(self) -> None:

@@ -33,7 +33,6 @@ from .results import SimulationError, SimulationInterrupted
 from .ssp import System, load_system
 from .step_plan import StepPlan
 from .stopping import SIGNALS, StopRequest
-from .types import EXACT_INTEGER
 
 # What an FMU's failure looks like to the master: a call's status, a failed load or
 # instantiation, a non-finite value on its way between FMUs.
@@ -79,9 +78,8 @@ class Execution:
         # The values of outputs a double cannot hold, by their position in signals: Strings (NaN
         # there) and 64-bit integers (rounded there).
         self.exact: dict[int, object] = {i: "" if v.type == "String" else 0 for i, (_, v) in enumerate(outputs)
-                                         if v.type == "String" or fmi_type_of(v).high is not None
-                                         and fmi_type_of(v).high > EXACT_INTEGER}
-        self.signals[[i for i, value in self.exact.items() if value == ""]] = math.nan
+                                         if fmi_type_of(v).beyond_double}
+        self.signals[[i for i, (_, v) in enumerate(outputs) if v.type == "String"]] = math.nan
         self.observers: list[Observer] = []
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
@@ -285,7 +283,7 @@ class Execution:
                 find_parameter(self.system, name)  # raises with the closest component
             raise ParameterValueError(f"{component_name} has no variable {variable_name!r}")
         variable = component.variables[component.resolve(variable_name)]
-        if variable.type in ("Binary", "Clock"):
+        if not variable.exchanged:
             raise ParameterValueError(f"{name} is a {variable.fmi_type} variable, which the master does not get or set")
         return component, variable
 

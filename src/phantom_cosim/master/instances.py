@@ -296,18 +296,19 @@ class FmuInstance:
         self.log.clear()
         return True
 
+    def _accessor(self, direction: str, variable: Variable):
+        """fmpy's setter or getter (``direction`` "set" or "get") of the variable's type."""
+        return getattr(self.fmu, f"{direction}{call_type(variable).call}")
+
     def _set_array(self, variable: Variable, values: list) -> None:
-        setter = getattr(self.fmu, f"set{call_type(variable).call}")
-        setter([variable.value_reference], [python_value(variable, value) for value in values])
+        self._accessor("set", variable)([variable.value_reference], [python_value(variable, value) for value in values])
 
     def _get_array(self, variable: Variable) -> list:
-        getter = getattr(self.fmu, f"get{call_type(variable).call}")
-        return getter([variable.value_reference], variable.array_size)
+        return self._accessor("get", variable)([variable.value_reference], variable.array_size)
 
     def set(self, variable: Variable, value) -> None:
         if not self.fmi3:
-            setter = getattr(self.fmu, f"set{call_type(variable).call}")
-            setter([variable.value_reference], [python_value(variable, value)])
+            self._accessor("set", variable)([variable.value_reference], [python_value(variable, value)])
         elif variable.element is None:
             self._set_array(variable, [value])
         else:
@@ -317,8 +318,7 @@ class FmuInstance:
 
     def get(self, variable: Variable):
         if not self.fmi3:
-            getter = getattr(self.fmu, f"get{call_type(variable).call}")
-            return python_value(variable, getter([variable.value_reference])[0])
+            return python_value(variable, self._accessor("get", variable)([variable.value_reference])[0])
         return python_value(variable, self._get_array(variable)[variable.element or 0])
 
     def functions(self, timing: dict | None = None) -> FmiFunctions:

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..naming import element_names
-from .types import fmi_type
+from .types import EXCHANGED, fmi_type
 
 if TYPE_CHECKING:
     from .ssp.model import Component, System, Variable
@@ -43,8 +43,7 @@ def typed_value(value, type_name: str, where: str):
                 raise TypeError
             return value
         if type_name != "Boolean":
-            raise ParameterValueError(f"{where}: a {type_name} value cannot be given (the master exchanges Real, "
-                                      "Integer, Boolean, String and Enumeration values)")
+            raise ParameterValueError(f"{where}: a {type_name} value cannot be given (the master: {EXCHANGED})")
         text = value.strip().lower() if isinstance(value, str) else value
         if text in ("true", "1", True, 1):
             return True
@@ -80,10 +79,9 @@ def parameter_variable(component: Component, name: str, where: str) -> Variable:
     """The parameter or input ``name`` (or an alias of one) of ``component``; an error suggests
     the closest names."""
     variable = component.variables.get(component.resolve(name))
-    if variable is not None and variable.type in ("Binary", "Clock") and variable.causality in ("parameter", "input"):
+    if variable is not None and not variable.exchanged and variable.causality in ("parameter", "input"):
         raise ParameterValueError(f"{where}: {component.name}.{name} is a {variable.fmi_type} variable, which the "
-                                  "master does not set (it exchanges Real, Integer, Boolean, String and Enumeration "
-                                  "values)")
+                                  f"master does not set ({EXCHANGED})")
     if variable is None or variable.causality not in ("parameter", "input"):
         close = []
         for causality in ("parameter", "input"):  # inputs are suggested only when no parameter is close

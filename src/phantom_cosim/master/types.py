@@ -14,9 +14,13 @@ from __future__ import annotations
 import ctypes
 from dataclasses import dataclass
 
+# Integers up to this magnitude are exact in the master's signal vector of doubles.
+EXACT_INTEGER = 1 << 53
+
 # The connector types of SSP 1.0 (SystemStructureCommon.xsd), and what the master exchanges.
 CONNECTOR_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary")
 EXCHANGED_KINDS = ("Real", "Integer", "Boolean", "String", "Enumeration")
+EXCHANGED = f"it exchanges {', '.join(EXCHANGED_KINDS[:-1])} and {EXCHANGED_KINDS[-1]} values"
 
 
 @dataclass(frozen=True)
@@ -31,6 +35,11 @@ class FmiType:
     @property
     def exchanged(self) -> bool:
         return self.call is not None
+
+    @property
+    def beyond_double(self) -> bool:
+        """Whether a double cannot hold every value: a String, or an integer past 2^53."""
+        return self.kind == "String" or (self.high is not None and self.high > EXACT_INTEGER)
 
 
 def _integer(name: str, bits: int, signed: bool, kind: str = "Integer", call: str | None = None) -> FmiType:
@@ -64,6 +73,3 @@ def fmi_type(version: str, name: str) -> FmiType:
     """The type ``name`` of an FMI ``version`` ("2.0" or "3.0") model description."""
     return (FMI3_TYPES if version == "3.0" else FMI2_TYPES)[name]
 
-
-# Integers up to this magnitude are exact in the master's signal vector of doubles.
-EXACT_INTEGER = 1 << 53

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..types import EXCHANGED_KINDS
 from ..units import Unit
 
 SSD_NAMESPACES = {
@@ -52,6 +53,11 @@ class Variable:
     initial: str | None = None
     items: dict[str, int] | None = None  # an Enumeration's items, name -> value
 
+    @property
+    def exchanged(self) -> bool:
+        """Whether the master exchanges its values (all but Binary and Clock variables)."""
+        return self.type in EXCHANGED_KINDS
+
 
 @dataclass
 class Component:
@@ -77,7 +83,7 @@ class Component:
 
     def exchanged(self, causality: str) -> list[Variable]:
         """The variables of ``causality`` the master exchanges: all but Binary and Clock ones."""
-        return [v for v in self.of_causality(causality) if v.type not in ("Binary", "Clock")]
+        return [v for v in self.of_causality(causality) if v.exchanged]
 
     def elements(self, variable: Variable) -> list[Variable]:
         """Every element of the FMI 3.0 array ``variable`` belongs to (those sharing its value

@@ -16,7 +16,7 @@ from dataclasses import replace
 
 from ...naming import array_element_names
 from ..parameters import ParameterValueError, typed_value
-from ..types import CONNECTOR_TYPES
+from ..types import CONNECTOR_TYPES, EXCHANGED
 from ..units import Unit, UnitError, conversion
 from .archive import Element
 from .model import SSD_NAMESPACES, Component, Connection, SystemDescriptionError, Variable
@@ -154,10 +154,9 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                     f"{components[component_name].fmu_path.name}")
         for component_name, variable_name, _ in ends:
             variable = components[component_name].variables[variable_name]
-            if variable.type in ("Binary", "Clock"):
+            if not variable.exchanged:
                 raise SystemDescriptionError(f"{c}: {component_name}.{variable_name} is a {variable.fmi_type} "
-                                             "variable, which the master does not exchange (it exchanges Real, "
-                                             "Integer, Boolean, String and Enumeration values)")
+                                             f"variable, which the master does not exchange ({EXCHANGED})")
         _, start_type, start_unit = declared[(c.start_component, c.start_variable)]
         _, end_type, end_unit = declared[(c.end_component, c.end_variable)]
         if start_type != end_type:
