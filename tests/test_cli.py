@@ -100,37 +100,27 @@ def test_without_a_stop_time_the_run_follows_the_task(ssp, tmp_path):
     assert metrics["trajectory_end_time_s"] == pytest.approx(4.2)
 
 
-def test_a_new_arm_length_keeps_the_start_on_the_first_waypoint(ssp, tmp_path):
+def test_a_new_arm_length_keeps_the_joint_start_and_says_how_far_off_the_path_the_tip_starts(ssp, tmp_path):
+    """The start is the .ssp's, whatever else changes (as under every other master); the run says
+    how far from the first waypoint the tip is and which start is on it."""
+    from phantom_cosim.model import PhantomRobot, RobotParameters
+
     completed = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.01", "--param", "plant.l1=0.23"],
                     tmp_path)
     assert completed.returncode == 0, completed.stderr
     with open(tmp_path / "out" / "results.csv", newline="") as stream:
         first = next(csv.DictReader(stream))
-    assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)
-
-
-def test_a_moved_first_waypoint_moves_the_start_with_it_from_the_command_line_or_the_ssp(ssp, tmp_path):
-    """--param and an edited planner.ssv alike: the tip starts at rest on the new first waypoint."""
-    import zipfile
-
-    from helpers import edited_ssp
-
-    def first_tip(completed):
-        assert completed.returncode == 0, completed.stderr
-        with open(tmp_path / "out" / "results.csv", newline="") as stream:
-            first = next(csv.DictReader(stream))
-        return [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)]
-
-    moved = run(["run", "--ssp", str(ssp), "--out", "out", "--stop-time", "0.01",
-                 "--param", "planner.waypoints[1,1]=-0.03"], tmp_path)
-    assert first_tip(moved) == pytest.approx([-0.03, 0.0, 0.04], abs=1e-12)
-    edited = edited_ssp(ssp, tmp_path / "edited.ssp", lambda name, data: data.replace(
-        b'name="waypoints[1,1]"><ssv:Real value="-0.04"', b'name="waypoints[1,1]"><ssv:Real value="-0.035"')
-        if name == "resources/planner.ssv" else data)
-    with zipfile.ZipFile(edited) as archive:
-        assert b"-0.035" in archive.read("resources/planner.ssv")
-    from_ssp = run(["run", "--ssp", str(edited), "--out", "out", "--stop-time", "0.01"], tmp_path)
-    assert first_tip(from_ssp) == pytest.approx([-0.035, 0.0, 0.04], abs=1e-12)
+    q0 = [float(first[f"plant.q[{i}]"]) for i in (1, 2, 3)]
+    longer = PhantomRobot(RobotParameters(l1=0.23))
+    tip = longer.fkine(q0)
+    assert [float(first[f"plant.p[{i}]"]) for i in (1, 2, 3)] == pytest.approx(tip, abs=1e-12)
+    gap_mm = np.linalg.norm(tip - [-0.04, 0.0, 0.04]) * 1e3
+    assert gap_mm > 1.0  # off the waypoint, not by rounding
+    warned = re.search(r"tip starts ([0-9.]+) mm from the planner's first waypoint .* give (--param .*?) \(or",
+                       completed.stderr)
+    assert warned and float(warned[1]) == pytest.approx(gap_mm, rel=1e-2), completed.stderr
+    suggested = [float(v) for v in re.findall(r"q_start\[\d\]=(\S+)", warned[2])]
+    assert longer.fkine(suggested) == pytest.approx([-0.04, 0.0, 0.04], abs=1e-12)
 
 
 @pytest.mark.slow

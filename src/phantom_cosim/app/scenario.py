@@ -130,25 +130,50 @@ def stop_time_for(system, values, requested: float | None = None) -> float:
 
 
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):
-    """Parameter values for a run: the overrides, and a task given as waypoints and/or a speed;
-    the plant starts at rest on the task's first waypoint unless a start of its own is given.
-    The task is checked for reachability; explicit overrides win over what the waypoints imply."""
+    """Parameter values for a run: the .ssp's, the overrides, and a task given as waypoints
+    and/or a speed. Waypoints given here are a new task: the plant starts at rest on the first
+    of them (at its inverse kinematics) unless a start of its own is overridden. Nothing else
+    moves the start: the plant starts where the .ssp (or the FMU) puts it, as under any other
+    master (see :func:`start_off_path`). The task is checked for reachability."""
     values = resolve_parameters(system, overrides)
-    plant = roles_of(system).get("plant", "plant")
-    # Unless a start is given (overridden or bound), the plant starts at rest on the task's first
-    # waypoint, whatever moved it or the arm: --waypoints, a waypoint or l1/l2 set by --param or
-    # edited in the .ssp's parameter sets.
-    bound = system.components[plant].bindings if plant in system.components else {}
-    start_given = any(key.startswith((f"{plant}.q_start", f"{plant}.qd_start")) for key in overrides) or any(
-        name.startswith(("q_start", "qd_start")) for name in bound)
     task = task_of(system, values)
-    if task is not None and (waypoints is not None or speed is not None or not start_given):
+    if task is not None and (waypoints is not None or speed is not None):
         task_waypoints, task_speed, robot, limits = task
         implied = waypoint_parameters(task_waypoints if waypoints is None else waypoints,
                                       task_speed if speed is None else speed, robot, limits, roles_of(system))
+        if waypoints is None:  # a new speed along the same path keeps the start
+            planner = roles_of(system)["planner"] + "."
+            implied = {name: value for name, value in implied.items() if name.startswith(planner)}
         values = resolve_parameters(system, implied | dict(overrides))
     check_task(system, values)
     return values
+
+
+# A tip this far from the first waypoint at the start (m) is not on it: the inverse kinematics
+# of a waypoint puts the tip back on it within about 1e-15 m.
+START_TOLERANCE = 1e-9
+
+
+def start_off_path(system, values) -> str | None:
+    """A warning when the plant's tip starts away from the planner's first waypoint (a moved
+    waypoint or arm length with the start left where it was), with the start that would be on it."""
+    task = task_of(system, values)
+    if task is None:
+        return None
+    waypoints, _, robot, limits = task
+    roles = roles_of(system)
+    plant = parameter_values(system, values)[roles["plant"]]
+    if "q_start[1]" not in plant:
+        return None
+    q_start = np.array([plant[element_name("q_start", i)] for i in (1, 2, 3)])
+    gap = float(np.linalg.norm(robot.fkine(q_start) - np.asarray(waypoints[0], dtype=float)))
+    if gap <= START_TOLERANCE:
+        return None
+    on_path = robot.ikine(np.asarray(waypoints[0], dtype=float), limits)
+    given = " ".join(f"--param {roles['plant']}.{element_name('q_start', i + 1)}={on_path[i]:.17g}" for i in range(3))
+    return (f"the plant's tip starts {gap * 1e3:.3g} mm from the planner's first waypoint {tuple(waypoints[0])} m "
+            f"({roles['plant']}.q_start = {', '.join(f'{q:.6g}' for q in q_start)} rad), so the run starts with that "
+            f"error; to start on the waypoint give {given} (or bind it in the plant's parameter set)")
 
 
 # Beyond these a value is almost surely in another unit (mm/s, cm): warned of, not refused. A
@@ -158,15 +183,16 @@ PLAUSIBLE_LENGTH_FACTOR = 5.0  # times the published link length, either way
 
 
 def implausible_task(system, values) -> list[str]:
-    """Warnings for a task that will run but is almost surely mistyped: a planner speed or a link
-    length far outside the device's range, or a start that asks the actuators for more than their
-    limits (the controller's damping against the first segment's speed, with the arm at rest)."""
+    """Warnings for a task that will run but is almost surely mistyped: a start off the path, a
+    planner speed or a link length far outside the device's range, or a start that asks the
+    actuators for more than their limits (the controller's damping against the first segment's
+    speed, with the arm at rest)."""
     task = task_of(system, values)
     if task is None:
         return []
     waypoints, speed, robot, _ = task
     roles = roles_of(system)
-    warnings = []
+    warnings = [warning for warning in (start_off_path(system, values),) if warning]
     if speed > PLAUSIBLE_SPEED:
         warnings.append(f"{roles['planner']}.speed = {speed:g} m/s is far above what the arm moves at "
                         f"(at most about {PLAUSIBLE_SPEED:g} m/s): is it in another unit?")
