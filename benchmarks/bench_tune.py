@@ -24,7 +24,7 @@ from datetime import date
 
 from phantom_cosim.app.population import default_population, run_cmaes
 from phantom_cosim.app.runs import Executor
-from phantom_cosim.app.tune import DEFAULT_TUNING, REPORT_GAINS, TUNING_SPEED, Tuner, _case, stop_time_of
+from phantom_cosim.app.tune import DEFAULT_TUNING, TUNING_SPEED, Tuner, _case, stop_time_of, system_gains
 from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, SSP_NAME, build_all
 
 FLAVOURS = {"pythonfmu": SSP_NAME, "native": NATIVE_SSP_NAME}
@@ -97,7 +97,8 @@ def _empty() -> None:
 def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
     """Seconds of Dask per task (empty tasks on 2 workers), and the wall of 48 short runs in
     tasks of 1, of 8 and of the automatic size."""
-    cases = {i: _case(REPORT_GAINS, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(48)}
+    start = system_gains(native_ssp)
+    cases = {i: _case(start, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(48)}
     stop = stop_time_of(DEFAULT_TUNING, TUNING_SPEED)
     walls, batched = [], {1: [], 8: [], None: []}
     with Executor(2) as executor:

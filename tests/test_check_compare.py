@@ -122,6 +122,12 @@ def test_a_run_with_a_replacement_says_which_of_its_own_values_the_system_overri
     given = run(["run", "--ssp", str(native_ssp), "--fmu", f"controller={stiff_pid}", "--stop-time", "0.1",
                  "--param", "controller.Kp[1]=200", "--param", "controller.Kp[2]=400"], tmp_path)
     assert given.returncode == 0 and "parameter sets give" not in given.stderr
+    # A sweep warns the same way, of what it does not vary.
+    swept = run(["sweep", "--ssp", str(native_ssp), "--fmu", f"controller={stiff_pid}", "--stop-time", "0.05",
+                 "--workers", "0", "--vary", "controller.Kp[1]=150,200"], tmp_path)
+    assert swept.returncode == 0, swept.stderr
+    assert ("warning: the system's parameter sets give controller.Kp[2] other values than StiffPid.fmu's own start "
+            "values") in swept.stderr
 
 
 def test_an_fmi3_controller_passes_every_check_in_the_fmi3_system(fmi3_fmus, fmi3_ssp):

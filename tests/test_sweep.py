@@ -12,7 +12,7 @@ import pytest
 from helpers import COMMAND, edited_ssp, stopped_by_signal
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
-from phantom_cosim.app.tune import DEFAULT_VALIDATION, REPORT_GAINS, Tuner, tracking_error_mm, within_actuator_limits
+from phantom_cosim.app.tune import DEFAULT_VALIDATION, Tuner, tracking_error_mm, within_actuator_limits
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STOP = 2.3
@@ -179,7 +179,7 @@ def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     with Executor(2) as cluster:
         tuner = Tuner(ssp, cluster)
         best = tuner.run(max_evaluations=30)
-        before = tuner.evaluate(REPORT_GAINS, [DEFAULT_VALIDATION])
+        before = tuner.evaluate(tuner.start, [DEFAULT_VALIDATION])
         after = tuner.evaluate(best.gains, [DEFAULT_VALIDATION])
     assert DEFAULT_VALIDATION not in tuner.trajectories
     # At least twice lower tracking error out of sample, with the torque inside the actuator limits.
@@ -197,7 +197,7 @@ def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
     assert completed.returncode == 0, completed.stderr
     assert "held-out trajectory: tracking error" in completed.stdout
     report = json.loads((tmp_path / "t" / "tune.json").read_text())
-    assert report["evaluations"] == 3 and report["report_gains"]["controller.Kp[1]"] == 100.0
+    assert report["evaluations"] == 3 and report["start_gains"]["controller.Kp[1]"] == 100.0
     assert np.isfinite(report["validation"]["tuned_cost"])
     for name in ("tune_progress.png", "tune_validation.png"):
         assert (tmp_path / "t" / name).exists()

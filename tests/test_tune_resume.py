@@ -31,7 +31,7 @@ def test_a_resumed_tuning_ends_where_an_uninterrupted_one_does(ssp, tmp_path):
     assert resumed["tuned_gains"] == expected["tuned_gains"] and resumed["evaluations"] == expected["evaluations"] == 8
     assert resumed["tuning"]["tuned_cost"] == expected["tuning"]["tuned_cost"]
     lines = (tmp_path / "parts" / "tune_evaluations.jsonl").read_text().splitlines()
-    assert len(lines) == 1 + 1 + 8  # the settings, the report's gains, the search's evaluations
+    assert len(lines) == 1 + 1 + 8  # the settings, the start, the search's evaluations
 
 
 def test_a_checkpoint_left_in_the_folder_is_not_overwritten_without_resume(ssp, tmp_path):
@@ -128,15 +128,15 @@ def test_a_robust_tuning_averages_its_cost_over_the_declared_plant_variations(na
     report = json.loads((tmp_path / "t" / "tune.json").read_text())
     masses = [v["plant.ma"] for v in report["search"]["variations"]]
     assert masses == pytest.approx([0.0202 * 0.8, 0.0202, 0.0202 * 1.2])
-    rows = report["tuning"]["report_rows"]  # one trajectory, three masses
+    rows = report["tuning"]["start_rows"]  # one trajectory, three masses
     assert len(rows) == 3 and len({row["error_mean_abs_z_m"] for row in rows}) == 3
-    assert report["tuning"]["report_cost"] == pytest.approx(np.mean([trajectory_cost(row) for row in rows]))
+    assert report["tuning"]["start_cost"] == pytest.approx(np.mean([trajectory_cost(row) for row in rows]))
 
 
-def test_a_variation_the_report_gains_cannot_run_is_refused_before_the_search(native_ssp, tmp_path):
+def test_a_variation_the_start_gains_cannot_run_is_refused_before_the_search(native_ssp, tmp_path):
     completed = tune(native_ssp, "t", "--vary", "plant.tau_max[2]=0.32,0.0", "--max-evaluations", "3", cwd=tmp_path)
     assert completed.returncode == 2, completed.stderr
-    assert "with the report's gains the run of tuning trajectory 1 with plant.tau_max[2] = 0 fails" in completed.stderr
+    assert "with the system's gains the run of tuning trajectory 1 with plant.tau_max[2] = 0 fails" in completed.stderr
     assert not (tmp_path / "t").exists()
 
 
@@ -146,3 +146,41 @@ def test_a_variation_that_makes_the_task_unreachable_is_refused_naming_it(native
     assert completed.returncode == 2, completed.stderr
     assert ("the run of tuning trajectory 1 with plant.l1 = 0.02, plant.l2 = 0.02 fails (waypoint 1 point "
             "(-0.03, 0, 0.04) m is unreachable") in completed.stderr
+
+
+def test_tuning_judges_torque_against_each_runs_own_actuator_limits(native_ssp):
+    """plant.tau_max[1] = 0.05 N.m: the start's peak on joint 1 is far above it, so the run is
+    over its limits (as its metrics say) and pays the penalty; the published limit would pass it."""
+    from phantom_cosim.app.runs import Executor
+    from phantom_cosim.app.tune import PENALTY, TORQUE_HEADROOM, Tuner, trajectory_cost, within_actuator_limits
+    from phantom_cosim.model import CONTINUOUS_TORQUE
+
+    trajectory = [(-0.03, 0.0, 0.04), (0.03, 0.0, 0.04)]
+    with Executor(0) as serial:
+        nominal, weak = (Tuner(native_ssp, serial, [trajectory], variations=[variation]).evaluate_many(
+            [np.array([100, 200, 31, 25, 100, 14.5, 6.85, 4, 1.85])])[0].rows[0]
+            for variation in ({}, {"plant.tau_max[1]": 0.05}))
+    assert weak["tau_limit_1_Nm"] == 0.05 and nominal["tau_limit_1_Nm"] == CONTINUOUS_TORQUE[0]
+    peak = weak["tau_peak_1_Nm"]
+    assert 0.05 < peak < CONTINUOUS_TORQUE[0] and weak["tau_limit_exceeded"] is True
+    assert within_actuator_limits(nominal) and not within_actuator_limits(weak)
+    penalty = PENALTY * (peak / (TORQUE_HEADROOM * 0.05) - 1)
+    assert trajectory_cost(weak) == pytest.approx(trajectory_cost(nominal) + penalty, rel=1e-9)
+
+
+def test_the_search_starts_from_the_systems_gains(native_ssp, tmp_path):
+    from helpers import edited_ssp
+
+    stiffer = edited_ssp(native_ssp, tmp_path / "stiffer.ssp", lambda name, data: data.replace(
+        b'name="Kp[1]"><ssv:Real value="100.0"', b'name="Kp[1]"><ssv:Real value="150.0"')
+        if name == "resources/controller.ssv" else data)
+    completed = tune(stiffer, "t", "--max-evaluations", "1", cwd=tmp_path)
+    assert completed.returncode == 0, completed.stderr
+    report = json.loads((tmp_path / "t" / "tune.json").read_text())
+    assert report["start_gains"]["controller.Kp[1]"] == 150.0 == report["tuned_gains"]["controller.Kp[1]"]
+    assert report["start_gains"]["controller.Kp[2]"] == 200.0
+    zero = edited_ssp(native_ssp, tmp_path / "zero.ssp", lambda name, data: data.replace(
+        b'name="Kp[1]"><ssv:Real value="100.0"', b'name="Kp[1]"><ssv:Real value="0"')
+        if name == "resources/controller.ssv" else data)
+    refused = tune(zero, "z", "--max-evaluations", "1", cwd=tmp_path)
+    assert refused.returncode == 2 and "controller.Kp[1] = 0; the search scales the gains" in refused.stderr

@@ -17,7 +17,7 @@ from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, BuildError, build_al
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_blocks import add_block_commands
-from .cli_common import check_out, ssp_of, to_stderr
+from .cli_common import check_out, replacement_warnings, ssp_of, to_stderr
 from .cli_sweeps import sweep_command, tune_command
 
 
@@ -112,13 +112,8 @@ def _run(args: argparse.Namespace) -> int:
                       + ", ".join(f"{name} = {value!r}" for name, value in at_start.items()))
         for conversion in system.unit_conversions:
             to_stderr(f"converted: {conversion}")
-        for name, path in fmus.items():
-            overridden = [f"{name}.{parameter}" for parameter in system.components[name].bound_over_starts()
-                          if f"{name}.{parameter}" not in dict(args.param)]
-            if overridden:
-                to_stderr(f"warning: the system's parameter sets give {', '.join(overridden)} other values than "
-                          f"{Path(path).name}'s own start values, and those are what it runs with (--param "
-                          "sets others)")
+        for warning in replacement_warnings(system, fmus, dict(args.param)):
+            to_stderr(f"warning: {warning}")
         # Every k-th point is kept in memory for the plots, whatever the run's length.
         rows = grid_index(system.start_time, stop, step) + 1
         needed = rows / stride * CSV_BYTES_PER_ROW

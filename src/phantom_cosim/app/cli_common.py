@@ -46,15 +46,31 @@ def ssp_of(args) -> Path:
     return args.ssp
 
 
-def replaced_ssp_of(args) -> Path:
+def replacement_warnings(system, fmus: dict, given) -> list[str]:
+    """For each replaced component, the parameters the system's parameter sets bind to other
+    values than the newcomer's own start values (what it runs with), unless ``given`` (the
+    command's --param, --vary or searched names) sets them."""
+    warnings = []
+    for name, path in fmus.items():
+        overridden = [f"{name}.{parameter}" for parameter in system.components[name].bound_over_starts()
+                      if f"{name}.{parameter}" not in given]
+        if overridden:
+            warnings.append(f"the system's parameter sets give {', '.join(overridden)} other values than "
+                            f"{Path(path).name}'s own start values, and those are what it runs with (--param "
+                            "sets others)")
+    return warnings
+
+
+def replaced_ssp_of(args, given=()) -> Path:
     """ssp_of(args) with the --fmu replacements packed in (into the cache, named by content), so
     that every run of a sweep or tuning, on any worker, gets the same whole .ssp; a misfit is
-    refused (exit 2)."""
+    refused (exit 2). Warns of the parameters the system binds over a newcomer's own values,
+    unless ``given`` names them."""
     ssp = ssp_of(args)
     if not args.fmu:
         return ssp
     from ..cache import cache_root, file_digest
-    from ..master.ssp import ReplacementError, write_with_replacements
+    from ..master.ssp import ReplacementError, load_system, write_with_replacements
 
     fmus = dict(args.fmu)
     replacing = [f"{name}{file_digest(Path(path))[:16]}" for name, path in sorted(fmus.items()) if Path(path).is_file()]
@@ -62,7 +78,11 @@ def replaced_ssp_of(args) -> Path:
     target = cache_root() / "replaced" / f"{ssp.stem}-{key}.ssp"
     target.parent.mkdir(parents=True, exist_ok=True)
     try:
-        return write_with_replacements(ssp, fmus, target)
+        replaced = write_with_replacements(ssp, fmus, target)
     except ReplacementError as error:
         args.parser.error(str(error))
+    with load_system(replaced) as system:
+        for warning in replacement_warnings(system, fmus, set(given)):
+            to_stderr(f"warning: {warning}")
+    return replaced
 

@@ -18,6 +18,11 @@ def executor_of(args):
     return Executor(workers=args.workers, scheduler=args.scheduler, batch=args.batch)
 
 
+def _varied_names(args) -> set[str]:
+    """The COMPONENT.VARIABLE of each --vary."""
+    return {text.partition("=")[0].strip() for text in args.vary}
+
+
 def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..outputs import FolderLock, OutputError, prepare_folder
@@ -27,7 +32,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
 
     check_out(args)
-    ssp = replaced_ssp_of(args)
+    ssp = replaced_ssp_of(args, given=_varied_names(args))
     try:
         variations = [parse_variation(text) for text in args.vary]
         cases = make_cases(ssp, variations, args.random, args.seed)
@@ -85,16 +90,15 @@ def tune_command(args: argparse.Namespace) -> int:
         DEFAULT_TUNING,
         DEFAULT_VALIDATION,
         GAIN_NAMES,
-        REPORT_GAINS,
         CheckpointError,
         Tuner,
         TuningCheckpoint,
-        check_report_gains_run,
+        check_start_runs,
         check_tuning,
         write_tuning_report,
     )
 
-    ssp = replaced_ssp_of(args)
+    ssp = replaced_ssp_of(args, given=_varied_names(args) | set(GAIN_NAMES))
     if args.max_evaluations < 1:
         args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
     try:
@@ -104,9 +108,14 @@ def tune_command(args: argparse.Namespace) -> int:
     except (ScenarioError, MissingRoleError) as error:
         args.parser.error(str(error))
     try:
-        variations = make_cases(ssp, [parse_variation(text) for text in args.vary])
+        varied = [parse_variation(text) for text in args.vary]
+        variations = make_cases(ssp, varied)
     except (SweepSpecError, ParameterValueError) as error:
         args.parser.error(str(error))
+    searched = [v.name for v in varied if v.name in GAIN_NAMES]
+    if searched:
+        args.parser.error(f"--vary {', '.join(searched)}: the search sets the controller's gains, so a variation "
+                          "of one would override the searched value; vary the plant (or another component) instead")
     variations = json.loads(json.dumps(variations))  # as the checkpoint stores them
     check_out(args)
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
@@ -127,7 +136,7 @@ def tune_command(args: argparse.Namespace) -> int:
             settings.update(population=population, seed=args.seed)
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step, variations=variations)
         try:
-            check_report_gains_run(tuner, validation)
+            check_start_runs(tuner, validation)
         except ScenarioError as error:
             args.parser.error(str(error))
         with FolderLock(prepare_folder(args.out)):
@@ -136,12 +145,12 @@ def tune_command(args: argparse.Namespace) -> int:
             except CheckpointError as error:
                 args.parser.error(str(error))
             checkpoint = tuner.checkpoint
-            replayed = max(0, len(checkpoint.replay) - 1)  # the first is the report's gains, not a search step
+            replayed = max(0, len(checkpoint.replay) - 1)  # the first is the start, not a search step
             progress = Progress(args.max_evaluations, already_done=min(replayed, args.max_evaluations),
                                 unit="evaluations")
             tuner.on_evaluation = lambda cost, best: progress.update(detail=f"best cost {best:.4f}")
             try:
-                before = tuner.search_evaluation(REPORT_GAINS)
+                before = tuner.search_evaluation(tuner.start)
                 if args.method == "cmaes":
                     best = run_cmaes(tuner, args.max_evaluations, settings["population"], args.seed)
                 else:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tune import GAIN_NAMES, LOG_LOWER, LOG_UPPER, Evaluation, Tuner, gains_of
+from .tune import GAIN_NAMES, LOG_LOWER, LOG_UPPER, Evaluation, Tuner
 
 # The first step: e^0.7, about a doubling of each gain, as the Nelder-Mead simplex's.
 INITIAL_SIGMA = 0.7
@@ -44,13 +44,13 @@ def run_cmaes(tuner: Tuner, max_evaluations: int, population: int, seed: int) ->
                "verbose": -9, "verb_log": 0, "verb_disp": 0}
     start = np.zeros(len(GAIN_NAMES))
     strategy = cma.CMAEvolutionStrategy(start, INITIAL_SIGMA, options)
-    # The start (the report's gains) counts as an evaluation, as the simplex's first vertex does.
+    # The start (the system's gains) counts as an evaluation, as the simplex's first vertex does.
     replaying = tuner.replaying
-    tuner.record(tuner.search_evaluation(gains_of(start)), replaying)
+    tuner.record(tuner.search_evaluation(tuner.gains_of(start)), replaying)
     while not strategy.stop() and len(tuner.evaluations) + population <= max_evaluations:
         points = strategy.ask()
         stored = tuner.replays_left
-        evaluations = tuner.search_evaluations([gains_of(point) for point in points])
+        evaluations = tuner.search_evaluations([tuner.gains_of(point) for point in points])
         for k, evaluation in enumerate(evaluations):
             tuner.record(evaluation, replayed=k < stored)
         strategy.tell(points, [evaluation.cost for evaluation in evaluations])

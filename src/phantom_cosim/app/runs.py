@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Iterable
 
-from ..cache import stored
+from ..cache import file_digest, stored
 from ..master.instances import InstancePool
 from ..master.parameters import ParameterValueError
 from ..master.results import SimulationError
@@ -107,6 +107,7 @@ def automatic_batch(run_seconds: float, remaining: int, workers: int) -> int:
 METRIC_COLUMNS = (["completion_time_s", "trajectory_end_time_s"]
                   + [f"error_mean_{a}_m" for a in AXES] + [f"error_mean_abs_{a}_m" for a in AXES]
                   + [f"error_max_abs_{a}_m" for a in AXES] + [f"tau_peak_{j}_Nm" for j in (1, 2, 3)]
+                  + [f"tau_limit_{j}_Nm" for j in (1, 2, 3)]
                   + ["tau_limit_exceeded", "joint_limit_margin_min_rad", "complete"])
 
 
@@ -122,8 +123,8 @@ def flatten_metrics(metrics: dict | None) -> dict:
                        ("error_max_abs_m", "error_max_abs")):
         for axis, value in zip(AXES, metrics[key]):
             row[f"{label}_{axis}_m"] = value
-    for joint, value in zip((1, 2, 3), metrics["tau_peak_abs_Nm"]):
-        row[f"tau_peak_{joint}_Nm"] = value
+    for joint, peak, limit in zip((1, 2, 3), metrics["tau_peak_abs_Nm"], metrics["tau_limit_Nm"]):
+        row[f"tau_peak_{joint}_Nm"], row[f"tau_limit_{joint}_Nm"] = peak, limit
     row["completion_time_s"] = "" if metrics["completion_time_s"] is None else metrics["completion_time_s"]
     row["trajectory_end_time_s"] = ("" if metrics["trajectory_end_time_s"] is None
                                     else metrics["trajectory_end_time_s"])
@@ -145,7 +146,7 @@ class Executor:
         self.batch = batch  # runs per Dask task; None: chosen from the first runs' times
         self.client = None
         self.cluster = None
-        self._on_cluster: dict[Path, object] = {}  # .ssp path -> the future of its bytes
+        self._on_cluster: dict[str, object] = {}  # .ssp content's digest -> the future of its bytes
         if scheduler is not None or workers > 0:
             from dask.distributed import Client, LocalCluster
 
@@ -205,11 +206,12 @@ class Executor:
         from dask.distributed import as_completed
 
         ssp = Path(ssp)
-        if ssp not in self._on_cluster:
+        content = file_digest(ssp)  # an .ssp rebuilt in place is another one
+        if content not in self._on_cluster:
             # A task's result, not scattered data: when every worker holding it dies, the
             # scheduler computes it again from the task (which holds the bytes) on a new worker.
-            self._on_cluster[ssp] = self.client.submit(_the_bytes, ssp.read_bytes(), pure=False)
-        ssp_data = self._on_cluster[ssp]
+            self._on_cluster[content] = self.client.submit(_the_bytes, ssp.read_bytes(), pure=False)
+        ssp_data = self._on_cluster[content]
         # A run on a worker that dies is moved to another (retries covers errors raised on the
         # way); when none is left the sweep stops, its finished rows written.
         from concurrent.futures import CancelledError

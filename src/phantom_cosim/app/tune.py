@@ -7,13 +7,16 @@ Cost of a gain set (lower is better), averaged over the tuning trajectories:
         + 100 * sum over joints of max(0, peak |tau| / (0.85 tau_max) - 1) (actuator limits)
         + 100 if the run failed, never completed, or left the joint limits (unstable loop)
 
+where tau_max is each run's own (the plant's parameter set, or a variation of it).
+
 The torque term keeps 15 % headroom below the actuator limits on the tuning trajectories:
 without it the search drives the peaks onto the limits there and past them on trajectories
 it has not seen (corners at other angles ask for other torques).
 
-The search runs Nelder-Mead on the logarithm of the nine gains relative to the report's,
-bounded to [1/10, 20] times the report's values, and Kd to [1, 20]: with Kd free to fall, the
-search lowered it to cut the torque spikes at the corners and left the loop ringing.
+The search starts from the system's gains (the controller's parameter set: the report's in
+this project's .ssp) and runs Nelder-Mead on the logarithm of the nine gains relative to them,
+bounded to [1/10, 20] times those values, and Kd to [1, 20]: with Kd free to fall, the search
+lowered it to cut the torque spikes at the corners and left the loop ringing.
 """
 
 from __future__ import annotations
@@ -25,14 +28,13 @@ from typing import Callable
 
 import numpy as np
 
-from ..model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
+from ..model import LinePath
 from ..naming import element_names
 from ..outputs import save_figure, write_atomically
 from .roles import role_vector
 from .runs import Executor
 
 GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
-REPORT_GAINS = np.array(REPORT_KP + REPORT_KI + REPORT_KD)
 LOG_LOWER = np.log(np.array([0.1] * 6 + [1.0] * 3))
 LOG_UPPER = np.log(np.array([20.0] * 9))
 PENALTY = 100.0
@@ -65,16 +67,17 @@ def trajectory_cost(row: dict) -> float:
     if row["status"] != "ok" or row["completion_time_s"] in ("", None) or row["joint_limit_margin_min_rad"] < 0:
         return PENALTY + tracking_error_mm(row)
     worst = float(np.mean([float(row[f"error_max_abs_{a}_m"]) for a in ("x", "y", "z")])) * 1e3
-    # The plant runs with its default actuator limits: tuning does not override them.
-    excess = 0.0
-    for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE):
-        excess += max(0.0, float(row[f"tau_peak_{joint}_Nm"]) / (TORQUE_HEADROOM * limit) - 1.0)
+    excess = sum(max(0.0, peak / (TORQUE_HEADROOM * limit) - 1.0) for peak, limit in _torques(row))
     return tracking_error_mm(row) + PEAK_WEIGHT * worst + PENALTY * excess
 
 
+def _torques(row: dict) -> list[tuple[float, float]]:
+    """(peak |tau|, the run's limit) of each joint (N.m)."""
+    return [(float(row[f"tau_peak_{joint}_Nm"]), float(row[f"tau_limit_{joint}_Nm"])) for joint in (1, 2, 3)]
+
+
 def within_actuator_limits(row: dict) -> bool:
-    return row["status"] == "ok" and all(
-        float(row[f"tau_peak_{joint}_Nm"]) <= limit for joint, limit in zip((1, 2, 3), CONTINUOUS_TORQUE))
+    return row["status"] == "ok" and all(peak <= limit for peak, limit in _torques(row))
 
 
 def tracking_error_mm(row: dict) -> float:
@@ -92,8 +95,8 @@ def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
 
 def check_tuning(ssp: Path, trajectories, validation, speed: float) -> None:
     """Refuse, before any run, a search that could only fail: a trajectory (tuning or
-    validation) the planner cannot hold or the plant cannot reach, at this speed (ScenarioError
-    naming which trajectory)."""
+    validation) the planner cannot hold or the plant cannot reach, at this speed, or gains the
+    search cannot start from (ScenarioError naming which trajectory or gain)."""
     from ..master.parameters import resolve_parameters
     from ..master.ssp import load_system
     from .roles import require_roles
@@ -114,6 +117,30 @@ def check_tuning(ssp: Path, trajectories, validation, speed: float) -> None:
             waypoint_parameters(waypoints, speed, robot, limits)
         except ScenarioError as error:
             raise ScenarioError(f"{label}: {error}") from None
+    system_gains(ssp)
+
+
+def system_gains(ssp: Path) -> np.ndarray:
+    """The gains the system's controller runs with (its parameter set, else its FMU's start
+    values), in GAIN_NAMES' order: where the search starts. A gain missing, or not above 0 (the
+    search scales the gains, so it could never leave 0), is refused (ScenarioError)."""
+    from ..master.parameters import parameter_values, resolve_parameters
+    from ..master.ssp import load_system
+    from .scenario import ScenarioError
+
+    with load_system(ssp) as system:
+        values = parameter_values(system, resolve_parameters(system))
+    controller = values.get("controller", {})
+    gains = []
+    for name in GAIN_NAMES:
+        value = controller.get(name.split(".", 1)[1])
+        if value is None:
+            raise ScenarioError(f"{Path(ssp).name}: the controller has no parameter {name} to tune")
+        if not value > 0:
+            raise ScenarioError(f"{Path(ssp).name}: {name} = {value:g}; the search scales the gains from the "
+                                "system's, so each must be above 0 to start from")
+        gains.append(float(value))
+    return np.array(gains)
 
 
 def stop_time_of(trajectories, speed: float) -> float:
@@ -182,6 +209,11 @@ class Tuner:
         self.checkpoint = checkpoint
         self.replayed = 0  # evaluations taken from the checkpoint instead of run
         self._known: dict[tuple[bytes, str], Evaluation] = {}  # (gains, the runs) -> their evaluation
+        self.start = system_gains(self.ssp)
+
+    def gains_of(self, log_ratio: np.ndarray) -> np.ndarray:
+        """The gains at a point of the search space: the log of their ratio to the start, bounded."""
+        return self.start * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
 
     @property
     def replays_left(self) -> int:
@@ -222,7 +254,7 @@ class Tuner:
         ``trajectories`` on the nominal plant, when given); every run of every candidate goes to
         the executor at once, so a population keeps as many workers busy as it has runs. A run
         is deterministic, so gains evaluated before on the same runs are not run again (the
-        report's gains: the check before the search, its start, the held-out comparison)."""
+        start: the check before the search, the search's first point, the held-out comparison)."""
         variations = self.variations if trajectories is None else [{}]
         trajectories = self.trajectories if trajectories is None else trajectories
         runs = [(w, variation) for w in trajectories for variation in variations]
@@ -247,7 +279,7 @@ class Tuner:
 
     def _objective(self, log_ratio: np.ndarray) -> float:
         replaying = self.replaying
-        evaluation = self.search_evaluation(gains_of(log_ratio))
+        evaluation = self.search_evaluation(self.gains_of(log_ratio))
         self.record(evaluation, replaying)
         return evaluation.cost
 
@@ -260,8 +292,8 @@ class Tuner:
         return min(self.evaluations, key=lambda e: e.cost)
 
 
-def check_report_gains_run(tuner: Tuner, validation) -> None:
-    """Refuse a search whose starting point does not run: the report's gains on every tuning
+def check_start_runs(tuner: Tuner, validation) -> None:
+    """Refuse a search whose starting point does not run: the system's gains on every tuning
     trajectory and plant variation, and on the validation trajectory (a speed or a step far off,
     or a variation the arm cannot follow, makes runs fail, and the search would only wander among
     failures)."""
@@ -269,12 +301,12 @@ def check_report_gains_run(tuner: Tuner, validation) -> None:
 
     labels = [f"tuning trajectory {j + 1}" + (f" with {_described(variation)}" if variation else "")
               for j in range(len(tuner.trajectories)) for variation in tuner.variations]
-    runs = list(zip(labels, tuner.evaluate_many([REPORT_GAINS])[0].rows))
-    runs.append(("the validation trajectory", tuner.evaluate(REPORT_GAINS, [validation]).rows[0]))
+    runs = list(zip(labels, tuner.evaluate_many([tuner.start])[0].rows))
+    runs.append(("the validation trajectory", tuner.evaluate(tuner.start, [validation]).rows[0]))
     for which, row in runs:
         if row["status"] != "ok":
             step = "the .ssp's" if tuner.step is None else f"{tuner.step:g} s"
-            raise ScenarioError(f"with the report's gains the run of {which} fails ({row['error']}): a search "
+            raise ScenarioError(f"with the system's gains the run of {which} fails ({row['error']}): a search "
                                 f"cannot start there; check the speed ({tuner.speed:g} m/s), the step ({step}) "
                                 "and the variations")
 
@@ -284,13 +316,8 @@ def _described(variation: dict) -> str:
                      for name, value in variation.items())
 
 
-def gains_of(log_ratio: np.ndarray) -> np.ndarray:
-    """The gains at a point of the search space: the log of their ratio to the report's, bounded."""
-    return REPORT_GAINS * np.exp(np.clip(log_ratio, LOG_LOWER, LOG_UPPER))
-
-
 def _initial_simplex(n: int, spread: float = 0.7) -> np.ndarray:
-    """The report's gains and n vertices each doubling one gain (log step 0.7)."""
+    """The start and n vertices each doubling one gain (log step 0.7)."""
     return np.vstack([np.zeros(n), spread * np.eye(n)])
 
 
@@ -315,26 +342,26 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    held_out_before = tuner.evaluate(REPORT_GAINS, [validation])
+    held_out_before = tuner.evaluate(tuner.start, [validation])
     held_out_after = tuner.evaluate(best.gains, [validation])
     report = {
         "cost": "mean over axes of the mean |p_ref - p| over the trajectory (mm) + 0.25 * mean over axes "
                 "of the max |p_ref - p| (mm) + 100 * sum of max(0, peak|tau|/(0.85 tau_max) - 1) + 100 if "
                 "failed, incomplete or outside the joint limits",
-        "report_gains": dict(zip(GAIN_NAMES, REPORT_GAINS.tolist())),
+        "start_gains": dict(zip(GAIN_NAMES, tuner.start.tolist())),
         "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
         "search": search or {"method": "nelder-mead"},
         "evaluations": len(tuner.evaluations),
         "tuning_trajectories": [[list(p) for p in w] for w in tuner.trajectories],
         "validation_trajectory": [list(p) for p in validation],
         "speed_m_s": tuner.speed,
-        "tuning": {"report_cost": before.cost, "tuned_cost": best.cost,
-                   "report_rows": before.rows, "tuned_rows": best.rows},
-        "validation": {"report_cost": held_out_before.cost, "tuned_cost": held_out_after.cost,
-                       "report_tracking_error_mm": tracking_error_mm(held_out_before.rows[0]),
+        "tuning": {"start_cost": before.cost, "tuned_cost": best.cost,
+                   "start_rows": before.rows, "tuned_rows": best.rows},
+        "validation": {"start_cost": held_out_before.cost, "tuned_cost": held_out_after.cost,
+                       "start_tracking_error_mm": tracking_error_mm(held_out_before.rows[0]),
                        "tuned_tracking_error_mm": tracking_error_mm(held_out_after.rows[0]),
                        "tuned_within_actuator_limits": within_actuator_limits(held_out_after.rows[0]),
-                       "report_row": held_out_before.rows[0], "tuned_row": held_out_after.rows[0]},
+                       "start_row": held_out_before.rows[0], "tuned_row": held_out_after.rows[0]},
     }
     write_atomically(out_dir / "tune.json", json.dumps(report, indent=2) + "\n")
 
@@ -342,7 +369,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     costs = [e.cost for e in tuner.evaluations]
     ax.semilogy(range(1, len(costs) + 1), costs, ".", label="evaluation")
     ax.semilogy(range(1, len(costs) + 1), np.minimum.accumulate(costs), "-", label="best so far")
-    ax.axhline(before.cost, color="gray", linestyle="--", label="report's gains")
+    ax.axhline(before.cost, color="gray", linestyle="--", label="start (the system's gains)")
     ax.set_xlabel("evaluation")
     ax.set_ylabel("cost (mm; +100 per penalty)")
     method = {"nelder-mead": "Nelder-Mead", "cmaes": "CMA-ES"}[(search or {}).get("method", "nelder-mead")]
@@ -354,7 +381,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     plt.close(figure)
 
     figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    for label, gains, style in (("report's gains", REPORT_GAINS, "--"), ("tuned gains", best.gains, "-")):
+    for label, gains, style in (("the system's gains", tuner.start, "--"), ("tuned gains", best.gains, "-")):
         time, error = _validation_errors(tuner.ssp, gains, validation, tuner.speed, tuner.step)
         for i, ax in enumerate(axes):
             ax.plot(time, error[:, i] * 1e3, style, label=label)
@@ -369,14 +396,14 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     save_figure(figure, out_dir / "tune_validation.png", dpi=100)
     plt.close(figure)
 
-    lines = [f"{'gain':<22}{'report':>10}{'tuned':>12}"]
-    for name, old, new in zip(GAIN_NAMES, REPORT_GAINS, best.gains):
+    lines = [f"{'gain':<22}{'start':>10}{'tuned':>12}"]
+    for name, old, new in zip(GAIN_NAMES, tuner.start, best.gains):
         lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}")
     varied = f" and {len(tuner.variations)} variations" if len(tuner.variations) > 1 else ""
     lines.append(f"cost on the tuning trajectories{varied}: {before.cost:.4f} -> {best.cost:.4f}")
     old, new = (tracking_error_mm(e.rows[0]) for e in (held_out_before, held_out_after))
-    peaks = ", ".join(f"{float(held_out_after.rows[0][f'tau_peak_{j}_Nm']):.3f}" for j in (1, 2, 3))
-    limits = ", ".join(f"{limit:.3f}" for limit in CONTINUOUS_TORQUE)
+    torques = _torques(held_out_after.rows[0])
+    peaks, limits = (", ".join(f"{torque[k]:.3f}" for torque in torques) for k in (0, 1))
     lines.append(f"held-out trajectory: tracking error {old:.4f} mm -> {new:.4f} mm ({_change(old, new)}); "
                  f"peak |tau| {peaks} N.m, limits {limits} N.m"
                  + ("" if within_actuator_limits(held_out_after.rows[0]) else "  OVER THE LIMITS"))
