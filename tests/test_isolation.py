@@ -56,6 +56,34 @@ def test_two_builds_of_one_fmu_in_one_process_each_run_their_own_code(fmus, halv
     assert together == alone
 
 
+def test_an_fmu_whose_bundled_code_was_edited_after_its_build_is_refused_even_after_the_original(fmus, tmp_path):
+    """Edited inside the zip, the code keeps its package's name: a process that loaded the
+    original first would run the original. Either way the edited FMU is refused, named."""
+    import zipfile
+
+    from helpers import edited_ssp
+
+    edited = edited_ssp(fmus["plant"], tmp_path / "PhantomPlant.fmu", lambda name, data: data.replace(
+        b"0.5 * tau", b"tau").replace(b"integrate_held_torque(self.robot, self.q, self.qd, tau,",
+                                       b"integrate_held_torque(self.robot, self.q, self.qd, 0.5 * tau,")
+        if name.endswith("/phantom_plant.py") else data)
+    with zipfile.ZipFile(fmus["plant"]) as original, zipfile.ZipFile(edited) as changed:
+        assert [n for n in original.namelist() if original.read(n) != changed.read(n)][0].endswith("phantom_plant.py")
+    report = run_python(STEP_PLANT + textwrap.dedent("""
+        outcomes = []
+        for path in sys.argv[1:]:
+            try:
+                outcomes.append(tip_after_steps(path, 'x'))
+            except Exception as error:
+                outcomes.append(str(error))
+        print(json.dumps(outcomes))
+    """), edited, fmus["plant"], edited)
+    refused = "x: the code in resources/phantom_cosim_"
+    assert refused in report[0] and "was changed after the build" in report[0]
+    assert isinstance(report[1], list)  # the original runs
+    assert refused in report[2]  # and the edited one is still refused
+
+
 def test_the_fmu_runs_its_bundled_model_not_the_one_the_process_imported(fmus):
     """The master's own process has the installed phantom_cosim.model; the FMU must not use it."""
     reference = run_python(STEP_PLANT + "print(json.dumps(tip_after_steps(sys.argv[1], 'x')))", fmus["plant"])

@@ -14,10 +14,10 @@ relative ones inside the stamped package, which carries the building pythonfmu's
 from __future__ import annotations
 
 import ast
-import hashlib
 from pathlib import Path
 
 from .. import __version__
+from ..runtime.integrity import BUNDLED_PREFIX, bundle_digest
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim
 # The parts of the project an FMU needs at run time (no master, no CLI, no fmpy).
@@ -98,8 +98,6 @@ def bundle_files(scripts: list[Path]) -> dict[str, bytes]:
 
 
 def package_name(files: dict[str, bytes]) -> str:
-    """``phantom_cosim_<digest>``: 16 hex digits of SHA-256 over the bundled names and contents."""
-    digest = hashlib.sha256()
-    for name in sorted(files):
-        digest.update(name.encode() + b"\0" + files[name] + b"\0")
-    return f"{PROJECT_PACKAGE}_{digest.hexdigest()[:16]}"
+    """``phantom_cosim_<digest>``, the digest over the bundled names and contents (checked at
+    instantiation: runtime/integrity.py)."""
+    return f"{BUNDLED_PREFIX}{bundle_digest(files)}"

@@ -11,6 +11,7 @@ from pythonfmu.enums import Fmi2Status
 from ..naming import element_name
 from .access import Refusal, ValueAccess
 from .declarations import INPUT, OUTPUT, PARAMETER, Declarations
+from .integrity import edited_after_build
 from .state import BlockState
 
 __all__ = ["BlockSlave", "INPUT", "OUTPUT", "PARAMETER", "Refusal"]
@@ -25,6 +26,9 @@ class BlockSlave(BlockState, ValueAccess, Declarations, Fmi2Slave):
     """
 
     def __init__(self, **kwargs):
+        edited = edited_after_build(__name__.split(".")[0], kwargs.get("resources"))
+        if edited is not None:
+            raise RuntimeError(f"{kwargs['instance_name']}: {edited}")
         super().__init__(**kwargs)
         self.author = "phantom-cosim"
         self.step_mode = False

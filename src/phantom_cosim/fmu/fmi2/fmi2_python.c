@@ -154,9 +154,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->slave_class = import_slave_class(resources);
     if (c->slave_class == NULL || create_slave(c) != 0) {
         char *detail = describe_exception(NULL);
-        char *recorded = python_location_report();
-        char *text = text_format("%s: cannot create %s from module '%s' in %s: %s. %s", name, slave_class,
-                                 slave_module, resources, detail ? detail : "out of memory", recorded ? recorded : "");
+        /* Which Python runs the FMU matters when its module did not import, not when the slave refused. */
+        char *recorded = c->slave_class == NULL ? python_location_report() : NULL;
+        char *text = text_format("%s: cannot create %s from module '%s' in %s: %s.%s%s", name, slave_class,
+                                 slave_module, resources, detail ? detail : "out of memory", recorded ? " " : "",
+                                 recorded ? recorded : "");
         free(detail);
         free(recorded);
         release_python_objects(c);
