@@ -614,3 +614,23 @@ def test_an_automatic_batch_lasts_about_a_tenth_of_a_second_and_leaves_every_wor
             batch = automatic_batch(run_seconds, remaining, workers)
             assert 1 <= batch <= max(1, remaining // (2 * workers))
             assert batch * run_seconds <= TASK_SECONDS + run_seconds
+
+
+def test_an_ssp_rebuilt_in_place_reaches_the_cluster_anew(native_ssp, tmp_path):
+    """The cluster's copy of an .ssp goes by its content, not its path: the same path with other
+    gains in its parameter set gives the other gains' run."""
+    import shutil
+
+    path = tmp_path / "system.ssp"
+    shutil.copy(native_ssp, path)
+    with Executor(1) as cluster:
+        before = dict(cluster.map(path, {0: {}}, 0.2, None))[0]
+        edited_ssp(native_ssp, tmp_path / "stiffer.ssp", lambda name, data: data.replace(
+            b'name="Kp[1]"><ssv:Real value="100.0"', b'name="Kp[1]"><ssv:Real value="400.0"')
+            if name == "resources/controller.ssv" else data).replace(path)
+        after = dict(cluster.map(path, {0: {}}, 0.2, None))[0]
+    with Executor(0) as serial:
+        expected = dict(serial.map(path, {0: {}}, 0.2, None))[0]
+    assert before["status"] == after["status"] == "ok"
+    assert after["error_max_abs_x_m"] != before["error_max_abs_x_m"]
+    assert after == expected
