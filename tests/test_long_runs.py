@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -182,8 +183,12 @@ def test_a_full_disk_stops_the_run_with_the_file_named_and_keeps_whole_rows(ssp,
     assert "cannot write" in completed.stderr and "results.csv.partial: File too large" in completed.stderr
     rows = whole_csv(tmp_path / "out" / "results.csv")
     assert 1000 < len(rows) < 20001 and os.path.getsize(tmp_path / "out" / "results.csv") <= 2_000_000
+    # The table keeps its name with fewer rows: the message and the metrics say where it is cut.
+    cut = re.search(r"results.csv is cut there and holds its first (\d+) rows, to t = (\S+) s", completed.stderr)
+    assert cut and int(cut[1]) == len(rows) and float(cut[2]) == rows[-1][0], completed.stderr
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["complete"] is False and "File too large" in metrics["error"]
+    assert metrics["results_rows"] == len(rows) < metrics["rows"]
 
 
 def test_a_second_run_in_the_same_folder_is_stopped_and_told_who_holds_it(ssp, tmp_path):

@@ -81,7 +81,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
     from ..master.ssp import ReplacementError, load_system
-    from ..outputs import FolderLock, existing_ancestor, prepare_folder, write_atomically
+    from ..outputs import FolderLock, OutputError, existing_ancestor, prepare_folder, write_atomically
     from .metrics import MetricsObserver, summary_table
     from .plots import RUN_FILES, write_arm_animation, write_plots
     from .scenario import ScenarioError, implausible_task, parse_waypoints, stop_time_for, task_values
@@ -143,35 +143,42 @@ def _run(args: argparse.Namespace) -> int:
                           "stops at once, without them)")
             # A signal now waits until the outputs are written, so that each of them is whole.
             with SIGNALS.honoured():
-                metrics = metrics_observer.metrics(result.error, result.log)
-                # results.csv has every stride-th of the points the metrics saw, from the first.
-                metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step,
-                               results_rows=math.ceil(metrics["rows"] / stride))
-                if fmus:
-                    metrics["fmus"] = {name: str(path) for name, path in fmus.items()}
-                metrics["inputs_at_start"] = at_start
-                if system.unit_conversions:
-                    metrics["unit_conversions"] = system.unit_conversions
-                if real_time is not None:
-                    metrics["real_time"] = real_time
-                write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-                written = ["results.csv", "metrics.json"]
-                if len(result.time) and metrics_observer.unavailable is None:
-                    written += [p.name for p in write_plots(result, out_dir)]
-                    if args.animate:
-                        to_stderr(f"writing {out_dir / 'arm.gif'} (some seconds)")
-                        written.append(write_arm_animation(result, out_dir).name)
-                # Files an earlier run wrote and this one did not (an old arm.gif) would pass for
-                # this run's: only the project's own names go, never another file of the user's.
-                stale = [name for name in RUN_FILES if name not in written and (out_dir / name).is_file()]
-                for name in stale:
-                    (out_dir / name).unlink()
-                for message in result.log:
-                    print(f"warning: {message}", file=sys.stderr)
-                print(summary_table(metrics))
-                print(f"results in {out_dir}/: {', '.join(written)}")
-                if stale:
-                    print(f"removed from {out_dir}/ what an earlier run wrote and this one did not: {', '.join(stale)}")
+                try:
+                    metrics = metrics_observer.metrics(result.error, result.log)
+                    # results.csv has every stride-th of the points the metrics saw, from the first,
+                    # unless a write failed (a full disk) and cut it.
+                    metrics.update(ssp=str(ssp), step_s=step, output_interval_s=stride * step,
+                                   results_rows=results.rows_written)
+                    if fmus:
+                        metrics["fmus"] = {name: str(path) for name, path in fmus.items()}
+                    metrics["inputs_at_start"] = at_start
+                    if system.unit_conversions:
+                        metrics["unit_conversions"] = system.unit_conversions
+                    if real_time is not None:
+                        metrics["real_time"] = real_time
+                    write_atomically(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+                    written = ["results.csv", "metrics.json"]
+                    if len(result.time) and metrics_observer.unavailable is None:
+                        written += [p.name for p in write_plots(result, out_dir)]
+                        if args.animate:
+                            to_stderr(f"writing {out_dir / 'arm.gif'} (some seconds)")
+                            written.append(write_arm_animation(result, out_dir).name)
+                    # Files an earlier run wrote and this one did not (an old arm.gif) would pass for
+                    # this run's: only the project's own names go, never another file of the user's.
+                    stale = [name for name in RUN_FILES if name not in written and (out_dir / name).is_file()]
+                    for name in stale:
+                        (out_dir / name).unlink()
+                    for message in result.log:
+                        print(f"warning: {message}", file=sys.stderr)
+                    print(summary_table(metrics))
+                    print(f"results in {out_dir}/: {', '.join(written)}")
+                    if stale:
+                        print(f"removed from {out_dir}/ what an earlier run wrote and this one did not: "
+                              f"{', '.join(stale)}")
+                except OutputError:
+                    if failure is not None:  # what stopped the run first (a table cut by a full disk)
+                        to_stderr(f"error: {failure}")
+                    raise
     if isinstance(failure, SimulationInterrupted):
         print(f"phantom-cosim: {failure}; the rows before are written", file=sys.stderr)
         return 128 + failure.signum

@@ -76,7 +76,9 @@ class CsvRecorder(Observer):
     Rows go to ``<name>.partial`` in whole lines, ``flush_every`` rows at a time; when the
     execution closes (complete or not) the file is renamed to ``path``. If writing fails (a
     full disk), the file is cut back to the last whole flush and the run stops with an
-    OutputError that names the file; a killed process leaves only the ``.partial`` file. If
+    OutputError that names the file and says after which row and time the table is cut (it
+    still gets its final name: the rows are right, only fewer); a killed process leaves only
+    the ``.partial`` file. If
     the file or its folder was removed during the run, both are made again from the rows still
     held by the open file (``restored`` is then true).
     """
@@ -92,6 +94,8 @@ class CsvRecorder(Observer):
         self._lines: list[str] = []
         self._seen = 0
         self._written = 0  # bytes on disk in whole lines
+        self._rows_written, self._rows_pending = 0, 0  # data rows on disk, and in _lines
+        self._last_written_time = self._last_pending_time = None
         self.restored = False
 
     def start(self, execution):
@@ -110,6 +114,7 @@ class CsvRecorder(Observer):
             for column, value in self._exact.items():
                 values[column] = csv_field(value)
             self._lines.append(",".join([formats[0] % t] + [f % v for f, v in zip(formats[1:], values)]) + "\n")
+            self._rows_pending, self._last_pending_time = self._rows_pending + 1, t
             if len(self._lines) >= self.flush_every:
                 self._write()
         self._seen += 1
@@ -122,9 +127,19 @@ class CsvRecorder(Observer):
             self._stream.flush()
         except OSError as error:
             self._stream.truncate(self._written)
-            raise OutputError(f"cannot write {self.partial}: {error.strerror or error} (the {self._written} "
-                              "bytes written before are kept)") from None
+            kept = ("no row" if self._last_written_time is None else
+                    f"its first {self._rows_written} rows, to t = {self._last_written_time:.6g} s")
+            raise OutputError(f"cannot write {self.partial}: {error.strerror or error}; {self.path.name} is cut "
+                              f"there and holds {kept}") from None
         self._written += len(data)
+        self._rows_written += self._rows_pending
+        self._last_written_time = self._last_pending_time if self._rows_pending else self._last_written_time
+        self._rows_pending = 0
+
+    @property
+    def rows_written(self) -> int:
+        """Data rows in the file, in whole lines (fewer than recorded when a write failed)."""
+        return self._rows_written
 
     def finish(self, execution, error):
         if self._stream is None:
