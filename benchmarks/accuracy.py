@@ -122,7 +122,7 @@ def segment_switch_instants(ssp: Path, h: float = 1e-3, stop: float = 3.0):
         gap = np.linalg.norm(tip - continuous, axis=1) * 1e3
         tracking = np.linalg.norm(desired - tip, axis=1).mean() * 1e3
         print(f"  {label:28}: tip vs continuous loop max {gap.max():.4f} mm, mean {gap.mean():.4f} mm; "
-              f"mean |p_ref - p| {tracking:.4f} mm")
+              f"mean tip distance ||p_ref - p|| {tracking:.4f} mm")
 
 
 def main():

@@ -1,6 +1,7 @@
 """`phantom-cosim check` (a test bench for one block) and `phantom-cosim compare` (runs side by side)."""
 
 import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -78,6 +79,14 @@ def test_the_check_command_writes_its_report_and_exits_by_its_verdict(stiff_pid,
     report = json.loads((tmp_path / "own" / "check.json").read_text())
     assert report["passed"] is True and report["role"] == "controller"
     assert (tmp_path / "own" / "check.png").stat().st_size > 10_000
+    # "tracking error" is one figure, defined where it is printed: the mean of the per-axis means.
+    loop = next(c for c in report["checks"] if c["name"] == "closed loop: default task")
+    printed = re.search(r"tracking error (\S+) mm \(reference (\S+) mm\)", loop["detail"])
+    figures = loop["numbers"]["error_mean_abs_m"]
+    assert float(printed[1]) == round(np.mean(figures["candidate"]) * 1e3, 3)
+    assert float(printed[2]) == round(np.mean(figures["reference"]) * 1e3, 3)
+    assert "(tracking error: the mean over x, y, z of each axis's mean |p_ref - p| over the run)" in own.stdout
+    assert report["tracking_error"] == "the mean over x, y, z of each axis's mean |p_ref - p| over the run"
     assert check("--as", "pilot").returncode == 2
 
 

@@ -44,6 +44,9 @@ def test_readme_main_command_writes_results_metrics_and_plots(tmp_path):
         sizes.add(Image.open(out / name).size)
     assert len(sizes) == 1  # every figure has the same three-panel layout
     assert "mean error (mm)" in completed.stdout
+    tracking = re.search(r"tracking error: (\S+) mm \(the mean over x, y, z of each axis's mean \|p_ref - p\|",
+                         completed.stdout)
+    assert tracking and float(tracking[1]) == round(np.mean(metrics["error_mean_abs_m"]) * 1e3, 4)
 
 
 def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..fmu.build import BLOCKS
 from ..master.instances import FMI2_ERROR
+from .metrics import TIP_DISTANCE_LABEL, TRACKING_ERROR_DEFINITION, tracking_error_m
 from .roles import ROLE_CONNECTORS
 from .tune import DEFAULT_VALIDATION
 
@@ -236,10 +237,10 @@ def _loop_check(candidate, reference, own_parameters: bool) -> tuple[str, str, d
         problems.append(f"peak torques {peaks} N.m past the limits {limits} N.m")
     if metrics.get("joint_limits_left"):
         problems.append("the arm leaves its joint limits")
-    mean = np.mean(metrics["error_mean_abs_m"]) * 1e3 if metrics.get("error_mean_abs_m") else float("nan")
-    reference_mean = np.mean(expected["error_mean_abs_m"]) * 1e3
+    tracking = tracking_error_m(metrics["error_mean_abs_m"]) * 1e3 if metrics.get("error_mean_abs_m") else float("nan")
+    reference_tracking = tracking_error_m(expected["error_mean_abs_m"]) * 1e3
     summary = (f"completion {metrics.get('completion_time_s')} s (reference {expected.get('completion_time_s')} s), "
-               f"mean |error| {mean:.3f} mm (reference {reference_mean:.3f} mm)")
+               f"tracking error {tracking:.3f} mm (reference {reference_tracking:.3f} mm)")
     if own_parameters:
         summary += "; with the FMU's own parameter values (the system's bindings of it dropped)"
     elif overridden:
@@ -296,7 +297,7 @@ def write_check_report(checks: list[Check], loops: dict, fmu_path: Path, role: s
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     report = {"fmu": str(fmu_path), "role": role, "passed": all(c.status != "fail" for c in checks),
-              "checks": [c.__dict__ for c in checks]}
+              "checks": [c.__dict__ for c in checks], "tracking_error": TRACKING_ERROR_DEFINITION}
     write_atomically(out_dir / "check.json", json.dumps(report, indent=2, default=float) + "\n")
     written = [out_dir / "check.json"]
     if loops:
@@ -311,7 +312,7 @@ def write_check_report(checks: list[Check], loops: dict, fmu_path: Path, role: s
                     row[1].plot(result.time, torque[:, joint], linewidth=1.0,
                                 **style | {"color": "black" if label == "reference" else f"C{joint}"},
                                 label=f"joint {joint + 1}" if label != "reference" else None)
-            row[0].set_ylabel(f"{task}\n|p_ref - p| (mm)")
+            row[0].set_ylabel(f"{task}\n{TIP_DISTANCE_LABEL}")
             row[1].set_ylabel("tau (N.m); dashed: reference")
             row[1].legend(fontsize="small", loc="upper right")
             for ax in row:
@@ -327,4 +328,7 @@ def write_check_report(checks: list[Check], loops: dict, fmu_path: Path, role: s
 
 def check_lines(checks: list[Check]) -> str:
     width = max(len(c.name) for c in checks)
-    return "\n".join(f"{c.status.upper():6} {c.name:{width}}  {c.detail}" for c in checks)
+    lines = [f"{c.status.upper():6} {c.name:{width}}  {c.detail}" for c in checks]
+    if any("tracking error" in c.detail for c in checks):
+        lines.append(f"(tracking error: {TRACKING_ERROR_DEFINITION})")
+    return "\n".join(lines)

@@ -13,6 +13,17 @@ from .task_parameters import joint_limits
 
 DEFAULT_COMPLETION_TOLERANCE = 2e-3  # m: the tip counts as arrived within 2 mm of the last waypoint
 
+# The one figure of a run's tracking that run, check and tune print, named and defined once: the
+# per-axis "mean |error|" averaged over the axes. The tip's distance |p_ref - p| (a norm) is
+# another figure, plotted by check.png, and named so wherever it appears.
+TRACKING_ERROR_DEFINITION = "the mean over x, y, z of each axis's mean |p_ref - p| over the run"
+TIP_DISTANCE_LABEL = "tip distance ||p_ref - p|| (mm)"
+
+
+def tracking_error_m(error_mean_abs_m) -> float:
+    """The tracking error (m) of a run's per-axis mean |p_ref - p|: see TRACKING_ERROR_DEFINITION."""
+    return float(np.mean(error_mean_abs_m))
+
 
 def plant_limits(plant: dict) -> tuple[JointLimits, np.ndarray]:
     """The joint and torque limits the plant ran with (its defaults when not recorded)."""
@@ -141,6 +152,8 @@ def summary_table(metrics: dict) -> str:
                               ("peak |tau| (N.m)", "tau_peak_abs_Nm", 1.0)):
         lines.append(f"{label:<22}" + "".join(f"{v * scale:>13.4f}" for v in metrics[key]))
     lines.append(f"{'torque limit (N.m)':<22}" + "".join(f"{v:>13.4f}" for v in metrics["tau_limit_Nm"]))
+    lines.append(f"tracking error: {tracking_error_m(metrics['error_mean_abs_m']) * 1e3:.4f} mm "
+                 f"({TRACKING_ERROR_DEFINITION})")
     if any(metrics["tau_limit_exceeded"]):
         joints = [str(i + 1) for i, over in enumerate(metrics["tau_limit_exceeded"]) if over]
         lines.append(f"TORQUE LIMIT EXCEEDED on joint {', '.join(joints)}")

@@ -31,6 +31,7 @@ import numpy as np
 from ..model import LinePath
 from ..naming import element_names
 from ..outputs import save_figure, write_atomically
+from .metrics import TRACKING_ERROR_DEFINITION, tracking_error_m
 from .roles import role_vector
 from .runs import Executor
 
@@ -81,11 +82,11 @@ def within_actuator_limits(row: dict) -> bool:
 
 
 def tracking_error_mm(row: dict) -> float:
-    """Mean over x, y, z of the mean |p_ref - p| over the trajectory (mm)."""
+    """The tracking error of a run's row (mm; metrics.TRACKING_ERROR_DEFINITION), PENALTY if it has none."""
     values = [row.get(f"error_mean_abs_{a}_m", "") for a in ("x", "y", "z")]
     if any(v in ("", None) for v in values):
         return PENALTY
-    return float(np.mean([float(v) for v in values])) * 1e3
+    return tracking_error_m([float(v) for v in values]) * 1e3
 
 
 def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
@@ -357,6 +358,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
         "speed_m_s": tuner.speed,
         "tuning": {"start_cost": before.cost, "tuned_cost": best.cost,
                    "start_rows": before.rows, "tuned_rows": best.rows},
+        "tracking_error": TRACKING_ERROR_DEFINITION,
         "validation": {"start_cost": held_out_before.cost, "tuned_cost": held_out_after.cost,
                        "start_tracking_error_mm": tracking_error_mm(held_out_before.rows[0]),
                        "tuned_tracking_error_mm": tracking_error_mm(held_out_after.rows[0]),
@@ -407,6 +409,7 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     lines.append(f"held-out trajectory: tracking error {old:.4f} mm -> {new:.4f} mm ({_change(old, new)}); "
                  f"peak |tau| {peaks} N.m, limits {limits} N.m"
                  + ("" if within_actuator_limits(held_out_after.rows[0]) else "  OVER THE LIMITS"))
+    lines.append(f"(tracking error: {TRACKING_ERROR_DEFINITION})")
     lines.append(f"results in {out_dir}/: tune.json, tune_progress.png, tune_validation.png")
     return "\n".join(lines)
 
