@@ -244,10 +244,9 @@ def test_the_master_runs_the_fmi3_system_as_the_fmi2_ones(fmi3_ssp, native_ssp, 
     native = simulate(native_ssp, parameters=overrides)
     python = simulate(ssp, parameters=overrides)
     assert fmi3.names == native.names == python.names
-    fmi2_gap = np.abs(fmi3.data - native.data).max()
     python_gap = np.abs(fmi3.vector("plant.p") - python.vector("plant.p")).max()
-    print(f"{task}: every signal against FMI 2.0 Python-free {fmi2_gap:.3g}, tip against pythonfmu {python_gap:.3g} m")
-    assert fmi2_gap <= 1e-12
+    print(f"{task}: tip against pythonfmu {python_gap:.3g} m")
+    assert np.array_equal(fmi3.data, native.data)  # every signal to the last bit, as the README says
     assert python_gap <= 1e-9
 
 

@@ -27,9 +27,10 @@ from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.model import ROBOT_PARAMETERS, JointLimits, PhantomRobot
 
 CASES, STEPS = 12, 150
-# The Python model's every operation is one C statement in the same order; what differs is
-# numpy's 3x3 products (BLAS may sum in another order), a few units in the last place.
-RELATIVE = 1e-12
+# The Python model's every operation is one C statement in the same order, so the plant and the
+# planner give the same bits (as the README says); the controller's numpy 3x3 products (BLAS may
+# sum in another order) differ by a few units in the last place: within 1.8e-13 relative.
+RELATIVE = {"plant": 0.0, "planner": 0.0, "controller": 1.8e-13}
 
 
 def relative_difference(a, b) -> float:
@@ -101,7 +102,7 @@ def test_each_native_block_computes_what_its_python_twin_computes(fmus, native_f
         for fmu in pair:
             fmu.close()
     print(f"{component}: {compared} comparisons, worst relative difference {worst:.3g}")
-    assert worst <= RELATIVE
+    assert worst <= RELATIVE[component]
 
 
 # -- what the binaries need ---------------------------------------------------------------------
@@ -222,8 +223,8 @@ def test_the_sources_rebuilt_from_an_unpacked_fmu_give_the_same_results(native_f
             inputs = np.array([(0.0, 0.01, 0.1), (1.0, 0.02, -0.1)], dtype=[("time", float), ("p_ref[1]", float),
                                                                              ("qd[2]", float)])
         shipped, rebuilt_run = (simulate_fmu(str(path), stop_time=2.5, input=inputs) for path in (fmu, again))
-        for name in shipped.dtype.names:
-            assert np.allclose(rebuilt_run[name], shipped[name], rtol=1e-12, atol=1e-15), (component, name)
+        for name in shipped.dtype.names:  # the same bits (the README's -ffp-contract=off)
+            assert np.array_equal(rebuilt_run[name], shipped[name]), (component, name)
 
 
 def test_the_native_fmus_run_where_no_python_can_be_found(host, native_fmus, native_ssp, tmp_path):
