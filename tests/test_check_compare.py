@@ -127,3 +127,30 @@ def test_a_run_with_a_replacement_says_which_of_its_own_values_the_system_overri
 def test_an_fmi3_controller_passes_every_check_in_the_fmi3_system(fmi3_fmus, fmi3_ssp):
     checks, _ = run_checks(fmi3_fmus["controller"], "controller", fmi3_ssp)
     assert set(statuses(checks).values()) == {"pass"}, [(c.name, c.detail) for c in checks if c.status != "pass"]
+
+
+def test_check_says_what_it_was_given_instead_of_an_fmu_or_an_ssp(native_fmus, native_ssp, tmp_path):
+    controller = str(native_fmus["controller"])
+    (tmp_path / "notes.fmu").write_text("not a zip")
+    for given, said in ((["/dev/zero"], "/dev/zero: is not a regular file (a device, pipe or socket)"),
+                        ([str(tmp_path)], f"{tmp_path}: is a folder, not an FMU file"),
+                        ([str(tmp_path / "notes.fmu")], "notes.fmu: is not an FMU (not a zip archive"),
+                        ([str(tmp_path / "missing.fmu")], "missing.fmu: no such file"),
+                        ([controller, "--ssp", controller], f"--ssp {controller}: CartesianPid.fmu has no "
+                                                            "SystemStructure.ssd")):
+        refused = run(["check", *given, "--out", "out"], tmp_path)
+        assert refused.returncode == 2 and said in refused.stderr, refused.stderr
+        assert "Traceback" not in refused.stderr and not (tmp_path / "out").exists()
+
+
+def test_check_takes_its_output_folder_for_itself(native_fmus, native_ssp, tmp_path):
+    import os
+
+    from phantom_cosim.outputs import FolderLock
+
+    (tmp_path / "out").mkdir()
+    with FolderLock(tmp_path / "out"):
+        refused = run(["check", str(native_fmus["controller"]), "--ssp", str(native_ssp), "--out", "out"], tmp_path)
+    assert refused.returncode == 2, refused.stderr
+    assert f"output folder out is in use by process {os.getpid()}" in refused.stderr
+    assert not (tmp_path / "out" / "check.json").exists()

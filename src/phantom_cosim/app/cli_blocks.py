@@ -8,11 +8,28 @@ from pathlib import Path
 from .cli_common import check_out, ssp_of
 
 
+def _not_an_fmu_file(path: Path) -> str | None:
+    """What ``path`` is instead of an FMU file, or None when it is a zip archive."""
+    import zipfile
+
+    if not path.exists():
+        return "no such file"
+    if path.is_dir():
+        return "is a folder, not an FMU file"
+    if not path.is_file():
+        return "is not a regular file (a device, pipe or socket), not an FMU file"
+    if not zipfile.is_zipfile(path):
+        return "is not an FMU (not a zip archive; empty or truncated?)"
+    return None
+
+
 def check_command(args: argparse.Namespace) -> int:
+    from ..outputs import FolderLock, prepare_folder
     from .check import check_lines, guess_role, run_checks, write_check_report
 
-    if not args.fmu_file.is_file():
-        args.parser.error(f"{args.fmu_file}: no such FMU file")
+    problem = _not_an_fmu_file(args.fmu_file)
+    if problem:
+        args.parser.error(f"{args.fmu_file}: {problem}")
     check_out(args, ("check.json", "check.png"))
     role = args.role
     if role is None:
@@ -24,8 +41,9 @@ def check_command(args: argparse.Namespace) -> int:
             args.parser.error(f"{args.fmu_file}: its connectors fit no single role: give --as planner, controller "
                               "or plant")
     ssp = ssp_of(args)
-    checks, loops = run_checks(args.fmu_file, role, ssp, args.interface_only)
-    written = write_check_report(checks, loops, args.fmu_file, role, args.out)
+    with FolderLock(prepare_folder(args.out)):
+        checks, loops = run_checks(args.fmu_file, role, ssp, args.interface_only)
+        written = write_check_report(checks, loops, args.fmu_file, role, args.out)
     print(f"{args.fmu_file} as the {role} of {ssp}:")
     print(check_lines(checks))
     failed = [c for c in checks if c.status == "fail"]

@@ -43,6 +43,13 @@ def ssp_of(args) -> Path:
         args.parser.error(f"--ssp {args.ssp} is a folder, not an .ssp file")
     if not args.ssp.is_file():
         args.parser.error(f"--ssp {args.ssp}: no such .ssp file")
+    from ..master.ssp.archive import read_description
+    from ..master.ssp.model import SystemDescriptionError
+
+    try:
+        read_description(args.ssp)  # an FMU or another zip given for the system is a usage error
+    except SystemDescriptionError as error:
+        args.parser.error(f"--ssp {args.ssp}: {error}")
     return args.ssp
 
 
