@@ -21,6 +21,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -248,39 +249,74 @@ def _loop_check(candidate, reference, own_parameters: bool) -> tuple[str, str, d
     return ("fail" if problems else "pass"), "; ".join(problems) or summary, figures
 
 
-def run_checks(fmu_path: Path, role: str, ssp: Path, interface_only: bool = False) -> tuple[list[Check], dict]:
-    """Every check of the FMU in ``role``; also the closed-loop results (task -> (candidate,
-    reference)) for the figure."""
+def check_plan(fmu_path: Path, role: str, ssp: Path, interface_only: bool = False) -> list[tuple[str, Callable]]:
+    """Every check of the FMU in ``role``, in order: (name, run); ``run()`` gives its Check and,
+    for a closed loop, its (task, (candidate, reference)) results, else None."""
+    fmu_path = Path(fmu_path)
+
+    def guarded(name: str, run) -> Callable:
+        return lambda: (_guarded(name, run), None)
+
+    def loop(task: str, waypoints) -> Callable:
+        def run():
+            try:
+                runs = (closed_loop(ssp, {role: fmu_path}, waypoints, role if interface_only else None),
+                        closed_loop(ssp, {}, waypoints))
+            except Exception as error:
+                return Check(f"closed loop: {task}", "fail", f"{type(error).__name__}: {error}"), None
+            return Check(f"closed loop: {task}", *_loop_check(*runs, interface_only)), (task, runs)
+        return run
+
+    named = [("fmi: fmpy validation", lambda: _validation(fmu_path)),
+             ("fmi: instantiate, initialize, step, terminate, free", lambda: _life_cycle(fmu_path, role)),
+             ("fmi: state save and restore", lambda: _state(fmu_path, role)),
+             ("fmi: forbidden sets refused", lambda: _forbidden_sets(fmu_path, role))]
+    plan = [(name, guarded(name, run)) for name, run in named]
+    plan.append((f"interface: fits the system as the {role}", lambda: (_interface(fmu_path, role, ssp), None)))
+    reference = f"reference: the {ROLE_BLOCKS[role].model} cross-check"
+    plan.append((reference, guarded(reference, lambda: _reference(fmu_path, role, interface_only))))
+    plan += [(f"closed loop: {task}", loop(task, waypoints))
+             for task, waypoints in (("default task", None), ("held-out task", DEFAULT_VALIDATION))]
+    return plan
+
+
+def _interface(fmu_path: Path, role: str, ssp: Path) -> Check:
     from ..master.ssp import ReplacementError, SystemDescriptionError, load_system
 
-    fmu_path = Path(fmu_path)
-    checks = [_guarded("fmi: fmpy validation", lambda: _validation(fmu_path)),
-              _guarded("fmi: instantiate, initialize, step, terminate, free", lambda: _life_cycle(fmu_path, role)),
-              _guarded("fmi: state save and restore", lambda: _state(fmu_path, role)),
-              _guarded("fmi: forbidden sets refused", lambda: _forbidden_sets(fmu_path, role))]
+    name = f"interface: fits the system as the {role}"
     try:
         with load_system(ssp, {role: fmu_path}) as system:
             at_start = [name for name in system.inputs_at_start if name.startswith(f"{role}.")]
             said = ([f"inputs left at their start values: {', '.join(at_start)}"] if at_start else []) + [
                 f"converted: {conversion}" for conversion in system.unit_conversions]
-        checks.append(Check(f"interface: fits the system as the {role}", "pass",
-                            "; ".join(["every connector the system connects, with its causality, type and unit",
-                                       *said]),
-                            {"inputs_at_start": at_start, "unit_conversions": system.unit_conversions}))
     except (ReplacementError, SystemDescriptionError) as error:
-        checks.append(Check(f"interface: fits the system as the {role}", "fail", str(error)))
-        return checks, {}
-    checks.append(_guarded(f"reference: the {ROLE_BLOCKS[role].model} cross-check",
-                           lambda: _reference(fmu_path, role, interface_only)))
-    loops = {}
-    for task, waypoints in (("default task", None), ("held-out task", DEFAULT_VALIDATION)):
-        try:
-            loops[task] = (closed_loop(ssp, {role: fmu_path}, waypoints, role if interface_only else None),
-                           closed_loop(ssp, {}, waypoints))
-        except Exception as error:
-            checks.append(Check(f"closed loop: {task}", "fail", f"{type(error).__name__}: {error}"))
-            continue
-        checks.append(Check(f"closed loop: {task}", *_loop_check(*loops[task], interface_only)))
+        return Check(name, "fail", str(error))
+    return Check(name, "pass", "; ".join(["every connector the system connects, with its causality, type and unit",
+                                          *said]),
+                 {"inputs_at_start": at_start, "unit_conversions": system.unit_conversions})
+
+
+def run_plan(plan: list[tuple[str, Callable]], first: int = 0,
+             starting: Callable[[int], None] = lambda index: None) -> Iterator[tuple[int, Check, tuple | None]]:
+    """(index, Check, loop results or None) of each check of the plan from ``first`` on, as each
+    is made (``starting(index)`` before); none after a failed interface check (the loops need the
+    FMU to fit)."""
+    for index in range(first, len(plan)):
+        starting(index)
+        check, loop = plan[index][1]()
+        yield index, check, loop
+        if check.name.startswith("interface") and check.status == "fail":
+            return
+
+
+def run_checks(fmu_path: Path, role: str, ssp: Path, interface_only: bool = False) -> tuple[list[Check], dict]:
+    """Every check of the FMU in ``role``, in this process; also the closed-loop results (task ->
+    (candidate, reference)) for the figure."""
+    checks, loops = [], {}
+    for _, check, loop in run_plan(check_plan(fmu_path, role, ssp, interface_only)):
+        checks.append(check)
+        if loop is not None:
+            loops[loop[0]] = loop[1]
     return checks, loops
 
 

@@ -25,7 +25,8 @@ def _not_an_fmu_file(path: Path) -> str | None:
 
 def check_command(args: argparse.Namespace) -> int:
     from ..outputs import FolderLock, prepare_folder
-    from .check import check_lines, guess_role, run_checks, write_check_report
+    from .check import check_lines, guess_role, write_check_report
+    from .check_isolated import run_checks_isolated
 
     problem = _not_an_fmu_file(args.fmu_file)
     if problem:
@@ -42,7 +43,7 @@ def check_command(args: argparse.Namespace) -> int:
                               "or plant")
     ssp = ssp_of(args)
     with FolderLock(prepare_folder(args.out)):
-        checks, loops = run_checks(args.fmu_file, role, ssp, args.interface_only)
+        checks, loops = run_checks_isolated(args.fmu_file, role, ssp, args.interface_only, args.call_timeout)
         written = write_check_report(checks, loops, args.fmu_file, role, args.out)
     print(f"{args.fmu_file} as the {role} of {ssp}:")
     print(check_lines(checks))
@@ -67,6 +68,23 @@ def compare_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_call_timeout(parser) -> None:
+    """--call-timeout, for commands that run an FMU in a child process."""
+    from ..master.supervised import CALL_TIMEOUT
+
+    def seconds(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+        if not 0.0 < value < float("inf"):
+            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number of seconds > 0")
+        return value
+    parser.add_argument("--call-timeout", type=seconds, default=CALL_TIMEOUT, metavar="S",
+                        help="seconds one FMI call may take before the FMU is taken to hang and stopped "
+                             "(default: %(default)g)")
+
+
 def add_block_commands(commands, command, build_dir_help: str) -> None:
     """The `check` and `compare` subcommands, made with the parser's ``command`` helper."""
     from ..fmu.build import DEFAULT_BUILD_DIR
@@ -86,6 +104,7 @@ def add_block_commands(commands, command, build_dir_help: str) -> None:
                        help="a block with its own behaviour: report the reference comparison, do not judge it")
     check.add_argument("--ssp", type=Path, help="the system to check it in (default: build it if missing)")
     check.add_argument("--out", type=Path, default=Path("check"), help="output folder (default: %(default)s)")
+    add_call_timeout(check)
     check.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=build_dir_help)
     check.set_defaults(handler=check_command, parser=check)
 

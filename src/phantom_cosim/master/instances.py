@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 from fmpy.fmi1 import FMICallException
 
+from . import journal
 from .parameters import fmi_type_of
 from .types import FmiType, fmi_type
 
@@ -92,6 +93,7 @@ class FmiFunctions:
     def __getitem__(self, function_name: str):
         prototype = _PROTOTYPES.get(function_name, _UNCONVERTED)
         function = prototype(ctypes.cast(getattr(self._library, function_name), ctypes.c_void_p).value)
+        function = journal.journaled(function, f"{self._name}: {function_name}", function_name in _PROTOTYPES)
         if self._timing is None:
             return function
         key = f"{self._name} {'doStep' if function_name in _PROTOTYPES else 'get/set'}"
@@ -209,8 +211,10 @@ class FmuInstance:
                 from fmpy.fmi3 import FMU3Slave as Slave
             else:
                 from fmpy.fmi2 import FMU2Slave as Slave
-            self.fmu = Slave(guid=component.guid, unzipDirectory=str(unpacked(component.fmu_path)),
-                             modelIdentifier=component.model_identifier, instanceName=component.name)
+            unzip_dir = str(unpacked(component.fmu_path))
+            self.fmu = journal.loaded(component.name, lambda: Slave(
+                guid=component.guid, unzipDirectory=unzip_dir, modelIdentifier=component.model_identifier,
+                instanceName=component.name))
         except Exception as error:  # fmpy: OSError from the loader, or a missing function
             release_log(self._log_key)
             raise FmuError(f"its binary cannot be loaded: {error}") from None

@@ -1,7 +1,8 @@
 """The master's per-step FMI calls made by one native call each (``step_plan.c``).
 
 When every transfer of the exchange is a plain copy (no transformation, mapping or held
-override, outputs with consecutive columns, untimed calls), the exchange at a communication
+override, outputs with consecutive columns, calls neither timed nor journaled (see
+:mod:`phantom_cosim.master.journal`)), the exchange at a communication
 point and the doSteps to the next are one call into C each instead of about a dozen ctypes
 calls with Python around them. The calls, their order, their arguments and the errors are
 those of the Python exchange, which runs whenever the plan cannot (and is what it is built
