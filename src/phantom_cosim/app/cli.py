@@ -17,7 +17,8 @@ from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, BuildError, build_al
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_blocks import add_block_commands
-from .cli_common import check_out, ssp_of, to_stderr
+from .cli_common import add_call_timeout, check_out, ssp_of, to_stderr
+from .cli_common import positive as _positive
 from .cli_sweeps import sweep_command, tune_command
 
 
@@ -28,18 +29,6 @@ def _parameter(text: str) -> tuple[str, str]:
         raise argparse.ArgumentTypeError(
             f"{text!r} is not COMPONENT.VARIABLE=VALUE (for example controller.Kp[3]=40)")
     return key.strip(), value.strip()
-
-
-def _positive(unit: str):
-    def convert(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number ({unit})") from None
-        if not 0.0 < value < float("inf"):
-            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0 {unit}")
-        return value
-    return convert
 
 
 def _at_least(lowest: int, what: str):
@@ -136,7 +125,8 @@ def _run(args: argparse.Namespace) -> int:
             try:
                 real_time = run_system(
                     system, values, stop_time=stop, step=step, progress=progress, real_time=args.real_time,
-                    observers=(metrics_observer, plotted, results), keep_rows=False).real_time
+                    observers=(metrics_observer, plotted, results), keep_rows=False,
+                    call_timeout=args.call_timeout if fmus else None).real_time
             except (SimulationError, SimulationInterrupted) as error:
                 failure, real_time = error, error.result.real_time
             result = plotted.result(None if failure is None else str(failure))
@@ -269,6 +259,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
                      help="pace the steps to the wall clock at FACTOR times real time (default 1); "
                           "deadline statistics go to metrics.json and the summary")
+    add_call_timeout(run, "FMI call of a run with --fmu (its FMUs run in a child process)")
     run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     run.set_defaults(handler=_run, parser=run)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .cli_common import check_out, ssp_of
+from .cli_common import add_call_timeout, check_out, ssp_of
 
 
 def _not_an_fmu_file(path: Path) -> str | None:
@@ -66,23 +66,6 @@ def compare_command(args: argparse.Namespace) -> int:
     print(table)
     print(f"written: {', '.join(str(path) for path in written)}")
     return 0
-
-
-def add_call_timeout(parser) -> None:
-    """--call-timeout, for commands that run an FMU in a child process."""
-    from ..master.supervised import CALL_TIMEOUT
-
-    def seconds(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-        if not 0.0 < value < float("inf"):
-            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number of seconds > 0")
-        return value
-    parser.add_argument("--call-timeout", type=seconds, default=CALL_TIMEOUT, metavar="S",
-                        help="seconds one FMI call may take before the FMU is taken to hang and stopped "
-                             "(default: %(default)g)")
 
 
 def add_block_commands(commands, command, build_dir_help: str) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import shlex
 import sys
 from pathlib import Path
@@ -73,3 +74,24 @@ def replaced_ssp_of(args) -> Path:
     except ReplacementError as error:
         args.parser.error(str(error))
 
+
+def positive(unit: str):
+    """An argparse type: a finite number > 0 in ``unit``."""
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number ({unit})") from None
+        if not 0.0 < value < float("inf"):
+            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0 {unit}")
+        return value
+    return convert
+
+
+def add_call_timeout(parser, calls: str = "FMI call") -> None:
+    """--call-timeout, for a command whose FMUs run in a child process (``calls``: which of their calls)."""
+    from ..master.supervised import CALL_TIMEOUT
+
+    parser.add_argument("--call-timeout", type=positive("s"), default=CALL_TIMEOUT, metavar="S",
+                        help=f"seconds one {calls} may take before its FMU is taken to hang and stopped "
+                             "(default: %(default)g)")

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Callable
 
 from .execution import Execution
 from .grid import check_grid
+from .isolated import IsolatedExecution
 from .observers import CsvRecorder, MemoryRecorder, Observer, ProgressObserver
 from .parameters import ParameterValueError, resolve_parameters
 from .results import SimulationError, SimulationInterrupted, SimulationResult
@@ -61,14 +62,18 @@ def output_stride(output_interval: float | None, step: float) -> int:
 def run_system(system: System, values: dict[str, dict[str, object]], stop_time=None, step=None,
                start_time=None, progress=None, timing: dict | None = None, real_time: float | None = None,
                observers: tuple[Observer, ...] = (), output_interval: float | None = None, results_file=None,
-               keep_rows: bool = True, pool: InstancePool | None = None) -> SimulationResult:
+               keep_rows: bool = True, pool: InstancePool | None = None,
+               call_timeout: float | None = None) -> SimulationResult:
     """Run a loaded system with resolved parameter values (see :func:`simulate`).
 
     ``timing``, when given, accumulates the seconds spent in each FMU's doStep and in the
     FMUs' get/set calls (for the benchmark); ``observers`` see every point as well; ``pool``
-    lends the FMU instances and takes them back, reset, for the next run.
+    lends the FMU instances and takes them back, reset, for the next run. With a
+    ``call_timeout`` the FMUs run in a child process (:mod:`phantom_cosim.master.isolated`; not
+    with ``timing`` or ``pool``): a crash there, or a call that takes longer, fails the run.
     """
-    execution = Execution(system, values, step, start_time, real_time, timing, pool=pool)
+    execution = (Execution(system, values, step, start_time, real_time, timing, pool=pool) if call_timeout is None
+                 else IsolatedExecution(system, values, step, start_time, real_time, call_timeout))
     stop = system.stop_time if stop_time is None else float(stop_time)
     check_grid(execution.start_time, stop, execution.step_size)
     stride = output_stride(output_interval, execution.step_size)

@@ -36,6 +36,10 @@ class ChildFailed(RuntimeError):
     """The child died before it finished, or one of its FMI calls did not return in time."""
 
 
+class _Started:
+    """The child's first message: its signal handlers are in place (a signal forwarded before would kill it)."""
+
+
 class _Finished:
     """The child's last message when its target returned."""
 
@@ -54,6 +58,7 @@ def _child(memory, connection, target, args) -> None:
     for signum in SIGNALS.HANDLED:
         if signal.getsignal(signum) != signal.SIG_IGN:  # an ignored one stays ignored (nohup)
             signal.signal(signum, lambda number, frame: SIGNALS.request(number))
+    connection.send(_Started())
     try:
         target(connection.send, *args)
     except BaseException:
@@ -77,10 +82,10 @@ def supervised(target, args: tuple, call_timeout: float = CALL_TIMEOUT) -> Itera
     process.start()
     there.close()
     watch = Watch(CallJournal(memory))
-    forwarded = 0
+    started, forwarded = False, 0
     try:
         while True:
-            if SIGNALS.signum and not forwarded:
+            if SIGNALS.signum and started and not forwarded:
                 forwarded = SIGNALS.signum
                 os.kill(process.pid, forwarded)
             if here.poll(POLL):
@@ -88,6 +93,9 @@ def supervised(target, args: tuple, call_timeout: float = CALL_TIMEOUT) -> Itera
                     message = here.recv()
                 except EOFError:  # the child is gone
                     break
+                if isinstance(message, _Started):
+                    started = True
+                    continue
                 if isinstance(message, _Finished):
                     process.join()
                     return
