@@ -10,7 +10,7 @@ from ...naming import array_element_names
 from ..parameters import typed_value
 from ..types import fmi_type
 from ..units import fmu_units
-from .model import Component, SystemDescriptionError, Variable
+from .model import Component, SystemDescriptionError, Variable, check_array_size
 
 
 def read_component(name: str, fmu_path: Path, source: str) -> Component:
@@ -128,6 +128,7 @@ def _shape(variable, where: str) -> list[int]:
         shape.append(int(dimension.start))
     if len(shape) > 2:
         raise SystemDescriptionError(f"{where}: arrays of {len(shape)} dimensions are not supported (1 or 2)")
+    check_array_size(shape, where)
     return shape
 
 

@@ -3,6 +3,7 @@ feedthrough, units and parameter bindings), connections, the experiment, the eva
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,19 @@ class ReplacementError(ValueError):
 
 class SystemDescriptionError(ValueError):
     """The .ssp cannot be simulated as written; the message names the offending element."""
+
+
+# The elements one array variable or array connector may have: each becomes a variable of its
+# own and a results column, so a size read from a file is bounded before anything is allocated.
+MAX_ARRAY_ELEMENTS = 100_000
+
+
+def check_array_size(shape: list[int], where: str) -> None:
+    """Refuse an array of more than MAX_ARRAY_ELEMENTS elements, naming it and its size."""
+    elements = math.prod(shape)
+    if elements > MAX_ARRAY_ELEMENTS:
+        raise SystemDescriptionError(f"{where}: {' x '.join(map(str, shape))} = {elements:,} elements, more than "
+                                     f"the {MAX_ARRAY_ELEMENTS:,} an array may have here")
 
 
 @dataclass

@@ -19,7 +19,7 @@ from ..parameters import ParameterValueError, typed_value
 from ..types import CONNECTOR_TYPES, EXCHANGED
 from ..units import Unit, UnitError, conversion
 from .archive import Element
-from .model import SSD_NAMESPACES, Component, Connection, SystemDescriptionError, Variable
+from .model import SSD_NAMESPACES, Component, Connection, SystemDescriptionError, Variable, check_array_size
 
 
 def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
@@ -44,6 +44,7 @@ def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
             if len(shape) > 2:
                 raise SystemDescriptionError(f"{where}: {len(shape)} dimensions; the master runs vectors and "
                                              "matrices")
+            check_array_size(shape, where)
             shapes[(component.get("name"), connector.get("name"))] = shape
     return shapes
 
