@@ -95,8 +95,8 @@ def tune_command(args: argparse.Namespace) -> int:
         TuningCheckpoint,
         check_start_runs,
         check_tuning,
-        write_tuning_report,
     )
+    from .tune_report import write_tuning_report
 
     ssp = replaced_ssp_of(args, given=_varied_names(args) | set(GAIN_NAMES))
     if args.max_evaluations < 1:
