@@ -144,7 +144,7 @@ def broken_copy(ssp, tmp_path, old, new):
      '<ssd:Connector name="tau[1]" kind="input"><ssc:Real unit="N"/>',
      r"controller.tau\[1\] -> plant.tau\[1\]: unit 'N.m' \(kg m\^2 s\^-2\) cannot be converted to 'N' \(kg m s\^-2\)"),
     ('<ssd:Connector name="tau[1]" kind="input">', '<ssd:Connector name="tau[1]" kind="inptu">',
-     r"Failed to validate SystemStructure.ssd:\nERROR \(line \d+.*attribute 'kind'.*'inptu'"),
+     r"Failed to validate SystemStructure.ssd: ERROR \(line \d+.*attribute 'kind'.*'inptu'"),
 ])
 def test_broken_system_descriptions_are_refused_before_instantiation(ssp, tmp_path, old, new, message):
     # load_system reads and checks only; no FMU is instantiated before it returns.

@@ -1,5 +1,6 @@
 """What an .ssp says is honoured or refused by name: each case on an edited copy of the built one."""
 
+import io
 import json
 import re
 import zipfile
@@ -41,8 +42,25 @@ def tip(result):
 def test_a_parameter_set_against_its_schema_is_refused_with_its_own_name(ssp, tmp_path):
     copy = edit(ssp, tmp_path, "resources/plant.ssv", b'<ssv:Real value="0.001" unit="s"/>',
                 b'<ssv:Real value="fast" unit="s"/>')
-    refused(copy, r"component plant: Failed to validate resources/plant.ssv:\nERROR \(line \d+, column \d+\): "
-                  r".*'fast' is not a valid value")
+    refused(copy, r"^component plant: Failed to validate resources/plant.ssv: ERROR \(line \d+, column \d+\): "
+                  r"[^\n]*'fast' is not a valid value[^\n]*$")
+
+
+XXE = b'<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE x [<!ENTITY e SYSTEM "file:///etc/passwd">]>'
+
+
+@pytest.mark.parametrize("member, old, new, message", [
+    ("SystemStructure.ssd", b'<ssc:Annotation type="com.github.phantom-cosim.master">',
+     b'<ssc:Annotation type="com.github.phantom-cosim.master"><pc:Note>&e;</pc:Note>',
+     r"^xxe.ssp: SystemStructure.ssd line \d+: the entity &e; is not expanded"),
+    ("resources/plant.ssv", b'<ssv:Real value="0.001" unit="s"/>', b'<ssv:Real value="0.001" unit="s"/>&e;',
+     r"^component plant: resources/plant.ssv line \d+: the entity &e; is not expanded"),
+])
+def test_an_external_entity_is_refused_unread(ssp, tmp_path, member, old, new, message):
+    """An SSP file's DTD may declare an entity that reads a file of the host (XXE)."""
+    copy = edit(ssp, tmp_path, member, old, new)
+    copy = edit(copy, tmp_path, member, b'<?xml version="1.0" encoding="UTF-8"?>', XXE, name="xxe.ssp")
+    refused(copy, message + r"[^\n]*write its text in its place$")
 
 
 def test_comments_in_the_system_description_are_not_read_as_elements(ssp, tmp_path):
@@ -200,8 +218,6 @@ def fmu_edited(ssp, tmp_path, change):
 def without_member(data, drop, replace=None):
     """The FMU ``data`` without the members whose names match the pattern ``drop`` (from their
     start), or with ``replace`` as their content."""
-    import io
-
     out = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(data)) as source, zipfile.ZipFile(out, "w") as target:
         for item in source.infolist():
@@ -213,6 +229,14 @@ def without_member(data, drop, replace=None):
     return out.getvalue()
 
 
+def member_edited(data, name, old, new):
+    """The FMU ``data`` with ``old`` replaced by ``new`` in its member ``name``."""
+    with zipfile.ZipFile(io.BytesIO(data)) as source:
+        content = source.read(name)
+    assert old in content
+    return without_member(data, name, content.replace(old, new, 1))
+
+
 @pytest.mark.parametrize("change, message", [
     (lambda data: b"not a zip at all", r"component plant: resources/PhantomPlant.fmu is not an FMU \(not a zip"),
     (lambda data: b"", r"component plant: resources/PhantomPlant.fmu is not an FMU"),
@@ -221,6 +245,9 @@ def without_member(data, drop, replace=None):
                                                                 r"modelDescription.xml"),
     (lambda data: without_member(data, "modelDescription.xml", b"<fmiModelDescription"),
      r"resources/PhantomPlant.fmu: modelDescription.xml cannot be read"),
+    (lambda data: member_edited(data, "modelDescription.xml", b"<CoSimulation ", b'<CoSimulation bogus="1" '),
+     r"^component plant: resources/PhantomPlant.fmu: Failed to validate modelDescription.xml: ERROR \(line \d+, "
+     r"column \d+\): Element 'CoSimulation', attribute 'bogus': The attribute 'bogus' is not allowed\.$"),
     (lambda data: without_member(data, "binaries/linux64"),
      r"resources/PhantomPlant.fmu has no binary for this platform \(binaries/linux64/PhantomPlant.so\)"),
 ])

@@ -41,11 +41,18 @@ def _schema(kind: str) -> etree.XMLSchema:
 
 
 def _validated(root, kind: str, name: str, where: str):
+    # The parser leaves an entity it does not expand as a node, which the schema's validation
+    # cannot take (lxml's "Internal error"): refused, as a parser that knows no entities would.
+    entity = next(root.iter(etree.Entity), None)
+    if entity is not None:
+        raise SystemDescriptionError(f"{where}: {name} line {entity.sourceline}: the entity {entity.text} is not "
+                                     "expanded (an SSP file's entities are not read, they could read other files): "
+                                     "write its text in its place")
     schema = _schema(kind)
     if not schema.validate(root):
-        errors = "".join(f"\n{entry.level_name} (line {entry.line}, column {entry.column}): {entry.message}"
-                         for entry in schema.error_log)
-        raise SystemDescriptionError(f"{where}: Failed to validate {name}:{errors}")
+        errors = "; ".join(f"{entry.level_name} (line {entry.line}, column {entry.column}): {entry.message}"
+                           for entry in schema.error_log)
+        raise SystemDescriptionError(f"{where}: Failed to validate {name}: {errors}")
     return root
 
 

@@ -15,6 +15,7 @@ from .model import Component, SystemDescriptionError, Variable
 
 def read_component(name: str, fmu_path: Path, source: str) -> Component:
     from fmpy import read_model_description
+    from fmpy.model_description import ValidationError
 
     where = f"component {name}: {source}"
     if not zipfile.is_zipfile(fmu_path):
@@ -32,6 +33,9 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
         raise
     except ArchiveError as error:
         raise SystemDescriptionError(f"component {name}: {error}") from None
+    except ValidationError as error:  # its problems on one line, after the component and the file
+        raise SystemDescriptionError(f"{where}: Failed to validate modelDescription.xml: "
+                                     f"{'; '.join(error.problems)}") from None
     except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
         raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {error}") from None
     if description.coSimulation is None:
