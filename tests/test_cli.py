@@ -189,6 +189,17 @@ def test_an_ssp_that_is_no_file_is_refused_as_a_bad_argument(tmp_path, command):
         assert message in completed.stderr and "Traceback" not in completed.stderr
 
 
+@pytest.mark.parametrize("command", ["run", "sweep", "tune"])
+def test_one_component_given_two_fmus_is_refused_naming_both(tmp_path, command):
+    """The last --fmu of a component would silently win over the first."""
+    completed = run([command, "--fmu", "controller=A.fmu", "--fmu", "plant=P.fmu", "--fmu", "controller=B.fmu",
+                     "--out", "out"], cwd=tmp_path)
+    assert completed.returncode == 2 and "Traceback" not in completed.stderr
+    assert completed.stderr.splitlines()[-1] == (f"phantom-cosim {command}: error: --fmu: component controller given "
+                                                 "twice (A.fmu, then B.fmu): give one FMU per component")
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("arguments, message", [
     (["--trajectory", "0.5,0,0.04; 0.04,0,0.04"],
      "tuning trajectory 1: waypoint 1 point (0.5, 0, 0.04) m is unreachable"),

@@ -61,6 +61,19 @@ def _replacement(text: str) -> tuple[str, Path]:
     return component, Path(path)
 
 
+class _Replacements(argparse.Action):
+    """--fmu, repeatable: the (component, path) pairs in their order; a component given twice is
+    refused, as the last would silently win."""
+
+    def __call__(self, parser, namespace, value, option_string=None):
+        given = dict(getattr(namespace, self.dest))
+        component, path = value
+        if component in given:
+            parser.error(f"--fmu: component {component} given twice ({given[component]}, then {path}): "
+                         "give one FMU per component")
+        setattr(namespace, self.dest, [*given.items(), value])
+
+
 def _build(args: argparse.Namespace) -> int:
     ssp = build_all(args.build_dir, notify=to_stderr)
     print(ssp)
@@ -321,7 +334,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def _add_fmu(parser) -> None:
-    parser.add_argument("--fmu", action="append", type=_replacement, default=[], metavar="COMPONENT=PATH",
+    parser.add_argument("--fmu", action=_Replacements, type=_replacement, default=[], metavar="COMPONENT=PATH",
                         help="run with this FMU in the place of the component's (repeatable); it is checked "
                              "against the connections and parameter bindings it must serve")
 
