@@ -82,6 +82,9 @@ def parameter_variable(component: Component, name: str, where: str) -> Variable:
     if variable is not None and not variable.exchanged and variable.causality in ("parameter", "input"):
         raise ParameterValueError(f"{where}: {component.name}.{name} is a {variable.fmi_type} variable, which the "
                                   f"master does not set ({EXCHANGED})")
+    if variable is not None and variable.causality == "structuralParameter":
+        raise ParameterValueError(f"{where}: {component.name}.{name} is a structural parameter, which the master "
+                                  "does not set (it enters no Configuration Mode): the arrays it sizes keep their size")
     if variable is None or variable.causality not in ("parameter", "input"):
         close = []
         for causality in ("parameter", "input"):  # inputs are suggested only when no parameter is close

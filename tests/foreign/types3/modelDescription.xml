@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A hand-written stand-in for an FMI 3.0 Co-Simulation FMU exported by another tool: every FMI 3.0 base type,
-     aliases, a Binary, a Clock nobody ticks, an array and Event Mode that a plain co-simulation importer leaves
-     unused. Non-float inputs and outputs rely on the default variability (discrete). -->
+     aliases, a Binary, a Clock nobody ticks, an array of a fixed size and arrays sized by a structural parameter,
+     and Event Mode that a plain co-simulation importer leaves unused. Non-float inputs and outputs rely on the default variability (discrete). -->
 <fmiModelDescription fmiVersion="3.0" modelName="types3" instantiationToken="{9c4e2a71-5b3d-4e8f-a0c6-7d1e2f3a4b03}"
                      description="FMI 3.0 pass-through of every variable type" generationTool="hand-written fixture"
                      variableNamingConvention="flat">
@@ -69,6 +69,14 @@
     <Float64 name="vec_out" valueReference="28" causality="output">
       <Dimension start="3"/>
     </Float64>
+    <UInt64 name="n" valueReference="29" causality="structuralParameter" variability="fixed" start="3"
+            description="the size of sized_in and sized_out"/>
+    <Float64 name="sized_in" valueReference="30" causality="input" start="7 8 9">
+      <Dimension valueReference="29"/>
+    </Float64>
+    <Float64 name="sized_out" valueReference="31" causality="output">
+      <Dimension valueReference="29"/>
+    </Float64>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="1" dependenciesKind="constant"/>
@@ -85,6 +93,7 @@
     <Output valueReference="22" dependencies="21" dependenciesKind="dependent"/>
     <Output valueReference="26" dependencies="1" dependenciesKind="fixed"/>
     <Output valueReference="28" dependencies="27" dependenciesKind="constant"/>
+    <Output valueReference="31" dependencies="30" dependenciesKind="constant"/>
     <InitialUnknown valueReference="2" dependencies="1"/>
     <InitialUnknown valueReference="4" dependencies="3"/>
     <InitialUnknown valueReference="6" dependencies="5"/>
@@ -99,5 +108,6 @@
     <InitialUnknown valueReference="22" dependencies="21"/>
     <InitialUnknown valueReference="26" dependencies="1 25"/>
     <InitialUnknown valueReference="28" dependencies="27"/>
+    <InitialUnknown valueReference="31" dependencies="30"/>
   </ModelStructure>
 </fmiModelDescription>

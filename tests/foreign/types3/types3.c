@@ -20,14 +20,15 @@
 enum {
     V_TIME, V_F64_IN, V_F64_OUT, V_F32_IN, V_F32_OUT, V_I8_IN, V_I8_OUT, V_I32_IN, V_I32_OUT, V_I64_IN, V_I64_OUT,
     V_U64_IN, V_U64_OUT, V_B_IN, V_B_OUT, V_S_IN, V_S_OUT, V_E_IN, V_E_OUT, V_COUNTER, V_TIME_OUT, V_BLOB_IN,
-    V_BLOB_OUT, V_TICK, V_LABEL, V_GAIN, V_SCALED, V_VEC_IN, V_VEC_OUT, N_VR
+    V_BLOB_OUT, V_TICK, V_LABEL, V_GAIN, V_SCALED, V_VEC_IN, V_VEC_OUT, V_N, V_SIZED_IN, V_SIZED_OUT, N_VR
 };
 
 /* The FMI 3.0 base types by their getters; an Enumeration is read and written as Int64. */
 typedef enum { F64, F32, I8, U8, I16, U16, I32, U32, I64, U64, BOOL, STR, BIN, CLK } Kind;
 static const size_t SIZE[] = {sizeof(fmi3Float64), sizeof(fmi3Float32), 1, 1, 2, 2, 4, 4, 8, 8, sizeof(fmi3Boolean)};
 
-/* role: 'i' an input, 'p' a fixed parameter, '-' computed (an output or the time). source: the value reference
+/* role: 'i' an input, 'p' a fixed parameter, 's' the structural parameter n (the size of sized_in and sized_out,
+   which has no Configuration Mode to change it in), '-' computed (an output or the time). source: the value reference
    whose storage the variable reads, which makes each output pass its input through. */
 static const struct {
     Kind kind;
@@ -44,7 +45,8 @@ static const struct {
     [V_E_OUT] = {I64, '-', 1, V_E_IN},     [V_COUNTER] = {I32, '-', 1, V_COUNTER}, [V_TIME_OUT] = {F64, '-', 1, V_TIME},
     [V_BLOB_IN] = {BIN, 'i', 1, V_BLOB_IN}, [V_BLOB_OUT] = {BIN, '-', 1, V_BLOB_IN}, [V_TICK] = {CLK, 'i', 1, V_TICK},
     [V_LABEL] = {STR, 'p', 1, V_LABEL},    [V_GAIN] = {F64, 'p', 1, V_GAIN},       [V_SCALED] = {F64, '-', 1, V_SCALED},
-    [V_VEC_IN] = {F64, 'i', 3, V_VEC_IN},  [V_VEC_OUT] = {F64, '-', 3, V_VEC_IN},
+    [V_VEC_IN] = {F64, 'i', 3, V_VEC_IN},  [V_VEC_OUT] = {F64, '-', 3, V_VEC_IN},  [V_N] = {U64, 's', 1, V_N},
+    [V_SIZED_IN] = {F64, 'i', 3, V_SIZED_IN}, [V_SIZED_OUT] = {F64, '-', 3, V_SIZED_IN},
 };
 
 typedef enum { INSTANTIATED, INITIALIZATION, EVENT, STEP, TERMINATED } Phase;
@@ -119,8 +121,11 @@ static void start_values(Instance *m)
     PUT(V_E_IN, (fmi3Int64){3});
     PUT(V_COUNTER, (fmi3Int32){0});
     PUT(V_GAIN, (fmi3Float64){2});
-    for (int i = 0; i < 3; i++)
+    PUT(V_N, (fmi3UInt64){3});
+    for (int i = 0; i < 3; i++) {
         m->store[V_VEC_IN][i] = i + 1;
+        m->store[V_SIZED_IN][i] = i + 7;
+    }
     set_text(m, V_S_IN, copy_text("fmi3"));
     set_text(m, V_LABEL, copy_text("none"));
     fmi3Byte *owned = malloc(sizeof blob);
@@ -148,6 +153,11 @@ static int allowed(Instance *m, const char *function, fmi3ValueReference vr, Kin
     }
     if (set && VARS[vr].role == '-') {
         fail(m, "%s: value reference %u is an output or the time and cannot be set", function, vr);
+        return 0;
+    }
+    if (set && VARS[vr].role == 's') {
+        fail(m, "%s: value reference %u is a structural parameter, settable only in Configuration Mode, which this "
+             "FMU does not have", function, vr);
         return 0;
     }
     if (set && VARS[vr].role == 'p' && m->phase != INSTANTIATED && m->phase != INITIALIZATION) {

@@ -18,6 +18,11 @@ SCHEMAS = {"ssd": "SystemStructureDescription.xsd", "ssv": "SystemStructureParam
            "ssm": "SystemStructureParameterMapping.xsd"}
 
 
+def parse(data: bytes):
+    """The root element of the XML document ``data``, parsed as every file of an .ssp is."""
+    return etree.fromstring(data, _PARSER)
+
+
 def not_plain_relative(path: str) -> bool:
     """An absolute path, one with a drive letter or with backslashes: none may name a file of the .ssp."""
     return path.startswith("/") or "\\" in path or path[1:2] == ":"
@@ -80,7 +85,7 @@ def read_description(ssp_path: Path):
             raise SystemDescriptionError(f"{ssp_path.name} has no SystemStructure.ssd")
         data = archive.read("SystemStructure.ssd")
     try:
-        return etree.fromstring(data, _PARSER)
+        return parse(data)
     except etree.XMLSyntaxError as error:
         raise SystemDescriptionError(f"{ssp_path.name}: SystemStructure.ssd is not XML: {error}") from None
 

@@ -37,7 +37,8 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
         raise SystemDescriptionError(f"{where}: Failed to validate modelDescription.xml: "
                                      f"{'; '.join(error.problems)}") from None
     except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
-        raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {error}") from None
+        reason = _unreadable_size(fmu_path) or error
+        raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {reason}") from None
     if description.coSimulation is None:
         interfaces = (("Model Exchange", description.modelExchange),
                       ("Scheduled Execution", getattr(description, "scheduledExecution", None)))
@@ -123,16 +124,44 @@ def _bound(variable, declared, attribute: str) -> float | None:
 
 
 def _shape(variable, where: str) -> list[int]:
-    """The fixed sizes of an FMI 3.0 array's dimensions ([] for a scalar)."""
-    shape = []
+    """The sizes of an FMI 3.0 array's dimensions ([] for a scalar): fixed, or the start value of
+    the UInt64 structural parameter a Dimension names (as fmpy reads it), a size the master keeps,
+    since it sets no structural parameter (it enters no Configuration Mode)."""
     for dimension in variable.dimensions:
-        if dimension.start is None:
-            raise SystemDescriptionError(f"{where}: a dimension sized by a structural parameter is not supported "
-                                         "(the master runs arrays of fixed size)")
-        shape.append(int(dimension.start))
+        sizing = dimension.variable if dimension.start is None else None
+        if sizing is not None and (sizing.type, sizing.causality) != ("UInt64", "structuralParameter"):
+            raise SystemDescriptionError(f"{where}: its Dimension's size is {sizing.type} {sizing.name} of causality "
+                                         f"{sizing.causality}; FMI 3.0 sizes an array by a UInt64 structural "
+                                         "parameter")
+    shape = [int(size) for size in variable.shape]
     if len(shape) > 2:
         raise SystemDescriptionError(f"{where}: arrays of {len(shape)} dimensions are not supported (1 or 2)")
     return shape
+
+
+def _unreadable_size(fmu_path: Path) -> str | None:
+    """Why the size of an FMI 3.0 array cannot be read from the variable its Dimension names, or
+    None: fmpy reads that variable's start as a whole number and fails with int()'s message."""
+    from .archive import parse
+
+    try:
+        with zipfile.ZipFile(fmu_path) as archive:
+            variables = parse(archive.read("modelDescription.xml")).find("ModelVariables")
+    except Exception:  # what fmpy said is then the reason
+        return None
+    by_reference = {v.get("valueReference"): v for v in variables if v.get("valueReference") is not None}
+    for variable in variables:
+        for reference in [d.get("valueReference") for d in variable.iterfind("Dimension") if d.get("start") is None]:
+            sizing = by_reference.get(reference)
+            where = f"variable {variable.get('name')}: its Dimension names the value reference {reference}"
+            if sizing is None:
+                return f"{where}, which no variable has"
+            start = sizing.get("start")
+            if start is None or not start.strip().isdigit():
+                given = "which has no start value" if start is None else f"whose start {start!r} is not a size"
+                return (f"{where}, {sizing.tag} {sizing.get('name')}, {given} (FMI 3.0 sizes an array by the start "
+                        "of a UInt64 structural parameter)")
+    return None
 
 
 def _starts(variable, type_name: str, count: int, where: str) -> list:

@@ -16,6 +16,7 @@ from .bindings import bind, bind_system_parameters, parameter_sets
 from .components import read_component
 from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, ReplacementError, System, SystemDescriptionError
 from .wiring import (
+    check_array_connectors,
     check_connections,
     complete_connectors,
     connector_units,
@@ -161,6 +162,7 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
     bind_system_parameters(system, components, unzip_dir, ssd_units, {name: unbound[name] for name in replacements})
     declared = complete_connectors(connector_units(root, shapes), components)
     connections = resolve_aliases(read_connections(system, shapes), components)
+    check_array_connectors(shapes, components, set(replacements))
     converted = []
     for name in replacements:
         problems = misfits(components[name], connections, declared, ssd_units) + unbound[name]

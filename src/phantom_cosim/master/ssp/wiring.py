@@ -19,7 +19,7 @@ from ..parameters import ParameterValueError, typed_value
 from ..types import CONNECTOR_TYPES, EXCHANGED
 from ..units import Unit, UnitError, conversion
 from .archive import Element
-from .model import SSD_NAMESPACES, Component, Connection, SystemDescriptionError, Variable
+from .model import SSD_NAMESPACES, Component, Connection, ReplacementError, SystemDescriptionError, Variable
 
 
 def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
@@ -46,6 +46,44 @@ def take_array_connectors(root: Element) -> dict[tuple[str, str], list[int]]:
                                              "matrices")
             shapes[(component.get("name"), connector.get("name"))] = shape
     return shapes
+
+
+def described_shape(shape: list[int] | None) -> str:
+    """A shape as messages name it: a scalar, an array of 3, an array of 16 x 3."""
+    return "a scalar" if not shape else "an array of " + " x ".join(map(str, shape))
+
+
+def fmu_shape(component: Component, name: str) -> list[int] | None:
+    """The shape of the FMU's variable ``name`` (or an alias of it) as its element names give it:
+    [] for a scalar, [3] for ``name[1]``..``name[3]``, [16, 3] for ``name[i,j]``; None if none."""
+    if component.resolve(name) in component.variables:
+        return []
+    indices = []
+    for element in [*component.variables, *component.aliases]:
+        if element.startswith(name + "[") and element.endswith("]"):
+            texts = element[len(name) + 1:-1].split(",")
+            if all(text.isdigit() for text in texts):
+                indices.append([int(text) for text in texts])
+    if not indices or len({len(index) for index in indices}) != 1:
+        return None
+    return [max(index[k] for index in indices) for k in range(len(indices[0]))]
+
+
+def check_array_connectors(shapes: dict[tuple[str, str], list[int]], components: dict[str, Component],
+                           replaced: set[str]) -> None:
+    """Refuse an array connector whose shape is not that of the FMU's variable, naming both (a
+    ReplacementError for the ``replaced`` components)."""
+    for (component_name, connector), shape in shapes.items():
+        component = components.get(component_name)
+        if component is None:
+            continue
+        theirs = fmu_shape(component, connector)
+        if theirs != shape:
+            fmu = component.fmu_path.name
+            held = f"has no variable {connector}" if theirs is None else f"'s {connector} is {described_shape(theirs)}"
+            error = ReplacementError if component_name in replaced else SystemDescriptionError
+            raise error(f"component {component_name}: array connector {connector} is declared "
+                        f"{described_shape(shape)}, but {fmu}{' ' if theirs is None else ''}{held}")
 
 
 def connector_units(root: Element, shapes: dict[tuple[str, str], list[int]]
@@ -115,9 +153,7 @@ def read_connections(system: Element, shapes: dict[tuple[str, str], list[int]]) 
             connections.append(c)
             continue
         if start_shape != end_shape:
-            def described(shape):
-                return "a scalar" if shape is None else "an array of " + " x ".join(map(str, shape))
-            raise SystemDescriptionError(f"{c}: joins {described(start_shape)} to {described(end_shape)}; "
+            raise SystemDescriptionError(f"{c}: joins {described_shape(start_shape)} to {described_shape(end_shape)}; "
                                          "an array connector connects to an array connector of its shape")
         connections.extend(replace(c, start_variable=start, end_variable=end)
                            for start, end in zip(array_element_names(c.start_variable, start_shape),
@@ -145,8 +181,12 @@ def check_connections(components: dict[str, Component], connections: list[Connec
                 raise SystemDescriptionError(
                     f"{c}: unknown component {component_name!r} (components: {', '.join(components)})")
             if (component_name, variable_name) not in declared:
+                base = variable_name.partition("[")[0]
+                elements = [name for component, name in declared if component == component_name
+                            and name.startswith(base + "[")]
+                hint = f" (its connector {base} has the elements {', '.join(elements)})" if elements else ""
                 raise SystemDescriptionError(
-                    f"{c}: component {component_name} declares no connector {variable_name!r}")
+                    f"{c}: component {component_name} declares no connector {variable_name!r}{hint}")
             variable = components[component_name].variables.get(variable_name)
             if variable is None or variable.causality != causality:
                 raise SystemDescriptionError(
