@@ -151,15 +151,24 @@ class _LogRouter:
         return key, callbacks
 
     def unregister(self, key: int) -> None:
+        """Forget a freed instance; its name then goes to the newest live instance of that name, if any."""
         with self._lock:
-            self.by_key.pop(key, None)
+            entry = self.by_key.pop(key, None)
+            if entry is None or self.by_name.get(entry[0]) is not entry[1]:
+                return
+            del self.by_name[entry[0]]
+            for name, log, _ in reversed(self.by_key.values()):
+                if name == entry[0]:
+                    self.by_name[name] = log
+                    break
 
     def _record(self, environment, instance_name, status, category, message):
         name = instance_name.decode("utf-8", "replace") if instance_name else "?"
         text = message.decode("utf-8", "replace") if message else ""
         entry = self.by_key.get(environment or 0)
-        log = entry[1] if entry is not None and entry[0] == name else self.by_name.setdefault(name, [])
-        log.append(" ".join(text.split()))
+        log = entry[1] if entry is not None and entry[0] == name else self.by_name.get(name)
+        if log is not None:  # else no live instance has that name: nobody could read the message
+            log.append(" ".join(text.split()))
 
     def _record3(self, environment, status, category, message):
         entry = self.by_key.get(environment or 0)
@@ -336,6 +345,7 @@ class FmuInstance:
                     pass  # an FMU that refuses to terminate is freed anyway
             self.fmu.freeInstance()
             release_log(self._log_key)
+        self.instantiated = False  # a second close frees nothing twice
 
 
 def settable_in_instantiated(variable: Variable, fmi3: bool) -> bool:
