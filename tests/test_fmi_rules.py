@@ -14,7 +14,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2Terminated
 
 from phantom_cosim.cache import unpacked
-from phantom_cosim.master.instances import log_callbacks, release_log
+from phantom_cosim.master.logs import log_callbacks, release_log
 
 H = 1e-3
 

@@ -1,7 +1,8 @@
 """An FMU instance's end: closed once whatever the number of closes, and its log forgotten, so
 that a process running many instances (a sweep worker) keeps nothing of the freed ones."""
 
-from phantom_cosim.master.instances import FmuInstance, _log_router, log_callbacks, release_log
+from phantom_cosim.master.instances import FmuInstance
+from phantom_cosim.master.logs import _log_router, log_callbacks, release_log
 from phantom_cosim.master.ssp.components import read_component
 
 

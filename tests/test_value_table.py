@@ -73,7 +73,7 @@ def test_a_value_table_pointing_outside_its_values_is_refused(bad_table_fmu, tmp
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
-    from phantom_cosim.master.instances import log_callbacks, release_log
+    from phantom_cosim.master.logs import log_callbacks, release_log
 
     description = read_model_description(str(bad_table_fmu))
     fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(bad_table_fmu), str(tmp_path / "unzip")),
