@@ -18,6 +18,11 @@ SCHEMAS = {"ssd": "SystemStructureDescription.xsd", "ssv": "SystemStructureParam
            "ssm": "SystemStructureParameterMapping.xsd"}
 
 
+def parse(data: bytes):
+    """The root element of the XML document ``data``, parsed as every file of an .ssp is."""
+    return etree.fromstring(data, _PARSER)
+
+
 def not_plain_relative(path: str) -> bool:
     """An absolute path, one with a drive letter or with backslashes: none may name a file of the .ssp."""
     return path.startswith("/") or "\\" in path or path[1:2] == ":"
@@ -41,11 +46,18 @@ def _schema(kind: str) -> etree.XMLSchema:
 
 
 def _validated(root, kind: str, name: str, where: str):
+    # The parser leaves an entity it does not expand as a node, which the schema's validation
+    # cannot take (lxml's "Internal error"): refused, as a parser that knows no entities would.
+    entity = next(root.iter(etree.Entity), None)
+    if entity is not None:
+        raise SystemDescriptionError(f"{where}: {name} line {entity.sourceline}: the entity {entity.text} is not "
+                                     "expanded (an SSP file's entities are not read, they could read other files): "
+                                     "write its text in its place")
     schema = _schema(kind)
     if not schema.validate(root):
-        errors = "".join(f"\n{entry.level_name} (line {entry.line}, column {entry.column}): {entry.message}"
-                         for entry in schema.error_log)
-        raise SystemDescriptionError(f"{where}: Failed to validate {name}:{errors}")
+        errors = "; ".join(f"{entry.level_name} (line {entry.line}, column {entry.column}): {entry.message}"
+                           for entry in schema.error_log)
+        raise SystemDescriptionError(f"{where}: Failed to validate {name}: {errors}")
     return root
 
 
@@ -73,7 +85,7 @@ def read_description(ssp_path: Path):
             raise SystemDescriptionError(f"{ssp_path.name} has no SystemStructure.ssd")
         data = archive.read("SystemStructure.ssd")
     try:
-        return etree.fromstring(data, _PARSER)
+        return parse(data)
     except etree.XMLSyntaxError as error:
         raise SystemDescriptionError(f"{ssp_path.name}: SystemStructure.ssd is not XML: {error}") from None
 
