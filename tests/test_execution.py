@@ -221,6 +221,38 @@ def test_real_time_pacing_takes_the_simulated_time_over_the_factor(ssp, factor, 
     assert 0.0 <= paced["start_jitter_p50_s"] <= paced["start_jitter_p99_s"]
 
 
+@pytest.mark.parametrize("factor", [0.0, 1e-300, 1e-12, 9.9e-4, 1001.0, float("inf"), float("nan")])
+def test_a_real_time_factor_outside_a_thousandth_to_a_thousand_is_refused(ssp, factor):
+    """1e-300 overflowed the clock; 1e-12 made a millisecond step wait 30 years."""
+    with pytest.raises(ParameterValueError, match=rf"real-time factor {factor!r}: give a number from 0.001 to 1000"):
+        Execution.from_ssp(ssp, real_time=factor)
+
+
+@pytest.mark.parametrize("factor", [1e-3, 1e3])
+def test_the_bounds_of_the_real_time_factor_are_allowed(ssp, factor):
+    with Execution.from_ssp(ssp, real_time=factor) as execution:
+        assert execution.pacer.factor == factor
+
+
+def test_a_signal_ends_a_long_wait_for_a_deadline_before_the_step(ssp):
+    """At a thousandth of real time a 20 ms step waits 20 s for its deadline: SIGTERM in the wait
+    stops the run there, the step not taken (the wait went on to the deadline, and the step was
+    taken, when the signal was not looked at until the step's end)."""
+    import os
+    import signal
+    import threading
+
+    from phantom_cosim.master.results import SimulationInterrupted
+    from phantom_cosim.master.stopping import SIGNALS
+
+    with SIGNALS.on_signals(), Execution.from_ssp(ssp, step=0.02, real_time=1e-3) as execution:
+        execution.initialize()
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGTERM)).start()
+        with pytest.raises(SimulationInterrupted, match=r"interrupted by SIGTERM at t = 0.02 s"):
+            execution.simulate_until(0.1)  # the first step at once, the second after 20 s
+        assert execution.time == 0.02 and execution.pacer.statistics()["steps"] == 1
+
+
 def test_releasing_an_unconnected_input_gives_back_its_bound_value(ssp, tmp_path):
     """plant.tau[3] without its connection, bound to 0.01 N.m in plant.ssv: held at 0.05, then
     released, it is 0.01 again (not the held value)."""

@@ -64,7 +64,7 @@ class Execution:
         self.start_time = system.start_time if start_time is None else float(start_time)
         self.step_size = system.step if step is None else float(step)
         check_step(self.step_size)
-        self.pacer = RealTimePacer(real_time) if real_time is not None else None
+        self.pacer = RealTimePacer(real_time, self._requested_stop) if real_time is not None else None
         self._timing = timing
         self._owns_system = owns_system
         self._pool = pool
@@ -180,13 +180,13 @@ class Execution:
                 self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
             if t - self._time > GRID_TOLERANCE * self.step_size:
                 self._guard(self._step_to, t, False)
-            if self.pacer is not None:
-                self.pacer.wait_until(self._time, step_start=False)
+            if self.pacer is not None and not self.pacer.wait_until(self._time, step_start=False):
+                self._fail_interrupted(self._requested_stop())
 
     def _step_to(self, next_time: float, on_grid: bool) -> None:
         t = self._time
-        if self.pacer is not None:
-            self.pacer.wait_until(t)
+        if self.pacer is not None and not self.pacer.wait_until(t):
+            return  # stopped while waiting: the guard raises SimulationInterrupted
         h = next_time - t
         if self.step_plan is not None:
             failure = self.step_plan.step(t, h)
