@@ -147,6 +147,21 @@ def write_atomically(path: Path, data: bytes | str) -> None:
         os.fchmod(stream.fileno(), 0o666 & ~_UMASK)
 
 
+def append_whole(stream, data: bytes, path: Path, kept: str) -> None:
+    """Append ``data`` (a whole line) to ``stream``, a file of ``path`` opened unbuffered
+    (``open(path, "ab", buffering=0)``, so that a failed write leaves nothing to flush), or, when
+    the disk is full, cut the file back to what it held and raise OutputError saying what is
+    ``kept``."""
+    before = stream.tell()
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[stream.write(view):]
+    except OSError as error:
+        stream.truncate(before)
+        raise OutputError(f"cannot write {path}: {error.strerror or error} ({kept})") from None
+
+
 def save_figure(figure, path: Path, dpi: int) -> Path:
     """A matplotlib figure as a PNG at ``path``, whole or not at all."""
     path = Path(path)

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..master.parameters import find_parameter, parameter_value, resolve_parameters
 from ..master.ssp import load_system
-from ..outputs import OutputError, save_figure, write_atomically
+from ..outputs import append_whole, save_figure, write_atomically
 from .roles import require_roles
 from .runs import AXES, METRIC_COLUMNS, STATUSES, Executor
 
@@ -202,19 +202,6 @@ def _write_table(table: Path, columns: list[str], rows: list[dict]) -> None:
     write_atomically(table, buffer.getvalue())
 
 
-def _append_whole(stream, data: bytes, table: Path, rows_before: int) -> None:
-    """Append one row's line, or (a full disk) cut the table back to its whole rows and say so."""
-    kept = stream.tell()
-    try:
-        view = memoryview(data)
-        while view:
-            view = view[stream.write(view):]
-    except OSError as error:
-        stream.truncate(kept)
-        raise OutputError(f"cannot write {table}: {error.strerror or error} (its {rows_before} rows before are "
-                          "kept)") from None
-
-
 def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_time=None, step=None,
               resume: bool = False, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every case; rows are appended to ``out_dir/sweep.csv`` as they finish (so an
@@ -264,7 +251,7 @@ def run_sweep(ssp, cases: list[dict], out_dir: Path, executor: Executor, stop_ti
             line.seek(0)
             line.truncate()
             writer.writerow(record)
-            _append_whole(stream, line.getvalue().encode("utf-8"), table, len(finished))
+            append_whole(stream, line.getvalue().encode("utf-8"), table, f"its {len(finished)} rows before are kept")
             finished[index] = record
             if progress is not None:
                 progress(row)

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..model import CONTINUOUS_TORQUE, REPORT_KD, REPORT_KI, REPORT_KP, LinePath
 from ..naming import element_names
-from ..outputs import save_figure, write_atomically
+from ..outputs import append_whole, save_figure, write_atomically
 from .roles import role_vector
 from .runs import Executor
 
@@ -134,7 +134,10 @@ class TuningCheckpoint:
 
     def __init__(self, path: Path, settings: dict, resume: bool):
         self.path, self.replay = Path(path), []
-        lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True) if self.path.is_file() else []
+        try:
+            lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True) if self.path.exists() else []
+        except (UnicodeDecodeError, IsADirectoryError) as error:
+            raise CheckpointError(f"{self.path} is not a tuning checkpoint ({error}): choose another --out") from None
         if not resume:
             if len(lines) > 1:
                 raise CheckpointError(f"{self.path} holds the evaluations of an earlier tuning: continue it "
@@ -157,14 +160,18 @@ class TuningCheckpoint:
                            for r in records[1:]]
         except (KeyError, TypeError, ValueError) as error:
             raise CheckpointError(f"{self.path} is not a tuning checkpoint: an evaluation lacks {error}") from None
-        with open(self.path, "w", encoding="utf-8") as stream:  # whole lines only from here on
-            stream.writelines(whole or [json.dumps({"settings": settings}) + "\n"])
-        self._stream = open(self.path, "a", encoding="utf-8")
+        whole = whole or [json.dumps({"settings": settings}) + "\n"]
+        write_atomically(self.path, "".join(whole))  # whole lines only from here on
+        self.evaluations = len(whole) - 1  # in the file
+        self._stream = open(self.path, "ab", buffering=0)
 
     def record(self, evaluation: Evaluation) -> None:
-        self._stream.write(json.dumps({"gains": evaluation.gains.tolist(), "cost": evaluation.cost,
-                                       "rows": evaluation.rows}) + "\n")
-        self._stream.flush()
+        """Append the evaluation's line; on a full disk OutputError, the file cut back to its
+        whole lines."""
+        line = json.dumps({"gains": evaluation.gains.tolist(), "cost": evaluation.cost, "rows": evaluation.rows})
+        append_whole(self._stream, (line + "\n").encode("utf-8"), self.path,
+                     f"its {self.evaluations} evaluations before are kept")
+        self.evaluations += 1
 
     def close(self) -> None:
         self._stream.close()
