@@ -66,6 +66,8 @@ def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
     (["--step", "-0.001"], "must be a finite number > 0 s"),
     (["--waypoints", "0,0,0.03; 0.5,0,0"], r"waypoint 2 point \(0.5, 0, 0\) m is unreachable: .*workspace shell"),
     (["--waypoints", "0,0,0.03; 0,0.1"], "waypoint 2 '0,0.1': expected x,y,z"),
+    (["--real-time", "1e-300"], r"real-time factor 1e-300: give a number from 0.001 to 1000"),  # overflowed
+    (["--real-time", "1e-12"], r"real-time factor 1e-12: give a number from 0.001 to 1000"),  # 30 years a step
 ])
 def test_bad_arguments_are_usage_errors_without_traceback(ssp, tmp_path, args, message):
     completed = run(["run", "--ssp", str(ssp), "--out", "bad"] + args, cwd=tmp_path)

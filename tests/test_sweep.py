@@ -410,14 +410,67 @@ def test_sweep_plot_names_fit_a_file_system_whatever_the_parameter_is_called():
     assert "/" not in sweep_plot_name("a/b.c[1]") and "\n" not in sweep_plot_name("a\nb.c")
 
 
-def test_a_scheduler_address_dask_cannot_read_is_refused_as_an_argument(ssp, tmp_path, capsys):
+@pytest.mark.parametrize("address", ["not an address", "http://127.0.0.1:8787"])  # the second: a dashboard's
+@pytest.mark.parametrize("command", ["sweep", "tune"])
+def test_a_scheduler_address_dask_cannot_read_is_refused_as_an_argument(ssp, tmp_path, capsys, command, address):
     from phantom_cosim.app.cli import main
 
     with pytest.raises(SystemExit) as exit_status:
-        main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20:2", "--out", str(tmp_path / "s"),
-              "--scheduler", "not an address"])
+        main([command, "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20:2", "--out", str(tmp_path / "s"),
+              "--scheduler", address])
     assert exit_status.value.code == 2
-    assert "'not an address' is not a Dask scheduler address (expected tcp://HOST:PORT)" in capsys.readouterr().err
+    assert f"{address!r} is not a Dask scheduler address (expected tcp://HOST:PORT)" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize("command", ["sweep", "tune"])
+def test_more_local_workers_than_cores_are_refused_before_any_starts(ssp, tmp_path, capsys, command):
+    import os
+
+    from phantom_cosim.app.cli import main
+    from phantom_cosim.app.local_cluster import local_cores
+
+    cores = len(os.sched_getaffinity(0))  # what taskset or a container leaves this process
+    assert local_cores() == cores
+    with pytest.raises(SystemExit) as exit_status:
+        main([command, "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20:2", "--out", str(tmp_path / "s"),
+              "--workers", str(cores + 1)])
+    assert exit_status.value.code == 2
+    assert (f"--workers {cores + 1}: this process may run on {cores} core(s) of this machine; give 0 to {cores}, "
+            "or send the runs to a --scheduler") in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+def test_a_negative_seed_of_the_random_draws_is_refused(ssp, tmp_path, capsys):
+    from phantom_cosim.app.cli import main
+
+    with pytest.raises(SystemExit) as exit_status:
+        main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10:20", "--random", "2", "--seed", "-1",
+              "--out", str(tmp_path / "s")])
+    assert exit_status.value.code == 2 and "-1 as a seed: give at least 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("random bytes", r"s/sweep\.csv is not a sweep table \('utf-8' codec can't decode"),
+    ("a folder", r"--out .*/s: sweep\.csv there is a folder where this command writes a file"),
+])
+def test_resuming_a_sweep_whose_table_is_not_one_exits_2_naming_it(ssp, tmp_path, capsys, kind, message):
+    from phantom_cosim.app.cli import main
+
+    arguments = ["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[3]=20,60", "--stop-time", str(STOP),
+                 "--workers", "0", "--out", str(tmp_path / "s")]
+    assert main(arguments) == 0
+    table = tmp_path / "s" / "sweep.csv"
+    table.unlink()
+    if kind == "a folder":
+        table.mkdir()
+    else:
+        table.write_bytes(bytes(range(128, 256)) * 8)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_status:
+        main(arguments + ["--resume"])
+    err = capsys.readouterr().err
+    assert exit_status.value.code == 2 and re.search(message, err) and "Traceback" not in err, err
 
 
 def test_a_scheduler_that_does_not_answer_is_named_with_the_time_waited(ssp, tmp_path, capsys, monkeypatch):

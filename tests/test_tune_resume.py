@@ -3,6 +3,7 @@
 evaluations); a checkpoint of another tuning, or one left without --resume, is refused."""
 
 import json
+import re
 import signal
 import subprocess
 
@@ -111,7 +112,9 @@ def test_a_cmaes_tuning_gives_the_same_gains_serially_and_on_workers_in_batches(
     (["--population", "1"], "1 candidates: give at least 2"),
     (["--population", "8", "--max-evaluations", "8"], "--max-evaluations 8 is less than the start and one "
                                                       "generation of 8 candidates"),
-    (["--seed", "0"], "give at least 1"),
+    (["--seed", "0"], "0 as a seed: give 1 to 4294967295"),
+    (["--seed", str(2**40)], f"{2**40} as a seed: give 1 to 4294967295"),  # CMA-ES takes 32-bit seeds
+    (["--seed", str(2**64)], f"{2**64} as a seed: give 1 to 4294967295"),
 ])
 def test_a_population_search_that_cannot_run_is_refused(native_ssp, tmp_path, options, message):
     completed = tune(native_ssp, "t", "--method", "cmaes", *options, cwd=tmp_path)
@@ -146,3 +149,47 @@ def test_a_variation_that_makes_the_task_unreachable_is_refused_naming_it(native
     assert completed.returncode == 2, completed.stderr
     assert ("the run of tuning trajectory 1 with plant.l1 = 0.02, plant.l2 = 0.02 fails (waypoint 1 point "
             "(-0.03, 0, 0.04) m is unreachable") in completed.stderr
+
+
+@pytest.mark.parametrize("options", [["--population", "12"], ["--seed", "3"], ["--population", "4", "--seed", "1"]])
+def test_the_options_of_cmaes_are_refused_with_nelder_mead(native_ssp, tmp_path, options):
+    """Nelder-Mead has neither a population nor random draws: the options would be ignored."""
+    completed = tune(native_ssp, "t", "--method", "nelder-mead", *options, cwd=tmp_path)
+    given = " and ".join(option for option in options if option.startswith("--"))
+    assert completed.returncode == 2, completed.stderr
+    assert (f"{given}: for --method cmaes only (nelder-mead has no population and draws no random numbers)"
+            in completed.stderr)
+    assert not (tmp_path / "t").exists()
+
+
+def test_resuming_from_a_checkpoint_that_is_not_one_exits_2_naming_it(native_ssp, tmp_path):
+    (tmp_path / "bytes").mkdir()
+    (tmp_path / "bytes" / "tune_evaluations.jsonl").write_bytes(bytes(range(128, 256)) * 4)
+    (tmp_path / "folder" / "tune_evaluations.jsonl").mkdir(parents=True)
+    damaged = tune(native_ssp, "bytes", "--max-evaluations", "2", "--resume", cwd=tmp_path)
+    assert damaged.returncode == 2 and "Traceback" not in damaged.stderr, damaged.stderr
+    assert "bytes/tune_evaluations.jsonl is not a tuning checkpoint ('utf-8' codec can't decode" in damaged.stderr
+    folder = tune(native_ssp, "folder", "--max-evaluations", "2", "--resume", cwd=tmp_path)
+    assert folder.returncode == 2 and "Traceback" not in folder.stderr, folder.stderr
+    assert "tune_evaluations.jsonl there is a folder where this command writes a file" in folder.stderr
+
+
+def test_a_full_disk_stops_a_tuning_with_whole_evaluations_and_the_command_that_resumes_it(native_ssp, tmp_path):
+    import resource
+
+    whole = tune(native_ssp, "whole", "--max-evaluations", "8", cwd=tmp_path)
+    assert whole.returncode == 0, whole.stderr  # and the FMUs are unpacked in the cache from here on
+    # Bytes a file may grow to: a disk that fills halfway through the evaluations.
+    limit = (tmp_path / "whole" / "tune_evaluations.jsonl").stat().st_size // 2
+    cut = subprocess.run(COMMAND + TUNE + ["--ssp", str(native_ssp), "--out", "cut", "--max-evaluations", "8"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=600,
+                         preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit)))
+    assert cut.returncode == 1 and "Traceback" not in cut.stderr, cut.stderr
+    assert re.search(r"cannot write cut/tune_evaluations.jsonl: File too large \(its \d+ evaluations before are "
+                     r"kept\); once there is room, continue with: .* --resume", cut.stderr), cut.stderr
+    checkpoint = (tmp_path / "cut" / "tune_evaluations.jsonl").read_text()
+    assert checkpoint.endswith("\n") and 2 < len(checkpoint.splitlines()) < 1 + 8
+    resumed = tune(native_ssp, "cut", "--max-evaluations", "8", "--resume", cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
+    expected, continued = (json.loads((tmp_path / name / "tune.json").read_text()) for name in ("whole", "cut"))
+    assert continued["tuned_gains"] == expected["tuned_gains"] and continued["tuning"] == expected["tuning"]

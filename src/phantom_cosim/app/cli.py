@@ -19,6 +19,8 @@ from ..master.stopping import SIGNALS
 from .cli_blocks import add_block_commands
 from .cli_common import check_out, ssp_of, to_stderr
 from .cli_sweeps import sweep_command, tune_command
+from .local_cluster import local_cores
+from .runs import STALL_TIMEOUT
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -42,14 +44,15 @@ def _positive(unit: str):
     return convert
 
 
-def _at_least(lowest: int, what: str):
+def _at_least(lowest: int, what: str, highest: int | None = None):
     def convert(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of {what}") from None
-        if value < lowest:
-            raise argparse.ArgumentTypeError(f"{value} {what}: give at least {lowest}")
+        if value < lowest or (highest is not None and value > highest):
+            allowed = f"at least {lowest}" if highest is None else f"{lowest} to {highest}"
+            raise argparse.ArgumentTypeError(f"{value} {what}: give {allowed}")
         return value
     return convert
 
@@ -77,6 +80,7 @@ CSV_BYTES_PER_ROW = 420
 def _run(args: argparse.Namespace) -> int:
     from ..master.grid import check_grid, grid_index
     from ..master.observers import CsvRecorder, MemoryRecorder
+    from ..master.pacing import check_factor
     from ..master.parameters import ParameterValueError, inputs_at_start
     from ..master.results import SimulationError
     from ..master.run import output_stride, run_system
@@ -102,6 +106,8 @@ def _run(args: argparse.Namespace) -> int:
             stop = stop_time_for(system, values, args.stop_time)
             check_grid(system.start_time, stop, step)
             stride = output_stride(args.output_interval, step)
+            if args.real_time is not None:
+                check_factor(args.real_time)
         except (ParameterValueError, ScenarioError) as error:
             args.parser.error(str(error))
         for warning in implausible_task(system, values):
@@ -189,9 +195,11 @@ def _run(args: argparse.Namespace) -> int:
 def _scheduler_address(text: str) -> str:
     """A Dask scheduler address, checked as Dask reads it (scheme://host:port)."""
     from distributed.comm.addressing import parse_address, parse_host_port
+    from distributed.comm.registry import get_backend
 
     try:
         scheme, location = parse_address(text)
+        get_backend(scheme)  # one of Dask's (http:// is a dashboard's)
         if scheme in ("tcp", "tls", "ws", "wss", "ucx"):
             parse_host_port(location)
     except ValueError as error:
@@ -267,7 +275,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--output-interval", type=_positive("s"), metavar="S",
                      help="record every S seconds, a whole number of steps (default: every step)")
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
-                     help="pace the steps to the wall clock at FACTOR times real time (default 1); "
+                     help="pace the steps to the wall clock at FACTOR (0.001 to 1000) times real time (default 1); "
                           "deadline statistics go to metrics.json and the summary")
     run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     run.set_defaults(handler=_run, parser=run)
@@ -282,7 +290,7 @@ def make_parser() -> argparse.ArgumentParser:
                        help="values a,b,c; range low:high[:count]; or +-P%%[:count] of the default "
                             "(count 5 by default); repeat for a grid")
     sweep.add_argument("--random", type=int, metavar="N", help="N random draws instead of the grid")
-    sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
+    sweep.add_argument("--seed", type=_at_least(0, "as a seed"), default=0, help="seed of the random draws (default 0)")
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: %(default)s)")
     sweep.add_argument("--resume", action="store_true", help="skip the runs already in --out/sweep.csv")
     _add_common(sweep)
@@ -306,7 +314,8 @@ def make_parser() -> argparse.ArgumentParser:
                            "generation, evaluated at once on the workers)")
     tune.add_argument("--population", type=_at_least(2, "candidates"), metavar="N",
                       help="cmaes: candidates a generation (default: 10, or one per worker if more)")
-    tune.add_argument("--seed", type=_at_least(1, "as a seed"), default=1, help="cmaes: seed (default 1)")
+    tune.add_argument("--seed", type=_at_least(1, "as a seed", 2**32 - 1),  # CMA-ES's (numpy's legacy) seeds
+                      help="cmaes: seed (default 1)")
     tune.add_argument("--vary", action="append", default=[], metavar="COMPONENT.VARIABLE=SPEC",
                       help="robust tuning: average the cost over these cases too, as sweep --vary declares "
                            "them (e.g. plant.ma=+-20%%:3; repeat for a grid)")
@@ -332,14 +341,17 @@ def _add_common(parser, stop_time: bool = True) -> None:
     if stop_time:
         parser.add_argument("--stop-time", type=_positive("s"), help="stop time (s), default from the SSD")
     parser.add_argument("--step", type=_positive("s"), help="communication step (s), default from the SSD")
-    parser.add_argument("--workers", type=_at_least(0, "workers"), default=os.cpu_count() or 1,
-                        help="Dask worker processes on this machine (default: one per core; 0 runs "
-                             "serially in this process)")
+    parser.add_argument("--workers", type=_at_least(0, "workers"), default=local_cores(),
+                        help="Dask worker processes on this machine, at most one per core (default: one per "
+                             "core; 0 runs serially in this process)")
     parser.add_argument("--batch", type=_at_least(1, "runs per task"), metavar="N",
                         help="runs per Dask task (default: from the first runs' times, tasks of about 0.1 s, "
                              "so that runs of milliseconds do not spend their time in scheduling)")
     parser.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler_address,
                         help="send the runs to this Dask scheduler instead (tcp://HOST:PORT)")
+    parser.add_argument("--stall-timeout", type=_positive("s"), default=STALL_TIMEOUT, metavar="S",
+                        help="on Dask, stop (finished runs kept) when no run has finished for S seconds: workers "
+                             "stopped, hung or gone (default %(default)g)")
     parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import signal
 import sys
@@ -12,21 +13,58 @@ from ..master.stopping import SIGNALS
 from .cli_common import check_out, replaced_ssp_of, resume_command_of
 
 
+def check_workers(args) -> None:
+    """Refuse more local worker processes than this process has cores (exit 2): a worker runs one
+    case at a time, so more only share the cores, and a thousand exhaust the machine."""
+    from .local_cluster import local_cores
+
+    cores = local_cores()
+    if args.scheduler is None and args.workers > cores:
+        args.parser.error(f"--workers {args.workers}: this process may run on {cores} core(s) of this machine; give "
+                          f"0 to {cores}, or send the runs to a --scheduler")
+
+
 def executor_of(args):
     from .runs import Executor
 
-    return Executor(workers=args.workers, scheduler=args.scheduler, batch=args.batch)
+    return Executor(workers=args.workers, scheduler=args.scheduler, batch=args.batch,
+                    stall_timeout=args.stall_timeout)
 
 
+def reporting_stops(results: str, file_name: str):
+    """A command that, stopped by a signal (exit 128 + its number) or by the loss of its Dask
+    workers (exit 1), says where its ``results`` so far are (``file_name`` in --out) and the
+    command that continues it, wherever it was stopped: a cluster starting, a run, a report."""
+    def decorate(command):
+        @functools.wraps(command)
+        def run(args: argparse.Namespace) -> int:
+            from .runs import WorkersLost
+
+            path = args.out / file_name
+            try:
+                return command(args)
+            except (KeyboardInterrupt, SimulationInterrupted):
+                status, what = 128 + (SIGNALS.signum or signal.SIGINT), "interrupted:"
+            except WorkersLost as error:
+                status, what = 1, f"phantom-cosim: error: {error};"
+            kept = f"{results} are in {path}" if path.is_file() else "nothing was kept yet"
+            print(f"\n{what} {kept}; continue with: {resume_command_of(args)}", file=sys.stderr)
+            return status
+        return run
+    return decorate
+
+
+@reporting_stops("the finished runs", "sweep.csv")
 def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..outputs import FolderLock, OutputError, prepare_folder
     from . import sweep
     from .roles import MissingRoleError
-    from .runs import Progress, WorkersLost
+    from .runs import Progress
     from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
 
-    check_out(args)
+    check_out(args, (sweep.TABLE_NAME, sweep.CASES_NAME))
+    check_workers(args)
     ssp = replaced_ssp_of(args)
     try:
         variations = [parse_variation(text) for text in args.vary]
@@ -35,10 +73,9 @@ def sweep_command(args: argparse.Namespace) -> int:
         args.parser.error(str(error))
     done_before = 0
     table = args.out / "sweep.csv"
-    if args.resume and table.exists():
-        done_before = max(0, sum(1 for _ in open(table)) - 1)
+    if args.resume and table.is_file():
+        done_before = max(0, table.read_bytes().count(b"\n") - 1)  # whatever it holds: run_sweep judges it
     progress = Progress(len(cases), min(done_before, len(cases)))
-    resume_command = resume_command_of(args)
     # The folder stays locked until the plots are written: another sweep started meanwhile would
     # replace this one's table under them.
     with FolderLock(prepare_folder(args.out)):
@@ -48,18 +85,10 @@ def sweep_command(args: argparse.Namespace) -> int:
                                  resume=args.resume, progress=lambda row: progress.update(row["status"] != "ok"))
             except SweepSpecError as error:
                 args.parser.error(str(error))
-            except WorkersLost as error:
-                print(f"\nphantom-cosim: error: {error}; the finished runs are in {table}; continue with: "
-                      f"{resume_command}", file=sys.stderr)
-                return 1
             except OutputError as error:
-                print(f"\nphantom-cosim: error: {error}; once there is room, continue with: {resume_command}",
-                      file=sys.stderr)
+                print(f"\nphantom-cosim: error: {error}; once there is room, continue with: "
+                      f"{resume_command_of(args)}", file=sys.stderr)
                 return 1
-            except (KeyboardInterrupt, SimulationInterrupted):
-                print(f"\ninterrupted: the finished runs are in {table}; continue with: {resume_command}",
-                      file=sys.stderr)
-                return 128 + (SIGNALS.signum or signal.SIGINT)
         names = [v.name for v in variations]
         plots = sweep.write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
     failed = [r for r in rows if r["status"] != "ok"]
@@ -70,12 +99,13 @@ def sweep_command(args: argparse.Namespace) -> int:
     return 0
 
 
+@reporting_stops("the evaluations so far", "tune_evaluations.jsonl")
 def tune_command(args: argparse.Namespace) -> int:
     from ..cache import file_digest
     from ..master.parameters import ParameterValueError
     from ..master.results import SimulationError
-    from ..outputs import FolderLock, prepare_folder
-    from .population import check_budget, default_population, run_cmaes
+    from ..outputs import FolderLock, OutputError, prepare_folder
+    from .population import DEFAULT_SEED, check_budget, default_population, run_cmaes
     from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
@@ -94,6 +124,14 @@ def tune_command(args: argparse.Namespace) -> int:
         write_tuning_report,
     )
 
+    if args.method != "cmaes":
+        given = [option for option, value in (("--population", args.population), ("--seed", args.seed))
+                 if value is not None]
+        if given:
+            args.parser.error(f"{' and '.join(given)}: for --method cmaes only ({args.method} has no population "
+                              "and draws no random numbers)")
+    seed = DEFAULT_SEED if args.seed is None else args.seed
+    check_workers(args)
     ssp = replaced_ssp_of(args)
     if args.max_evaluations < 1:
         args.parser.error(f"--max-evaluations {args.max_evaluations}: give at least 1")
@@ -108,7 +146,7 @@ def tune_command(args: argparse.Namespace) -> int:
     except (SweepSpecError, ParameterValueError) as error:
         args.parser.error(str(error))
     variations = json.loads(json.dumps(variations))  # as the checkpoint stores them
-    check_out(args)
+    check_out(args, (CHECKPOINT_NAME,))
     settings = {"ssp": file_digest(ssp), "trajectories": [[list(p) for p in w] for w in tuning],
                 "speed": args.speed, "step": args.step, "method": args.method, "variations": variations}
 
@@ -124,7 +162,7 @@ def tune_command(args: argparse.Namespace) -> int:
         if args.method == "cmaes":  # by default one candidate per worker of the cluster, at least 10
             population = args.population or default_population(executor.workers)
             check_population(population)
-            settings.update(population=population, seed=args.seed)
+            settings.update(population=population, seed=seed)
         tuner = Tuner(ssp, executor, tuning, args.speed, args.step, variations=variations)
         try:
             check_report_gains_run(tuner, validation)
@@ -143,15 +181,15 @@ def tune_command(args: argparse.Namespace) -> int:
             try:
                 before = tuner.search_evaluation(REPORT_GAINS)
                 if args.method == "cmaes":
-                    best = run_cmaes(tuner, args.max_evaluations, settings["population"], args.seed)
+                    best = run_cmaes(tuner, args.max_evaluations, settings["population"], seed)
                 else:
                     best = tuner.run(args.max_evaluations)
-            except (KeyboardInterrupt, SimulationInterrupted):
-                print(f"\ninterrupted: the evaluations so far are in {checkpoint.path}; continue with: "
-                      f"{resume_command}", file=sys.stderr)
-                return 128 + (SIGNALS.signum or signal.SIGINT)
             except CheckpointError as error:
                 print(f"phantom-cosim: error: {error}", file=sys.stderr)
+                return 1
+            except OutputError as error:  # the checkpoint could not be written
+                print(f"phantom-cosim: error: {error}; once there is room, continue with: {resume_command}",
+                      file=sys.stderr)
                 return 1
             finally:
                 checkpoint.close()

@@ -16,6 +16,7 @@ from .tune import GAIN_NAMES, LOG_LOWER, LOG_UPPER, Evaluation, Tuner, gains_of
 
 # The first step: e^0.7, about a doubling of each gain, as the Nelder-Mead simplex's.
 INITIAL_SIGMA = 0.7
+DEFAULT_SEED = 1  # of a search given no --seed
 
 
 def default_population(workers: int) -> int:

@@ -11,7 +11,9 @@ from __future__ import annotations
 import logging
 import math
 import sys
+import threading
 import time
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Iterable
 
@@ -21,6 +23,7 @@ from ..master.parameters import ParameterValueError
 from ..master.results import SimulationError
 from ..master.run import run_system
 from ..master.ssp import SystemDescriptionError, load_system
+from .local_cluster import signals_held_back
 from .metrics import compute_metrics
 from .scenario import ScenarioError, stop_time_for, task_values
 
@@ -41,6 +44,10 @@ class SchedulerUnreachable(RuntimeError):
 
 
 SCHEDULER_TIMEOUT = 10.0  # s to reach a --scheduler (Dask's own default is 30 s)
+# s without a finished run after which the runs stop: a worker stopped (SIGSTOP) or hung, or
+# every worker of a --scheduler gone, would otherwise keep a sweep waiting for ever.
+STALL_TIMEOUT = 600.0
+STALL_POLL = 0.1  # s between two looks at the runs while waiting for one to finish
 
 
 # -- one run ------------------------------------------------------------------------------
@@ -139,55 +146,68 @@ class Executor:
     """Runs cases serially in this process (workers=0) or on Dask (a LocalCluster of worker
     processes, or an existing scheduler)."""
 
-    def __init__(self, workers: int = 0, scheduler: str | None = None, batch: int | None = None):
+    def __init__(self, workers: int = 0, scheduler: str | None = None, batch: int | None = None,
+                 stall_timeout: float = STALL_TIMEOUT):
         if batch is not None and batch < 1:
             raise ValueError(f"batch {batch}: a task carries at least one run")
+        if not stall_timeout > 0:
+            raise ValueError(f"stall timeout {stall_timeout!r} s: give a time > 0")
         self.batch = batch  # runs per Dask task; None: chosen from the first runs' times
+        self.stall_timeout = stall_timeout
         self.client = None
         self.cluster = None
         self._on_cluster: dict[Path, object] = {}  # .ssp path -> the future of its bytes
+        self._quiet = ExitStack()
         if scheduler is not None or workers > 0:
-            from dask.distributed import Client, LocalCluster
+            try:
+                self._start_dask(workers, scheduler)
+            except BaseException:  # a signal, a scheduler that does not answer: close what started
+                self.close()
+                raise
 
-            if scheduler is not None:
-                try:
-                    self.client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
-                except OSError as error:
-                    raise SchedulerUnreachable(f"no Dask scheduler answered at {scheduler} within "
-                                               f"{SCHEDULER_TIMEOUT:g} s ({error}); is it running, and is the "
-                                               "address right?") from None
-                try:
-                    self.client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT)
-                except TimeoutError:
-                    self.client.close()
-                    raise SchedulerUnreachable(f"the Dask scheduler at {scheduler} has no worker (none joined "
-                                               f"within {SCHEDULER_TIMEOUT:g} s): start one with 'dask worker "
-                                               f"{scheduler}'") from None
-            else:
-                import dask
+    def _start_dask(self, workers: int, scheduler: str | None) -> None:
+        from dask.distributed import Client, LocalCluster
+        from distributed.utils import silence_logging_cmgr
 
-                # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
-                # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
-                # Dask's own logging (tasks cancelled by a stop, a heartbeat that finds the scheduler
-                # gone while the cluster shuts down) would bury the project's messages; what matters
-                # reaches the user anyway: a run's failure in its row, a lost worker as WorkersLost.
-                with dask.config.set({"distributed.worker.profile.enabled": False}):
-                    # The scheduler's HTTP server (its health routes) on a free port: on its default
-                    # one, a second cluster on the machine warns that the port is taken.
-                    try:
-                        self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                    dashboard_address="127.0.0.1:0",
-                                                    scheduler_kwargs={"dashboard": False},
-                                                    silence_logs=logging.CRITICAL)
-                    except Exception as error:  # a worker process killed or failing while it starts
-                        cause = f"{type(error).__name__}: {error}"
-                        if error.__cause__ is not None:
-                            cause += f" ({error.__cause__})"
-                        raise ClusterStartFailed(
-                            f"the Dask cluster of {workers} worker process(es) did not start ({cause}); run "
-                            "serially with --workers 0, or check that a new Python process starts here "
-                            "(its sitecustomize, PYTHONPATH, memory)") from None
-                self.client = Client(self.cluster)
+        # Dask's own logging in this process (a client that lost its scheduler logs each try to
+        # reconnect, with its traceback) would bury the project's messages: what matters reaches
+        # the user anyway, as a row's failure or WorkersLost.
+        self._quiet.enter_context(silence_logging_cmgr(logging.CRITICAL))
+        if scheduler is not None:
+            try:
+                self.client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+            except OSError as error:
+                raise SchedulerUnreachable(f"no Dask scheduler answered at {scheduler} within "
+                                           f"{SCHEDULER_TIMEOUT:g} s ({error}); is it running, and is the "
+                                           "address right?") from None
+            try:
+                self.client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT)
+            except TimeoutError:
+                raise SchedulerUnreachable(f"the Dask scheduler at {scheduler} has no worker (none joined "
+                                           f"within {SCHEDULER_TIMEOUT:g} s): start one with 'dask worker "
+                                           f"{scheduler}'") from None
+            return
+        import dask
+
+        # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
+        # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
+        # The worker processes' logging is silenced as this process's is (see above).
+        with dask.config.set({"distributed.worker.profile.enabled": False}), signals_held_back():
+            # The scheduler's HTTP server (its health routes) on a free port: on its default
+            # one, a second cluster on the machine warns that the port is taken.
+            try:
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": False},
+                                            silence_logs=logging.CRITICAL)
+            except Exception as error:  # a worker process killed or failing while it starts
+                cause = f"{type(error).__name__}: {error}"
+                if error.__cause__ is not None:
+                    cause += f" ({error.__cause__})"
+                raise ClusterStartFailed(
+                    f"the Dask cluster of {workers} worker process(es) did not start ({cause}); run "
+                    "serially with --workers 0, or check that a new Python process starts here "
+                    "(its sitecustomize, PYTHONPATH, memory)") from None
+            self.client = Client(self.cluster)
 
     @property
     def workers(self) -> int:
@@ -230,12 +250,13 @@ class Executor:
             items = items[workers:]
         completed = as_completed(futures)
         try:
-            for future in completed:
+            while not completed.is_empty():
                 try:
-                    rows, seconds = future.result()
+                    rows, seconds = self._rows_of(self._next_finished(completed))
                 except (CancelledError, KilledWorker, CommClosedError) as error:
-                    raise WorkersLost(f"the Dask cluster lost its workers ({type(error).__name__}: {error})") \
-                        from None
+                    detail = " ".join(str(error).split())  # Dask's messages run over lines
+                    raise WorkersLost(f"the Dask cluster lost its workers or its scheduler ({type(error).__name__}: "
+                                      f"{detail})") from None
                 if items:
                     batch = automatic_batch(seconds / len(rows), len(items), workers)
                     for first in range(0, len(items), batch):
@@ -246,6 +267,43 @@ class Executor:
         finally:
             for future in futures:
                 future.cancel()
+
+    def _next_finished(self, completed):
+        """The next future of ``completed`` to finish; WorkersLost when none does within the stall
+        timeout."""
+        deadline = time.monotonic() + self.stall_timeout
+        while not completed.has_ready():
+            if time.monotonic() > deadline:
+                raise self._stalled()
+            time.sleep(STALL_POLL)
+        return next(completed)
+
+    def _rows_of(self, future):
+        """The result of a finished task. A worker that died before handing it over leaves the
+        client waiting for the task to run again, for ever when no worker is left: after the
+        stall timeout the task is cancelled (a wait abandoned instead, by a timeout, would leave
+        Dask's own tasks to print their tracebacks at the exit)."""
+        from concurrent.futures import CancelledError
+
+        given_up = threading.Event()
+
+        def give_up():
+            given_up.set()
+            future.cancel()
+        timer = threading.Timer(self.stall_timeout, give_up)
+        timer.start()
+        try:
+            return future.result()
+        except CancelledError:
+            if given_up.is_set():
+                raise self._stalled() from None
+            raise
+        finally:
+            timer.cancel()
+
+    def _stalled(self) -> WorkersLost:
+        return WorkersLost(f"no run finished for {self.stall_timeout:g} s (--stall-timeout): the Dask workers are "
+                           "stopped, hung or gone")
 
     def close(self) -> None:
         """Shut the cluster down; a slow or failed shutdown is reported, never raised, since the
@@ -258,6 +316,7 @@ class Executor:
             except Exception as error:
                 print(f"phantom-cosim: warning: closing the Dask {type(part).__name__} failed "
                       f"({type(error).__name__}: {error}); the results are written", file=sys.stderr)
+        self._quiet.close()
 
     def __enter__(self):
         return self
