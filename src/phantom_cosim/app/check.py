@@ -65,9 +65,9 @@ def _guarded(name: str, run) -> Check:
 
 
 def _validation(fmu_path: Path):
-    from fmpy.validation import validate_fmu
+    from .validation import validation_problems
 
-    problems = validate_fmu(str(fmu_path))
+    problems = validation_problems(fmu_path)
     return ("pass" if not problems else "fail", "; ".join(problems) or "fmpy finds no problem",
             {"problems": len(problems)})
 
@@ -120,9 +120,9 @@ def _life_cycle(fmu_path: Path, role: str):
 
 
 def _capabilities(fmu_path: Path) -> tuple[bool, bool]:
-    from fmpy import read_model_description
+    from ..master.ssp.components import model_description
 
-    co_simulation = read_model_description(str(fmu_path)).coSimulation
+    co_simulation = model_description(fmu_path).coSimulation
     return (bool(getattr(co_simulation, "canGetAndSetFMUstate", False)),
             bool(getattr(co_simulation, "canSerializeFMUstate", False)))
 

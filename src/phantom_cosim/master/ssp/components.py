@@ -2,24 +2,62 @@
 
 from __future__ import annotations
 
+import copy
 import zipfile
 from pathlib import Path
 
-from ...cache import ArchiveError, check_archive
+from ...cache import ArchiveError, check_archive, file_digest
 from ...naming import array_element_names
 from ..parameters import typed_value
 from ..types import fmi_type
 from ..units import fmu_units
 from .model import Component, SystemDescriptionError, Variable, check_array_size
 
+# The model descriptions read in this process, by the FMU's content: check and run read one FMU
+# several times, and fmpy takes seconds over a description of many variables. Read-only.
+_DESCRIPTIONS: dict[str, object] = {}
+_KEPT = 16  # FMUs (descriptions and components) remembered
+
+
+def model_description(fmu_path: Path):
+    """fmpy's ModelDescription of the FMU, read once per content (fmpy's exceptions pass)."""
+    from fmpy import read_model_description
+
+    digest = file_digest(Path(fmu_path))
+    description = _DESCRIPTIONS.get(digest)
+    if description is None:
+        description = _DESCRIPTIONS[digest] = read_model_description(str(fmu_path))
+        while len(_DESCRIPTIONS) > _KEPT:
+            del _DESCRIPTIONS[next(iter(_DESCRIPTIONS))]
+    return description
+
+
+# Components read in this process, by the FMU's content and the name and file they are read as:
+# what a description of many variables costs is paid once. Callers get copies (they bind values).
+_COMPONENTS: dict[tuple[str, str, str], Component] = {}
+
 
 def read_component(name: str, fmu_path: Path, source: str) -> Component:
-    from fmpy import read_model_description
+    """The FMU's model description, checked, as the Component ``name`` (``source`` names the
+    file in messages); SystemDescriptionError says what makes it unusable."""
+    if not zipfile.is_zipfile(fmu_path):
+        raise SystemDescriptionError(f"component {name}: {source} is not an FMU (not a zip archive; empty or "
+                                     "truncated?)")
+    key = (file_digest(Path(fmu_path)), name, source)
+    known = _COMPONENTS.get(key)
+    if known is None:
+        known = _COMPONENTS[key] = _read_component(name, fmu_path, source)
+        while len(_COMPONENTS) > _KEPT:
+            del _COMPONENTS[next(iter(_COMPONENTS))]
+    component = copy.deepcopy(known)
+    component.fmu_path = fmu_path
+    return component
+
+
+def _read_component(name: str, fmu_path: Path, source: str) -> Component:
     from fmpy.model_description import ValidationError
 
     where = f"component {name}: {source}"
-    if not zipfile.is_zipfile(fmu_path):
-        raise SystemDescriptionError(f"{where} is not an FMU (not a zip archive; empty or truncated?)")
     try:
         members = {member.filename for member in check_archive(fmu_path)}
         with zipfile.ZipFile(fmu_path) as archive:
@@ -28,7 +66,7 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
             raise SystemDescriptionError(f"{where} is damaged: its member {damaged} fails its CRC check")
         if "modelDescription.xml" not in members:
             raise SystemDescriptionError(f"{where} has no modelDescription.xml")
-        description = read_model_description(str(fmu_path))
+        description = model_description(fmu_path)
     except SystemDescriptionError:
         raise
     except ArchiveError as error:

@@ -47,8 +47,11 @@ def check_array_size(shape: list[int], where: str) -> None:
                                      f"the {MAX_ARRAY_ELEMENTS:,} an array may have here")
 
 
-@dataclass
+@dataclass(frozen=True)
 class Variable:
+    """One variable (or one element of an FMI 3.0 array) of a component's FMU, as read from its
+    model description; never changed after, so copies of a System share it."""
+
     name: str
     value_reference: int
     type: str  # the SSP connector type it connects as (master.types): Real, Integer, Boolean, String, ...
@@ -71,6 +74,9 @@ class Variable:
     def exchanged(self) -> bool:
         """Whether the master exchanges its values (all but Binary and Clock variables)."""
         return self.type in EXCHANGED_KINDS
+
+    def __deepcopy__(self, memo) -> Variable:
+        return self  # immutable: a System's copy (load_system) need not copy its many variables
 
 
 @dataclass
