@@ -244,10 +244,10 @@ def test_values_almost_surely_in_another_unit_are_warned_of_before_the_run(ssp, 
 
 
 def test_the_progress_line_moves_every_second_of_a_slow_run_and_at_each_tenth_of_a_fast_one(capsys):
-    from phantom_cosim.app.cli import _progress_printer
+    from phantom_cosim.app.cli_run import progress_printer
 
     wall = iter([0.0, 0.2, 1.3, 1.5, 2.6, 2.7, 2.8])  # seconds, one per call (the first at creation)
-    report = _progress_printer(60.0, clock=lambda: next(wall))
+    report = progress_printer(60.0, clock=lambda: next(wall))
     for t in (0.001, 0.002, 0.003, 0.004, 6.0, 6.1):  # a run in real time: 0 % for seconds
         report(t)
     lines = capsys.readouterr().err.split("\r")[1:]

@@ -281,27 +281,15 @@ class Executor:
         return next(completed)
 
     def _rows_of(self, future):
-        """The result of a finished task. A worker that died before handing it over leaves the
-        client waiting for the task to run again, for ever when no worker is left: after the
-        stall timeout the task is cancelled (a wait abandoned instead, by a timeout, would leave
-        Dask's own tasks to print their tracebacks at the exit)."""
-        from concurrent.futures import CancelledError
-
-        given_up = threading.Event()
-
-        def give_up():
-            given_up.set()
-            future.cancel()
-        timer = threading.Timer(self.stall_timeout, give_up)
-        timer.start()
+        """The result of a finished task. A worker that died or stopped before handing it over
+        leaves the client waiting for it, for ever when no worker is left: after the stall timeout
+        the wait ends and the task is cancelled, from a thread of its own (a cancel can wait for a
+        stopped worker too; a task left running would have Dask print tracebacks at the exit)."""
         try:
-            return future.result()
-        except CancelledError:
-            if given_up.is_set():
-                raise self._stalled() from None
-            raise
-        finally:
-            timer.cancel()
+            return future.result(timeout=self.stall_timeout)
+        except TimeoutError:  # distributed's TimeoutError is the built-in one
+            threading.Thread(target=future.cancel, daemon=True).start()
+            raise self._stalled() from None
 
     def _stalled(self) -> WorkersLost:
         return WorkersLost(f"no run finished for {self.stall_timeout:g} s (--stall-timeout): the Dask workers are "
