@@ -143,6 +143,10 @@ def flatten_metrics(metrics: dict | None) -> dict:
 
 # -- executing many runs ------------------------------------------------------------------
 
+# Seconds a cancelled task's wait may take to end before it is given up (a stopped worker can hold it).
+CANCEL_GRACE = 5.0
+
+
 class Executor:
     """Runs cases serially in this process (workers=0) or on Dask (a LocalCluster of worker
     processes, or an existing scheduler)."""
@@ -283,13 +287,29 @@ class Executor:
     def _rows_of(self, future):
         """The result of a finished task. A worker that died or stopped before handing it over
         leaves the client waiting for it, for ever when no worker is left: after the stall timeout
-        the wait ends and the task is cancelled, from a thread of its own (a cancel can wait for a
-        stopped worker too; a task left running would have Dask print tracebacks at the exit)."""
+        the task is cancelled, which ends the wait cleanly (a wait abandoned by a timeout leaves
+        Dask's gather to print an AllExit traceback at the exit). A cancel can itself wait for a
+        stopped worker, so the wait ends CANCEL_GRACE seconds later in any case."""
+        from concurrent.futures import CancelledError
+
+        given_up = threading.Event()
+
+        def give_up():
+            given_up.set()
+            future.cancel()
+        timer = threading.Timer(self.stall_timeout, give_up)
+        timer.daemon = True
+        timer.start()
         try:
-            return future.result(timeout=self.stall_timeout)
+            return future.result(timeout=self.stall_timeout + CANCEL_GRACE)
+        except CancelledError:
+            if given_up.is_set():
+                raise self._stalled() from None
+            raise
         except TimeoutError:  # distributed's TimeoutError is the built-in one
-            threading.Thread(target=future.cancel, daemon=True).start()
             raise self._stalled() from None
+        finally:
+            timer.cancel()
 
     def _stalled(self) -> WorkersLost:
         return WorkersLost(f"no run finished for {self.stall_timeout:g} s (--stall-timeout): the Dask workers are "
