@@ -185,7 +185,7 @@ def test_a_restored_or_deserialized_fmi3_state_continues_bit_for_bit(fmi3_fmus):
     fresh.fmu.setFMUState(fresh.fmu.deserializeFMUState(serialized))
     assert np.array_equal(drive(fresh, 100, 100), first)
     damaged = bytes(serialized[:-1]) + bytes([serialized[-1] ^ 1])
-    fresh.refused(lambda: fresh.fmu.deserializeFMUState(damaged), "the serialized FMU state is damaged")
+    fresh.refused(lambda: fresh.fmu.deserializeFMUState(damaged), r"it is damaged \(checksum mismatch\)")
     for block in (plant, fresh):
         block.close()
 

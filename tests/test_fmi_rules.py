@@ -209,9 +209,9 @@ def test_a_serialized_state_of_another_fmu_or_damaged_is_refused(probe):
     blob = controller.fmu.serializeFMUstate(controller.fmu.getFMUstate())
     for damaged, message in [
         (blob[:50], "it is too short"),
-        (blob[:-3], "its size is not the size it records"),
+        (blob[:-3], r"it is damaged \(checksum mismatch\)"),
         (b"x" * len(blob), "it was not saved by a phantom-cosim FMU"),
-        (blob[:-2] + b"@@", "the serialized FMU state is damaged"),
+        (blob[:-2] + b"@@", r"it is damaged \(checksum mismatch\)"),
     ]:
         fresh = probe("controller", name="fresh")
         fresh.refused(lambda: fresh.fmu.deSerializeFMUstate(damaged), message)

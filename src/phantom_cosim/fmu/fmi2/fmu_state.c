@@ -3,6 +3,8 @@
  * serialized state, of another FMU is refused before anything of it is used. */
 #include "fmu_state.h"
 
+#include "checksum.h"
+
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,7 +22,8 @@ typedef struct {
 } SavedState;
 
 /* Serialized: the header fields in this order (native byte order: a serialized state is for
- * the platform that wrote it), then the slave's state as JSON. */
+ * the platform that wrote it), then the slave's state as JSON, then the checksum of all that
+ * (checksum.h), checked before anything of the record is used. */
 typedef struct {
     char magic[MAGIC_SIZE];
     char guid[GUID_SIZE];
@@ -139,7 +142,7 @@ fmi2Status serialized_size(Instance *c, fmi2FMUstate state, size_t *size) {
     fmi2Status status = fmi2OK;
     PyObject *bytes = state_json(c, "fmi2SerializedFMUstateSize", state, &data, &length, &status);
     if (bytes == NULL) return status;
-    *size = sizeof(SerializedHeader) + (size_t)length;
+    *size = sizeof(SerializedHeader) + (size_t)length + CHECKSUM_SIZE;
     PY(Py_DecRef)(bytes);
     return fmi2OK;
 }
@@ -151,9 +154,10 @@ fmi2Status serialize_state(Instance *c, fmi2FMUstate state, fmi2Byte serialized[
     PyObject *bytes = state_json(c, "fmi2SerializeFMUstate", state, &data, &length, &status);
     if (bytes == NULL) return status;
     const SavedState *saved = state;
-    if (sizeof(SerializedHeader) + (size_t)length != size) {
+    size_t needed = sizeof(SerializedHeader) + (size_t)length + CHECKSUM_SIZE;
+    if (needed != size) {
         log_instance(c, fmi2Error, "%s: fmi2SerializeFMUstate: the buffer holds %zu bytes, the state needs %zu "
-                     "(from fmi2SerializedFMUstateSize)", c->name, size, sizeof(SerializedHeader) + (size_t)length);
+                     "(from fmi2SerializedFMUstateSize)", c->name, size, needed);
         status = fmi2Error;
     } else {
         SerializedHeader header;
@@ -166,6 +170,7 @@ fmi2Status serialize_state(Instance *c, fmi2FMUstate state, fmi2Byte serialized[
         header.length = (uint64_t)length;
         memcpy(serialized, &header, sizeof header);
         memcpy(serialized + sizeof header, data, (size_t)length);
+        seal_record((unsigned char *)serialized, size);
     }
     PY(Py_DecRef)(bytes);
     return status;
@@ -173,10 +178,12 @@ fmi2Status serialize_state(Instance *c, fmi2FMUstate state, fmi2Byte serialized[
 
 fmi2Status deserialize_state(Instance *c, const fmi2Byte serialized[], size_t size, fmi2FMUstate *state) {
     SerializedHeader header;
-    if (serialized == NULL || size < sizeof header) return refuse(c, "fmi2DeSerializeFMUstate", "it is too short");
+    const char *why = record_damage((const unsigned char *)serialized, size, sizeof header, STATE_MAGIC);
+    if (why != NULL) return refuse(c, "fmi2DeSerializeFMUstate", why);
     memcpy(&header, serialized, sizeof header);
-    const char *why = foreign(header.magic, header.guid);
-    if (why == NULL && header.length != size - sizeof header) why = "its size is not the size it records";
+    why = foreign(header.magic, header.guid);
+    if (why == NULL && header.length != size - sizeof header - CHECKSUM_SIZE)
+        why = "its size is not the size it records";
     static const Phase phases[] = {INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_FAILED, TERMINATED};
     int known_phase = 0;
     for (size_t i = 0; i < sizeof phases / sizeof *phases; ++i) known_phase |= header.phase == (int32_t)phases[i];

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checksum.h"
 #include "native.h"
 #include "text.h"
 
@@ -192,42 +193,47 @@ void set_scalar(Instance *c, size_t index, double value) {
 enum { MAGIC_SIZE = 40, GUID_SIZE = 64 };
 
 /* Saved and serialized alike (native byte order: a serialized state is for the platform that
- * wrote it): this header, then the reals, the integers and the block's data. */
+ * wrote it): this header, then the reals, the integers and the block's data, then the checksum
+ * of all that (checksum.h): a damaged state is refused. */
 typedef struct {
     char magic[MAGIC_SIZE];
     char guid[GUID_SIZE];
     int32_t phase, last_step, step_mode, outputs_stale;
     double start_time, time;
-    uint64_t size;     /* of the whole state, header included */
-    uint64_t checksum; /* FNV-1a of what follows the header: a damaged state is refused */
+    uint64_t size; /* of the whole state, header and checksum included */
 } StateHeader;
-
-static uint64_t checksum(const unsigned char *data, size_t size) {
-    uint64_t hash = 14695981039346656037u;
-    for (size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 1099511628211u;
-    return hash;
-}
 
 static size_t state_size(void) {
     return sizeof(StateHeader) + block_real_count * sizeof(double) + block_integer_count * sizeof(int) +
-           block_data_size;
+           block_data_size + CHECKSUM_SIZE;
 }
 
-/* Why a state (of `size` bytes, or a saved one when size is 0) cannot be restored here, or NULL. */
+/* Why the state with `header` is not one of this FMU's, or NULL. */
+static const char *foreign(const StateHeader *header) {
+    if (memcmp(header->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
+    if (strncmp(header->guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
+    return NULL;
+}
+
+/* Why a state (of `size` bytes, or a saved one when size is 0) cannot be restored here, or NULL.
+ * A serialized one is checked against its checksum before anything of it is read. */
 static const char *unusable_state(const void *state, size_t size) {
     if (state == NULL) return "it is NULL";
-    if (size != 0 && size < sizeof(StateHeader)) return "it is too short";
     StateHeader header;
+    if (size == 0) { /* a saved state: its header says whose it is, and so its size */
+        memcpy(&header, state, sizeof header);
+        if (foreign(&header) != NULL) return foreign(&header);
+        size = state_size();
+    }
+    const char *why = record_damage(state, size, sizeof header, STATE_MAGIC);
+    if (why != NULL) return why;
     memcpy(&header, state, sizeof header);
-    if (memcmp(header.magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
-    if (strncmp(header.guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
-    if (header.size != state_size() || (size != 0 && size != header.size)) return "its size is not the size it records";
+    if (foreign(&header) != NULL) return foreign(&header);
+    if (header.size != state_size() || size != header.size) return "its size is not the size it records";
     static const Phase phases[] = {INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_FAILED, TERMINATED};
     int known = 0;
     for (size_t i = 0; i < sizeof phases / sizeof *phases; ++i) known |= header.phase == (int32_t)phases[i];
     if (!known) return "its phase is not one a state is saved in";
-    if (header.checksum != checksum((const unsigned char *)state + sizeof header, header.size - sizeof header))
-        return "the serialized FMU state is damaged (its contents do not match their checksum)";
     return NULL;
 }
 
@@ -248,14 +254,14 @@ static void write_state(const Instance *c, unsigned char *out) {
     header.start_time = c->start_time;
     header.time = c->time;
     header.size = state_size();
-    unsigned char *payload = out + sizeof header, *next = payload;
+    unsigned char *next = out + sizeof header;
     memcpy(next, c->reals, block_real_count * sizeof(double));
     next += block_real_count * sizeof(double);
     memcpy(next, c->integers, block_integer_count * sizeof(int));
     next += block_integer_count * sizeof(int);
     memcpy(next, c->block, block_data_size);
-    header.checksum = checksum(payload, header.size - sizeof header);
     memcpy(out, &header, sizeof header);
+    seal_record(out, header.size);
 }
 
 static void read_state(Instance *c, const unsigned char *in) {
