@@ -15,6 +15,7 @@
 #include "fmu_state.h"
 #include "instance.h"
 #include "emit.h"
+#include "registry.h"
 #include "text.h"
 
 /* -- the states each function may be called in: fmi_states.h ---------------------------- */
@@ -75,7 +76,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, s
     return fmi2OK;
 }
 
-static void free_instance(Instance *c) {
+static void release_instance(Instance *c) {
     free(c->name);
     free(c->resources);
     free(c);
@@ -137,7 +138,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     Instance *c = calloc(1, sizeof *c);
     char *name_copy = strdup(name);
-    if (c == NULL || name_copy == NULL) {
+    if (c == NULL || name_copy == NULL || registry_add(&live_instances, c) != 0) {
         free(c);
         free(name_copy);
         free(resources);
@@ -163,7 +164,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free(recorded);
         release_python_objects(c);
         PY(PyGILState_Release)(gil);
-        free_instance(c);
+        registry_remove(&live_instances, c);
+        release_instance(c);
         return not_instantiated(name, functions, text);
     }
     flush_log(c);
@@ -173,7 +175,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 
 void fmi2FreeInstance(fmi2Component component) {
     Instance *c = component;
-    if (c == NULL) return;
+    /* FMI forbids using a freed instance: a second free (or one of a stranger) is not read, only ignored. */
+    if (c == NULL || !registry_remove(&live_instances, c)) return;
     /* A Python host may already have shut its interpreter down: then there is nothing to free. */
     if (python_running()) {
         PyGILState_STATE gil = PY(PyGILState_Ensure)();
@@ -181,7 +184,7 @@ void fmi2FreeInstance(fmi2Component component) {
         release_python_objects(c);
         PY(PyGILState_Release)(gil);
     }
-    free_instance(c);
+    release_instance(c);
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,

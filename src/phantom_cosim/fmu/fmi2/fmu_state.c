@@ -4,6 +4,7 @@
 #include "fmu_state.h"
 
 #include "checksum.h"
+#include "registry.h"
 
 #include <stdint.h>
 #include <stdlib.h>
@@ -55,13 +56,23 @@ static fmi2Status refuse(Instance *c, const char *function, const char *why) {
     return fmi2Error;
 }
 
+/* A cleared state, registered as live; NULL when memory is exhausted. */
+static SavedState *new_state(void) {
+    SavedState *state = calloc(1, sizeof *state);
+    if (state != NULL && registry_add(&live_states, state) != 0) {
+        free(state);
+        return NULL;
+    }
+    return state;
+}
+
 fmi2Status save_state(Instance *c, fmi2FMUstate *state) {
     SavedState *saved = *state;
     if (saved != NULL && !is_ours(saved)) return refuse(c, "fmi2GetFMUstate", "the state to overwrite is not one");
     PyObject *variables = call_slave(c, "fmi_get_state", NULL);
     if (variables == NULL) return fail(c, "fmi2GetFMUstate");
     if (saved == NULL) {
-        saved = calloc(1, sizeof *saved);
+        saved = new_state();
         if (saved == NULL) {
             PY(Py_DecRef)(variables);
             log_instance(c, fmi2Error, "%s: fmi2GetFMUstate: out of memory", c->name);
@@ -107,10 +118,10 @@ fmi2Status restore_state(Instance *c, fmi2FMUstate state) {
 fmi2Status free_state(Instance *c, fmi2FMUstate *state) {
     if (state == NULL || *state == NULL) return fmi2OK;
     SavedState *saved = *state;
-    const char *why = unusable(saved);
-    if (why != NULL) return refuse(c, "fmi2FreeFMUstate", why);
+    /* Not read unless live: FMI forbids using a freed state, so one freed already is only refused. */
+    if (!registry_remove(&live_states, saved))
+        return refuse(c, "fmi2FreeFMUstate", "it is not a live state of this FMU (freed already, or never its own)");
     PY(Py_DecRef)(saved->variables);
-    memset(saved->magic, 0, sizeof saved->magic); /* a second free is then refused, not a crash */
     free(saved);
     *state = NULL;
     return fmi2OK;
@@ -192,7 +203,7 @@ fmi2Status deserialize_state(Instance *c, const fmi2Byte serialized[], size_t si
     PyObject *json = PY(PyBytes_FromStringAndSize)(serialized + sizeof header, (Py_ssize_t)header.length);
     PyObject *variables = json ? call_slave(c, "fmi_state_from_bytes", tuple_of(1, json)) : NULL;
     if (variables == NULL) return fail(c, "fmi2DeSerializeFMUstate");
-    SavedState *saved = *state != NULL && is_ours(*state) ? *state : calloc(1, sizeof *saved);
+    SavedState *saved = *state != NULL && is_ours(*state) ? *state : new_state();
     if (saved == NULL) {
         PY(Py_DecRef)(variables);
         log_instance(c, fmi2Error, "%s: fmi2DeSerializeFMUstate: out of memory", c->name);

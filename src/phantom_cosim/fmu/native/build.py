@@ -23,7 +23,8 @@ C_DIR = Path(__file__).resolve().parent / "c"
 FMI2_DIR = C_DIR.parent.parent / "fmi2"
 # The core of the blocks' FMUs, and what it shares with the Python FMUs' binary.
 COMMON_SOURCES = [C_DIR / "native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
-                  FMI2_DIR / "text.c", FMI2_DIR / "text.h", FMI2_DIR / "checksum.c", FMI2_DIR / "checksum.h"]
+                  FMI2_DIR / "text.c", FMI2_DIR / "text.h", FMI2_DIR / "checksum.c", FMI2_DIR / "checksum.h",
+                  FMI2_DIR / "registry.c", FMI2_DIR / "registry.h"]
 # The FMI layers, and the standard's headers each needs (as fmpy ships them).
 FMI2_SOURCES = [C_DIR / "fmi2_native.c", FMI2_DIR / "emit.c", FMI2_DIR / "emit.h"]
 FMI3_SOURCES = [C_DIR / "fmi3_native.c"]

@@ -10,6 +10,7 @@
 
 #include "checksum.h"
 #include "native.h"
+#include "registry.h"
 #include "text.h"
 
 void log_instance(const Instance *c, Status status, const char *format, ...) {
@@ -77,13 +78,17 @@ void start_values(Instance *c) {
     c->outputs_stale = 1;
 }
 
-void free_instance(Instance *c) {
-    if (c == NULL) return;
+static void release_instance(Instance *c) {
     free(c->name);
     free(c->reals);
     free(c->integers);
     free(c->block);
     free(c);
+}
+
+void free_instance(Instance *c) {
+    /* FMI forbids using a freed instance: a second free (or one of a stranger) is not read, only ignored. */
+    if (c != NULL && registry_remove(&live_instances, c)) release_instance(c);
 }
 
 Instance *new_instance(const char *name, int logging_on,
@@ -94,8 +99,8 @@ Instance *new_instance(const char *name, int logging_on,
     c->reals = calloc(block_real_count + 1, sizeof *c->reals);
     c->integers = calloc(block_integer_count + 1, sizeof *c->integers);
     c->block = calloc(1, block_data_size + 1);
-    if (!c->name || !c->reals || !c->integers || !c->block) {
-        free_instance(c);
+    if (!c->name || !c->reals || !c->integers || !c->block || registry_add(&live_instances, c) != 0) {
+        release_instance(c);
         return NULL;
     }
     c->sink = sink;
@@ -281,11 +286,21 @@ static void read_state(Instance *c, const unsigned char *in) {
     c->time = header.time;
 }
 
+/* `size` bytes for a new state, registered as live; NULL when memory is exhausted. */
+static unsigned char *new_state(size_t size) {
+    unsigned char *state = malloc(size);
+    if (state != NULL && registry_add(&live_states, state) != 0) {
+        free(state);
+        return NULL;
+    }
+    return state;
+}
+
 Status get_state(Instance *c, const char *function, void **state) {
     if (state == NULL) return refuse(c, function, text_format("the state pointer is NULL"));
     if (*state != NULL && unusable_state(*state, 0) != NULL)
         return refuse_state(c, function, "the state to overwrite is not one");
-    unsigned char *saved = *state != NULL ? *state : malloc(state_size());
+    unsigned char *saved = *state != NULL ? *state : new_state(state_size());
     if (saved == NULL) return refuse(c, function, text_format("out of memory"));
     write_state(c, saved);
     *state = saved;
@@ -301,9 +316,9 @@ Status set_state(Instance *c, const char *function, const void *state) {
 
 Status free_state(Instance *c, const char *function, void **state) {
     if (state == NULL || *state == NULL) return STATUS_OK;
-    const char *why = unusable_state(*state, 0);
-    if (why != NULL) return refuse_state(c, function, why);
-    memset(*state, 0, state_size()); /* a second free is then refused, not a crash */
+    /* Not read unless live: FMI forbids using a freed state, so one freed already is only refused. */
+    if (!registry_remove(&live_states, *state))
+        return refuse_state(c, function, "it is not a live state of this FMU (freed already, or never its own)");
     free(*state);
     *state = NULL;
     return STATUS_OK;
@@ -333,7 +348,7 @@ Status deserialize_state(Instance *c, const char *function, const unsigned char 
     const char *why = unusable_state(serialized, size);
     if (why != NULL) return refuse_state(c, function, why);
     if (*state != NULL && unusable_state(*state, 0) != NULL) *state = NULL; /* not ours: a new one */
-    unsigned char *saved = *state != NULL ? *state : malloc(size);
+    unsigned char *saved = *state != NULL ? *state : new_state(size);
     if (saved == NULL) return refuse(c, function, text_format("out of memory"));
     memcpy(saved, serialized, size);
     *state = saved;
