@@ -26,6 +26,7 @@ def free_twice(tmp_path_factory):
     return binary
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
 def test_a_second_free_of_a_state_or_an_instance_reads_no_freed_memory(free_twice, flavour_fmus, tmp_path):
     fmu = flavour_fmus["controller"]
