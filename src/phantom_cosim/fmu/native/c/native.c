@@ -8,7 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checksum.h"
 #include "native.h"
+#include "registry.h"
 #include "text.h"
 
 void log_instance(const Instance *c, Status status, const char *format, ...) {
@@ -76,13 +78,17 @@ void start_values(Instance *c) {
     c->outputs_stale = 1;
 }
 
-void free_instance(Instance *c) {
-    if (c == NULL) return;
+static void release_instance(Instance *c) {
     free(c->name);
     free(c->reals);
     free(c->integers);
     free(c->block);
     free(c);
+}
+
+void free_instance(Instance *c) {
+    /* FMI forbids using a freed instance: a second free (or one of a stranger) is not read, only ignored. */
+    if (c != NULL && registry_remove(&live_instances, c)) release_instance(c);
 }
 
 Instance *new_instance(const char *name, int logging_on,
@@ -93,8 +99,8 @@ Instance *new_instance(const char *name, int logging_on,
     c->reals = calloc(block_real_count + 1, sizeof *c->reals);
     c->integers = calloc(block_integer_count + 1, sizeof *c->integers);
     c->block = calloc(1, block_data_size + 1);
-    if (!c->name || !c->reals || !c->integers || !c->block) {
-        free_instance(c);
+    if (!c->name || !c->reals || !c->integers || !c->block || registry_add(&live_instances, c) != 0) {
+        release_instance(c);
         return NULL;
     }
     c->sink = sink;
@@ -192,42 +198,47 @@ void set_scalar(Instance *c, size_t index, double value) {
 enum { MAGIC_SIZE = 40, GUID_SIZE = 64 };
 
 /* Saved and serialized alike (native byte order: a serialized state is for the platform that
- * wrote it): this header, then the reals, the integers and the block's data. */
+ * wrote it): this header, then the reals, the integers and the block's data, then the checksum
+ * of all that (checksum.h): a damaged state is refused. */
 typedef struct {
     char magic[MAGIC_SIZE];
     char guid[GUID_SIZE];
     int32_t phase, last_step, step_mode, outputs_stale;
     double start_time, time;
-    uint64_t size;     /* of the whole state, header included */
-    uint64_t checksum; /* FNV-1a of what follows the header: a damaged state is refused */
+    uint64_t size; /* of the whole state, header and checksum included */
 } StateHeader;
-
-static uint64_t checksum(const unsigned char *data, size_t size) {
-    uint64_t hash = 14695981039346656037u;
-    for (size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 1099511628211u;
-    return hash;
-}
 
 static size_t state_size(void) {
     return sizeof(StateHeader) + block_real_count * sizeof(double) + block_integer_count * sizeof(int) +
-           block_data_size;
+           block_data_size + CHECKSUM_SIZE;
 }
 
-/* Why a state (of `size` bytes, or a saved one when size is 0) cannot be restored here, or NULL. */
+/* Why the state with `header` is not one of this FMU's, or NULL. */
+static const char *foreign(const StateHeader *header) {
+    if (memcmp(header->magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
+    if (strncmp(header->guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
+    return NULL;
+}
+
+/* Why a state (of `size` bytes, or a saved one when size is 0) cannot be restored here, or NULL.
+ * A serialized one is checked against its checksum before anything of it is read. */
 static const char *unusable_state(const void *state, size_t size) {
     if (state == NULL) return "it is NULL";
-    if (size != 0 && size < sizeof(StateHeader)) return "it is too short";
     StateHeader header;
+    if (size == 0) { /* a saved state: its header says whose it is, and so its size */
+        memcpy(&header, state, sizeof header);
+        if (foreign(&header) != NULL) return foreign(&header);
+        size = state_size();
+    }
+    const char *why = record_damage(state, size, sizeof header, STATE_MAGIC);
+    if (why != NULL) return why;
     memcpy(&header, state, sizeof header);
-    if (memcmp(header.magic, STATE_MAGIC, sizeof STATE_MAGIC) != 0) return "it was not saved by a phantom-cosim FMU";
-    if (strncmp(header.guid, fmu_guid, GUID_SIZE) != 0) return "it was saved by another FMU (another GUID)";
-    if (header.size != state_size() || (size != 0 && size != header.size)) return "its size is not the size it records";
+    if (foreign(&header) != NULL) return foreign(&header);
+    if (header.size != state_size() || size != header.size) return "its size is not the size it records";
     static const Phase phases[] = {INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_FAILED, TERMINATED};
     int known = 0;
     for (size_t i = 0; i < sizeof phases / sizeof *phases; ++i) known |= header.phase == (int32_t)phases[i];
     if (!known) return "its phase is not one a state is saved in";
-    if (header.checksum != checksum((const unsigned char *)state + sizeof header, header.size - sizeof header))
-        return "the serialized FMU state is damaged (its contents do not match their checksum)";
     return NULL;
 }
 
@@ -248,14 +259,14 @@ static void write_state(const Instance *c, unsigned char *out) {
     header.start_time = c->start_time;
     header.time = c->time;
     header.size = state_size();
-    unsigned char *payload = out + sizeof header, *next = payload;
+    unsigned char *next = out + sizeof header;
     memcpy(next, c->reals, block_real_count * sizeof(double));
     next += block_real_count * sizeof(double);
     memcpy(next, c->integers, block_integer_count * sizeof(int));
     next += block_integer_count * sizeof(int);
     memcpy(next, c->block, block_data_size);
-    header.checksum = checksum(payload, header.size - sizeof header);
     memcpy(out, &header, sizeof header);
+    seal_record(out, header.size);
 }
 
 static void read_state(Instance *c, const unsigned char *in) {
@@ -275,11 +286,21 @@ static void read_state(Instance *c, const unsigned char *in) {
     c->time = header.time;
 }
 
+/* `size` bytes for a new state, registered as live; NULL when memory is exhausted. */
+static unsigned char *new_state(size_t size) {
+    unsigned char *state = malloc(size);
+    if (state != NULL && registry_add(&live_states, state) != 0) {
+        free(state);
+        return NULL;
+    }
+    return state;
+}
+
 Status get_state(Instance *c, const char *function, void **state) {
     if (state == NULL) return refuse(c, function, text_format("the state pointer is NULL"));
     if (*state != NULL && unusable_state(*state, 0) != NULL)
         return refuse_state(c, function, "the state to overwrite is not one");
-    unsigned char *saved = *state != NULL ? *state : malloc(state_size());
+    unsigned char *saved = *state != NULL ? *state : new_state(state_size());
     if (saved == NULL) return refuse(c, function, text_format("out of memory"));
     write_state(c, saved);
     *state = saved;
@@ -295,9 +316,9 @@ Status set_state(Instance *c, const char *function, const void *state) {
 
 Status free_state(Instance *c, const char *function, void **state) {
     if (state == NULL || *state == NULL) return STATUS_OK;
-    const char *why = unusable_state(*state, 0);
-    if (why != NULL) return refuse_state(c, function, why);
-    memset(*state, 0, state_size()); /* a second free is then refused, not a crash */
+    /* Not read unless live: FMI forbids using a freed state, so one freed already is only refused. */
+    if (!registry_remove(&live_states, *state))
+        return refuse_state(c, function, "it is not a live state of this FMU (freed already, or never its own)");
     free(*state);
     *state = NULL;
     return STATUS_OK;
@@ -327,7 +348,7 @@ Status deserialize_state(Instance *c, const char *function, const unsigned char 
     const char *why = unusable_state(serialized, size);
     if (why != NULL) return refuse_state(c, function, why);
     if (*state != NULL && unusable_state(*state, 0) != NULL) *state = NULL; /* not ours: a new one */
-    unsigned char *saved = *state != NULL ? *state : malloc(size);
+    unsigned char *saved = *state != NULL ? *state : new_state(size);
     if (saved == NULL) return refuse(c, function, text_format("out of memory"));
     memcpy(saved, serialized, size);
     *state = saved;
