@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from ..cache import unusable_root
-from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, BuildError, build_all
+from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, SSP_NAME, BuildError, build_all, up_to_date
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_blocks import add_block_commands
@@ -64,7 +64,11 @@ class _Replacements(argparse.Action):
 
 
 def _build(args: argparse.Namespace) -> int:
-    ssp = build_all(args.build_dir, notify=to_stderr)
+    if not args.force and up_to_date(args.build_dir):
+        to_stderr(f"{args.build_dir} is up to date: nothing it is built from has changed (--force rebuilds)")
+        ssp = args.build_dir / SSP_NAME
+    else:
+        ssp = build_all(args.build_dir, notify=to_stderr)
     print(ssp)
     print(ssp.with_name(NATIVE_SSP_NAME))
     return 0
@@ -109,6 +113,8 @@ def make_parser() -> argparse.ArgumentParser:
                      "with ssp/ into PhantomCosim.ssp, PhantomCosimNative.ssp and PhantomCosimFmi3.ssp.",
                      "  phantom-cosim build\n  phantom-cosim build --build-dir /tmp/fmus")
     build.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
+    build.add_argument("--force", action="store_true",
+                       help="build even when nothing the build folder was built from has changed")
     build.set_defaults(handler=_build)
 
     run = _command(

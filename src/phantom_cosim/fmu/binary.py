@@ -17,18 +17,25 @@ from __future__ import annotations
 
 import hashlib
 import os
-import shutil
 import site
 import sys
 import sysconfig
 import tempfile
-import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from xml.etree import ElementTree
 
 from ..cache import cache_root, made_once
 from ..compiler import WARNINGS, CompilerError, compile_library, run_compiler
-from .platforms import Platform, Toolchain, available_platforms, library_name_flags, universal_library
+from .platforms import (
+    REPRODUCIBLE_LINK_FLAGS,
+    Platform,
+    Toolchain,
+    available_platforms,
+    library_name_flags,
+    universal_library,
+)
+from .reproducible import content_uuid, generation_date_and_time, read_zip, write_zip
 
 SOURCE_DIR = Path(__file__).resolve().parent / "fmi2"
 IDENTITY_SOURCE = SOURCE_DIR / "identity.c"
@@ -104,7 +111,7 @@ def link_binary(target_platform: Platform, identity: list[str], model: str, targ
     for index, toolchain in enumerate(target_platform.toolchains):
         part = target.with_name(f"{target.stem}.{index}{target.suffix}")
         compile_library([*compiled_objects(toolchain), IDENTITY_SOURCE], part,
-                        [*toolchain.flags, f"-I{fmi2_headers()}", *identity],
+                        [*toolchain.flags, *REPRODUCIBLE_LINK_FLAGS, f"-I{fmi2_headers()}", *identity],
                         [*toolchain.libraries, *library_name_flags(target_platform, model)],
                         f"the {target_platform.name} binary ({toolchain.described})", list(toolchain.compiler))
         parts.append(part)
@@ -113,11 +120,34 @@ def link_binary(target_platform: Platform, identity: list[str], model: str, targ
     return universal_library(parts, target)
 
 
-def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: str) -> None:
+def fmu_guid(description: bytes, files: dict[str, bytes], platforms: list[Platform]) -> str:
+    """The FMU's GUID from what goes into it, known before its binaries are built (they carry
+    it): its model description without GUID, its bundled files, the binaries' sources and the
+    toolchains that compile them, and resources/python.txt."""
+    toolchains = [f"{p.name} {t.identity} {' '.join(t.libraries)}" for p in platforms for t in p.toolchains]
+    return content_uuid(description, *(name.encode() + b"\0" + data for name, data in sorted(files.items())),
+                        _sources_digest().encode(), IDENTITY_SOURCE.read_bytes(), "\n".join(toolchains).encode(),
+                        python_location_text().encode())
+
+
+def stamped_description(xml: bytes, guid: str) -> bytes:
+    """pythonfmu's model description with ``guid`` and the build's generationDateAndTime (none
+    unless SOURCE_DATE_EPOCH is set) in place of its time-based ones."""
+    root = ElementTree.fromstring(xml)
+    root.set("guid", guid)
+    date = generation_date_and_time()
+    if date is None:
+        root.attrib.pop("generationDateAndTime", None)
+    else:
+        root.set("generationDateAndTime", date)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
+
+
+def install_binary(fmu_path: Path, scripts: list[Path], class_name: str) -> str:
     """Replace the FMU's binaries with the project's for every platform this machine builds
     (``available_platforms()`` says which it cannot), bundle the runtime, the model and
-    ``scripts`` (the first defines ``class_name``) under a package of their own, and add
-    resources/python.txt."""
+    ``scripts`` (the first defines ``class_name``) under a package of their own, add
+    resources/python.txt, and give it a GUID of its content (returned)."""
     from .bundle import bundle_files, package_name
 
     files = bundle_files(scripts)
@@ -125,20 +155,17 @@ def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, guid: s
     platforms, missing = available_platforms()
     if not platforms:
         raise CompilerError(f"no compiler for any platform: {'; '.join(f'{k}: {v}' for k, v in missing.items())}")
+    # pythonfmu's binaries and its copy of the code are of no use to the project's binary.
+    entries = {name: data for name, data in read_zip(fmu_path).items()
+               if not name.startswith(("binaries/", "resources/"))}
+    guid = fmu_guid(stamped_description(entries["modelDescription.xml"], ""), files, platforms)
+    entries["modelDescription.xml"] = stamped_description(entries["modelDescription.xml"], guid)
     identity = identity_flags(f"{package}.{scripts[0].stem}", class_name, guid)
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_binary_") as work:
-        binaries = {f"binaries/{p.name}/{class_name}{p.suffix}": link_binary(p, identity, class_name,
-                                                                             Path(work) / f"{p.name}{p.suffix}")
-                    for p in platforms}
-        rewritten = Path(work) / "rewritten.fmu"
-        with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
-            for item in source.infolist():
-                # pythonfmu's binaries and its copy of the code are of no use to the project's binary.
-                if not item.filename.startswith(("binaries/", "resources/")):
-                    target.writestr(item, source.read(item.filename))
-            for name, binary in binaries.items():
-                target.write(binary, name)
-            target.writestr(f"resources/{PYTHON_LOCATION_FILE}", python_location_text())
-            for name, data in sorted(files.items()):
-                target.writestr(f"resources/{package}/{name}", data)
-        shutil.move(rewritten, fmu_path)
+        for p in platforms:
+            binary = link_binary(p, identity, class_name, Path(work) / f"{p.name}{p.suffix}")
+            entries[f"binaries/{p.name}/{class_name}{p.suffix}"] = binary.read_bytes()
+    entries[f"resources/{PYTHON_LOCATION_FILE}"] = python_location_text().encode()
+    entries.update({f"resources/{package}/{name}": data for name, data in files.items()})
+    write_zip(fmu_path, entries)
+    return guid

@@ -8,19 +8,22 @@ needs nothing but the C library.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import sys
 import tempfile
-import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..cache import cache_root
+from ..cache import cache_root, file_digest
 from ..compiler import CompilerError
+from ..outputs import OutputError, write_atomically
 from .binary import install_binary
 from .bundle import RUNTIME_PARTS
 from .docs import add_documentation
 from .platforms import available_platforms
+from .reproducible import source_date_epoch, write_zip
 
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # the project's package, phantom_cosim
 
@@ -42,6 +45,8 @@ DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "b
 SSP_NAME = "PhantomCosim.ssp"
 NATIVE_SSP_NAME = "PhantomCosimNative.ssp"  # the same system of the Python-free FMUs
 FMI3_SSP_NAME = "PhantomCosimFmi3.ssp"  # and of their FMI 3.0 twins
+# What the last build was made of and wrote: an unchanged build is skipped.
+BUILD_STAMP = ".build-inputs.json"
 
 @dataclass(frozen=True)
 class Block:
@@ -68,12 +73,11 @@ class BuildError(RuntimeError):
 def build_block_fmu(scripts: list[Path], class_name: str, destination: Path) -> Path:
     """One FMU of a BlockSlave class defined in ``scripts[0]`` (which may import the other
     scripts), with the project's binaries for every platform this machine can build."""
-    from fmpy import read_model_description
     from pythonfmu import FmuBuilder
 
     path = Path(FmuBuilder.build_FMU(scripts[0], dest=destination, project_files=scripts[1:],
                                      needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True))
-    install_binary(path, scripts, class_name, read_model_description(str(path)).guid)
+    install_binary(path, scripts, class_name)
     return path
 
 
@@ -110,22 +114,74 @@ def build_ssp(build_dir: Path, fmus: dict[str, Path], name: str = SSP_NAME) -> P
     ssd = SSP_SOURCE_DIR / "SystemStructure.ssd"
     if not ssd.is_file():
         raise BuildError(f"system description not found: {ssd}")
-    target = Path(build_dir) / name
-    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(SSP_SOURCE_DIR.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(SSP_SOURCE_DIR).as_posix())
-        for fmu in fmus.values():
-            archive.write(fmu, f"resources/{fmu.name}")
-    return target
+    entries = {path.relative_to(SSP_SOURCE_DIR).as_posix(): path.read_bytes()
+               for path in SSP_SOURCE_DIR.rglob("*") if path.is_file()}
+    entries.update({f"resources/{fmu.name}": fmu.read_bytes() for fmu in fmus.values()})
+    return write_zip(Path(build_dir) / name, entries)
 
 
-def _sources() -> list[Path]:
-    """Every file a build output depends on: bundled code, FMU scripts, references, SSP, builder."""
-    roots = [PACKAGE_DIR / part for part in (*RUNTIME_PARTS, "fmu")] + [FMU_SOURCE_DIR, SSP_SOURCE_DIR]
-    files = [path for root in roots for path in ([root] if root.is_file() else root.rglob("*"))
-             if path.is_file() and "__pycache__" not in path.parts]
-    return files + [PACKAGE_DIR / "__init__.py"]
+def _input_files() -> dict[str, Path]:
+    """Every file a build output depends on by a name that does not depend on where it is:
+    bundled code, FMU scripts, references, SSP, builder, pythonfmu's modules, the FMI headers."""
+    import pythonfmu
+
+    from .binary import fmi2_headers
+
+    roots = {PACKAGE_DIR.parent: [PACKAGE_DIR / part for part in (*RUNTIME_PARTS, "fmu", "__init__.py")],
+             SOURCES_ROOT: [FMU_SOURCE_DIR, SSP_SOURCE_DIR], Path(pythonfmu.__file__).parent.parent:
+             [Path(pythonfmu.__file__).parent], fmi2_headers().parent: [fmi2_headers()]}
+    return {f"{index}/{path.relative_to(base).as_posix()}": path
+            for index, (base, parts) in enumerate(roots.items()) for root in parts
+            for path in ([root] if root.is_file() else sorted(root.rglob("*")))
+            if path.is_file() and "__pycache__" not in path.parts}
+
+
+def _inputs_digest() -> str:
+    """A digest of everything that goes into a build: the input files, the toolchains of every
+    platform built, the Python that resources/python.txt names, matplotlib (the reference plots)
+    and SOURCE_DATE_EPOCH."""
+    import matplotlib
+
+    from .binary import python_location_text
+
+    digest = hashlib.sha256()
+    for name, path in _input_files().items():
+        digest.update(f"{name}\0{file_digest(path)}\n".encode())
+    platforms, _ = available_platforms()
+    for p in platforms:
+        for toolchain in p.toolchains:
+            digest.update(f"{p.name} {toolchain.identity} {' '.join(toolchain.libraries)}\n".encode())
+    digest.update(f"{python_location_text()}\nmatplotlib {matplotlib.__version__}\n"
+                  f"SOURCE_DATE_EPOCH={source_date_epoch()}\n".encode())
+    return digest.hexdigest()
+
+
+def _outputs(build_dir: Path) -> list[Path]:
+    """Every file a build writes, the .ssp of the pythonfmu FMUs first."""
+    folders = ("fmus", "native", "fmi3")
+    return [build_dir / name for name in (SSP_NAME, NATIVE_SSP_NAME, FMI3_SSP_NAME)] + \
+        [build_dir / folder / block.fmu_name for folder in folders for block in BLOCKS]
+
+
+def _record(build_dir: Path, inputs: str | None) -> dict:
+    return {"inputs": inputs, "outputs": {path.relative_to(build_dir).as_posix(): file_digest(path)
+                                          for path in _outputs(build_dir) if path.is_file()}}
+
+
+def up_to_date(build_dir: Path = DEFAULT_BUILD_DIR) -> bool:
+    """Whether ``build_dir`` holds a build of the present inputs, every output as that build
+    wrote it (a file changed or removed since is built again)."""
+    stamp = Path(build_dir) / BUILD_STAMP
+    try:
+        recorded = json.loads(stamp.read_text())
+    except (OSError, ValueError):
+        return False
+    if not all(path.is_file() for path in _outputs(Path(build_dir))):
+        return False
+    try:
+        return recorded == _record(Path(build_dir), _inputs_digest())
+    except ValueError as error:  # a malformed SOURCE_DATE_EPOCH
+        raise BuildError(str(error)) from None
 
 
 def missing_platforms() -> str | None:
@@ -140,23 +196,26 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
               notify: Callable[[str], None] | None = None) -> Path:
     """Build the FMUs of both flavours and their .ssp files (PhantomCosim.ssp, returned, and
     PhantomCosimNative.ssp beside it), and the Python-free FMUs as FMI 3.0 FMUs (``fmi3/``) with
-    theirs (PhantomCosimFmi3.ssp); with force=False only when missing or older than a source.
+    theirs (PhantomCosimFmi3.ssp); with force=False only when not ``up_to_date``.
     ``notify`` hears of the platforms left out when it builds."""
-    target = Path(build_dir) / SSP_NAME
-    outputs = [target, Path(build_dir) / NATIVE_SSP_NAME, Path(build_dir) / FMI3_SSP_NAME]
-    if not force and all(path.is_file() for path in outputs):
-        newest_source = max(path.stat().st_mtime for path in _sources())
-        if min(path.stat().st_mtime for path in outputs) >= newest_source:
-            return target
-    if Path(build_dir).exists() and not Path(build_dir).is_dir():
+    build_dir = Path(build_dir)
+    target = build_dir / SSP_NAME
+    if not force and up_to_date(build_dir):
+        return target
+    if build_dir.exists() and not build_dir.is_dir():
         raise BuildError(f"the build folder {build_dir} is a file: give another --build-dir")
     try:
+        inputs = _inputs_digest()
+        (build_dir / BUILD_STAMP).unlink(missing_ok=True)
         fmus = build_fmus(build_dir)
         build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
         build_ssp(build_dir, build_native_fmus(build_dir, fmus, "3.0"), FMI3_SSP_NAME)
         built = build_ssp(build_dir, fmus)
-    except (OSError, CompilerError) as error:
+        write_atomically(build_dir / BUILD_STAMP, json.dumps(_record(build_dir, inputs), indent=1).encode())
+    except (OSError, OutputError, CompilerError) as error:
         raise BuildError(f"cannot build into {build_dir}: {error}") from None
+    except ValueError as error:  # a malformed SOURCE_DATE_EPOCH
+        raise BuildError(str(error)) from None
     note = missing_platforms()
     if note and notify:
         notify(note)

@@ -7,6 +7,8 @@ import sys
 import zipfile
 from pathlib import Path
 
+from .reproducible import read_zip, write_zip
+
 SOURCES = {
     "PhantomPlant": [
         "Dynamic model and parameters: M. C. Cavusoglu, D. Feygin, F. Tendick, \"A Critical Study of the "
@@ -140,6 +142,5 @@ project's <code>cross-check</code> folder ({html.escape(options)}). Default para
 <img src="reference.png" alt="reference result of {model}">
 </body></html>
 """
-    with zipfile.ZipFile(fmu_path, "a") as archive:
-        archive.writestr("documentation/index.html", page)
-        archive.write(plot, "documentation/reference.png")
+    write_zip(fmu_path, {**read_zip(fmu_path), "documentation/index.html": page.encode(),
+                         "documentation/reference.png": plot.read_bytes()})

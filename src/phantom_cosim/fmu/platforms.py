@@ -70,6 +70,9 @@ def _zig() -> tuple[str, ...] | None:
 
 
 POSIX_FLAGS = ("-fPIC", "-fvisibility=hidden")
+# Binaries without symbol table or debug information: those name the folders the build ran in
+# (and a PE's carries its link time), so two builds of the same sources would differ.
+REPRODUCIBLE_LINK_FLAGS = ("-s",)
 LINUX_LIBRARIES = ("-Wl,--no-undefined", "-ldl", "-lpthread", "-lm")
 WINDOWS_LIBRARIES = ("-lpsapi", "-ladvapi32")
 HOW_TO_GET = {

@@ -8,7 +8,6 @@ from __future__ import annotations
 import hashlib
 import shutil
 import tempfile
-import uuid
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
@@ -16,7 +15,8 @@ from xml.etree import ElementTree
 from ...cache import cache_root, made_once
 from ...compiler import compile_library
 from ..binary import fmi2_headers
-from ..platforms import Platform, available_platforms, library_name_flags, universal_library
+from ..platforms import REPRODUCIBLE_LINK_FLAGS, Platform, available_platforms, library_name_flags, universal_library
+from ..reproducible import content_uuid, write_zip
 from . import equations, fmi3, variables
 
 C_DIR = Path(__file__).resolve().parent / "c"
@@ -36,13 +36,15 @@ BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DI
 LIBRARIES = {"linux64": ("-Wl,--no-undefined", "-lm"), "win64": (), "darwin64": ("-Wl,-undefined,error",)}
 C_FLAGS = ("-ffp-contract=off",)  # the same IEEE-754 operations as the Python model: no fused multiply-add
 GENERATION_TOOL = "phantom-cosim (Python-free C, generated from the Python model)"
-NATIVE_NAMESPACE = uuid.UUID("6c3c5f3e-7f0b-4f9c-9a51-3a7c1f2b9d10")
 
 
-def native_guid(python_guid: str) -> str:
-    """The Python-free FMU's GUID: its own (its states are not the Python FMU's), fixed by the
-    Python FMU's."""
-    return str(uuid.uuid5(NATIVE_NAMESPACE, python_guid))
+def native_guid(python_guid: str, fmi_version: str, sources: Path, description: bytes) -> str:
+    """The Python-free FMU's GUID (its states are not the Python FMU's): of the Python FMU's,
+    which names the model and the toolchains, and of what only this FMU has, its ``sources``
+    and ``description`` written with an empty GUID, and its compiler and linker flags."""
+    files = [path.name.encode() + b"\0" + path.read_bytes() for path in sorted(sources.iterdir())]
+    return content_uuid(python_guid.encode(), fmi_version.encode(), *files, description,
+                        repr((C_FLAGS, LIBRARIES)).encode())
 
 
 def write_sources(component: str, slave, guid: str, folder: Path, fmi_version: str = "2.0") -> list[str]:
@@ -83,7 +85,7 @@ def _binaries(platform: Platform, sources: Path, names: list[str], model: str) -
     for toolchain in platform.toolchains:
         def compile_into(folder: Path, toolchain=toolchain) -> None:
             compile_library([sources / name for name in names], folder / f"{model}{platform.suffix}",
-                            [*toolchain.flags, *C_FLAGS, f"-I{sources}"],
+                            [*toolchain.flags, *C_FLAGS, *REPRODUCIBLE_LINK_FLAGS, f"-I{sources}"],
                             [*LIBRARIES[platform.name], *library_name_flags(platform, model)],
                             f"the Python-free {model} for {platform.name} ({toolchain.described})",
                             list(toolchain.compiler))
@@ -102,34 +104,32 @@ def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name:
         documents = {item.filename: source.read(item.filename) for item in source.infolist()
                      if item.filename.startswith("documentation/") and not item.is_dir()}
     python_guid = ElementTree.fromstring(python_xml).get("guid").strip("{}")
-    guid = native_guid(python_guid if fmi_version == "2.0" else f"{python_guid} FMI {fmi_version}")
     platforms, _ = available_platforms()
     slave = variables.block_slave(script, class_name)
+
+    def described(guid: str, names: list[str]) -> bytes:
+        if fmi_version == "2.0":
+            return _model_description(python_xml, guid, names)
+        return fmi3.model_description(python_xml, slave, guid, class_name)
+
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_native_") as work:
         sources = Path(work) / "sources"
-        names = write_sources(component, slave, guid, sources, fmi_version)
+        names = write_sources(component, slave, "", sources, fmi_version)
+        if fmi_version == "3.0":
+            (sources / "buildDescription.xml").write_bytes(fmi3.build_description(class_name, names, C_FLAGS))
+        # The GUID of what goes in, before the binaries that carry it are compiled.
+        guid = native_guid(python_guid, fmi_version, sources, described("", names))
+        write_sources(component, slave, guid, sources, fmi_version)
+        entries = {"modelDescription.xml": described(guid, names), **documents}
         if fmi_version == "2.0":
-            description = _model_description(python_xml, guid, names)
-            binaries = {}
             for p in platforms:
                 parts = _binaries(p, sources, names, class_name)
-                binaries[f"binaries/{p.name}/{class_name}{p.suffix}"] = parts[0] if len(parts) == 1 else \
+                binary = parts[0] if len(parts) == 1 else \
                     universal_library(parts, Path(work) / f"{class_name}-{p.name}{p.suffix}")
+                entries[f"binaries/{p.name}/{class_name}{p.suffix}"] = binary.read_bytes()
         else:
-            description = fmi3.model_description(python_xml, slave, guid, class_name)
-            (sources / "buildDescription.xml").write_bytes(fmi3.build_description(class_name, names))
-            binaries = {f"binaries/{tuple_name}/{class_name}{p.suffix}": part for p in platforms
-                        for tuple_name, part in zip(fmi3.PLATFORM_TUPLES[p.name],
-                                                    _binaries(p, sources, names, class_name))}
-        destination.parent.mkdir(parents=True, exist_ok=True)
-        partial = destination.with_name(f".{destination.name}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as target:
-            target.writestr("modelDescription.xml", description)
-            for name, binary in binaries.items():
-                target.write(binary, name)
-            for path in sorted(sources.iterdir()):
-                target.write(path, f"sources/{path.name}")
-            for name, data in documents.items():
-                target.writestr(name, data)
-        partial.replace(destination)
-    return destination
+            entries.update({f"binaries/{tuple_name}/{class_name}{p.suffix}": part.read_bytes() for p in platforms
+                            for tuple_name, part in zip(fmi3.PLATFORM_TUPLES[p.name],
+                                                        _binaries(p, sources, names, class_name))})
+        entries.update({f"sources/{path.name}": path.read_bytes() for path in sources.iterdir()})
+        return write_zip(destination, entries)

@@ -148,7 +148,10 @@ def generate() -> dict[str, str]:
         "extern const PhantomParameter PHANTOM_PARAMETERS[PHANTOM_PARAMETER_COUNT];", "",
         *(declaration for declaration, _ in functions), "", "#endif", ""])
     source = "\n".join([GENERATED, "#include <math.h>", "", f'#include "{HEADER_NAME}"', "",
-                        "#if defined(__clang__)", "#pragma STDC FP_CONTRACT OFF", "#endif", "",
+                        # What -ffp-contract=off does, for a host that compiles sources/ without it:
+                        # gcc ignores the standard pragma (and fuses by default where there is an FMA).
+                        "#if defined(__clang__)", "#pragma STDC FP_CONTRACT OFF",
+                        "#elif defined(__GNUC__)", '#pragma GCC optimize("fp-contract=off")', "#endif", "",
                         "const PhantomParameter PHANTOM_PARAMETERS[PHANTOM_PARAMETER_COUNT] = {", *ranges, "};", "",
                         "\n\n".join(definition for _, definition in functions), ""])
     return {HEADER_NAME: header, SOURCE_NAME: source}

@@ -33,6 +33,8 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
         "fmiVersion": "3.0", "modelName": fmi2.get("modelName"), "instantiationToken": token,
         "description": fmi2.get("description", ""), "author": fmi2.get("author", ""),
         "generationTool": GENERATION_TOOL, "variableNamingConvention": "structured"})
+    if fmi2.get("generationDateAndTime"):  # the build's date, when it records one (SOURCE_DATE_EPOCH)
+        root.set("generationDateAndTime", fmi2.get("generationDateAndTime"))
     ElementTree.SubElement(root, "CoSimulation", {
         "modelIdentifier": model_identifier, "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "hasEventMode": "false",
@@ -75,12 +77,13 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
 
 
-def build_description(model_identifier: str, sources: list[str]) -> bytes:
+def build_description(model_identifier: str, sources: list[str], compiler_flags: tuple[str, ...]) -> bytes:
     """``sources/buildDescription.xml``: what fmpy's build_platform_binary (or any FMI 3.0 tool)
-    compiles."""
+    compiles, and the flags the shipped binaries were compiled with that the result depends on."""
     root = ElementTree.Element("fmiBuildDescription", fmiVersion="3.0")
     configuration = ElementTree.SubElement(root, "BuildConfiguration", modelIdentifier=model_identifier)
-    files = ElementTree.SubElement(configuration, "SourceFileSet", language="C11")
+    files = ElementTree.SubElement(configuration, "SourceFileSet", language="C11",
+                                   compilerOptions=" ".join(compiler_flags))
     for name in sources:
         ElementTree.SubElement(files, "SourceFile", name=name)
     ElementTree.indent(root, "\t")

@@ -1,0 +1,75 @@
+"""What makes two builds of the same sources the same bytes (https://reproducible-builds.org):
+archives with their entries in name order, each stamped with one fixed time and mode; names
+(GUIDs, instantiation tokens) derived from the content; and the one date a build records, the
+model description's ``generationDateAndTime``, taken from ``SOURCE_DATE_EPOCH`` when it is set
+and left out otherwise (the attribute is optional in FMI 2.0 and 3.0).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import time
+import uuid
+import zipfile
+from pathlib import Path
+
+from ..outputs import write_atomically
+
+ZIP_EPOCH = 315532800  # 1980-01-01T00:00:00Z, the earliest time a zip entry can hold
+ENTRY_MODE = 0o644 << 16  # rw-r--r--, in the high bits of a zip entry's external attributes
+CONTENT_NAMESPACE = uuid.UUID("0d6f1f2e-3c8a-5b7e-9f41-6a2d8c5e7b13")
+
+
+def source_date_epoch() -> int | None:
+    """SOURCE_DATE_EPOCH (seconds since 1970-01-01 UTC), None when unset; ValueError when malformed."""
+    text = os.environ.get("SOURCE_DATE_EPOCH")
+    if text is None or text == "":
+        return None
+    if not text.isdigit():
+        raise ValueError(f"SOURCE_DATE_EPOCH={text!r} is not a number of seconds since 1970-01-01 UTC "
+                         "(a non-negative integer, e.g. the last commit's: git log -1 --format=%ct)")
+    return int(text)
+
+
+def generation_date_and_time() -> str | None:
+    """The model description's generationDateAndTime: SOURCE_DATE_EPOCH in UTC, else None (left out)."""
+    epoch = source_date_epoch()
+    return None if epoch is None else time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(epoch))
+
+
+def _entry_time() -> tuple[int, int, int, int, int, int]:
+    epoch = source_date_epoch()
+    return time.gmtime(ZIP_EPOCH if epoch is None else max(epoch, ZIP_EPOCH))[:6]
+
+
+def content_uuid(*parts: bytes) -> str:
+    """A UUID that names ``parts``: the same for the same bytes, another for any change."""
+    digest = hashlib.sha256()
+    for part in parts:
+        digest.update(len(part).to_bytes(8, "little") + part)
+    return str(uuid.uuid5(CONTENT_NAMESPACE, digest.hexdigest()))
+
+
+def read_zip(path: Path) -> dict[str, bytes]:
+    """The files of zip ``path`` by name (folders, which a zip need not list, left out)."""
+    with zipfile.ZipFile(path) as archive:
+        return {item.filename: archive.read(item) for item in archive.infolist() if not item.is_dir()}
+
+
+def write_zip(target: Path, entries: dict[str, bytes]) -> Path:
+    """Zip ``entries`` (name -> bytes) into ``target``, the same bytes for the same entries:
+    in name order, each with the same time and mode; written whole or not at all."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    date_time = _entry_time()
+    packed = io.BytesIO()
+    with zipfile.ZipFile(packed, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.create_system = 3  # Unix, whatever the building system: the mode bits mean the same
+            info.external_attr = ENTRY_MODE
+            archive.writestr(info, entries[name])
+    write_atomically(target, packed.getvalue())
+    return target

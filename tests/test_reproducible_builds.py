@@ -1,0 +1,110 @@
+"""Same sources, same bytes: two builds of one checkout give identical .fmu and .ssp files, a
+build whose inputs have not changed is skipped, and the sources/ of the Python-free FMUs
+compile to the shipped bits without the build's flags."""
+
+import re
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+import pytest
+from fmpy.model_description import read_build_description
+
+from phantom_cosim.app.cli import main
+from phantom_cosim.fmu.build import build_all, up_to_date
+from phantom_cosim.fmu.native import equations
+
+OUTPUTS = ["PhantomCosim.ssp", "PhantomCosimNative.ssp", "PhantomCosimFmi3.ssp",
+           *(f"{folder}/{model}.fmu" for folder in ("fmus", "native", "fmi3")
+             for model in ("PhantomPlant", "CartesianPid", "LinePlanner"))]
+
+
+def _mtimes(folder: Path) -> dict[str, int]:
+    return {path.relative_to(folder).as_posix(): path.stat().st_mtime_ns for path in folder.rglob("*")}
+
+
+@pytest.mark.slow
+def test_two_builds_of_one_checkout_are_the_same_bytes_and_an_unchanged_one_is_skipped(tmp_path, monkeypatch,
+                                                                                          capsys):
+    first, second = tmp_path / "first", tmp_path / "second"
+    build_all(first)
+    # The second with a cache of its own: every binary compiled again, none reused from the first.
+    monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))
+    build_all(second)
+    for name in OUTPUTS:
+        assert (first / name).read_bytes() == (second / name).read_bytes(), name
+    with zipfile.ZipFile(first / "fmus" / "PhantomPlant.fmu") as archive:
+        assert {item.date_time for item in archive.infolist()} == {(1980, 1, 1, 0, 0, 0)}
+        assert archive.namelist() == sorted(archive.namelist())
+        assert b"generationDateAndTime" not in archive.read("modelDescription.xml")  # no SOURCE_DATE_EPOCH
+
+    before = _mtimes(second)
+    capsys.readouterr()
+    assert main(["build", "--build-dir", str(second)]) == 0
+    assert f"phantom-cosim: {second} is up to date" in capsys.readouterr().err
+    assert _mtimes(second) == before
+
+    assert main(["build", "--build-dir", str(second), "--force"]) == 0
+    assert "up to date" not in capsys.readouterr().err
+    assert _mtimes(second) != before
+    assert all((first / name).read_bytes() == (second / name).read_bytes() for name in OUTPUTS)
+
+    # Built again when an output was changed, or an input: the date a build records.
+    assert up_to_date(second)
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    assert not up_to_date(second)
+    monkeypatch.delenv("SOURCE_DATE_EPOCH")
+    with open(second / "native" / "LinePlanner.fmu", "ab") as damaged:
+        damaged.write(b"\0")
+    assert not up_to_date(second)
+
+
+def test_source_date_epoch_gives_the_generation_date_and_the_zip_times(fmus, tmp_path, monkeypatch):
+    from phantom_cosim.fmu.build import build_block_fmu
+    from phantom_cosim.fmu.native.build import build_native_fmu
+
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")  # 2023-11-14 22:13:20 UTC
+    planner = build_block_fmu([Path(__file__).parent.parent / "fmus" / "planner" / "line_planner.py"], "LinePlanner",
+                              tmp_path / "LinePlanner.fmu")
+    fmi3 = build_native_fmu(planner, "planner", Path(__file__).parent.parent / "fmus" / "planner" / "line_planner.py",
+                            "LinePlanner", tmp_path / "fmi3" / "LinePlanner.fmu", "3.0")
+    for fmu in (planner, fmi3):
+        with zipfile.ZipFile(fmu) as archive:
+            assert 'generationDateAndTime="2023-11-14T22:13:20Z"' in archive.read("modelDescription.xml").decode()
+            assert {item.date_time for item in archive.infolist()} == {(2023, 11, 14, 22, 13, 20)}
+
+
+def test_a_malformed_source_date_epoch_is_refused_with_a_message(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
+    assert main(["build", "--build-dir", str(tmp_path)]) == 1
+    error = capsys.readouterr().err
+    assert "phantom-cosim: error: SOURCE_DATE_EPOCH='yesterday' is not a number of seconds" in error
+    assert "Traceback" not in error
+
+
+def test_the_fmi3_build_description_carries_the_flags_the_bits_depend_on(fmi3_fmus, tmp_path):
+    """A tool that rebuilds from sources/buildDescription.xml (valid by the FMI 3.0 schema) is told
+    -ffp-contract=off."""
+    for fmu in fmi3_fmus.values():
+        read_build_description(str(fmu), validate=True)  # raises when the schema refuses it
+        with zipfile.ZipFile(fmu) as archive:  # fmpy does not read compilerOptions
+            root = ElementTree.fromstring(archive.read("sources/buildDescription.xml"))
+        assert [files.get("compilerOptions") for files in root.iter("SourceFileSet")] == ["-ffp-contract=off"]
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
+def test_gcc_fuses_no_multiply_add_in_the_generated_equations_without_the_flag(tmp_path):
+    """gcc ignores the standard FP_CONTRACT pragma and fuses by default where the target has an
+    FMA (-mfma here, aarch64 always): the generated C says fp-contract=off to gcc too."""
+    def fused_instructions(source: str) -> int:
+        for name, text in {**equations.generate(), equations.SOURCE_NAME: source}.items():
+            (tmp_path / name).write_text(text)
+        assembly = subprocess.run(["gcc", "-O2", "-mfma", "-S", "-o", "-", str(tmp_path / equations.SOURCE_NAME)],
+                                  capture_output=True, text=True, check=True).stdout
+        return len(re.findall(r"\bvf(n?)m(add|sub)", assembly))
+
+    generated = equations.generate()[equations.SOURCE_NAME]
+    assert fused_instructions(re.sub(r"#if defined\(__clang__\).*?#endif\n", "", generated, flags=re.S)) > 0
+    assert fused_instructions(generated) == 0
