@@ -6,7 +6,7 @@ while its unzip folder still exists.
 """
 
 from . import integrator, parameters, pid, planner, robot  # noqa: F401
-from .integrator import MIN_SUBSTEP, integrate_held_torque, substep_count
+from .integrator import MIN_SUBSTEP, TooManySubsteps, integrate_held_torque, substep_count
 from .parameters import (
                          CONTINUOUS_TORQUE,
                          ROBOT_PARAMETERS,
@@ -32,7 +32,7 @@ from .planner import (
 from .robot import PhantomRobot, UnreachableError
 
 __all__ = [
-    "PhantomRobot", "MIN_SUBSTEP", "integrate_held_torque", "substep_count", "UnreachableError",
+    "PhantomRobot", "MIN_SUBSTEP", "TooManySubsteps", "integrate_held_torque", "substep_count", "UnreachableError",
     "CONTINUOUS_TORQUE", "ROBOT_PARAMETERS", "JointLimits", "ParameterError", "RobotParameters",
     "allowed_range", "check_value", "REPORT_KD", "REPORT_KI", "REPORT_KP", "CartesianPidLaw",
     "DEFAULT_SPEED", "DEFAULT_START_TIME", "DEFAULT_STEP", "DEFAULT_STOP_TIME", "DEFAULT_WAYPOINTS",

@@ -16,10 +16,25 @@ MIN_SUBSTEP = 1e-6
 # The relative slack that keeps h = k * max_substep from rounding up to k + 1 sub-steps.
 SUBSTEP_SLACK = 1e-12
 
+# The most sub-steps one communication step may take: 10^7 finish in seconds in C (minutes in
+# Python); a step of 1e12 s in 1 ms sub-steps (1e15 of them) would never return.
+MAX_SUBSTEPS = 10_000_000
+
+
+class TooManySubsteps(ValueError):
+    """A step that needs more than MAX_SUBSTEPS sub-steps."""
+
 
 def substep_count(h: float, max_substep: float) -> int:
-    """Number of equal RK4 sub-steps so that none is longer than max_substep."""
-    return max(1, math.ceil(h / max_substep * (1.0 - SUBSTEP_SLACK)))
+    """Number of equal RK4 sub-steps so that none is longer than max_substep; TooManySubsteps
+    past MAX_SUBSTEPS."""
+    ratio = h / max_substep * (1.0 - SUBSTEP_SLACK)
+    if ratio > MAX_SUBSTEPS:
+        raise TooManySubsteps(
+            f"the step h = {h:g} s needs {ratio:.3g} RK4 sub-steps of at most max_substep = {max_substep:g} s, "
+            f"more than the {MAX_SUBSTEPS} one step may take: take steps of at most {MAX_SUBSTEPS * max_substep:g} "
+            f"s or a longer max_substep")
+    return max(1, math.ceil(ratio))
 
 
 def integrate_held_torque(robot: PhantomRobot, q, qd, tau, h: float,

@@ -199,7 +199,11 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
                              tuple_of(3, PY(PyFloat_FromDouble)(startTime),
                                       stopTimeDefined ? PY(PyFloat_FromDouble)(stopTime) : py.none,
                                       toleranceDefined ? PY(PyFloat_FromDouble)(tolerance) : py.none));
-        if (status == fmi2OK) c->time = startTime;
+        if (status == fmi2OK) {
+            c->time = startTime;
+            c->stop_time_defined = stopTimeDefined != 0;
+            c->stop_time = stopTime;
+        }
     }
     END
 }
@@ -243,6 +247,7 @@ fmi2Status fmi2Reset(fmi2Component component) {
     } else {
         c->phase = INSTANTIATED;
         c->time = 0.0;
+        c->stop_time_defined = 0;
         c->last_step = fmi2OK;
     }
     END
@@ -254,7 +259,8 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
     BEGIN(fmi2DoStep)
-    char *why = step_refusal(c->time, currentCommunicationPoint, communicationStepSize);
+    char *why = step_refusal(c->time, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
+                             c->stop_time);
     if (why != NULL) {
         status = refuse(c, "fmi2DoStep", why);
         free(why);

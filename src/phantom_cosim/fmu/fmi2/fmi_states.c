@@ -35,11 +35,23 @@ char *experiment_refusal(int tolerance_defined, double tolerance, double start_t
     return NULL;
 }
 
-char *step_refusal(double expected, double point, double step) {
+/* Whether two times differ by more than round-off. */
+static int apart(double a, double b) { return fabs(a - b) > 1e-12 * fmax(1.0, fmax(fabs(a), fabs(b))); }
+
+char *step_refusal(double expected, double point, double step, int stop_time_defined, double stop_time) {
     if (!(isfinite(step) && step > 0)) return text_format("the step size %g s is not a positive finite number", step);
     if (!isfinite(point)) return text_format("the communication point %g s is not a finite number", point);
-    if (fabs(point - expected) > 1e-12 * fmax(1.0, fmax(fabs(point), fabs(expected))))
+    if (apart(point, expected))
         return text_format("the communication point %.17g s does not follow the last one, %.17g s (the FMU goes "
                            "back only by fmi2SetFMUstate to a state saved earlier)", point, expected);
+    double end = point + step;
+    char from[FLOAT_TEXT], to[FLOAT_TEXT], stop[FLOAT_TEXT];
+    float_repr(point, from);
+    if (end == point)
+        return text_format("the step size %g s does not advance the time from %s s (t + h rounds to t)", step, from);
+    if (!isfinite(end)) return text_format("the step of %g s from %s s ends past the largest time", step, from);
+    if (stop_time_defined && end > stop_time && apart(end, stop_time))
+        return text_format("the step from %s s over %g s ends at %s s, past the stop time %s s of the experiment",
+                           from, step, float_repr(end, to), float_repr(stop_time, stop));
     return NULL;
 }

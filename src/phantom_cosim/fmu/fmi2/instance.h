@@ -30,6 +30,8 @@ typedef struct {
     int visible;
     Phase phase;
     double time;                /* the communication point the next doStep starts from */
+    int stop_time_defined;      /* by the host: no step may end past stop_time */
+    double stop_time;
     fmi2Status last_step;       /* what the last doStep returned */
     PyObject *slave_class;
     PyObject *slave;

@@ -25,6 +25,7 @@ GENERATED = "/* Written by phantom-cosim's build from the Python model (phantom_
 CONSTANTS = {
     "PHANTOM_MIN_SUBSTEP": integrator.MIN_SUBSTEP,
     "PHANTOM_SUBSTEP_SLACK": integrator.SUBSTEP_SLACK,
+    "PHANTOM_MAX_SUBSTEPS": integrator.MAX_SUBSTEPS,
     "PHANTOM_SWITCH_TIME_TOLERANCE": planner.SWITCH_TIME_TOLERANCE,
     "PHANTOM_WAYPOINT_CAPACITY": planner.WAYPOINT_CAPACITY,
 }

@@ -32,7 +32,8 @@ void block_refresh_outputs(Instance *c) {
                         V(Kp), V(Ki), V(Kd), controller->integral, V(F), V(tau));
 }
 
-Status block_do_step(Instance *c, double time, double step) {
+Status block_do_step(Instance *c, double time, double step, char **why) {
+    (void)why; /* never refused */
     Controller *controller = c->block;
     if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
     phantom_advance_integral(controller->integral, V(p_ref), V(p), step);

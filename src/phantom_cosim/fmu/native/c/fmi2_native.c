@@ -70,6 +70,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
     char *why = experiment_refusal(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
     if (why != NULL) return (fmi2Status)refuse(c, "fmi2SetupExperiment", why);
     c->start_time = c->time = startTime;
+    c->stop_time_defined = stopTimeDefined != 0;
+    c->stop_time = stopTime;
     return fmi2OK;
 }
 

@@ -134,6 +134,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     char *why = experiment_refusal(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
     if (why != NULL) return (fmi3Status)refuse(c, "fmi3EnterInitializationMode", why);
     c->start_time = c->time = startTime;
+    c->stop_time_defined = stopTimeDefined != 0;
+    c->stop_time = stopTime;
     c->phase = INITIALIZATION;
     return fmi3OK;
 }

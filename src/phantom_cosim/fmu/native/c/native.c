@@ -71,6 +71,8 @@ void start_values(Instance *c) {
     memset(c->block, 0, block_data_size);
     c->phase = INSTANTIATED;
     c->start_time = c->time = 0.0;
+    c->stop_time_defined = 0;
+    c->stop_time = 0.0;
     c->last_step = STATUS_OK;
     c->step_mode = 0;
     c->outputs_stale = 1;
@@ -127,9 +129,13 @@ Status start_stepping(Instance *c, const char *function) {
 }
 
 Status do_step(Instance *c, const char *function, double point, double step) {
-    char *why = step_refusal(c->time, point, step);
+    char *why = step_refusal(c->time, point, step, c->stop_time_defined, c->stop_time);
     if (why != NULL) return refuse(c, function, why);
-    Status status = block_do_step(c, point, step);
+    Status status = block_do_step(c, point, step, &why);
+    if (status == STATUS_ERROR) {
+        c->last_step = status;
+        return refuse(c, function, why);
+    }
     if (status == STATUS_OK) {
         c->time = point + step;
         c->phase = STEP_COMPLETE;

@@ -53,6 +53,8 @@ struct Instance {
     int logging_on;
     Phase phase;
     double start_time;      /* of the experiment */
+    int stop_time_defined;  /* by the host: no step may end past stop_time */
+    double stop_time;
     double time;            /* the communication point the next doStep starts from */
     Status last_step;       /* what the last doStep returned */
     int step_mode;          /* initialization ended: block_start ran */
@@ -127,7 +129,8 @@ char *block_initial_outputs(Instance *c);
 char *block_start(Instance *c);
 /* A direct-feedthrough block's outputs from its inputs (never called for the others). */
 void block_refresh_outputs(Instance *c);
-/* One communication step: STATUS_OK, or STATUS_DISCARD with the reason logged (nothing changed). */
-Status block_do_step(Instance *c, double time, double step);
+/* One communication step: STATUS_OK, STATUS_DISCARD with the reason logged (nothing changed), or
+ * STATUS_ERROR with *why (a new text) saying why the step cannot be taken (nothing changed). */
+Status block_do_step(Instance *c, double time, double step, char **why);
 
 #endif

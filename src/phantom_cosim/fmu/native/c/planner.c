@@ -101,7 +101,8 @@ char *block_start(Instance *c) { return block_initial_outputs(c); }
 
 void block_refresh_outputs(Instance *c) { (void)c; }
 
-Status block_do_step(Instance *c, double time, double step) {
+Status block_do_step(Instance *c, double time, double step, char **why) {
+    (void)why; /* never refused */
     sample(c, time + step);
     return STATUS_OK;
 }

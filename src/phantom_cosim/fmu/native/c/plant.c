@@ -110,7 +110,32 @@ char *block_start(Instance *c) {
 
 void block_refresh_outputs(Instance *c) { (void)c; }
 
-Status block_do_step(Instance *c, double time, double step) {
+/* "the step ... needs ... sub-steps" when step / max_substep passes PHANTOM_MAX_SUBSTEPS (as
+ * integrator.substep_count's TooManySubsteps), or NULL; *count the sub-steps. */
+static char *substep_refusal(const Instance *c, double step, long *count) {
+    double max_substep = *V(max_substep), ratio = step / max_substep * (1.0 - PHANTOM_SUBSTEP_SLACK);
+    if (ratio > PHANTOM_MAX_SUBSTEPS)
+        return text_format("the step h = %g s needs %.3g RK4 sub-steps of at most max_substep = %g s, more than the "
+                           "%d one step may take: take steps of at most %g s or a longer max_substep", step, ratio,
+                           max_substep, PHANTOM_MAX_SUBSTEPS, PHANTOM_MAX_SUBSTEPS * max_substep);
+    *count = ratio > 1.0 ? (long)ceil(ratio) : 1;
+    return NULL;
+}
+
+/* "q[2] = nan ..." when the integrated (q, qd) is not finite (as PhantomPlant.non_finite_state),
+ * or NULL: the step is refused and the state at its start kept. */
+static char *non_finite_state(const double state[6], double time, double step) {
+    char number[FLOAT_TEXT];
+    for (int i = 0; i < 6; ++i)
+        if (!isfinite(state[i]))
+            return text_format("the step from t = %.6g s over %g s makes %s[%d] = %s, not a finite number: q and qd "
+                               "keep their values at t = %.6g s and the FMU is now in the error state (only reset, "
+                               "free and restoring a saved state remain)", time, step, i < 3 ? "q" : "qd", i % 3 + 1,
+                               float_repr(state[i], number), time);
+    return NULL;
+}
+
+Status block_do_step(Instance *c, double time, double step, char **why) {
     Plant *plant = c->block;
     if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
     double tau[3];
@@ -124,12 +149,15 @@ Status block_do_step(Instance *c, double time, double step) {
         plant->over_torque[i] = over;
         tau[i] = saturate ? fmin(fmax(value, -limit), limit) : value;
     }
-    /* integrator.substep_count and integrate_held_torque's loop. */
-    double count = ceil(step / *V(max_substep) * (1.0 - PHANTOM_SUBSTEP_SLACK));
-    long n = count > 1.0 ? (long)count : 1;
+    /* integrate_held_torque's loop. */
+    long n;
+    *why = substep_refusal(c, step, &n);
+    if (*why != NULL) return STATUS_ERROR;
     double dt = step / (double)n;
     double state[6] = {V(q)[0], V(q)[1], V(q)[2], V(qd)[0], V(qd)[1], V(qd)[2]};
     for (long i = 0; i < n; ++i) phantom_rk4_substep(&plant->arm, state, tau, dt);
+    *why = non_finite_state(state, time, step);
+    if (*why != NULL) return STATUS_ERROR;
     memcpy(V(q), state, 3 * sizeof(double));
     memcpy(V(qd), state + 3, 3 * sizeof(double));
     phantom_fkine(&plant->arm, V(q), V(p));
