@@ -202,8 +202,9 @@ def test_one_component_given_two_fmus_is_refused_naming_both(tmp_path, command):
     (["--validate", "0,0,0.3; 0.01,0,0.3"], "validation trajectory: waypoint 1 point (0, 0, 0.3) m is unreachable"),
     (["--max-evaluations", "0"], "--max-evaluations 0: give at least 1"),
     (["--vary", "controller.Kp[1]=50,100"], "--vary controller.Kp[1]: the search sets the controller's gains"),
-    (["--speed", "1e6"], "with the system's gains the run of tuning trajectory 1 fails (controller at t = "),
-    (["--step", "0.05"], "with the system's gains the run of tuning trajectory 1 fails (controller at t = "),
+    # The plant's state goes non-finite: its step fails (before, the controller's next step noticed).
+    (["--speed", "1e6"], "with the system's gains the run of tuning trajectory 1 fails (plant at t = "),
+    (["--step", "0.05"], "with the system's gains the run of tuning trajectory 1 fails (plant at t = "),
 ])
 def test_a_tuning_that_could_only_fail_is_refused_before_it_searches(ssp, tmp_path, arguments, message):
     completed = run(["tune", "--ssp", str(ssp), "--workers", "0", "--out", "t", *arguments], cwd=tmp_path)

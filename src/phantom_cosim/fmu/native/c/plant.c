@@ -112,27 +112,34 @@ void block_refresh_outputs(Instance *c) { (void)c; }
 
 /* "the step ... needs ... sub-steps" when step / max_substep passes PHANTOM_MAX_SUBSTEPS (as
  * integrator.substep_count's TooManySubsteps), or NULL; *count the sub-steps. */
-static char *substep_refusal(const Instance *c, double step, long *count) {
+/* The RK4 sub-steps of a step into *count (1 when it is refused), and whether it may take them:
+ * a refusal says why in *why (NULL only if the message could not be allocated). */
+static int substeps_allowed(const Instance *c, double step, long *count, char **why) {
     double max_substep = *V(max_substep), ratio = step / max_substep * (1.0 - PHANTOM_SUBSTEP_SLACK);
-    if (ratio > PHANTOM_MAX_SUBSTEPS)
-        return text_format("the step h = %g s needs %.3g RK4 sub-steps of at most max_substep = %g s, more than the "
+    *count = 1;
+    if (ratio > PHANTOM_MAX_SUBSTEPS) {
+        *why = text_format("the step h = %g s needs %.3g RK4 sub-steps of at most max_substep = %g s, more than the "
                            "%d one step may take: take steps of at most %g s or a longer max_substep", step, ratio,
                            max_substep, PHANTOM_MAX_SUBSTEPS, PHANTOM_MAX_SUBSTEPS * max_substep);
-    *count = ratio > 1.0 ? (long)ceil(ratio) : 1;
-    return NULL;
+        return 0;
+    }
+    if (ratio > 1.0) *count = (long)ceil(ratio);
+    return 1;
 }
 
-/* "q[2] = nan ..." when the integrated (q, qd) is not finite (as PhantomPlant.non_finite_state),
- * or NULL: the step is refused and the state at its start kept. */
-static char *non_finite_state(const double state[6], double time, double step) {
+/* Whether the integrated (q, qd) is finite (as PhantomPlant.non_finite_state); if not, *why says
+ * which element is not ("q[2] = nan ..."): the step is refused and the state at its start kept. */
+static int finite_state(const double state[6], double time, double step, char **why) {
     char number[FLOAT_TEXT];
     for (int i = 0; i < 6; ++i)
-        if (!isfinite(state[i]))
-            return text_format("the step from t = %.6g s over %g s makes %s[%d] = %s, not a finite number: q and qd "
+        if (!isfinite(state[i])) {
+            *why = text_format("the step from t = %.6g s over %g s makes %s[%d] = %s, not a finite number: q and qd "
                                "keep their values at t = %.6g s and the FMU is now in the error state (only reset, "
                                "free and restoring a saved state remain)", time, step, i < 3 ? "q" : "qd", i % 3 + 1,
                                float_repr(state[i], number), time);
-    return NULL;
+            return 0;
+        }
+    return 1;
 }
 
 Status block_do_step(Instance *c, double time, double step, char **why) {
@@ -151,13 +158,11 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
     }
     /* integrate_held_torque's loop. */
     long n;
-    *why = substep_refusal(c, step, &n);
-    if (*why != NULL) return STATUS_ERROR;
+    if (!substeps_allowed(c, step, &n, why)) return STATUS_ERROR;
     double dt = step / (double)n;
     double state[6] = {V(q)[0], V(q)[1], V(q)[2], V(qd)[0], V(qd)[1], V(qd)[2]};
     for (long i = 0; i < n; ++i) phantom_rk4_substep(&plant->arm, state, tau, dt);
-    *why = non_finite_state(state, time, step);
-    if (*why != NULL) return STATUS_ERROR;
+    if (!finite_state(state, time, step, why)) return STATUS_ERROR;
     memcpy(V(q), state, 3 * sizeof(double));
     memcpy(V(qd), state + 3, 3 * sizeof(double));
     phantom_fkine(&plant->arm, V(q), V(p));
