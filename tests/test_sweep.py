@@ -334,6 +334,7 @@ def test_when_the_workers_are_lost_for_good_the_sweep_stops_with_its_rows(ssp, t
     import signal
 
     import dask
+    import distributed  # noqa: F401  its config first: set() before it would take the whole section away on exit
 
     from phantom_cosim.app.runs import WorkersLost
 
