@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..master.parameters import ParameterValueError, parameter_values, resolve_parameters
+from ..master.parameters import ParameterValueError, parameter_values, parameter_vector, resolve_parameters
 from ..model import (
     ROBOT_PARAMETERS,
     WAYPOINT_CAPACITY,
@@ -165,7 +165,7 @@ def start_off_path(system, values) -> str | None:
     plant = parameter_values(system, values)[roles["plant"]]
     if "q_start[1]" not in plant:
         return None
-    q_start = np.array([plant[element_name("q_start", i)] for i in (1, 2, 3)])
+    q_start = parameter_vector(plant, "q_start")
     gap = float(np.linalg.norm(robot.fkine(q_start) - np.asarray(waypoints[0], dtype=float)))
     if gap <= START_TOLERANCE:
         return None
@@ -210,10 +210,10 @@ def implausible_task(system, values) -> list[str]:
     length = float(np.linalg.norm(direction))
     if length == 0.0:
         return warnings
-    force = np.array([controller[element_name("Kd", i)] for i in (1, 2, 3)]) * speed * direction / length
-    q_start = np.array([plant[element_name("q_start", i)] for i in (1, 2, 3)])
+    force = parameter_vector(controller, "Kd") * speed * direction / length
+    q_start = parameter_vector(plant, "q_start")
     torque = robot.jacob0(q_start).T @ force
-    limits = np.array([plant[element_name("tau_max", i)] for i in (1, 2, 3)])
+    limits = parameter_vector(plant, "tau_max")
     for joint in np.flatnonzero(np.abs(torque) > limits):
         warnings.append(f"at its start the task asks joint {joint + 1} for {abs(torque[joint]):.3g} N.m, above its "
                         f"limit {limits[joint]:.3g} N.m (the controller's damping against {speed:g} m/s along the "
