@@ -167,6 +167,30 @@ def test_observers_see_every_point_and_the_csv_recorder_writes_what_the_result_h
     assert len(timer.step_seconds()) == 200 and np.all(timer.step_seconds() > 0)
 
 
+def test_points_recorded_in_native_stretches_are_the_points_recorded_one_step_at_a_time(ssp, tmp_path):
+    outcomes = []
+    for stretches in (True, False):
+        progress = []
+        with Execution.from_ssp(ssp) as execution:
+            every_point = execution.add_observer(MemoryRecorder())
+            every_third = execution.add_observer(MemoryRecorder(every=3))
+            csv = execution.add_observer(CsvRecorder(tmp_path / f"{stretches}.csv", every=3, flush_every=7))
+            execution.add_observer(ProgressObserver(progress.append))
+            if not stretches:
+                execution.add_observer(Observer())  # a live observer: every step on its own
+            execution.initialize()
+            assert execution.step_plan is not None
+            execution.step(1234)  # more than one stretch, the last a short one
+            execution.simulate_until(1.5)
+        outcomes.append((every_point.result().data, every_third.result().data, csv.path.read_bytes(), progress))
+    (all_rows, thirds, table, progress), (alone_rows, alone_thirds, alone_table, alone_progress) = outcomes
+    assert np.array_equal(all_rows, alone_rows) and np.array_equal(thirds, alone_thirds) and table == alone_table
+    assert np.array_equal(thirds, all_rows[::3]) and len(all_rows) == 1501
+    assert alone_progress == all_rows[1:, 0].tolist()
+    # In stretches progress comes at the end of each: fewer calls, the same points, the last one included.
+    assert set(progress) <= set(alone_progress) and progress[-1] == 1.5 and len(progress) < 10
+
+
 # -- who failed -------------------------------------------------------------------------------
 
 class FailingObserver(Observer):

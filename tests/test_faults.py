@@ -183,6 +183,28 @@ def test_a_failing_fmu_is_reported_and_earlier_rows_are_kept(faulty_ssp, unzip_r
     assert list(unzip_root.iterdir()) == []  # nothing left in the temporary folder
 
 
+@pytest.mark.parametrize("mode", [1, 2, 3])
+def test_a_failure_inside_a_native_stretch_of_steps_ends_the_run_as_one_step_at_a_time_does(faulty_ssp, mode):
+    outcomes = []
+    for stretches in (True, False):
+        with load_system(faulty_ssp) as system:
+            execution = Execution(system, resolve_parameters(system, {"plant.fault_mode": mode}))
+            recorder = execution.add_observer(MemoryRecorder())
+            if not stretches:
+                execution.add_observer(Observer())  # a live observer: every step on its own
+            with execution:
+                execution.initialize()
+                run_grid, stretched = execution.step_plan.run_grid, []
+                execution.step_plan.run_grid = lambda *arguments: stretched.append(1) or run_grid(*arguments)
+                with pytest.raises(SimulationError) as caught:
+                    execution.simulate_until(0.2)
+                outcomes.append((bool(stretched), str(caught.value), execution.time, recorder.result().data))
+    (stretched, message, end, rows), (alone_stretched, alone_message, alone_end, alone_rows) = outcomes
+    assert stretched and not alone_stretched
+    assert message == alone_message and end == alone_end
+    assert np.array_equal(rows, alone_rows)
+
+
 def test_cli_writes_partial_results_and_marks_them_incomplete(faulty_ssp, tmp_path):
     completed = cli(["run", "--ssp", str(faulty_ssp), "--out", "f", "--stop-time", "0.2",
                      "--param", "plant.fault_mode=2"], tmp_path)

@@ -46,8 +46,9 @@ def allocation_peak(ssp, tmp_path, stop, keep_rows):
 def test_a_streamed_run_allocates_the_same_whatever_its_length(ssp, tmp_path):
     short, long = (allocation_peak(ssp, tmp_path, stop, keep_rows=False) for stop in (1.0, 4.0))
     kept_short, kept_long = (allocation_peak(ssp, tmp_path, stop, keep_rows=True) for stop in (1.0, 4.0))
-    # Holding 3000 more rows of 40 floats takes about 1 MB more: the measure sees it.
-    assert kept_long - kept_short > 0.8e6
+    # Holding 3000 more rows of doubles takes 3000 x 8 bytes per column more: the measure sees it.
+    columns = len(simulate(ssp, stop_time=0.001).names)
+    assert kept_long - kept_short > 0.8 * 3000 * 8 * columns
     assert long - short < 0.2e6
     assert len(whole_csv(tmp_path / "4.0.csv")) == 4001
 

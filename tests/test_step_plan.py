@@ -43,9 +43,16 @@ def test_an_override_runs_through_python_and_the_plan_resumes_after_release(ssp)
         execution.initialize()
         plan = execution.step_plan
         assert plan is not None, step_plan.unavailable()
-        native_exchanges = []
-        exchange = plan.exchange
+        native_exchanges = []  # one entry per point exchanged natively, alone or in a stretch of steps
+        exchange, run_grid = plan.exchange, plan.run_grid
         plan.exchange = lambda: native_exchanges.append(execution.time) or exchange()
+
+        def counted_run_grid(*arguments):
+            done, failure, reached = run_grid(*arguments)
+            native_exchanges.extend([None] * (done + reached))
+            return done, failure, reached
+
+        plan.run_grid = counted_run_grid
         execution.simulate_until(0.1)
         before = len(native_exchanges)
         execution.set("plant.tau[2]", 0.0)

@@ -172,6 +172,8 @@ def summary_table(metrics: dict) -> str:
 class MetricsObserver(Observer):
     """Computes the metrics while a run goes, in blocks of rows, without keeping the rows."""
 
+    live = False
+
     def __init__(self, completion_tolerance: float = DEFAULT_COMPLETION_TOLERANCE, block_rows: int = 4096):
         self.completion_tolerance = completion_tolerance
         self.block_rows = block_rows

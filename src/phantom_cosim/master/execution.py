@@ -34,6 +34,12 @@ from .ssp import System, load_system
 from .step_plan import StepPlan
 from .stopping import SIGNALS, StopRequest
 
+# Grid steps run by one native call when nothing needs the points as they happen: about 5 ms
+# of the PHANToM's Python-free FMUs, so a stop request is seen within that; fewer for a system
+# so wide that their rows would pass STRETCH_BYTES.
+STRETCH_STEPS = 1000
+STRETCH_BYTES = 1 << 22
+
 # What an FMU's failure looks like to the master: a call's status, a failed load or
 # instantiation, a non-finite value on its way between FMUs.
 FMU_FAILURES = (FMICallException, FmuError, NonFiniteSignalError)
@@ -89,6 +95,8 @@ class Execution:
         self._time = self.start_time
         self._current = "?"  # the component being called, for error messages
         self._held: dict[tuple[str, str], object] = {}
+        self._stretch_rows = np.empty((max(1, min(STRETCH_STEPS, STRETCH_BYTES // (8 * len(self.names)))),
+                                       len(self.names)))
         self.error: str | None = None
         self.stop = StopRequest()  # this execution's own; SIGNALS is the process's
         self._closed = False
@@ -160,12 +168,40 @@ class Execution:
         self.step_plan = StepPlan.of(self._exchange_plan, self.exchanges, self.signals)
         self._exchange_and_record()
 
+    def _to_grid_index(self, last: int) -> None:
+        """Along the grid to point ``last``: stretches of native steps where they can run, one
+        step at a time otherwise."""
+        while self._grid_index < last:
+            if self._stretch_possible():
+                self._guard(self._run_stretch, min(last - self._grid_index, len(self._stretch_rows)))
+            else:
+                self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
+
+    def _stretch_possible(self) -> bool:
+        return (self.step_plan is not None and not self._held and self.pacer is None and not self.exact
+                and not any(observer.live for observer in self.observers)
+                and self._time == self.start_time + self.step_size * self._grid_index)
+
+    def _run_stretch(self, n: int) -> None:
+        rows = self._stretch_rows[:n]
+        done, failure, reached = self.step_plan.run_grid(self.start_time, self.step_size, self._grid_index, rows)
+        if done:
+            self._grid_index += done
+            self._time = float(rows[done - 1, 0])
+            for observer in self.observers:
+                self._tell(observer.record_points, rows[:done])
+        if failure is not None:
+            if reached:  # the step was taken; the exchange at its end failed
+                self._grid_index += 1
+                self._time = self.start_time + self.step_size * self._grid_index
+            self._current, error = failure
+            raise error
+
     def step(self, n: int = 1) -> None:
         """Advance n steps along the grid."""
         self._require_running()
         with SIGNALS.honoured():
-            for _ in range(n):
-                self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
+            self._to_grid_index(self._grid_index + n)
 
     def simulate_until(self, t: float) -> None:
         """Advance to time t: along the grid, then one shorter step if t lies between points."""
@@ -174,10 +210,8 @@ class Execution:
         if not (math.isfinite(t) and t >= self._time):
             raise ParameterValueError(f"time {t!r} s must be finite and not before the current time "
                                       f"{self._time!r} s")
-        last_grid_index = grid_index(self.start_time, t, self.step_size)
         with SIGNALS.honoured():
-            while self._grid_index < last_grid_index:
-                self._guard(self._step_to, self.start_time + self.step_size * (self._grid_index + 1), True)
+            self._to_grid_index(grid_index(self.start_time, t, self.step_size))
             if t - self._time > GRID_TOLERANCE * self.step_size:
                 self._guard(self._step_to, t, False)
             if self.pacer is not None and not self.pacer.wait_until(self._time, step_start=False):
@@ -211,15 +245,18 @@ class Execution:
         else:
             for self._current, action in self._exchange_plan:
                 action()
-        signals = self.signals
         for observer in self.observers:
-            try:
-                observer.record(self._time, signals)
-            except OutputError:
-                raise
-            except Exception as error:
-                raise ObserverError(f"observer {type(observer).__name__} failed at t = {self._time:.6g} s: "
-                                    f"{type(error).__name__}: {error}") from error
+            self._tell(observer.record, self._time, self.signals)
+
+    def _tell(self, record, *points) -> None:
+        """An observer's record call; its failure an ObserverError (an OutputError as it is)."""
+        try:
+            record(*points)
+        except OutputError:
+            raise
+        except Exception as error:
+            raise ObserverError(f"observer {type(record.__self__).__name__} failed at t = {self._time:.6g} s: "
+                                f"{type(error).__name__}: {error}") from error
 
     def request_stop(self, signum: int = signal.SIGINT) -> None:
         """Stop at the next step boundary (SimulationInterrupted there); safe from another

@@ -18,10 +18,16 @@ from .results import SimulationResult, csv_field, csv_formats, csv_header
 
 
 class Observer:
-    """Sees every communication point of an execution, after its exchange."""
+    """Sees every communication point of an execution, after its exchange.
+
+    An observer that is not ``live`` may see the points in stretches, after they happened
+    (:meth:`record_points`), so that the master can run many steps in one native call; a live
+    one (the default: it may read the execution or the clock at each point) sees each point
+    as it happens."""
 
     # The file it writes, if any: two observers of one execution may not write the same one.
     output_path: Path | None = None
+    live = True
 
     def start(self, execution) -> None:
         """Called once by the Execution ``execution``, before the first point (the layout of
@@ -29,6 +35,12 @@ class Observer:
 
     def record(self, t: float, signals: np.ndarray) -> None:
         """The outputs at t, in the order of ``execution.names[1:]``; do not keep the array."""
+
+    def record_points(self, rows: np.ndarray) -> None:
+        """Consecutive points, one per row: the time, then the outputs as :meth:`record` gets
+        them; do not keep the array."""
+        for row in rows:
+            self.record(float(row[0]), row[1:])
 
     def finish(self, execution, error: str | None) -> None:
         """Called once when the execution closes; ``error`` says why it stopped early."""
@@ -38,9 +50,11 @@ class MemoryRecorder(Observer):
     """Keeps every ``every``-th point in memory (none for 0); :meth:`result` gives them as a
     SimulationResult."""
 
+    live = False
+
     def __init__(self, every: int = 1):
         self.every = every
-        self._rows: list[np.ndarray] = []
+        self._blocks: list[np.ndarray] = []  # the kept rows, a block of one or more at a time
         self._exact: list[list] = []  # per kept point, the execution's exact values (Strings, 64-bit integers)
         self._seen = 0
         self._execution = None  # the Execution, from start()
@@ -50,18 +64,27 @@ class MemoryRecorder(Observer):
 
     def record(self, t, signals):
         if self.every and self._seen % self.every == 0:
-            row = np.empty(len(signals) + 1)
-            row[0] = t
-            row[1:] = signals
-            self._rows.append(row)
+            row = np.empty((1, len(signals) + 1))
+            row[0, 0] = t
+            row[0, 1:] = signals
+            self._blocks.append(row)
             if self._execution.exact:
                 self._exact.append(list(self._execution.exact.values()))
         self._seen += 1
 
+    def record_points(self, rows):
+        if self._execution.exact:  # the exact values are those of the execution's current point
+            super().record_points(rows)
+            return
+        if self.every:
+            first = -self._seen % self.every  # the first row whose point is kept
+            self._blocks.append(rows[first::self.every].copy())
+        self._seen += len(rows)
+
     def result(self, error: str | None = None) -> SimulationResult:
         execution = self._execution
         width = len(execution.names)
-        data = np.array(self._rows) if self._rows else np.empty((0, width))
+        data = np.concatenate(self._blocks) if self._blocks else np.empty((0, width))
         exact = {execution.names[column + 1]: [row[i] for row in self._exact]
                  for i, column in enumerate(execution.exact)}
         return SimulationResult(execution.names, data, execution.types,
@@ -97,6 +120,8 @@ class CsvRecorder(Observer):
         self._rows_written, self._rows_pending = 0, 0  # data rows on disk, and in _lines
         self._last_written_time = self._last_pending_time = None
         self.restored = False
+
+    live = False
 
     def start(self, execution):
         self._formats = csv_formats(execution.types)
@@ -172,11 +197,18 @@ class CsvRecorder(Observer):
 
 
 class ProgressObserver(Observer):
-    """Calls ``callback(t)`` at every point after the first."""
+    """Calls ``callback(t)`` at every point after the first (at the last point of each stretch
+    when the master runs stretches of steps natively)."""
+
+    live = False
 
     def __init__(self, callback: Callable[[float], None]):
         self.callback = callback
         self._first = True
+
+    def record_points(self, rows):
+        if len(rows):  # the progress reached, once per stretch
+            self.record(float(rows[-1, 0]), rows[-1, 1:])
 
     def record(self, t, signals):
         if self._first:

@@ -1,5 +1,6 @@
 /* The master's per-step FMI calls in one native call: the exchange at a communication point
- * (outputs into the signal vector, unchanged inputs from it) and the doSteps to the next.
+ * (outputs into the signal vector, unchanged inputs from it), the doSteps to the next, and a
+ * run of many grid steps with every point recorded into the caller's rows.
  *
  * phantom_cosim.step_plan builds the actions from the Exchange's own plan and compiles this
  * file into the user's cache; the Python exchange stays the one that handles transformations,
@@ -107,4 +108,40 @@ EXPORT int phantom_do_steps(void *const *functions, void *const *components, con
         }
     }
     return -1;
+}
+
+enum { GRID_COMPLETE, GRID_STEP_FAILED, GRID_EXCHANGE_FAILED };
+
+/* `n` steps along the grid t_k = start + k h from k = first (the current point), each followed
+ * by the exchange at its end and that point recorded as a row of `rows` ([t, signals...],
+ * width + 1 values). The times are computed as the Python master computes them (same
+ * operations, no contraction), so they carry the same bits. Returns the points recorded; when
+ * one fails, *phase says which call (the step from the last recorded point, or the exchange
+ * at the next point, whose time is then reached), and *failed, *status, *position are those
+ * of phantom_do_steps or phantom_run_actions. */
+EXPORT long phantom_run_grid(const Action *actions, int count, void *const *functions, void *const *components,
+                             const int *fmi3, int n_components, double start, double step, long first, long n,
+                             double *signals, size_t width, double *rows, int *phase, int *failed, int *status,
+                             int *position) {
+    *phase = GRID_COMPLETE;
+    for (long k = 0; k < n; ++k) {
+        double t = start + step * (double)(first + k);
+        double next = start + step * (double)(first + k + 1);
+        int index = phantom_do_steps(functions, components, fmi3, n_components, t, next - t, status);
+        if (index >= 0) {
+            *phase = GRID_STEP_FAILED;
+            *failed = index;
+            return k;
+        }
+        index = phantom_run_actions(actions, count, signals, status, position);
+        if (index >= 0) {
+            *phase = GRID_EXCHANGE_FAILED;
+            *failed = index;
+            return k;
+        }
+        double *row = rows + (size_t)k * (width + 1);
+        row[0] = next;
+        for (size_t i = 0; i < width; ++i) row[i + 1] = signals[i];
+    }
+    return n;
 }

@@ -2,12 +2,14 @@
 
 When every transfer of the exchange is a plain copy (no transformation, mapping or held
 override, outputs with consecutive columns, calls neither timed nor journaled (see
-:mod:`phantom_cosim.master.journal`)), the exchange at a communication
-point and the doSteps to the next are one call into C each instead of about a dozen ctypes
-calls with Python around them. The calls, their order, their arguments and the errors are
-those of the Python exchange, which runs whenever the plan cannot (and is what it is built
-from). The library is compiled on first use into the cache with the C compiler the FMU build
-uses; without a compiler the Python exchange runs (a RuntimeWarning says so, once).
+:mod:`phantom_cosim.master.journal`)), the exchange at a communication point and the doSteps
+to the next are one call into C each instead of about a dozen ctypes calls with Python around
+them; a stretch of grid steps whose points no observer needs as they happen is one call for
+all of them, recording every point into an array. The calls, their order, their arguments and
+the errors are those of the Python exchange, which runs whenever the plan cannot (and is what
+it is built from). The library is compiled on first use into the cache with the C compiler
+the FMU build uses; without a compiler the Python exchange runs (a RuntimeWarning says so,
+once).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
+import numpy as np
 from fmpy.fmi1 import FMICallException
 
 from ..cache import cache_root
@@ -28,6 +31,7 @@ from .instances import RAW_FUNCTIONS, FmuError
 SOURCE = Path(__file__).with_name("step_plan.c")
 READ_REAL, READ_INTEGER, WRITE_REAL, READ_BOOLEAN = 0, 1, 2, 3
 TERMINATE_REQUESTED = -2  # step_plan.c's status for an FMI 3.0 doStep that asks to terminate
+GRID_STEP_FAILED, GRID_EXCHANGE_FAILED = 1, 2  # phantom_run_grid's phases of a failure
 # The C types of the outputs step_plan.c reads into a buffer (other types: the Python exchange).
 _NATIVE_READS = {ctypes.c_int: READ_INTEGER, ctypes.c_bool: READ_BOOLEAN}
 
@@ -57,7 +61,9 @@ def library() -> ctypes.CDLL | None:
                 descriptor, partial = tempfile.mkstemp(prefix=".step_plan-", suffix=".so", dir=target.parent)
                 os.close(descriptor)
                 try:
-                    compile_library([SOURCE], Path(partial), ["-fPIC", "-fvisibility=hidden"], ["-lm"],
+                    # No contraction: the grid's times must carry the bits Python computes.
+                    compile_library([SOURCE], Path(partial), ["-fPIC", "-fvisibility=hidden", "-ffp-contract=off"],
+                                    ["-lm"],
                                     "the master's step plan")
                     os.replace(partial, target)
                 finally:
@@ -73,6 +79,12 @@ def library() -> ctypes.CDLL | None:
                                                ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_int)]
         loaded.phantom_do_steps.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
                                             ctypes.c_double, ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
+        integer = ctypes.POINTER(ctypes.c_int)
+        loaded.phantom_run_grid.argtypes = [ctypes.POINTER(_Action), ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                                            ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                                            ctypes.c_long, ctypes.c_long, ctypes.c_void_p, ctypes.c_size_t,
+                                            ctypes.c_void_p, integer, integer, integer, integer]
+        loaded.phantom_run_grid.restype = ctypes.c_long
         _library = loaded
     return _library
 
@@ -103,6 +115,7 @@ class StepPlan:
 
     def __init__(self, native, actions: list[tuple], owners: list[tuple], steps: list[tuple], signals):
         self._run_actions, self._do_steps = native.phantom_run_actions, native.phantom_do_steps
+        self._run_grid = native.phantom_run_grid
         self._actions = (_Action * len(actions))(*[_Action(*a) for a in actions])
         self._count = len(actions)
         self._owners = owners  # (component, FMI function name, write or None, its first position) per action
@@ -114,6 +127,7 @@ class StepPlan:
         self._step_components = (ctypes.c_void_p * len(steps))(*[component for _, _, _, component in steps])
         self._step_fmi3 = (ctypes.c_int * len(steps))(*[name == "fmi3DoStep" for _, name, _, _ in steps])
         self._status, self._position = ctypes.c_int(), ctypes.c_int()
+        self._phase, self._failed = ctypes.c_int(), ctypes.c_int()
 
     @classmethod
     def of(cls, exchange_plan, exchanges, signals) -> StepPlan | None:
@@ -157,20 +171,38 @@ class StepPlan:
         """The exchange at the current point; (component, error) if a call failed."""
         failed = self._run_actions(self._actions, self._count, self._signals, ctypes.byref(self._status),
                                    ctypes.byref(self._position))
-        if failed < 0:
-            return None
+        return None if failed < 0 else self._exchange_failure(failed)
+
+    def step(self, t: float, h: float) -> tuple[str, Exception] | None:
+        """The doSteps from t over h; (component, error) if one failed."""
+        failed = self._do_steps(self._step_functions, self._step_components, self._step_fmi3, len(self._step_names),
+                                t, h, ctypes.byref(self._status))
+        return None if failed < 0 else self._step_failure(failed)
+
+    def run_grid(self, start: float, step: float, first: int, rows: np.ndarray
+                 ) -> tuple[int, tuple[str, Exception] | None, bool]:
+        """``len(rows)`` steps along the grid start + k step from k = ``first``, each point's
+        time and signals recorded into a row of ``rows``. Returns the points recorded, the
+        (component, error) that stopped the run or None, and whether the time of the next
+        point was reached (its exchange failed) before the error."""
+        done = self._run_grid(self._actions, self._count, self._step_functions, self._step_components,
+                              self._step_fmi3, len(self._step_names), start, step, first, len(rows),
+                              self._signals, len(self._signal_values), rows.ctypes.data, ctypes.byref(self._phase),
+                              ctypes.byref(self._failed), ctypes.byref(self._status), ctypes.byref(self._position))
+        if self._phase.value == GRID_STEP_FAILED:
+            return done, self._step_failure(self._failed.value), False
+        if self._phase.value == GRID_EXCHANGE_FAILED:
+            return done, self._exchange_failure(self._failed.value), True
+        return done, None, False
+
+    def _exchange_failure(self, failed: int) -> tuple[str, Exception]:
         name, function_name, write, first = self._owners[failed]
         if self._status.value < 0:
             column = self._actions[failed].column + self._position.value
             return name, write.non_finite_error(first + self._position.value, float(self._signal_values[column]))
         return name, FMICallException(function_name, self._status.value)
 
-    def step(self, t: float, h: float) -> tuple[str, Exception] | None:
-        """The doSteps from t over h; (component, error) if one failed."""
-        failed = self._do_steps(self._step_functions, self._step_components, self._step_fmi3, len(self._step_names),
-                                t, h, ctypes.byref(self._status))
-        if failed < 0:
-            return None
+    def _step_failure(self, failed: int) -> tuple[str, Exception]:
         function_name = self._step_function_names[failed]
         if self._status.value == TERMINATE_REQUESTED:
             return self._step_names[failed], FmuError(f"{function_name} asked to terminate the simulation")
