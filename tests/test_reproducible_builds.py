@@ -76,12 +76,17 @@ def test_source_date_epoch_gives_the_generation_date_and_the_zip_times(fmus, tmp
             assert {item.date_time for item in archive.infolist()} == {(2023, 11, 14, 22, 13, 20)}
 
 
-def test_a_malformed_source_date_epoch_is_refused_with_a_message(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
-    assert main(["build", "--build-dir", str(tmp_path)]) == 1
+@pytest.mark.parametrize("value", ["yesterday", "-5", " 12", "\u00b2", "4354819200", "99999999999999999999"])
+def test_a_malformed_source_date_epoch_is_bad_input_named_in_one_line(value, tmp_path, monkeypatch, capsys):
+    """Not a date a zip entry can hold (1980 to 2107; earlier ones are stamped 1980): '\u00b2' is a digit to
+    str.isdigit but not to int(), 4354819200 is 2108-01-01, the last one past any time_t."""
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", value)
+    assert main(["build", "--build-dir", str(tmp_path)]) == 2
     error = capsys.readouterr().err
-    assert "phantom-cosim: error: SOURCE_DATE_EPOCH='yesterday' is not a number of seconds" in error
-    assert "Traceback" not in error
+    assert error == (f"phantom-cosim: error: SOURCE_DATE_EPOCH={value!r} is not a number of seconds since "
+                     "1970-01-01 UTC from 0 to 4354819199 (2107-12-31, the latest a zip entry holds): a non-negative "
+                     "integer, e.g. the last commit's: git log -1 --format=%ct\n")
+    assert not any(tmp_path.iterdir())  # refused before anything was built
 
 
 def test_the_fmi3_build_description_carries_the_flags_the_bits_depend_on(fmi3_fmus, tmp_path):

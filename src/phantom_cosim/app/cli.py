@@ -225,6 +225,7 @@ def _add_common(parser, stop_time: bool = True) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..fmu.reproducible import SourceDateEpochError
     from ..master.ssp import SystemDescriptionError
     from ..outputs import FolderInUse, OutputError
     from .runs import ClusterStartFailed, SchedulerUnreachable
@@ -251,7 +252,7 @@ def main(argv: list[str] | None = None) -> int:
         # The reader went away (run | head): say nothing more, as other tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 128 + signal.SIGPIPE
-    except FolderInUse as error:
+    except (FolderInUse, SourceDateEpochError) as error:
         print(f"phantom-cosim: error: {error}", file=sys.stderr)
         return 2
     except (BuildError, SystemDescriptionError, OutputError, SchedulerUnreachable, ClusterStartFailed) as error:

@@ -178,10 +178,7 @@ def up_to_date(build_dir: Path = DEFAULT_BUILD_DIR) -> bool:
         return False
     if not all(path.is_file() for path in _outputs(Path(build_dir))):
         return False
-    try:
-        return recorded == _record(Path(build_dir), _inputs_digest())
-    except ValueError as error:  # a malformed SOURCE_DATE_EPOCH
-        raise BuildError(str(error)) from None
+    return recorded == _record(Path(build_dir), _inputs_digest())
 
 
 def missing_platforms() -> str | None:
@@ -214,8 +211,6 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
         write_atomically(build_dir / BUILD_STAMP, json.dumps(_record(build_dir, inputs), indent=1).encode())
     except (OSError, OutputError, CompilerError) as error:
         raise BuildError(f"cannot build into {build_dir}: {error}") from None
-    except ValueError as error:  # a malformed SOURCE_DATE_EPOCH
-        raise BuildError(str(error)) from None
     note = missing_platforms()
     if note and notify:
         notify(note)

@@ -20,16 +20,24 @@ from ..outputs import write_atomically
 ZIP_EPOCH = 315532800  # 1980-01-01T00:00:00Z, the earliest time a zip entry can hold
 ENTRY_MODE = 0o644 << 16  # rw-r--r--, in the high bits of a zip entry's external attributes
 CONTENT_NAMESPACE = uuid.UUID("0d6f1f2e-3c8a-5b7e-9f41-6a2d8c5e7b13")
+LAST_ZIP_TIME = 4354819199  # 2107-12-31T23:59:59Z, the latest time a zip entry can hold
+
+
+class SourceDateEpochError(ValueError):
+    """SOURCE_DATE_EPOCH is set to something that is not a date a build can record."""
 
 
 def source_date_epoch() -> int | None:
-    """SOURCE_DATE_EPOCH (seconds since 1970-01-01 UTC), None when unset; ValueError when malformed."""
+    """SOURCE_DATE_EPOCH (seconds since 1970-01-01 UTC), None when unset; SourceDateEpochError when malformed."""
     text = os.environ.get("SOURCE_DATE_EPOCH")
     if text is None or text == "":
         return None
-    if not text.isdigit():
-        raise ValueError(f"SOURCE_DATE_EPOCH={text!r} is not a number of seconds since 1970-01-01 UTC "
-                         "(a non-negative integer, e.g. the last commit's: git log -1 --format=%ct)")
+    # isascii: str.isdigit also takes digits int() refuses, such as '²'
+    if not (text.isascii() and text.isdigit()) or int(text) > LAST_ZIP_TIME:
+        raise SourceDateEpochError(
+            f"SOURCE_DATE_EPOCH={text!r} is not a number of seconds since 1970-01-01 UTC from 0 to "
+            f"{LAST_ZIP_TIME} (2107-12-31, the latest a zip entry holds): a non-negative integer, "
+            "e.g. the last commit's: git log -1 --format=%ct")
     return int(text)
 
 
