@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
 
 from phantom_cosim.master.run import simulate
 from phantom_cosim.master.single_fmu import SingleFmu
@@ -112,6 +113,51 @@ def test_serialized_state_continues_in_a_fresh_instance(flavour_fmus, component,
     fresh.fmu.setFMUstate(fresh.fmu.deSerializeFMUstate(blob))
     assert np.array_equal(drive(fresh, 40, 30), expected)
     fresh.close()
+
+
+# Per block: how it is driven, a retuning that changes the run, and values that may be set but
+# cannot be initialized with (the lower bounds are exclusive where the declared minimum is not).
+BEFORE_STEP_MODE = {"controller": (drive_controller, {"Kp[1]": 1000.0}, {"l1": 0.0}),
+                    "plant": (drive_plant, {"q_start[2]": 0.1}, {"q_max[1]": -1.5708}),
+                    "planner": (drive_planner, {"speed": 0.02}, {"speed": 0.0})}
+
+
+@pytest.mark.parametrize("phase", ["instantiated", "initialization", "error"])
+@pytest.mark.parametrize("component", BEFORE_STEP_MODE)
+def test_a_state_saved_before_step_mode_brings_the_instance_back_there(flavour_fmus, component, phase):
+    """FMI 2.0 lets fmi2GetFMUstate be called in every state from Instantiated on. A state saved
+    in Instantiated (fmi2Reset puts an instance there as fmi2Instantiate does) or in Initialization
+    Mode and set after another run, or after an initialization that failed, undoes what came
+    after it: initialized from there the instance runs as one that never left it."""
+    drive, retuned, unusable = BEFORE_STEP_MODE[component]
+    fmu = SingleFmu(flavour_fmus[component], instance_name="saved")
+    expected = drive(fmu, 20, 0)
+    assert fmu.instance.reset()
+    if phase == "instantiated":
+        saved = fmu.fmu.getFMUstate()
+    fmu.fmu.setupExperiment(startTime=0.0)
+    fmu.fmu.enterInitializationMode()
+    if phase != "instantiated":
+        saved = fmu.fmu.getFMUstate()
+    for name, value in (unusable if phase == "error" else retuned).items():
+        fmu.set(name, value)
+    if phase == "error":
+        with pytest.raises(FMICallException):
+            fmu.fmu.exitInitializationMode()
+        fmu.fmu.freeFMUstate(fmu.fmu.getFMUstate())  # the error state has one too
+    else:
+        fmu.fmu.exitInitializationMode()
+        assert not np.array_equal(drive(fmu, 20, 0), expected)
+    for restored in (saved, fmu.fmu.deSerializeFMUstate(fmu.fmu.serializeFMUstate(saved))):
+        fmu.fmu.setFMUstate(restored)
+        if phase == "instantiated":
+            fmu.fmu.setupExperiment(startTime=0.0)
+            fmu.fmu.enterInitializationMode()
+        fmu.fmu.exitInitializationMode()
+        assert np.array_equal(drive(fmu, 20, 0), expected)
+        fmu.fmu.terminate()
+        fmu.fmu.freeFMUstate(restored)
+    fmu.close()
 
 
 def test_rollback_would_fail_without_the_integral(flavour_fmus):

@@ -86,9 +86,14 @@ class CartesianPid(BlockSlave):
         self.outputs_stale[0] = 1
         return True
 
+    # Before step mode there is no integral: the law is made anew from the parameters at each
+    # read and at the start, so a state saved then has none and restoring one drops the law.
     def internal_state(self):
-        return {"integral": self.law.integral.tolist()}
+        return {"integral": self.law.integral.tolist() if self.step_mode else None}
 
     def restore_internal_state(self, state):
-        self.law.integral = np.array(state["integral"], dtype=float)
+        if self.step_mode:
+            self.law.integral = np.array(state["integral"], dtype=float)
+        else:
+            self.law = None
         self.outputs_stale[0] = 1
