@@ -156,3 +156,47 @@ def test_fmi3_a_step_to_a_non_finite_state_is_an_error_that_keeps_the_state_befo
     fmi3_plant.set("tau", [1e200, 0.0, 0.0])
     fmi3_plant.refused(lambda: fmi3_plant.fmu.doStep(0.0, H), NON_FINITE)
     assert q3(fmi3_plant) == before
+
+
+# The controller's integral: a finite error of 1e308 m held 1 s twice sums past the largest double.
+# With Kp[1] = Kd[1] = 0 and Ki[1] = 1 N/(m.s), F[1] is the integral itself.
+INTEGRAL_AXIS_1 = {"Kp": [0.0, 200.0, 31.0], "Ki": [1.0, 100.0, 14.5], "Kd": [0.0, 4.0, 1.85]}
+INTEGRAL_OVERFLOW = (r"DoStep: the step from t = 1 s over 1 s makes integral\[1\] = inf, not a finite number: the "
+                     r"integral keeps its value at t = 1 s and the FMU is now in the error state")
+
+
+@pytest.fixture
+def fmi2_controller(flavour_fmus):
+    controller = Probe(flavour_fmus["controller"], "instantiated")
+    yield controller
+    controller.close()
+
+
+@pytest.fixture
+def fmi3_controller(fmi3_fmus):
+    controller = Block3(fmi3_fmus["controller"])
+    yield controller
+    controller.close()
+
+
+def test_fmi2_a_step_to_a_non_finite_integral_is_an_error_that_keeps_the_integral(fmi2_controller):
+    c, force = fmi2_controller, fmi2_controller.vr["F[1]"]
+    for name, values in INTEGRAL_AXIS_1.items():
+        c.fmu.setReal([c.vr[f"{name}[{i}]"] for i in (1, 2, 3)], values)
+    start2(c)
+    c.fmu.setReal([c.vr["p[1]"]], [-1e308])
+    c.fmu.doStep(0.0, 1.0)
+    assert c.fmu.getReal([force]) == [1e308]
+    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW)
+    assert c.fmu.getReal([force]) == [1e308]
+    c.refused(lambda: c.fmu.doStep(1.0, 1.0), f"fmi2DoStep {ERROR_STATE}")
+
+
+def test_fmi3_a_step_to_a_non_finite_integral_is_an_error_that_keeps_the_integral(fmi3_controller):
+    c = fmi3_controller
+    c.start(INTEGRAL_AXIS_1)
+    c.set("p", [-1e308, 0.0, 0.0])
+    c.fmu.doStep(0.0, 1.0)
+    assert c.get("F")[0] == 1e308
+    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW)
+    assert c.get("F")[0] == 1e308

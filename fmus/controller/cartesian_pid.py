@@ -82,7 +82,10 @@ class CartesianPid(BlockSlave):
         bad = self.non_finite_input()
         if bad is not None:
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
-        self.law.advance(self.p_ref, self.p, step_size)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below, named
+            integral = pid.advanced_integral(self.law.integral, self.p_ref, self.p, step_size)
+        self.refuse_non_finite_state(current_time, step_size, "the integral keeps its value", integral=integral)
+        self.law.integral = integral
         self.outputs_stale[0] = 1
         return True
 

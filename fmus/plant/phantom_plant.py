@@ -125,24 +125,11 @@ class PhantomPlant(BlockSlave):
             q, qd = integrate_held_torque(self.robot, self.q, self.qd, tau, step_size, self.max_substep)
         except TooManySubsteps as error:
             raise Refusal(str(error)) from None
-        bad = self.non_finite_state(q, qd)
-        if bad is not None:
-            raise Refusal(f"the step from t = {current_time:.6g} s over {step_size:g} s makes {bad}, not a finite "
-                          f"number: q and qd keep their values at t = {current_time:.6g} s and the FMU is now in "
-                          "the error state (only reset, free and restoring a saved state remain)")
+        self.refuse_non_finite_state(current_time, step_size, "q and qd keep their values", q=q, qd=qd)
         self.q[:], self.qd[:] = q, qd
         self.p[:] = self.robot.fkine(self.q)
         self._check_joint_limits(current_time + step_size)
         return True
-
-    @staticmethod
-    def non_finite_state(q, qd) -> str | None:
-        """'q[i] = value' of the first non-finite element of the integrated state, or None."""
-        for name, values in (("q", q), ("qd", qd)):
-            for i, value in enumerate(values.tolist()):
-                if not math.isfinite(value):
-                    return f"{name}[{i + 1}] = {value!r}"
-        return None
 
     def _check_joint_limits(self, time):
         violation = self.limits.violation(self.q.tolist())

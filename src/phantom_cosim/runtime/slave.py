@@ -71,6 +71,18 @@ class BlockSlave(BlockState, ValueAccess, Declarations, Fmi2Slave):
                 return f"{element_name(name, int(bad[0]) + 1)} = {float(values[bad[0]])!r}"
         return None  # finite values whose sum overflows
 
+    @staticmethod
+    def refuse_non_finite_state(current_time: float, step_size: float, kept: str, **state) -> None:
+        """Refuse the step (fmi2Error) when an element of the state it computed (name=vector) is
+        not finite, naming the first ("q[1] = nan"); ``kept`` says what keeps its value."""
+        for name, values in state.items():
+            for i, value in enumerate(values.tolist()):
+                if not math.isfinite(value):
+                    raise Refusal(f"the step from t = {current_time:.6g} s over {step_size:g} s makes "
+                                  f"{element_name(name, i + 1)} = {value!r}, not a finite number: {kept} at "
+                                  f"t = {current_time:.6g} s and the FMU is now in the error state (only reset, "
+                                  "free and restoring a saved state remain)")
+
     def discard(self, message: str) -> bool:
         """Log why the step cannot be computed and refuse it (fmi2Discard)."""
         self.log(f"{self.instance_name}: {message}", Fmi2Status.discard)

@@ -1,9 +1,12 @@
 /* The block of FMU CartesianPid (fmus/controller/cartesian_pid.py, the Python FMU it stands
  * beside): the PID force and tau = J^T F [+ N(q)] follow the inputs within the instant; the
  * integral advances in doStep by the error held over the step. */
+#include <math.h>
 #include <string.h>
 
+#include "native.h"
 #include "arm.h"
+#include "text.h"
 #include "variables.h"
 
 typedef struct {
@@ -32,10 +35,23 @@ void block_refresh_outputs(Instance *c) {
                         V(Kp), V(Ki), V(Kd), controller->integral, V(F), V(tau));
 }
 
+/* A step whose integral is not finite (finite errors held long enough overflow) is refused, the
+ * integral kept: as BlockSlave.refuse_non_finite_state in the Python FMU. */
 Status block_do_step(Instance *c, double time, double step, char **why) {
-    (void)why; /* never refused */
     Controller *controller = c->block;
     if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
-    phantom_advance_integral(controller->integral, V(p_ref), V(p), step);
+    double integral[3];
+    memcpy(integral, controller->integral, sizeof integral);
+    phantom_advance_integral(integral, V(p_ref), V(p), step);
+    for (int i = 0; i < 3; ++i)
+        if (!isfinite(integral[i])) {
+            char number[FLOAT_TEXT];
+            *why = text_format("the step from t = %.6g s over %g s makes integral[%d] = %s, not a finite number: the "
+                               "integral keeps its value at t = %.6g s and the FMU is now in the error state (only "
+                               "reset, free and restoring a saved state remain)", time, step, i + 1,
+                               float_repr(integral[i], number), time);
+            return STATUS_ERROR;
+        }
+    memcpy(controller->integral, integral, sizeof integral);
     return STATUS_OK;
 }
