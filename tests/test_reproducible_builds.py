@@ -2,6 +2,7 @@
 build whose inputs have not changed is skipped, and the sources/ of the Python-free FMUs
 compile to the shipped bits without the build's flags."""
 
+import platform
 import re
 import shutil
 import subprocess
@@ -113,3 +114,23 @@ def test_gcc_fuses_no_multiply_add_in_the_generated_equations_without_the_flag(t
     generated = equations.generate()[equations.SOURCE_NAME]
     assert fused_instructions(re.sub(r"#if defined\(__clang__\).*?#endif\n", "", generated, flags=re.S)) > 0
     assert fused_instructions(generated) == 0
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None or platform.machine() != "x86_64", reason="needs gcc for x86-64")
+def test_no_source_of_a_python_free_fmu_compiles_to_a_fused_multiply_add(native_fmus, fmi3_fmus, tmp_path):
+    """A host that rebuilds sources/ for a CPU with an FMA and lets the compiler fuse everywhere
+    (-ffp-contract=fast) gets the shipped bits: the generated equations say fp-contract=off, and
+    the hand-written C has no multiply feeding an add. (Flags that reorder arithmetic, such as
+    -ffast-math, change results whatever the code says.)"""
+    fused = {}
+    for fmu in [*native_fmus.values(), *fmi3_fmus.values()]:
+        folder = tmp_path / f"{fmu.parent.name}-{fmu.stem}"
+        with zipfile.ZipFile(fmu) as archive:
+            archive.extractall(folder)
+        for source in sorted((folder / "sources").glob("*.c")):
+            assembly = subprocess.run(["gcc", "-O2", "-march=haswell", "-ffp-contract=fast", f"-I{source.parent}",
+                                       "-S", "-o", "-", str(source)], capture_output=True, text=True, check=True).stdout
+            count = len(re.findall(r"\bvfn?m(add|sub)", assembly))
+            if count:
+                fused[f"{folder.name}/{source.name}"] = count
+    assert fused == {}

@@ -57,16 +57,18 @@ static void check_joint_limits(Instance *c, double time) {
 
 /* PhantomRobot.check_positive_definite. */
 static char *indefinite(const Instance *c, const PhantomArm *k) {
-    if (!(k->M22 > 0.0 && k->M22 * k->M33 - k->E * k->E / 4 > 0.0))
+    /* Products compared, not subtracted: the same decision (IEEE subtraction is exact in sign) with
+     * nothing a compiler could fuse into a multiply-add, as with the integer grid angles below. */
+    if (!(k->M22 > 0.0 && k->M22 * k->M33 > k->E * k->E / 4))
         return text_format("%s: these parameters make the mass matrix indefinite: M22 = %.4g, M33 = %.4g, coupling "
                            "E/2 = %.4g kg.m2 (need M22 > 0 and M22 M33 > E^2/4)", c->name, k->M22, k->M33, k->E / 2);
     const double degree = 3.141592653589793 / 180.0;
     double worst = INFINITY, worst_q2 = 0.0, worst_q3 = 0.0;
     /* The Python grid is meshgrid(grid, grid) searched row by row: q3 outer, q2 inner. */
     for (int j = 0; j < 72; ++j) {
-        double q3 = (-180.0 + 5.0 * j) * degree;
+        double q3 = (double)(5 * j - 180) * degree;
         for (int i = 0; i < 72; ++i) {
-            double q2 = (-180.0 + 5.0 * i) * degree;
+            double q2 = (double)(5 * i - 180) * degree;
             double m11;
             phantom_m11(k, sin(q2), cos(q2), sin(q3), cos(q3), &m11);
             if (m11 < worst) worst = m11, worst_q2 = q2, worst_q3 = q3;
@@ -127,7 +129,7 @@ static int substeps_allowed(const Instance *c, double step, long *count, char **
     return 1;
 }
 
-/* Whether the integrated (q, qd) is finite (as PhantomPlant.non_finite_state); if not, *why says
+/* Whether the integrated (q, qd) is finite (as BlockSlave.refuse_non_finite_state); if not, *why says
  * which element is not ("q[2] = nan ..."): the step is refused and the state at its start kept. */
 static int finite_state(const double state[6], double time, double step, char **why) {
     char number[FLOAT_TEXT];
