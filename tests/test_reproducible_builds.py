@@ -2,6 +2,7 @@
 build whose inputs have not changed is skipped, and the sources/ of the Python-free FMUs
 compile to the shipped bits without the build's flags."""
 
+import platform
 import re
 import shutil
 import subprocess
@@ -76,12 +77,17 @@ def test_source_date_epoch_gives_the_generation_date_and_the_zip_times(fmus, tmp
             assert {item.date_time for item in archive.infolist()} == {(2023, 11, 14, 22, 13, 20)}
 
 
-def test_a_malformed_source_date_epoch_is_refused_with_a_message(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
-    assert main(["build", "--build-dir", str(tmp_path)]) == 1
+@pytest.mark.parametrize("value", ["yesterday", "-5", " 12", "\u00b2", "4354819200", "99999999999999999999"])
+def test_a_malformed_source_date_epoch_is_bad_input_named_in_one_line(value, tmp_path, monkeypatch, capsys):
+    """Not a date a zip entry can hold (1980 to 2107; earlier ones are stamped 1980): '\u00b2' is a digit to
+    str.isdigit but not to int(), 4354819200 is 2108-01-01, the last one past any time_t."""
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", value)
+    assert main(["build", "--build-dir", str(tmp_path)]) == 2
     error = capsys.readouterr().err
-    assert "phantom-cosim: error: SOURCE_DATE_EPOCH='yesterday' is not a number of seconds" in error
-    assert "Traceback" not in error
+    assert error == (f"phantom-cosim: error: SOURCE_DATE_EPOCH={value!r} is not a number of seconds since "
+                     "1970-01-01 UTC from 0 to 4354819199 (2107-12-31, the latest a zip entry holds): a non-negative "
+                     "integer, e.g. the last commit's: git log -1 --format=%ct\n")
+    assert not any(tmp_path.iterdir())  # refused before anything was built
 
 
 def test_the_fmi3_build_description_carries_the_flags_the_bits_depend_on(fmi3_fmus, tmp_path):
@@ -108,3 +114,23 @@ def test_gcc_fuses_no_multiply_add_in_the_generated_equations_without_the_flag(t
     generated = equations.generate()[equations.SOURCE_NAME]
     assert fused_instructions(re.sub(r"#if defined\(__clang__\).*?#endif\n", "", generated, flags=re.S)) > 0
     assert fused_instructions(generated) == 0
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None or platform.machine() != "x86_64", reason="needs gcc for x86-64")
+def test_no_source_of_a_python_free_fmu_compiles_to_a_fused_multiply_add(native_fmus, fmi3_fmus, tmp_path):
+    """A host that rebuilds sources/ for a CPU with an FMA and lets the compiler fuse everywhere
+    (-ffp-contract=fast) gets the shipped bits: the generated equations say fp-contract=off, and
+    the hand-written C has no multiply feeding an add. (Flags that reorder arithmetic, such as
+    -ffast-math, change results whatever the code says.)"""
+    fused = {}
+    for fmu in [*native_fmus.values(), *fmi3_fmus.values()]:
+        folder = tmp_path / f"{fmu.parent.name}-{fmu.stem}"
+        with zipfile.ZipFile(fmu) as archive:
+            archive.extractall(folder)
+        for source in sorted((folder / "sources").glob("*.c")):
+            assembly = subprocess.run(["gcc", "-O2", "-march=haswell", "-ffp-contract=fast", f"-I{source.parent}",
+                                       "-S", "-o", "-", str(source)], capture_output=True, text=True, check=True).stdout
+            count = len(re.findall(r"\bvfn?m(add|sub)", assembly))
+            if count:
+                fused[f"{folder.name}/{source.name}"] = count
+    assert fused == {}

@@ -82,13 +82,21 @@ class CartesianPid(BlockSlave):
         bad = self.non_finite_input()
         if bad is not None:
             return self.discard(f"input {bad} at t = {current_time:.6g} s is not finite")
-        self.law.advance(self.p_ref, self.p, step_size)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below, named
+            integral = pid.advanced_integral(self.law.integral, self.p_ref, self.p, step_size)
+        self.refuse_non_finite_state(current_time, step_size, "the integral keeps its value", integral=integral)
+        self.law.integral = integral
         self.outputs_stale[0] = 1
         return True
 
+    # Before step mode there is no integral: the law is made anew from the parameters at each
+    # read and at the start, so a state saved then has none and restoring one drops the law.
     def internal_state(self):
-        return {"integral": self.law.integral.tolist()}
+        return {"integral": self.law.integral.tolist() if self.step_mode else None}
 
     def restore_internal_state(self, state):
-        self.law.integral = np.array(state["integral"], dtype=float)
+        if self.step_mode:
+            self.law.integral = np.array(state["integral"], dtype=float)
+        else:
+            self.law = None
         self.outputs_stale[0] = 1
