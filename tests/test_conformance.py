@@ -2,6 +2,7 @@
 
 import zipfile
 
+import numpy as np
 import pytest
 from fmpy import read_model_description
 
@@ -119,3 +120,88 @@ def test_regenerating_the_references_rewrites_no_file_whose_values_are_equal_to_
         reference.write_bytes(edited)
         assert (write_reference(block, folder) == [reference]) is rewritten
         assert (reference.read_bytes() == edited) is not rewritten
+
+
+FLAVOURS = {"pythonfmu": ("fmus", "2.0"), "native-fmi2": ("native_fmus", "2.0"), "native-fmi3": ("fmi3_fmus", "3.0")}
+
+
+@pytest.mark.parametrize("flavour", FLAVOURS)
+@pytest.mark.parametrize("block", BLOCKS, ids=[b.model for b in BLOCKS])
+def test_each_fmu_passes_the_cross_check_checks_of_its_fmi_versions_files(request, block, flavour):
+    from phantom_cosim.app.crosscheck import cross_check_dir, cross_check_problems
+
+    fixture, version = FLAVOURS[flavour]
+    fmu = request.getfixturevalue(fixture)[block.component]
+    assert read_model_description(str(fmu)).fmiVersion == version
+    assert cross_check_problems(block, fmu, cross_check_dir(block, version)) == []
+
+
+def test_the_fmi2_files_pass_fmpys_own_cross_check_validator_in_the_repositorys_layout(native_fmus, tmp_path):
+    """fmpy.cross_check's validator of a vendor's exported FMU, on the rules' folder tree."""
+    import shutil
+
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+
+    from phantom_cosim.app.crosscheck import cross_check_dir
+
+    for block in BLOCKS:
+        folder = tmp_path / "fmus" / "2.0" / "cs" / "linux64" / "phantom-cosim" / "0" / block.model
+        shutil.copytree(cross_check_dir(block), folder)
+        shutil.copy(native_fmus[block.component], folder)
+        assert validate_test_fmu(str(folder)) == [], block.model
+
+
+def test_an_fmi3_array_in_one_column_is_not_a_cross_check_column(fmi3_fmus, tmp_path):
+    """The rules name each element (q[1]); the array's own name as a column is refused."""
+    import shutil
+
+    from phantom_cosim.app.crosscheck import cross_check_dir, cross_check_problems
+
+    block = next(b for b in BLOCKS if b.component == "plant")
+    folder = tmp_path / "3.0"
+    shutil.copytree(cross_check_dir(block, "3.0"), folder)
+    reference = folder / f"{block.model}_ref.csv"
+    lines = reference.read_text().splitlines()
+    reference.write_text("\n".join([lines[0].replace('"q[1]"', '"q"')] + lines[1:]) + "\n")
+    inputs = folder / f"{block.model}_in.csv"
+    inputs.write_text(inputs.read_text().replace('"tau[1]"', '"qd[1]"', 1))  # an output is no input
+    problems = cross_check_problems(block, fmi3_fmus["plant"], folder)
+    assert len(problems) == 2, problems
+    assert "Variable 'qd[1]' does not exist" in problems[0] and "_in.csv" in problems[0]
+    assert "Variable 'q' does not exist" in problems[1] and "_ref.csv" in problems[1]
+
+
+@pytest.mark.parametrize("block", BLOCKS, ids=[b.model for b in BLOCKS])
+def test_the_fmi3_reference_is_the_fmi3_fmus_result_which_is_the_fmi2_ones_to_the_bit(
+        fmi3_fmus, native_fmus, block, tmp_path):
+    """The FMI 3.0 files: the FMI 2.0 files' inputs and options, as reference what the FMI 3.0
+    FMU computes on them (regenerated, nothing is written), equal to the last bit to what the
+    Python-free FMI 2.0 FMU computes (as the FMI 3.0 system is to the FMI 2.0 one), within the
+    RelTol of the FMI 2.0 reference, and inside fmpy.cross_check's band around it."""
+    import shutil
+
+    from fmpy.cross_check import validate_result
+    from fmpy.util import read_csv
+
+    from phantom_cosim.app.crosscheck import (
+        compare_with_reference,
+        cross_check_dir,
+        read_options,
+        simulate_like_reference,
+        write_reference,
+    )
+
+    fmi2_dir, fmi3_dir = cross_check_dir(block), cross_check_dir(block, "3.0")
+    for name in (f"{block.model}_in.csv", f"{block.model}_ref.opt"):
+        if (fmi2_dir / name).exists() or (fmi3_dir / name).exists():
+            assert (fmi3_dir / name).read_bytes() == (fmi2_dir / name).read_bytes(), name
+    copy = tmp_path / "3.0"
+    shutil.copytree(fmi3_dir, copy)
+    assert write_reference(block, copy, fmi3_fmus[block.component]) == []
+    stored = read_csv(fmi3_dir / f"{block.model}_ref.csv")
+    fmi2 = simulate_like_reference(block, native_fmus[block.component], fmi2_dir)
+    assert np.array_equal(np.column_stack([stored[n] for n in stored.dtype.names[1:]]), fmi2)
+    assert max(compare_with_reference(block, fmi3_fmus[block.component]).values()) <= 1.0
+    options = read_options(block, fmi3_dir)
+    assert validate_result(stored, read_csv(fmi2_dir / f"{block.model}_ref.csv"),
+                           options["StartTime"], options["StopTime"]) is None
