@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 
 from phantom_cosim.app.runs import Executor, case_values
-from phantom_cosim.app.sweep import make_cases, parse_variation, run_sweep
+from phantom_cosim.app.sweep import run_sweep
+from phantom_cosim.app.sweep_cases import make_cases, parse_variation
 from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
 from phantom_cosim.master.instances import InstancePool
 from phantom_cosim.master.run import run_system

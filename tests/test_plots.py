@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from phantom_cosim.app import plots, sweep
+from phantom_cosim.app import plots, sweep_plots
 
 
 @pytest.fixture
@@ -15,7 +15,7 @@ def saved(monkeypatch):
         figures[path.name] = figure
         return path
     monkeypatch.setattr(plots, "save_figure", keep)
-    monkeypatch.setattr(sweep, "save_figure", keep)
+    monkeypatch.setattr(sweep_plots, "save_figure", keep)
     return figures
 
 
@@ -56,8 +56,8 @@ def _row(kp, kd, error):
 
 def test_a_two_parameter_sweep_plot_tells_the_other_parameters_values_apart(tmp_path, saved):
     rows = [_row(kp, kd, 1e-3 * kp / kd) for kp in (500, 700, 900) for kd in (5, 10)]
-    sweep.write_sweep_plots(rows, ["controller.Kp[1]", "controller.Kd[1]"], tmp_path)
-    figure = saved[sweep.sweep_plot_name("controller.Kp[1]")]
+    sweep_plots.write_sweep_plots(rows, ["controller.Kp[1]", "controller.Kd[1]"], tmp_path)
+    figure = saved[sweep_plots.sweep_plot_name("controller.Kp[1]")]
     labels = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
     assert labels == ["controller.Kd[1] = 5", "controller.Kd[1] = 10"]
     first_color = figure.axes[0].get_lines()[0].get_color()

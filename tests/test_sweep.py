@@ -11,8 +11,10 @@ import pytest
 
 from helpers import COMMAND, edited_ssp, stopped_by_signal
 from phantom_cosim.app.runs import Executor
-from phantom_cosim.app.sweep import SweepSpecError, make_cases, parse_variation, read_table, run_sweep
-from phantom_cosim.app.tune import DEFAULT_VALIDATION, Tuner, tracking_error_mm, within_actuator_limits
+from phantom_cosim.app.sweep import read_table, run_sweep
+from phantom_cosim.app.sweep_cases import SweepSpecError, make_cases, parse_variation
+from phantom_cosim.app.tune import DEFAULT_VALIDATION, Tuner
+from phantom_cosim.app.tune_cost import tracking_error_mm, within_actuator_limits
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
 STOP = 2.3
@@ -402,7 +404,7 @@ def test_a_second_sweep_in_the_same_folder_is_stopped(ssp, tmp_path):
 
 def test_sweep_plot_names_fit_a_file_system_whatever_the_parameter_is_called():
     """A 300-character component name once failed the plot with ENAMETOOLONG (255 bytes at most)."""
-    from phantom_cosim.app.sweep import sweep_plot_name
+    from phantom_cosim.app.sweep_plots import sweep_plot_name
 
     assert sweep_plot_name("controller.Kp[3]") == "sweep_controller.Kp_3.png"
     assert sweep_plot_name("planner.waypoints[2,3]") == "sweep_planner.waypoints_2_3.png"
@@ -507,11 +509,11 @@ def test_progress_is_a_bar_on_a_terminal_and_a_few_plain_lines_in_a_log():
 
 def test_a_sweep_holds_its_folder_until_its_plots_are_written(ssp, tmp_path, monkeypatch):
     """Another sweep started while the plots are written would replace the table under them."""
-    from phantom_cosim.app import sweep
+    from phantom_cosim.app import sweep_plots
     from phantom_cosim.app.cli import main
     from phantom_cosim.outputs import FolderInUse, FolderLock
 
-    real_plots, seen = sweep.write_sweep_plots, []
+    real_plots, seen = sweep_plots.write_sweep_plots, []
 
     def plots_while_checking_the_lock(rows, names, out_dir, units):
         with pytest.raises(FolderInUse):
@@ -520,7 +522,7 @@ def test_a_sweep_holds_its_folder_until_its_plots_are_written(ssp, tmp_path, mon
         seen.append(True)
         return real_plots(rows, names, out_dir, units)
 
-    monkeypatch.setattr(sweep, "write_sweep_plots", plots_while_checking_the_lock)
+    monkeypatch.setattr(sweep_plots, "write_sweep_plots", plots_while_checking_the_lock)
     assert main(["sweep", "--ssp", str(ssp), "--vary", "controller.Kp[1]=10,20", "--stop-time", "0.05",
                  "--workers", "0", "--out", str(tmp_path / "s")]) == 0
     assert seen == [True]

@@ -123,7 +123,7 @@ def test_a_population_search_that_cannot_run_is_refused(native_ssp, tmp_path, op
 
 
 def test_a_robust_tuning_averages_its_cost_over_the_declared_plant_variations(native_ssp, tmp_path):
-    from phantom_cosim.app.tune import trajectory_cost
+    from phantom_cosim.app.tune_cost import trajectory_cost
 
     completed = tune(native_ssp, "t", "--vary", "plant.ma=+-20%:3", "--max-evaluations", "3", cwd=tmp_path)
     assert completed.returncode == 0, completed.stderr
@@ -155,7 +155,8 @@ def test_tuning_judges_torque_against_each_runs_own_actuator_limits(native_ssp):
     """plant.tau_max[1] = 0.05 N.m: the start's peak on joint 1 is far above it, so the run is
     over its limits (as its metrics say) and pays the penalty; the published limit would pass it."""
     from phantom_cosim.app.runs import Executor
-    from phantom_cosim.app.tune import PENALTY, TORQUE_HEADROOM, Tuner, trajectory_cost, within_actuator_limits
+    from phantom_cosim.app.tune import Tuner
+    from phantom_cosim.app.tune_cost import PENALTY, TORQUE_HEADROOM, trajectory_cost, within_actuator_limits
     from phantom_cosim.model import CONTINUOUS_TORQUE
 
     trajectory = [(-0.03, 0.0, 0.04), (0.03, 0.0, 0.04)]

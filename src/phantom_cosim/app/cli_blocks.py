@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .cli_common import add_call_timeout, check_out, ssp_of
+from .cli_common import check_out, ssp_of
 
 
 def _not_an_fmu_file(path: Path) -> str | None:
@@ -66,38 +66,3 @@ def compare_command(args: argparse.Namespace) -> int:
     print(table)
     print(f"written: {', '.join(str(path) for path in written)}")
     return 0
-
-
-def add_block_commands(commands, command, build_dir_help: str) -> None:
-    """The `check` and `compare` subcommands, made with the parser's ``command`` helper."""
-    from ..fmu.build import DEFAULT_BUILD_DIR
-
-    check = command(
-        commands, "check", "test one FMU standing in for the planner, the controller or the plant",
-        "FMI checks (validation, life cycle, state, forbidden sets), the fit to the system, the role's\n"
-        "cross-check reference and the closed loop with the two reference blocks on the default and\n"
-        "a held-out task. Writes check.json and check.png. Exit status: 0 every check passed, 1 one\n"
-        "failed, 2 bad arguments.",
-        "  phantom-cosim check build/native/CartesianPid.fmu\n"
-        "  phantom-cosim check MyPid.fmu --as controller --interface-only --out check-mypid")
-    check.add_argument("fmu_file", type=Path, metavar="FMU", help="the FMU to check")
-    check.add_argument("--as", dest="role", choices=("planner", "controller", "plant"),
-                       help="the role it stands in for (default: the one whose connectors it has)")
-    check.add_argument("--interface-only", action="store_true",
-                       help="a block with its own behaviour: report the reference comparison, do not judge it")
-    check.add_argument("--ssp", type=Path, help="the system to check it in (default: build it if missing)")
-    check.add_argument("--out", type=Path, default=Path("check"), help="output folder (default: %(default)s)")
-    add_call_timeout(check)
-    check.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=build_dir_help)
-    check.set_defaults(handler=check_command, parser=check)
-
-    compare = command(
-        commands, "compare", "compare run folders: metrics in one table, tip, error and torque overlaid",
-        "Reads metrics.json and results.csv of each folder written by `run`; runs of different tasks\n"
-        "(desired paths) are refused unless --any-task. Writes compare.json and compare.png.",
-        "  phantom-cosim run --out base && phantom-cosim run --param controller.gravity_compensation=true "
-        "--out gc\n  phantom-cosim compare base gc")
-    compare.add_argument("runs", type=Path, nargs="+", metavar="RUN", help="result folders (two or more)")
-    compare.add_argument("--any-task", action="store_true", help="compare runs of different tasks too")
-    compare.add_argument("--out", type=Path, default=Path("compare"), help="output folder (default: %(default)s)")
-    compare.set_defaults(handler=compare_command, parser=compare)

@@ -63,10 +63,11 @@ def reporting_stops(results: str, file_name: str):
 def sweep_command(args: argparse.Namespace) -> int:
     from ..master.parameters import ParameterValueError
     from ..outputs import FolderLock, OutputError, prepare_folder
-    from . import sweep
+    from . import sweep, sweep_plots
     from .roles import MissingRoleError
     from .runs import Progress
-    from .sweep import SweepSpecError, make_cases, parameter_units, parse_variation, run_sweep
+    from .sweep import run_sweep
+    from .sweep_cases import SweepSpecError, make_cases, parse_variation
 
     check_out(args, (sweep.TABLE_NAME, sweep.CASES_NAME))
     check_workers(args)
@@ -95,7 +96,7 @@ def sweep_command(args: argparse.Namespace) -> int:
                       f"{resume_command_of(args)}", file=sys.stderr)
                 return 1
         names = [v.name for v in variations]
-        plots = sweep.write_sweep_plots(rows, names, args.out, parameter_units(ssp, names))
+        plots = sweep_plots.write_sweep_plots(rows, names, args.out, sweep_plots.parameter_units(ssp, names))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} runs, {len(failed)} failed; table {table}; plots: "
           f"{', '.join(p.name for p in plots) or 'none'}")
@@ -114,18 +115,9 @@ def tune_command(args: argparse.Namespace) -> int:
     from .roles import MissingRoleError
     from .runs import Progress
     from .scenario import ScenarioError, parse_waypoints
-    from .sweep import SweepSpecError, make_cases, parse_variation
-    from .tune import (
-        CHECKPOINT_NAME,
-        DEFAULT_TUNING,
-        DEFAULT_VALIDATION,
-        GAIN_NAMES,
-        CheckpointError,
-        Tuner,
-        TuningCheckpoint,
-        check_start_runs,
-        check_tuning,
-    )
+    from .sweep_cases import SweepSpecError, make_cases, parse_variation
+    from .tune import DEFAULT_TUNING, DEFAULT_VALIDATION, GAIN_NAMES, Tuner, check_start_runs, check_tuning
+    from .tune_checkpoint import CHECKPOINT_NAME, CheckpointError, TuningCheckpoint
     from .tune_report import write_tuning_report
 
     if args.method != "cmaes":

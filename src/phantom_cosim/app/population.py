@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tune import GAIN_NAMES, LOG_LOWER, LOG_UPPER, Evaluation, Tuner
+from .tune import GAIN_NAMES, LOG_LOWER, LOG_UPPER, Tuner
+from .tune_cost import Evaluation
 
 # The first step: e^0.7, about a doubling of each gain, as the Nelder-Mead simplex's.
 INITIAL_SIGMA = 0.7

@@ -1,17 +1,6 @@
-"""Tuning the controller gains with scipy.optimize, each cost evaluation a set of runs.
+"""The search of a tuning: the controller gains by scipy.optimize, each cost evaluation a set of runs.
 
-Cost of a gain set (lower is better), averaged over the tuning trajectories:
-
-    J = mean over x, y, z of the mean |p_ref - p| over the trajectory, in mm
-        + 0.25 * mean over x, y, z of the max |p_ref - p|, in mm        (overshoot)
-        + 100 * sum over joints of max(0, peak |tau| / (0.85 tau_max) - 1) (actuator limits)
-        + 100 if the run failed, never completed, or left the joint limits (unstable loop)
-
-where tau_max is each run's own (the plant's parameter set, or a variation of it).
-
-The torque term keeps 15 % headroom below the actuator limits on the tuning trajectories:
-without it the search drives the peaks onto the limits there and past them on trajectories
-it has not seen (corners at other angles ask for other torques).
+The cost of a gain set is :mod:`.tune_cost`'s; the evaluations go to :mod:`.tune_checkpoint` as they finish.
 
 The search starts from the system's gains (the controller's parameter set: the report's in
 this project's .ssp) and runs Nelder-Mead on the logarithm of the nine gains relative to them,
@@ -22,7 +11,6 @@ lowered it to cut the torque spikes at the corners and left the loop ringing.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -30,16 +18,13 @@ import numpy as np
 
 from ..model import LinePath
 from ..naming import element_names
-from ..outputs import append_whole, write_atomically
-from .metrics import tracking_error_m
 from .runs import Executor
+from .tune_checkpoint import CheckpointError, TuningCheckpoint
+from .tune_cost import Evaluation, trajectory_cost
 
 GAIN_NAMES = [f"controller.{element}" for gain in ("Kp", "Ki", "Kd") for element in element_names(gain)]
 LOG_LOWER = np.log(np.array([0.1] * 6 + [1.0] * 3))
 LOG_UPPER = np.log(np.array([20.0] * 9))
-PENALTY = 100.0
-TORQUE_HEADROOM = 0.85  # tune against 85 % of the actuator limits
-PEAK_WEIGHT = 0.25      # a little weight on the worst error, against overshoot
 TUNING_SETTLE_TIME = 0.5  # s simulated after each trajectory's end
 
 # Tuning and held-out trajectories (m), all inside the workspace in front of the device. Two
@@ -53,39 +38,6 @@ DEFAULT_TUNING = [
 ]
 DEFAULT_VALIDATION = [(0.03, 0.03, 0.02), (-0.05, -0.01, 0.05), (0.0, 0.06, 0.07), (0.04, 0.0, 0.03)]
 TUNING_SPEED = 0.1
-
-
-@dataclass
-class Evaluation:
-    gains: np.ndarray
-    cost: float
-    rows: list[dict] = field(default_factory=list)
-
-
-def trajectory_cost(row: dict) -> float:
-    """J of one run's metrics row (see the module docstring)."""
-    if row["status"] != "ok" or row["completion_time_s"] in ("", None) or row["joint_limit_margin_min_rad"] < 0:
-        return PENALTY + tracking_error_mm(row)
-    worst = float(np.mean([float(row[f"error_max_abs_{a}_m"]) for a in ("x", "y", "z")])) * 1e3
-    excess = sum(max(0.0, peak / (TORQUE_HEADROOM * limit) - 1.0) for peak, limit in joint_torques(row))
-    return tracking_error_mm(row) + PEAK_WEIGHT * worst + PENALTY * excess
-
-
-def joint_torques(row: dict) -> list[tuple[float, float]]:
-    """(peak |tau|, the run's limit) of each joint (N.m)."""
-    return [(float(row[f"tau_peak_{joint}_Nm"]), float(row[f"tau_limit_{joint}_Nm"])) for joint in (1, 2, 3)]
-
-
-def within_actuator_limits(row: dict) -> bool:
-    return row["status"] == "ok" and all(peak <= limit for peak, limit in joint_torques(row))
-
-
-def tracking_error_mm(row: dict) -> float:
-    """The tracking error of a run's row (mm; metrics.TRACKING_ERROR_DEFINITION), PENALTY if it has none."""
-    values = [row.get(f"error_mean_abs_{a}_m", "") for a in ("x", "y", "z")]
-    if any(v in ("", None) for v in values):
-        return PENALTY
-    return tracking_error_m([float(v) for v in values]) * 1e3
 
 
 def _case(gains: np.ndarray, waypoints, speed: float) -> dict:
@@ -145,63 +97,6 @@ def system_gains(ssp: Path) -> np.ndarray:
 
 def stop_time_of(trajectories, speed: float) -> float:
     return max(LinePath(w, speed).end_time for w in trajectories) + TUNING_SETTLE_TIME
-
-
-CHECKPOINT_NAME = "tune_evaluations.jsonl"
-
-
-class CheckpointError(ValueError):
-    """A tuning checkpoint that cannot be continued (another tuning's, or one already there)."""
-
-
-class TuningCheckpoint:
-    """Every evaluation of a search, one JSON line each as it finishes, after a first line with
-    the tuning's settings. Nelder-Mead is deterministic given its evaluations, so a search run
-    again over the stored ones (replayed, in order) goes on exactly where it stopped."""
-
-    def __init__(self, path: Path, settings: dict, resume: bool):
-        self.path, self.replay = Path(path), []
-        try:
-            lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True) if self.path.exists() else []
-        except (UnicodeDecodeError, IsADirectoryError) as error:
-            raise CheckpointError(f"{self.path} is not a tuning checkpoint ({error}): choose another --out") from None
-        if not resume:
-            if len(lines) > 1:
-                raise CheckpointError(f"{self.path} holds the evaluations of an earlier tuning: continue it "
-                                      "with --resume, or choose another --out")
-            lines = []  # at most the settings of a tuning that evaluated nothing: start afresh
-        whole = [line for line in lines if line.endswith("\n")]  # a line cut by a stop is left out
-        try:
-            records = [json.loads(line) for line in whole]
-        except json.JSONDecodeError as error:
-            raise CheckpointError(f"{self.path} is not a tuning checkpoint: {error}") from None
-        if records and records[0] != {"settings": settings}:
-            stored = records[0].get("settings", {}) if isinstance(records[0], dict) else {}
-            stored = stored if isinstance(stored, dict) else {}
-            differing = sorted(key for key in settings.keys() | stored.keys() if settings.get(key) != stored.get(key))
-            raise CheckpointError(f"{self.path} is of a tuning with other settings "
-                                  f"({', '.join(differing) or 'its form'}): resume with the same options, or "
-                                  "choose another --out")
-        try:
-            self.replay = [Evaluation(np.array(r["gains"], dtype=float), float(r["cost"]), list(r["rows"]))
-                           for r in records[1:]]
-        except (KeyError, TypeError, ValueError) as error:
-            raise CheckpointError(f"{self.path} is not a tuning checkpoint: an evaluation lacks {error}") from None
-        whole = whole or [json.dumps({"settings": settings}) + "\n"]
-        write_atomically(self.path, "".join(whole))  # whole lines only from here on
-        self.evaluations = len(whole) - 1  # in the file
-        self._stream = open(self.path, "ab", buffering=0)
-
-    def record(self, evaluation: Evaluation) -> None:
-        """Append the evaluation's line; on a full disk OutputError, the file cut back to its
-        whole lines."""
-        line = json.dumps({"gains": evaluation.gains.tolist(), "cost": evaluation.cost, "rows": evaluation.rows})
-        append_whole(self._stream, (line + "\n").encode("utf-8"), self.path,
-                     f"its {self.evaluations} evaluations before are kept")
-        self.evaluations += 1
-
-    def close(self) -> None:
-        self._stream.close()
 
 
 class Tuner:

@@ -10,7 +10,8 @@ import numpy as np
 from ..outputs import save_figure, write_atomically
 from .metrics import TRACKING_ERROR_DEFINITION
 from .roles import role_vector
-from .tune import GAIN_NAMES, Evaluation, Tuner, joint_torques, stop_time_of, tracking_error_mm, within_actuator_limits
+from .tune import GAIN_NAMES, Tuner, stop_time_of
+from .tune_cost import Evaluation, joint_torques, tracking_error_mm, within_actuator_limits
 
 
 def _validation_errors(ssp: Path, gains: np.ndarray, waypoints, speed: float, step):
