@@ -114,11 +114,18 @@ def check_archive(archive: Path) -> list[zipfile.ZipInfo]:
     return members
 
 
+# SHA-256 of an archive -> its members, checked (check_archive): read once per content.
+_members: dict[str, list[zipfile.ZipInfo]] = {}
+
+
 def unpacked(archive) -> Path:
     """The folder holding the unpacked contents of zip ``archive`` (made on first use, and again
     when a file of it went missing)."""
     archive = Path(archive)
-    members = check_archive(archive)
+    digest = file_digest(archive)
+    members = _members.get(digest)
+    if members is None:
+        members = _members[digest] = check_archive(archive)
 
     def extract(work: Path) -> None:
         try:
@@ -134,7 +141,7 @@ def unpacked(archive) -> Path:
         return all((folder / member.filename).is_dir() if member.is_dir()
                    else (folder / member.filename).is_file() for member in members)
 
-    return made_once(cache_root() / "unpacked" / file_digest(archive), extract, complete)
+    return made_once(cache_root() / "unpacked" / digest, extract, complete)
 
 
 def stored(data: bytes, suffix: str) -> Path:

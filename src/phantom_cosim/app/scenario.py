@@ -46,12 +46,28 @@ def parse_waypoints(text: str) -> list[tuple[float, float, float]]:
     return points
 
 
+# The last few (waypoints, robot, limits) found reachable: a sweep or tuning worker checks one
+# task again and again, with only its gains changed.
+_REACHABLE: dict[tuple, None] = {}
+_REACHABLE_KEPT = 16
+
+
 def check_reachable(waypoints, robot: PhantomRobot, limits: JointLimits = JointLimits()) -> None:
     """Raise ScenarioError unless every waypoint, and points along every segment, is reachable.
 
     The error names the waypoint (or segment), its coordinates and the reason.
     """
     points = np.array(waypoints, dtype=float)
+    key = (points.shape, points.tobytes(), robot.params, limits)
+    if key in _REACHABLE:
+        return
+    _check_points(points, robot, limits)
+    _REACHABLE[key] = None
+    while len(_REACHABLE) > _REACHABLE_KEPT:
+        del _REACHABLE[next(iter(_REACHABLE))]
+
+
+def _check_points(points: np.ndarray, robot: PhantomRobot, limits: JointLimits) -> None:
     for index, point in enumerate(points, start=1):
         try:
             robot.ikine(point, limits)

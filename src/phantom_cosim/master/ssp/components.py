@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import zipfile
 from pathlib import Path
 
@@ -49,7 +48,7 @@ def read_component(name: str, fmu_path: Path, source: str) -> Component:
         known = _COMPONENTS[key] = _read_component(name, fmu_path, source)
         while len(_COMPONENTS) > _KEPT:
             del _COMPONENTS[next(iter(_COMPONENTS))]
-    component = copy.deepcopy(known)
+    component = known.copy()
     component.fmu_path = fmu_path
     return component
 

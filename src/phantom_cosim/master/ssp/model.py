@@ -4,7 +4,7 @@ feedthrough, units and parameter bindings), connections, the experiment, the eva
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..types import EXCHANGED_KINDS
@@ -75,9 +75,6 @@ class Variable:
         """Whether the master exchanges its values (all but Binary and Clock variables)."""
         return self.type in EXCHANGED_KINDS
 
-    def __deepcopy__(self, memo) -> Variable:
-        return self  # immutable: a System's copy (load_system) need not copy its many variables
-
 
 @dataclass
 class Component:
@@ -93,6 +90,13 @@ class Component:
     default_step: float | None = None  # the stepSize of the FMU's DefaultExperiment
     fmi_version: str = "2.0"  # "2.0" or "3.0"
     aliases: dict[str, str] = field(default_factory=dict)  # another name of a variable -> its own name
+
+    def copy(self) -> Component:
+        """A copy whose containers (bindings, units, ...) are its own; the variables, units and
+        bound values, never changed in place, are shared."""
+        return replace(self, variables=dict(self.variables),
+                       feedthrough={output: set(inputs) for output, inputs in self.feedthrough.items()},
+                       bindings=dict(self.bindings), units=dict(self.units), aliases=dict(self.aliases))
 
     def resolve(self, name: str) -> str:
         """The variable's own name for ``name``, which may be an alias of it."""
@@ -158,6 +162,13 @@ class System:
     inputs_at_start: list[str] = field(default_factory=list)
     # The connectors of a replacement FMU whose unit differs from the system's (converted on each connection).
     unit_conversions: list[str] = field(default_factory=list)
+
+    def copy(self) -> System:
+        """A copy whose components and lists are its own (see :meth:`Component.copy`); the
+        connections, never changed, are shared."""
+        return replace(self, components={name: c.copy() for name, c in self.components.items()},
+                       connections=list(self.connections), order=list(self.order),
+                       inputs_at_start=list(self.inputs_at_start), unit_conversions=list(self.unit_conversions))
 
     def close(self) -> None:
         """Nothing to release: the unpacked folder belongs to the cache (:mod:`phantom_cosim.cache`)."""

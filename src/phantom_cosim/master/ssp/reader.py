@@ -4,7 +4,6 @@ mismatches, algebraic loops through direct feedthrough)."""
 
 from __future__ import annotations
 
-import copy
 import math
 import zipfile
 from pathlib import Path
@@ -103,7 +102,7 @@ def load_system(ssp_path, fmus: dict[str, Path] | None = None) -> System:
             del _READ[next(iter(_READ))]
     else:
         _unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost a file)
-    system = copy.deepcopy(known)
+    system = known.copy()
     system.ssp_path = ssp_path
     return system
 
