@@ -54,6 +54,19 @@ def test_unreachable_tasks_are_refused_before_the_run(ssp, overrides, message):
             check_task(system, values)
 
 
+def test_a_task_found_reachable_is_checked_again_for_another_arm_or_other_limits():
+    from phantom_cosim.app.scenario import check_reachable
+    from phantom_cosim.model import JointLimits
+
+    waypoints = [(0.0, 0.0, 0.0), (0.15, 0.0, 0.0)]
+    check_reachable(waypoints, PhantomRobot(RobotParameters()))  # remembered as reachable
+    with pytest.raises(ScenarioError, match="waypoint 2 point .* outside the workspace shell"):
+        check_reachable(waypoints, PhantomRobot(RobotParameters(l1=0.05, l2=0.05)))
+    with pytest.raises(ScenarioError, match="waypoint 2 point"):
+        check_reachable(waypoints, PhantomRobot(RobotParameters()), JointLimits(q_max=(0.1, 1.97, 2.92)))
+    check_reachable(waypoints, PhantomRobot(RobotParameters()))
+
+
 def test_cli_refuses_an_unreachable_waypoint_with_a_usage_error(ssp, tmp_path):
     completed = cli(["run", "--ssp", str(ssp), "--out", "x", "--param", "planner.waypoints[2,1]=0.5"], tmp_path)
     assert completed.returncode == 2 and "Traceback" not in completed.stderr
