@@ -1,24 +1,24 @@
 """Accuracy figures of the blocks and the loop, printed side by side.
 
-    python benchmarks/accuracy.py
+    python benchmarks/accuracy.py [--quick]
 
 IK round trip; the plant FMU against scipy for each sub-step setting (with its doStep cost);
 the co-simulation against the in-process loop, the continuous-time loop, fmpy's
 simulate_ssp and libcosim; what stepping to the planner's segment switches (FMI 3.0 events)
-would change.
+would change. --quick: 200 IK points, 0.1 s of torque, 1 s of the loop (one switch).
 """
 
 from __future__ import annotations
 
 import math
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from options import benchmark_parser
 
 from phantom_cosim.app.reference import LoopSetup, held_torque_reference, simulate_continuous, simulate_in_process
-from phantom_cosim.fmu.build import build_fmus, build_ssp
+from phantom_cosim.fmu.build import build_all
 from phantom_cosim.master.interop import run_fmpy_ssp, run_libcosim
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.run import run_system
@@ -26,6 +26,8 @@ from phantom_cosim.master.single_fmu import SingleFmu
 from phantom_cosim.master.ssp import load_system
 from phantom_cosim.model import JointLimits, PhantomRobot, RobotParameters
 
+# (IK points, seconds of held torque on the plant, seconds of the loop)
+SIZES = {"full": (5000, 1.0, 3.0), "quick": (200, 0.1, 1.0)}
 L1, L2 = RobotParameters().l1, RobotParameters().l2
 ROBOT = PhantomRobot()
 
@@ -40,14 +42,14 @@ def inverse_kinematics_round_trip(n=5000, seed=1):
     print(f"IK(FK(q)) - q over {n} random reachable q: worst {worst:.2e} rad")
 
 
-def plant_settings(plant_fmu: Path):
+def plant_settings(plant_fmu: Path, duration: float = 1.0):
     robot = ROBOT
     q0 = np.array([0.1, 0.2, 0.3])
-    print("\nplant FMU vs scipy DOP853 (rtol 1e-12), 1 s of a held sinusoidal torque:")
+    print(f"\nplant FMU vs scipy DOP853 (rtol 1e-12), {duration:g} s of a held sinusoidal torque:")
     print(f"{'step h (s)':>11} {'max_substep (s)':>16} {'RK4 steps/h':>12} {'max |q err| (rad)':>18} "
           f"{'doStep (us)':>12}")
     for h in (1e-3, 1e-2):
-        n = round(1.0 / h)
+        n = round(duration / h)
         t = np.arange(n) * h
         torques = np.column_stack([0.05 * np.sin(3 * t), -0.0163 + 0.01 * np.sin(4 * t), -0.01 * np.cos(2 * t)])
         reference = held_torque_reference(robot, q0, np.zeros(3), torques, h)[:, :3]
@@ -69,31 +71,31 @@ def plant_settings(plant_fmu: Path):
                   f"{cost / n * 1e6:>12.1f}")
 
 
-def loop_references(ssp: Path):
+def loop_references(ssp: Path, stop: float):
     with load_system(ssp) as system:
         values = resolve_parameters(system)
         setup = LoopSetup.from_system(system, values)
-        ours = run_system(system, values)
+        ours = run_system(system, values, stop_time=stop)
         tip = ours.vector("plant.p")
         in_process = simulate_in_process(setup, ours.time)
-        print("\nclosed loop, default task, h = 1 ms, 0-3 s:")
+        print(f"\nclosed loop, default task, h = 1 ms, 0-{stop:g} s:")
         signals = [("plant", "p"), ("plant", "q"), ("plant", "qd"), ("controller", "F"),
                    ("controller", "tau"), ("planner", "p_ref")]
         difference = max(np.max(np.abs(in_process[name] - ours.vector(f"{component}.{name}")))
                          for component, name in signals)
         print(f"  co-simulation vs in-process loop, max |difference| over all signals: {difference:.1e}")
         for h in (1e-3, 5e-4):
-            run = run_system(system, values, step=h)
+            run = run_system(system, values, stop_time=stop, step=h)
             continuous = simulate_continuous(setup, run.time)
             gap = np.max(np.linalg.norm(run.vector("plant.p") - continuous["p"], axis=1))
             print(f"  sampled (h = {h * 1e3:g} ms) vs continuous-time loop, max tip distance: {gap * 1e3:.4f} mm")
-        fmpy_rows = run_fmpy_ssp(system, values, 3.0, 1e-3)
+        fmpy_rows = run_fmpy_ssp(system, values, stop, 1e-3)
         fmpy_tip = np.column_stack([fmpy_rows[f"plant.p[{i}]"] for i in (1, 2, 3)])
         n = len(ours.time) - 1
         print(f"  fmpy simulate_ssp vs this master, max tip distance: "
               f"{np.max(np.linalg.norm(fmpy_tip[:n] - tip[1:n + 1], axis=1)) * 1e3:.4f} mm")
         record = [f"plant.p[{i}]" for i in (1, 2, 3)]
-        lc = run_libcosim(system, {}, 3.0, 1e-3, record)
+        lc = run_libcosim(system, {}, stop, 1e-3, record)
         lc_tip = np.column_stack([lc[name] for name in record])
         k = np.round(lc["time"] / 1e-3).astype(int)
         gap = np.linalg.norm(lc_tip - tip[k], axis=1)
@@ -101,7 +103,7 @@ def loop_references(ssp: Path):
               f"{gap[lc['time'] >= 0.2].max() * 1e3:.4f} mm from 0.2 s on")
 
 
-def segment_switch_instants(ssp: Path, h: float = 1e-3, stop: float = 3.0):
+def segment_switch_instants(ssp: Path, stop: float, h: float = 1e-3):
     """What FMI 3.0 events at the planner's segment switches could give a master that steps to
     them: the loop without FMUs (on the 1 ms grid it equals the co-simulation to 1e-15, tested),
     on that grid and on it with the switch instants added, each against the continuous-time
@@ -126,13 +128,13 @@ def segment_switch_instants(ssp: Path, h: float = 1e-3, stop: float = 3.0):
 
 
 def main():
-    inverse_kinematics_round_trip()
-    with tempfile.TemporaryDirectory() as build_dir:
-        fmus = build_fmus(Path(build_dir))
-        plant_settings(fmus["plant"])
-        ssp = build_ssp(Path(build_dir), fmus)
-        loop_references(ssp)
-        segment_switch_instants(ssp)
+    args = benchmark_parser(__doc__).parse_args()
+    points, torque_duration, loop_stop = SIZES["quick" if args.quick else "full"]
+    ssp = build_all(args.build_dir, force=False)
+    inverse_kinematics_round_trip(points)
+    plant_settings(args.build_dir / "fmus" / "PhantomPlant.fmu", torque_duration)
+    loop_references(ssp, loop_stop)
+    segment_switch_instants(ssp, loop_stop)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Co-simulation speed, measured side by side in one process run.
 
-    python benchmarks/bench_cosim.py [--repeats 5]
+    python benchmarks/bench_cosim.py [--repeats 5] [--quick]
 
 Runs the default task (2 s at a 1 ms communication step) with (1) this project's master,
 (2) fmpy's simulate_ssp, (3) libcosimpy, (4) the in-process loop without FMUs; prints wall
@@ -9,12 +9,11 @@ whole call from the .ssp file (simulate() against simulate_ssp, in this process 
 a fresh interpreter), the cost of single FMI calls through pythonfmu's binary and the
 project's, the master's step broken down by FMU call, how the cost grows with duration and
 step, and the plant's doStep cost against its accuracy for each sub-step setting. Medians of
-the repeats.
+the repeats. --quick: a 0.2 s task, one repeat, a tenth of the FMI calls.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import platform
 import shutil
@@ -28,13 +27,14 @@ from pathlib import Path
 
 import numpy as np
 from accuracy import plant_settings
+from options import benchmark_parser
 
 # Imported before any FMU runs here: a slave's import of pythonfmu would otherwise bring in the
 # copy bundled in the FMU, which has no binaries to build FMUs with.
 from pythonfmu import FmuBuilder
 
 from phantom_cosim.app.reference import LoopSetup, simulate_in_process
-from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, PACKAGE_DIR, build_all
+from phantom_cosim.fmu.build import BLOCKS, PACKAGE_DIR, build_all
 from phantom_cosim.fmu.bundle import RUNTIME_PARTS
 from phantom_cosim.master import interop
 from phantom_cosim.master.interop import fmpy_parameter_set
@@ -42,7 +42,8 @@ from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import load_system
 
-STOP, STEP = 2.0, 1e-3
+STEP = 1e-3
+STOPS = {"full": 2.0, "quick": 0.2}  # of the default task
 
 
 class StepClock:
@@ -58,13 +59,13 @@ class StepClock:
         return np.diff(self.stamps)
 
 
-def run_master(system, values, stop=STOP, step=STEP):
+def run_master(system, values, stop, step=STEP):
     clock = StepClock()
     run_system(system, values, stop_time=stop, step=step, progress=clock)
     return clock
 
 
-def run_fmpy(system, values, stop=STOP, step=STEP):
+def run_fmpy(system, values, stop, step=STEP):
     import fmpy.ssp.simulation as fmpy_ssp
 
     clock = StepClock()
@@ -86,13 +87,13 @@ def run_fmpy(system, values, stop=STOP, step=STEP):
     return clock
 
 
-def run_libcosim(system, values, stop=STOP, step=STEP):
+def run_libcosim(system, values, stop, step=STEP):
     clock = StepClock()
     interop.run_libcosim(system, {}, stop, step, record=[], on_step=clock)
     return clock
 
 
-def run_in_process(system, values, stop=STOP, step=STEP):
+def run_in_process(system, values, stop, step=STEP):
     setup = LoopSetup.from_system(system, values)
     clock = StepClock()
     simulate_in_process(setup, system.start_time + step * np.arange(int(round(stop / step)) + 1), on_step=clock)
@@ -106,18 +107,19 @@ RUNNERS = {"project master": run_master, "fmpy simulate_ssp": run_fmpy, "libcosi
 # Each whole call in a fresh interpreter: its start, its imports, reading the .ssp, every
 # instantiation and the run. The project's finds the FMUs unpacked in its cache; fmpy unpacks
 # them each time. The fmpy child builds its parameter set itself, so it never imports the project.
-FRESH_PROJECT = "from phantom_cosim.master.run import simulate; import sys; simulate(sys.argv[1], stop_time=2.0)"
+FRESH_PROJECT = ("from phantom_cosim.master.run import simulate; import sys; "
+                 "simulate(sys.argv[1], stop_time=float(sys.argv[2]))")
 FRESH_FMPY = """
 import json, sys
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet
-values = json.loads(sys.argv[2])
+values = json.loads(sys.argv[3])
 parameters = ParameterSet(name="p", parameters=[Parameter(name=k, value=v) for k, v in values.items()])
-simulate_ssp(sys.argv[1], start_time=0.0, stop_time=2.0, step_size=1e-3, parameter_set=parameters)
+simulate_ssp(sys.argv[1], start_time=0.0, stop_time=float(sys.argv[2]), step_size=1e-3, parameter_set=parameters)
 """
 
 
-def whole_calls(system, values, repeats: int) -> None:
+def whole_calls(system, values, stop: float, repeats: int) -> None:
     """simulate() against fmpy's simulate_ssp from the .ssp file, set-up included."""
     import fmpy.ssp.simulation as fmpy_ssp
 
@@ -126,17 +128,18 @@ def whole_calls(system, values, repeats: int) -> None:
     walls = {"in this process": ([], []), "fresh interpreter": ([], [])}
     for _ in range(repeats):
         begin = time.perf_counter()
-        simulate(path, stop_time=STOP)
+        simulate(path, stop_time=stop)
         middle = time.perf_counter()
-        fmpy_ssp.simulate_ssp(path, start_time=system.start_time, stop_time=STOP, step_size=STEP,
+        fmpy_ssp.simulate_ssp(path, start_time=system.start_time, stop_time=stop, step_size=STEP,
                               parameter_set=fmpy_parameter_set(values))
         walls["in this process"][0].append(middle - begin)
         walls["in this process"][1].append(time.perf_counter() - middle)
-        for code, args, column in ((FRESH_PROJECT, [path], 0), (FRESH_FMPY, [path, json.dumps(flat)], 1)):
+        for code, args, column in ((FRESH_PROJECT, [path, repr(stop)], 0),
+                                   (FRESH_FMPY, [path, repr(stop), json.dumps(flat)], 1)):
             begin = time.perf_counter()
             subprocess.run([sys.executable, "-c", code, *args], check=True)
             walls["fresh interpreter"][column].append(time.perf_counter() - begin)
-    print(f"\nwhole call from the .ssp file, {STOP:g} s task, set-up included (medians of {repeats}):")
+    print(f"\nwhole call from the .ssp file, {stop:g} s task, set-up included (medians of {repeats}):")
     print("| where | simulate() (s) | fmpy simulate_ssp (s) | fmpy / simulate() |")
     print("|---|---|---|---|")
     for where, (ours, theirs) in walls.items():
@@ -158,7 +161,7 @@ def pythonfmu_package(destination: Path) -> Path:
     return package
 
 
-def fmi_call_floor() -> None:
+def fmi_call_floor(build_dir: Path, quick: bool) -> None:
     """Single FMI calls into the LinePlanner through pythonfmu's binary and the project's."""
     block = next(b for b in BLOCKS if b.component == "planner")
     with tempfile.TemporaryDirectory() as work:
@@ -167,8 +170,8 @@ def fmi_call_floor() -> None:
         pythonfmu_fmu = FmuBuilder.build_FMU(block.script, dest=Path(work) / block.fmu_name,
                                              project_files=[pythonfmu_package(stage)], needsExecutionTool=False)
         completed = subprocess.run([sys.executable, str(Path(__file__).with_name("fmi_floor.py")),
-                                    str(pythonfmu_fmu), str(DEFAULT_BUILD_DIR / "fmus" / block.fmu_name)],
-                                   capture_output=True, text=True)
+                                    str(pythonfmu_fmu), str(build_dir / "fmus" / block.fmu_name)]
+                                   + ["--quick"] * quick, capture_output=True, text=True)
     if completed.returncode != 0:
         raise RuntimeError(f"fmi_floor.py failed:\n{completed.stderr[-3000:]}")
     report = json.loads(completed.stdout.strip().splitlines()[-1])
@@ -190,10 +193,13 @@ def summarize(clocks):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--repeats", type=int, default=5, help="(1 with --quick)")
     args = parser.parse_args()
-    ssp = build_all(DEFAULT_BUILD_DIR, force=False)
+    if args.quick:
+        args.repeats = 1
+    stop = STOPS["quick" if args.quick else "full"]
+    ssp = build_all(args.build_dir, force=False)
     print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
           f"Python {platform.python_version()}; {date.today()}; {args.repeats} repeats, medians")
     with load_system(ssp) as system:
@@ -201,26 +207,26 @@ def main():
         clocks = {name: [] for name in RUNNERS}
         for _ in range(args.repeats):
             for name, runner in RUNNERS.items():  # interleaved, so drifts in machine load hit all
-                clocks[name].append(runner(system, values))
+                clocks[name].append(runner(system, values, stop))
         stats = {name: summarize(c) for name, c in clocks.items()}
         fmpy_wall, loop_wall = stats["fmpy simulate_ssp"][0], stats["in-process loop"][0]
-        print(f"\ndefault task, {STOP:g} s at h = {STEP * 1e3:g} ms ({int(STOP / STEP)} macro steps)")
+        print(f"\ndefault task, {stop:g} s at h = {STEP * 1e3:g} ms ({round(stop / STEP)} macro steps)")
         print("| runner | wall (s) | real-time factor | step median (us) | step p99 (us) "
               "| wall / fmpy | wall / in-process |")
         print("|---|---|---|---|---|---|---|")
         for name, (wall, median, p99) in stats.items():
-            print(f"| {name} | {wall:.3f} | {STOP / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "
+            print(f"| {name} | {wall:.3f} | {stop / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "
                   f"| {wall / fmpy_wall:.2f} | {wall / loop_wall:.2f} |")
         master_median, loop_median = stats["project master"][1], stats["in-process loop"][1]
         print(f"step median, project master / in-process loop: {master_median / loop_median:.2f}")
-        whole_calls(system, values, args.repeats)
-        fmi_call_floor()
+        whole_calls(system, values, stop, args.repeats)
+        fmi_call_floor(args.build_dir, args.quick)
 
-        timings, steps = [], int(STOP / STEP)
+        timings, steps = [], round(stop / STEP)
         for _ in range(args.repeats):
             timing = {}
             clock = StepClock()
-            run_system(system, values, stop_time=STOP, step=STEP, progress=clock, timing=timing)
+            run_system(system, values, stop_time=stop, step=STEP, progress=clock, timing=timing)
             timing["total"] = clock.stamps[-1] - clock.stamps[0]
             timings.append(timing)
         keys = [k for k in timings[0] if k != "total"]
@@ -238,14 +244,14 @@ def main():
         print("\nproject master, growth with duration and step:")
         print("| stop (s) | h (ms) | steps | wall (s) | us per step |")
         print("|---|---|---|---|---|")
-        for stop, step in ((2.0, 1e-3), (20.0, 1e-3), (2.0, 1e-4)):
+        for longer, step in ((1, 1e-3), (10, 1e-3), (1, 1e-4)):
             walls = []
             for _ in range(max(1, args.repeats // 2)):
-                clock = run_master(system, values, stop, step)
+                clock = run_master(system, values, stop * longer, step)
                 walls.append(clock.stamps[-1] - clock.stamps[0])
-            wall, n = statistics.median(walls), int(round(stop / step))
-            print(f"| {stop:g} | {step * 1e3:g} | {n} | {wall:.3f} | {wall / n * 1e6:.1f} |")
-    plant_settings(DEFAULT_BUILD_DIR / "fmus" / "PhantomPlant.fmu")
+            wall, n = statistics.median(walls), round(stop * longer / step)
+            print(f"| {stop * longer:g} | {step * 1e3:g} | {n} | {wall:.3f} | {wall / n * 1e6:.1f} |")
+    plant_settings(args.build_dir / "fmus" / "PhantomPlant.fmu", stop / 2.0)
 
 
 if __name__ == "__main__":

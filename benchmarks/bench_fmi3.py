@@ -1,31 +1,34 @@
 """The FMI 3.0 system against its FMI 2.0 twin (both Python-free) in the project's master,
 measured side by side in one run.
 
-    python benchmarks/bench_fmi3.py [--repeats 5]
+    python benchmarks/bench_fmi3.py [--repeats 5] [--quick]
 
 (1) FMI calls per macro step, counted at the functions the master calls (its timed path, where
 every call goes through Python): an FMI 3.0 array travels in one call with the other arrays of
 its type, an FMI 2.0 vector in one call per type as well, so the counts tell whether arrays
 save calls; (2) the wall time of the default loop for 20 s with the native step plan (the
 default) and (3) with the timed Python path, per step. Runs of the two systems alternate, so
-drifts in the machine's load hit both; medians of the repeats.
+drifts in the machine's load hit both; medians of the repeats. --quick: 0.2 s counted, 0.5 s
+timed, one repeat.
 """
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import time
 from datetime import date
 
-from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all
+from options import benchmark_parser
+
+from phantom_cosim.fmu.build import FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.ssp import load_system
 
-STOP = 20.0
 STEP = 1e-3
+# (seconds of the default task with the calls counted, seconds timed)
+SIZES = {"full": (1.0, 20.0), "quick": (0.2, 0.5)}
 
 
 class CallCounter(dict):
@@ -40,30 +43,33 @@ class CallCounter(dict):
         super().__setitem__(key, value)
 
 
-def wall(system, values, timing=None) -> float:
+def wall(system, values, stop: float, timing=None) -> float:
     start = time.perf_counter()
-    run_system(system, values, stop_time=STOP, keep_rows=False, timing=timing)
+    run_system(system, values, stop_time=stop, keep_rows=False, timing=timing)
     return time.perf_counter() - start
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--repeats", type=int, default=5, help="(1 with --quick)")
     args = parser.parse_args()
-    build_all(DEFAULT_BUILD_DIR, force=False)
+    if args.quick:
+        args.repeats = 1
+    counted, stop = SIZES["quick" if args.quick else "full"]
+    build_all(args.build_dir, force=False)
     names = {"FMI 2.0": NATIVE_SSP_NAME, "FMI 3.0": FMI3_SSP_NAME}
     print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
           f"Python {platform.python_version()}; {date.today()}; {args.repeats} repeats, medians")
-    systems = {label: load_system(DEFAULT_BUILD_DIR / name) for label, name in names.items()}
+    systems = {label: load_system(args.build_dir / name) for label, name in names.items()}
     try:
         values = {label: resolve_parameters(system) for label, system in systems.items()}
-        steps = round(STOP / STEP)
+        steps = round(stop / STEP)
         calls = {}
         for label, system in systems.items():
             counter = CallCounter()
-            run_system(system, values[label], stop_time=1.0, keep_rows=False, timing=counter)
-            calls[label] = {key: count / round(1.0 / STEP) for key, count in counter.calls.items()}
-        print("\nFMI calls per macro step (1 s of the default task, counted at each call):")
+            run_system(system, values[label], stop_time=counted, keep_rows=False, timing=counter)
+            calls[label] = {key: count / round(counted / STEP) for key, count in counter.calls.items()}
+        print(f"\nFMI calls per macro step ({counted:g} s of the default task, counted at each call):")
         print("| system | " + " | ".join(sorted(calls["FMI 2.0"])) + " | all |")
         print("|---" * (len(calls["FMI 2.0"]) + 2) + "|")
         for label, counts in calls.items():
@@ -72,10 +78,10 @@ def main():
         walls = {label: {"native plan": [], "Python path": []} for label in systems}
         for _ in range(args.repeats):
             for label, system in systems.items():
-                walls[label]["native plan"].append(wall(system, values[label]))
-                walls[label]["Python path"].append(wall(system, values[label], timing={}))
+                walls[label]["native plan"].append(wall(system, values[label], stop))
+                walls[label]["Python path"].append(wall(system, values[label], stop, timing={}))
         median = {label: {k: statistics.median(v) for k, v in parts.items()} for label, parts in walls.items()}
-        print(f"\nproject master, default loop for {STOP:g} s ({steps} steps of {STEP:g} s):")
+        print(f"\nproject master, default loop for {stop:g} s ({steps} steps of {STEP:g} s):")
         print("| system | native plan: wall (s) | per step (us) | Python path: wall (s) | per step (us) |")
         print("|---|---|---|---|---|")
         for label, m in median.items():

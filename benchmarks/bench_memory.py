@@ -1,16 +1,15 @@
 """Peak memory of `phantom-cosim run` against the simulated duration, side by side.
 
-    python benchmarks/bench_memory.py [--stop-times 20,200,600]
+    python benchmarks/bench_memory.py [--stop-times 20,200,600] [--quick]
 
 Each run is a child process (`phantom-cosim run --stop-time S` of the default task at 1 ms, to a
 temporary folder); its peak resident set size comes from the kernel's accounting of that child
 (os.wait4). Prints the peak, its ratio to the shortest run's, the wall time and the size of
-results.csv.
+results.csv. --quick: runs of 0.1 and 0.2 s (in place of --stop-times).
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import subprocess
@@ -19,7 +18,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
+from options import benchmark_parser
+
+from phantom_cosim.fmu.build import build_all
+
+QUICK_STOP_TIMES = "0.1,0.2"
 
 
 def peak_of_run(ssp: Path, stop: float) -> tuple[float, float, int]:
@@ -39,11 +42,12 @@ def peak_of_run(ssp: Path, stop: float) -> tuple[float, float, int]:
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--stop-times", default="20,200,600")
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--stop-times", default="20,200,600", help=f"seconds, comma-separated ({QUICK_STOP_TIMES} "
+                        "with --quick)")
     args = parser.parse_args()
-    ssp = build_all(DEFAULT_BUILD_DIR, force=False)
-    stops = [float(s) for s in args.stop_times.split(",")]
+    ssp = build_all(args.build_dir, force=False)
+    stops = [float(s) for s in (QUICK_STOP_TIMES if args.quick else args.stop_times).split(",")]
     print(f"{'stop (s)':>9}{'steps':>10}{'peak RSS (MB)':>15}{'ratio':>8}{'wall (s)':>10}{'results.csv (MB)':>18}")
     first = None
     for stop in stops:

@@ -1,18 +1,20 @@
 """The Python-free FMUs against the pythonfmu FMUs, measured side by side in one run.
 
-    python benchmarks/bench_native.py [--repeats 3] [--no-tune]
+    python benchmarks/bench_native.py [--repeats 3] [--no-tune] [--quick]
 
 (1) the closed loop of the default task in the independent C host of tests/native_host (a
 process without Python of its own; the pythonfmu FMUs start one), 3000 steps, the per-step
-cost taken as the difference to a run of 0 steps, so process and interpreter start-up drop
-out; (2) the project's master on each .ssp, the default loop for 20 s; (3) `phantom-cosim tune`
+cost taken as the difference to a run of 0 steps made just before it, so process and
+interpreter start-up drop out. That difference is a number only when it exceeds the noise,
+the spread of the 0-step runs over the repeats (at least 3); below it the table says so;
+(2) the project's master on each .ssp, the default loop for 20 s; (3) `phantom-cosim tune`
 with 150 evaluations on 2 Dask workers. Runs of the two flavours alternate, so drifts in the
-machine's load hit both; medians of the repeats.
+machine's load hit both; medians of the repeats. --quick: 300 host steps, 0.5 s in the
+master, 2 evaluations.
 """
 
 from __future__ import annotations
 
-import argparse
 import platform
 import statistics
 import subprocess
@@ -25,16 +27,19 @@ from pathlib import Path
 TESTS = Path(__file__).resolve().parent.parent / "tests"
 sys.path.insert(0, str(TESTS))
 
+from options import benchmark_parser  # noqa: E402
+
 from helpers import MINIMAL_ENVIRONMENT  # noqa: E402
 from phantom_cosim.fmu.binary import fmi2_headers  # noqa: E402
-from phantom_cosim.fmu.build import BLOCKS, DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, build_all  # noqa: E402
+from phantom_cosim.fmu.build import BLOCKS, NATIVE_SSP_NAME, build_all  # noqa: E402
 from phantom_cosim.master.parameters import resolve_parameters  # noqa: E402
 from phantom_cosim.master.run import simulate  # noqa: E402
 from phantom_cosim.master.ssp import load_system  # noqa: E402
 from test_native_host import write_config  # noqa: E402
 
-HOST_STEPS = 3000
-MASTER_STOP = 20.0
+# (C host steps, master's stop time in s, tuning evaluations)
+SIZES = {"full": (3000, 20.0, 150), "quick": (300, 0.5, 2)}
+MIN_REPEATS = 3  # fewer give no spread of the 0-step runs to tell the per-step cost from
 
 
 def host_binary(folder: Path) -> Path:
@@ -61,21 +66,34 @@ def one_recorded(config: Path) -> Path:
     return config
 
 
-def tune_wall(ssp: Path, out: Path) -> float:
+def per_step_cost(starts: list[float], loops: list[float], steps: int) -> tuple[float | None, float]:
+    """(seconds per step, or None when the loop's extra time is within the noise; the noise in
+    seconds): the median of each repeat's loop wall less the 0-step wall measured just before
+    it, against the spread of the 0-step walls over the repeats."""
+    noise = max(starts) - min(starts)
+    extra = statistics.median(loop - start for start, loop in zip(starts, loops))
+    return (extra / steps if extra > noise else None), noise
+
+
+def tune_wall(ssp: Path, out: Path, evaluations: int) -> float:
     start = time.perf_counter()
-    subprocess.run(["phantom-cosim", "tune", "--ssp", str(ssp), "--workers", "2", "--max-evaluations", "150",
-                    "--out", str(out)], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "phantom_cosim", "tune", "--ssp", str(ssp), "--workers", "2",
+                    "--max-evaluations", str(evaluations), "--out", str(out)], check=True, capture_output=True)
     return time.perf_counter() - start
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--repeats", type=int, default=MIN_REPEATS, help=f"at least {MIN_REPEATS}")
     parser.add_argument("--no-tune", action="store_true", help="leave out the tuning runs (about 90 s)")
     args = parser.parse_args()
-    python_ssp = build_all(DEFAULT_BUILD_DIR, force=False)
-    flavours = {"pythonfmu": (python_ssp, DEFAULT_BUILD_DIR / "fmus"),
-                "native": (python_ssp.with_name(NATIVE_SSP_NAME), DEFAULT_BUILD_DIR / "native")}
+    if args.repeats < MIN_REPEATS:
+        parser.error(f"--repeats {args.repeats}: at least {MIN_REPEATS} are needed to tell the per-step cost "
+                     "from the noise of the process start")
+    host_steps, master_stop, tune_evaluations = SIZES["quick" if args.quick else "full"]
+    python_ssp = build_all(args.build_dir, force=False)
+    flavours = {"pythonfmu": (python_ssp, args.build_dir / "fmus"),
+                "native": (python_ssp.with_name(NATIVE_SSP_NAME), args.build_dir / "native")}
     print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
           f"Python {platform.python_version()}; {date.today()}; {args.repeats} repeats, medians")
     with tempfile.TemporaryDirectory(prefix="bench_native_") as work:
@@ -92,28 +110,35 @@ def main():
         for _ in range(args.repeats):
             for name, (ssp, _) in flavours.items():
                 walls[name]["start"].append(host_wall(host, configs[name], 0))
-                walls[name]["loop"].append(host_wall(host, configs[name], HOST_STEPS))
+                walls[name]["loop"].append(host_wall(host, configs[name], host_steps))
                 start = time.perf_counter()
-                simulate(ssp, stop_time=MASTER_STOP, keep_rows=False)
+                simulate(ssp, stop_time=master_stop, keep_rows=False)
                 walls[name]["master"].append(time.perf_counter() - start)
         median = {name: {k: statistics.median(v) for k, v in parts.items()} for name, parts in walls.items()}
-        step = {name: (m["loop"] - m["start"]) / HOST_STEPS for name, m in median.items()}
-        master_step = {name: m["master"] / (MASTER_STOP / 1e-3) for name, m in median.items()}
-        print(f"\nC host, default loop, {HOST_STEPS} steps of 1 ms:")
-        print("| FMUs | process with 0 steps (s) | with 3000 steps (s) | per step (us) |")
-        print("|---|---|---|---|")
+        step = {name: per_step_cost(parts["start"], parts["loop"], host_steps) for name, parts in walls.items()}
+        master_steps = round(master_stop / 1e-3)
+        print(f"\nC host, default loop, {host_steps} steps of 1 ms:")
+        print(f"| FMUs | process with 0 steps (s) | with {host_steps} steps (s) | 0-step spread (s) | per step (us) |")
+        print("|---|---|---|---|---|")
         for name, m in median.items():
-            print(f"| {name} | {m['start']:.3f} | {m['loop']:.3f} | {step[name] * 1e6:.2f} |")
-        print(f"per-step ratio pythonfmu / native: {step['pythonfmu'] / step['native']:.1f}")
-        print(f"\nproject master, default loop for {MASTER_STOP:g} s (20000 steps):")
+            cost, noise = step[name]
+            shown = f"{cost * 1e6:.2f}" if cost is not None else "below the noise"
+            print(f"| {name} | {m['start']:.3f} | {m['loop']:.3f} | {noise:.3f} | {shown} |")
+        if step["pythonfmu"][0] is not None and step["native"][0] is not None:
+            print(f"per-step ratio pythonfmu / native: {step['pythonfmu'][0] / step['native'][0]:.1f}")
+        else:
+            print("per-step ratio pythonfmu / native: none, a per-step cost is below the noise "
+                  "(more steps or a quieter machine)")
+        print(f"\nproject master, default loop for {master_stop:g} s ({master_steps} steps):")
         print("| FMUs | wall (s) | per step (us) |")
         print("|---|---|---|")
         for name, m in median.items():
-            print(f"| {name} | {m['master']:.3f} | {master_step[name] * 1e6:.1f} |")
+            print(f"| {name} | {m['master']:.3f} | {m['master'] / master_steps * 1e6:.1f} |")
         print(f"ratio pythonfmu / native: {median['pythonfmu']['master'] / median['native']['master']:.1f}")
         if not args.no_tune:
-            tunes = {name: tune_wall(ssp, work / f"tune-{name}") for name, (ssp, _) in flavours.items()}
-            print("\nphantom-cosim tune, 150 evaluations, 2 workers (one run each):")
+            tunes = {name: tune_wall(ssp, work / f"tune-{name}", tune_evaluations)
+                     for name, (ssp, _) in flavours.items()}
+            print(f"\nphantom-cosim tune, {tune_evaluations} evaluations, 2 workers (one run each):")
             for name, wall in tunes.items():
                 print(f"| {name} | {wall:.1f} s |")
             print(f"ratio pythonfmu / native: {tunes['pythonfmu'] / tunes['native']:.1f}")

@@ -1,46 +1,47 @@
 """Sweep speed with 1 and 2 Dask worker processes, and what reusing the FMU instances saves,
 measured side by side in one run.
 
-    python benchmarks/bench_sweep.py [--runs 16] [--repeats 3]
+    python benchmarks/bench_sweep.py [--runs 16] [--repeats 3] [--quick]
 
 The same cases (a grid over controller.Kp[3] and plant.ma, the default task to 2.5 s) run
 serially in this process, on a LocalCluster of 1 worker and of 2 workers; cluster start-up is
 timed separately. Then the same runs in this process with the FMU instances kept between runs
 and reset (what every run does now) against instantiating and freeing them for every run.
-Medians of the repeats.
+Medians of the repeats. --quick: 2 runs of 0.5 s, one repeat.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
+from options import benchmark_parser
+
 from phantom_cosim.app.runs import Executor, case_values
 from phantom_cosim.app.sweep import make_cases, parse_variation, run_sweep
-from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, build_all
+from phantom_cosim.fmu.build import build_all
 from phantom_cosim.master.instances import InstancePool
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.ssp import load_system
 
-STOP = 2.5
+STOPS = {"full": 2.5, "quick": 0.5}  # of each run
 
 
-def pool_against_fresh(ssp: Path, cases: list[dict], repeats: int) -> None:
+def pool_against_fresh(ssp: Path, cases: list[dict], stop: float, repeats: int) -> None:
     """Seconds per run with instances reset between runs and with new instances per run."""
     pool = InstancePool()
     walls = {"instances kept and reset (fmi2Reset)": [], "instantiated and freed per run": []}
     with load_system(ssp) as system:
         values = [case_values(system, case) for case in cases]
-        run_system(system, values[0], stop_time=STOP, pool=pool)  # fills the pool
+        run_system(system, values[0], stop_time=stop, pool=pool)  # fills the pool
         for _ in range(repeats):
             for label, lender in zip(walls, (pool, None)):
                 begin = time.perf_counter()
                 for assigned in values:
-                    run_system(system, assigned, stop_time=STOP, pool=lender)
+                    run_system(system, assigned, stop_time=stop, pool=lender)
                 walls[label].append((time.perf_counter() - begin) / len(values))
     print(f"\n{len(cases)} runs in this process, seconds per run:")
     print("| instances | s per run |")
@@ -50,15 +51,18 @@ def pool_against_fresh(ssp: Path, cases: list[dict], repeats: int) -> None:
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=16)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--runs", type=int, default=16, help="(2 with --quick)")
+    parser.add_argument("--repeats", type=int, default=3, help="(1 with --quick)")
     args = parser.parse_args()
-    ssp = build_all(DEFAULT_BUILD_DIR, force=False)
+    if args.quick:
+        args.runs, args.repeats = 2, 1
+    stop = STOPS["quick" if args.quick else "full"]
+    ssp = build_all(args.build_dir, force=False)
     per_axis = max(1, args.runs // 2)
     cases = make_cases(ssp, [parse_variation(f"controller.Kp[3]=20:80:{per_axis}"),
                              parse_variation("plant.ma=+-20%:2")])
-    print(f"{len(cases)} runs of {STOP:g} s at h = 1 ms; {os.cpu_count()} cores; {args.repeats} repeats, medians")
+    print(f"{len(cases)} runs of {stop:g} s at h = 1 ms; {os.cpu_count()} cores; {args.repeats} repeats, medians")
     walls = {"serial (this process)": [], "1 worker": [], "2 workers": []}
     startup = {"1 worker": [], "2 workers": []}
     for _ in range(args.repeats):
@@ -69,7 +73,7 @@ def main():
                 if workers:
                     startup[label].append(ready - begin)
                 with tempfile.TemporaryDirectory() as out:
-                    run_sweep(ssp, cases, Path(out), executor, stop_time=STOP)
+                    run_sweep(ssp, cases, Path(out), executor, stop_time=stop)
                 walls[label].append(time.perf_counter() - ready)
     base = statistics.median(walls["1 worker"])
     print("| executor | sweep wall (s) | runs per second | cluster start (s) | speed-up vs 1 worker |")
@@ -78,7 +82,7 @@ def main():
         wall = statistics.median(values)
         start = f"{statistics.median(startup[label]):.2f}" if label in startup else "-"
         print(f"| {label} | {wall:.2f} | {len(cases) / wall:.1f} | {start} | {base / wall:.2f} |")
-    pool_against_fresh(ssp, cases, args.repeats)
+    pool_against_fresh(ssp, cases, stop, args.repeats)
 
 
 if __name__ == "__main__":

@@ -11,23 +11,31 @@ workers, the best cost after 50, 100, 150, ... evaluations and the wall time to 
 (4) A projection for 16 and 64 workers from the measured time of one run and Dask's cost per
 task: Nelder-Mead evaluates one point at a time (its three runs in parallel at most), CMA-ES a
 generation of max(10, workers) candidates at once. Configurations alternate within each part.
+--quick: 12 evaluations in (1), 1 and 2 workers and the shortest searches in (2), 40 empty tasks
+and 16 runs in (3), one repeat.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import platform
 import statistics
 import time
 from datetime import date
 
+from options import benchmark_parser
+
 from phantom_cosim.app.population import default_population, run_cmaes
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.tune import DEFAULT_TUNING, TUNING_SPEED, Tuner, _case, stop_time_of, system_gains
-from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, SSP_NAME, build_all
+from phantom_cosim.fmu.build import NATIVE_SSP_NAME, SSP_NAME, build_all
 
 FLAVOURS = {"pythonfmu": SSP_NAME, "native": NATIVE_SSP_NAME}
+# Part (2): the worker counts, and each flavour's (Nelder-Mead, CMA-ES: the start + generations
+# of 8) evaluations; part (3): empty tasks, runs.
+SIZES = {"full": {"workers": (1, 2, 4), "budget": {"pythonfmu": (6, 9), "native": (30, 33)}, "tasks": (400, 48)},
+         "quick": {"workers": (1, 2), "budget": {"pythonfmu": (2, 9), "native": (2, 9)}, "tasks": (40, 16)}}
+QUICK_EVALUATIONS = 12  # the start and one generation of 10 at least, for CMA-ES
 
 
 class Clock:
@@ -54,7 +62,8 @@ def search(ssp, executor, method: str, evaluations: int, population: int = 10) -
 def quality(ssp, evaluations: int) -> None:
     with Executor(2) as executor:
         clocks = {method: search(ssp, executor, method, evaluations) for method in ("nelder-mead", "cmaes")}
-    marks = list(range(50, evaluations + 1, 50))
+    spacing = 50 if evaluations >= 100 else 5
+    marks = list(range(spacing, evaluations + 1, spacing))
     print(f"\n(1) best cost after n evaluations (wall s), Python-free FMUs, 2 workers, {evaluations} evaluations:")
     print("| search | " + " | ".join(f"n = {m}" for m in marks) + " |")
     print("|---" * (len(marks) + 1) + "|")
@@ -69,9 +78,7 @@ def quality(ssp, evaluations: int) -> None:
         print(f"| {method} | " + " | ".join(cells) + " |")
 
 
-def throughput(ssps: dict, quick: bool) -> dict:
-    workers = (1, 2) if quick else (1, 2, 4)
-    budget = {"pythonfmu": (6, 9), "native": (30, 33)}  # (Nelder-Mead, CMA-ES: the start + generations of 8)
+def throughput(ssps: dict, workers: tuple, budget: dict) -> dict:
     rates = {}
     for count in workers:
         with Executor(count) as executor:
@@ -94,19 +101,19 @@ def _empty() -> None:
     return None
 
 
-def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
-    """Seconds of Dask per task (empty tasks on 2 workers), and the wall of 48 short runs in
+def task_cost(native_ssp, repeats: int, empty_tasks: int, runs: int) -> tuple[float, dict]:
+    """Seconds of Dask per task (empty tasks on 2 workers), and the wall of short runs in
     tasks of 1, of 8 and of the automatic size."""
     start = system_gains(native_ssp)
-    cases = {i: _case(start, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(48)}
+    cases = {i: _case(start, DEFAULT_TUNING[i % 3], TUNING_SPEED) for i in range(runs)}
     stop = stop_time_of(DEFAULT_TUNING, TUNING_SPEED)
     walls, batched = [], {1: [], 8: [], None: []}
     with Executor(2) as executor:
         executor.client.submit(_empty).result()
         for _ in range(repeats):
             start = time.perf_counter()
-            executor.client.gather(executor.client.map(lambda i: _empty(), range(400), pure=False))
-            walls.append((time.perf_counter() - start) / 400)
+            executor.client.gather(executor.client.map(lambda i: _empty(), range(empty_tasks), pure=False))
+            walls.append((time.perf_counter() - start) / empty_tasks)
         list(executor.map(native_ssp, cases, stop, None))  # the FMUs unpacked on both workers
         for _ in range(repeats):
             for batch in batched:
@@ -115,8 +122,8 @@ def task_cost(native_ssp, repeats: int) -> tuple[float, dict]:
                 list(executor.map(native_ssp, cases, stop, None))
                 batched[batch].append(time.perf_counter() - start)
     per_task = statistics.median(walls)
-    print(f"\n(3) Dask: {per_task * 1e3:.2f} ms per empty task on 2 workers (400 tasks, median of {repeats}); "
-          f"48 Python-free runs: {statistics.median(batched[1]):.2f} s in tasks of 1, "
+    print(f"\n(3) Dask: {per_task * 1e3:.2f} ms per empty task on 2 workers ({empty_tasks} tasks, median of "
+          f"{repeats}); {runs} Python-free runs: {statistics.median(batched[1]):.2f} s in tasks of 1, "
           f"{statistics.median(batched[8]):.2f} s in tasks of 8, {statistics.median(batched[None]):.2f} s in "
           "automatic batches")
     return per_task, {batch: statistics.median(v) for batch, v in batched.items()}
@@ -151,18 +158,21 @@ def projection(rates: dict, per_task: float) -> None:
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--evaluations", type=int, default=300, help="of each search in part (1)")
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--quick", action="store_true", help="1 and 2 workers only, 100 evaluations")
+    parser = benchmark_parser(__doc__)
+    parser.add_argument("--evaluations", type=int, default=300,
+                        help=f"of each search in part (1) ({QUICK_EVALUATIONS} with --quick)")
+    parser.add_argument("--repeats", type=int, default=3, help="(1 with --quick)")
     args = parser.parse_args()
-    build_all(DEFAULT_BUILD_DIR, force=False)
-    ssps = {flavour: DEFAULT_BUILD_DIR / name for flavour, name in FLAVOURS.items()}
+    if args.quick:
+        args.evaluations, args.repeats = QUICK_EVALUATIONS, 1
+    sizes = SIZES["quick" if args.quick else "full"]
+    build_all(args.build_dir, force=False)
+    ssps = {flavour: args.build_dir / name for flavour, name in FLAVOURS.items()}
     print(f"machine: {platform.node()}, {platform.processor() or platform.machine()}, "
           f"Python {platform.python_version()}; {date.today()}")
-    quality(ssps["native"], 100 if args.quick else args.evaluations)
-    rates = throughput(ssps, args.quick)
-    per_task, _ = task_cost(ssps["native"], args.repeats)
+    quality(ssps["native"], args.evaluations)
+    rates = throughput(ssps, sizes["workers"], sizes["budget"])
+    per_task, _ = task_cost(ssps["native"], args.repeats, *sizes["tasks"])
     projection(rates, per_task)
 
 
