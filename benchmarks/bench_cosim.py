@@ -9,7 +9,7 @@ whole call from the .ssp file (simulate() against simulate_ssp, in this process 
 a fresh interpreter), the cost of single FMI calls through pythonfmu's binary and the
 project's, the master's step broken down by FMU call, how the cost grows with duration and
 step, and the plant's doStep cost against its accuracy for each sub-step setting. Medians of
-the repeats. --quick: a 0.2 s task, one repeat, a tenth of the FMI calls.
+the repeats. --quick: a 0.05 s task, one repeat, a tenth of the FMI calls.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import load_system
 
 STEP = 1e-3
-STOPS = {"full": 2.0, "quick": 0.2}  # of the default task
+STOPS = {"full": 2.0, "quick": 0.05}  # of the default task
 
 
 class StepClock:

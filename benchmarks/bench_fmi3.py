@@ -8,7 +8,7 @@ every call goes through Python): an FMI 3.0 array travels in one call with the o
 its type, an FMI 2.0 vector in one call per type as well, so the counts tell whether arrays
 save calls; (2) the wall time of the default loop for 20 s with the native step plan (the
 default) and (3) with the timed Python path, per step. Runs of the two systems alternate, so
-drifts in the machine's load hit both; medians of the repeats. --quick: 0.2 s counted, 0.5 s
+drifts in the machine's load hit both; medians of the repeats. --quick: 0.05 s counted, 0.05 s
 timed, one repeat.
 """
 
@@ -28,7 +28,7 @@ from phantom_cosim.master.ssp import load_system
 
 STEP = 1e-3
 # (seconds of the default task with the calls counted, seconds timed)
-SIZES = {"full": (1.0, 20.0), "quick": (0.2, 0.5)}
+SIZES = {"full": (1.0, 20.0), "quick": (0.05, 0.05)}
 
 
 class CallCounter(dict):

@@ -5,7 +5,7 @@
 Each run is a child process (`phantom-cosim run --stop-time S` of the default task at 1 ms, to a
 temporary folder); its peak resident set size comes from the kernel's accounting of that child
 (os.wait4). Prints the peak, its ratio to the shortest run's, the wall time and the size of
-results.csv. --quick: runs of 0.1 and 0.2 s (in place of --stop-times).
+results.csv. --quick: runs of 0.05 and 0.1 s (in place of --stop-times).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from options import benchmark_parser
 
 from phantom_cosim.fmu.build import build_all
 
-QUICK_STOP_TIMES = "0.1,0.2"
+QUICK_STOP_TIMES = "0.05,0.1"
 
 
 def peak_of_run(ssp: Path, stop: float) -> tuple[float, float, int]:

@@ -9,8 +9,8 @@ interpreter start-up drop out. That difference is a number only when it exceeds 
 the spread of the 0-step runs over the repeats (at least 3); below it the table says so;
 (2) the project's master on each .ssp, the default loop for 20 s; (3) `phantom-cosim tune`
 with 150 evaluations on 2 Dask workers. Runs of the two flavours alternate, so drifts in the
-machine's load hit both; medians of the repeats. --quick: 300 host steps, 0.5 s in the
-master, 2 evaluations.
+machine's load hit both; medians of the repeats. --quick: 300 host steps, 0.05 s in the
+master, 2 evaluations on 1 worker with the trajectories run at 1 m/s (runs of 0.7 s).
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ sys.path.insert(0, str(TESTS))
 from options import benchmark_parser  # noqa: E402
 
 from helpers import MINIMAL_ENVIRONMENT  # noqa: E402
+from phantom_cosim.app.tune import TUNING_SPEED  # noqa: E402
 from phantom_cosim.fmu.binary import fmi2_headers  # noqa: E402
 from phantom_cosim.fmu.build import BLOCKS, NATIVE_SSP_NAME, build_all  # noqa: E402
 from phantom_cosim.master.parameters import resolve_parameters  # noqa: E402
@@ -37,8 +38,8 @@ from phantom_cosim.master.run import simulate  # noqa: E402
 from phantom_cosim.master.ssp import load_system  # noqa: E402
 from test_native_host import write_config  # noqa: E402
 
-# (C host steps, master's stop time in s, tuning evaluations)
-SIZES = {"full": (3000, 20.0, 150), "quick": (300, 0.5, 2)}
+# (C host steps, master's stop time in s, tuning evaluations, workers and speed in m/s)
+SIZES = {"full": (3000, 20.0, 150, 2, TUNING_SPEED), "quick": (300, 0.05, 2, 1, 1.0)}
 MIN_REPEATS = 3  # fewer give no spread of the 0-step runs to tell the per-step cost from
 
 
@@ -75,10 +76,11 @@ def per_step_cost(starts: list[float], loops: list[float], steps: int) -> tuple[
     return (extra / steps if extra > noise else None), noise
 
 
-def tune_wall(ssp: Path, out: Path, evaluations: int) -> float:
+def tune_wall(ssp: Path, out: Path, evaluations: int, workers: int, speed: float) -> float:
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "phantom_cosim", "tune", "--ssp", str(ssp), "--workers", "2",
-                    "--max-evaluations", str(evaluations), "--out", str(out)], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "phantom_cosim", "tune", "--ssp", str(ssp), "--workers", str(workers),
+                    "--speed", repr(speed), "--max-evaluations", str(evaluations), "--out", str(out)], check=True,
+                   capture_output=True)
     return time.perf_counter() - start
 
 
@@ -90,7 +92,7 @@ def main():
     if args.repeats < MIN_REPEATS:
         parser.error(f"--repeats {args.repeats}: at least {MIN_REPEATS} are needed to tell the per-step cost "
                      "from the noise of the process start")
-    host_steps, master_stop, tune_evaluations = SIZES["quick" if args.quick else "full"]
+    host_steps, master_stop, tune_evaluations, tune_workers, tune_speed = SIZES["quick" if args.quick else "full"]
     python_ssp = build_all(args.build_dir, force=False)
     flavours = {"pythonfmu": (python_ssp, args.build_dir / "fmus"),
                 "native": (python_ssp.with_name(NATIVE_SSP_NAME), args.build_dir / "native")}
@@ -136,9 +138,10 @@ def main():
             print(f"| {name} | {m['master']:.3f} | {m['master'] / master_steps * 1e6:.1f} |")
         print(f"ratio pythonfmu / native: {median['pythonfmu']['master'] / median['native']['master']:.1f}")
         if not args.no_tune:
-            tunes = {name: tune_wall(ssp, work / f"tune-{name}", tune_evaluations)
+            tunes = {name: tune_wall(ssp, work / f"tune-{name}", tune_evaluations, tune_workers, tune_speed)
                      for name, (ssp, _) in flavours.items()}
-            print(f"\nphantom-cosim tune, {tune_evaluations} evaluations, 2 workers (one run each):")
+            print(f"\nphantom-cosim tune, {tune_evaluations} evaluations, {tune_workers} worker"
+                  f"{'s' if tune_workers > 1 else ''} (one run each):")
             for name, wall in tunes.items():
                 print(f"| {name} | {wall:.1f} s |")
             print(f"ratio pythonfmu / native: {tunes['pythonfmu'] / tunes['native']:.1f}")

@@ -5,7 +5,7 @@
 The default task at h = 1 ms, unpaced (as fast as it goes) and paced at each factor, the runs
 alternating. For each: wall time of the stepping (from the first step to the last point,
 set-up excluded), its ratio to the paced target, steps late, the worst lateness and the
-jitter of each step's start against its deadline (p50, p99). --quick: 0.2 s at factors 1 and 2
+jitter of each step's start against its deadline (p50, p99). --quick: 0.05 s at factors 1 and 2
 (in place of --stop-time and --factors).
 """
 
@@ -21,7 +21,7 @@ from options import benchmark_parser
 from phantom_cosim import Execution, StepTimer
 from phantom_cosim.fmu.build import build_all
 
-QUICK_STOP_TIME, QUICK_FACTORS = 0.2, "1,2"
+QUICK_STOP_TIME, QUICK_FACTORS = 0.05, "1,2"
 
 
 def stepping_wall(ssp, stop: float, factor: float | None) -> tuple[float, dict | None, np.ndarray]:

@@ -7,7 +7,7 @@ The same cases (a grid over controller.Kp[3] and plant.ma, the default task to 2
 serially in this process, on a LocalCluster of 1 worker and of 2 workers; cluster start-up is
 timed separately. Then the same runs in this process with the FMU instances kept between runs
 and reset (what every run does now) against instantiating and freeing them for every run.
-Medians of the repeats. --quick: 2 runs of 0.5 s, one repeat.
+Medians of the repeats. --quick: 2 runs of 0.05 s, one repeat.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from phantom_cosim.master.instances import InstancePool
 from phantom_cosim.master.run import run_system
 from phantom_cosim.master.ssp import load_system
 
-STOPS = {"full": 2.5, "quick": 0.5}  # of each run
+STOPS = {"full": 2.5, "quick": 0.05}  # of each run
 
 
 def pool_against_fresh(ssp: Path, cases: list[dict], stop: float, repeats: int) -> None:

@@ -28,13 +28,13 @@ EXPECTED = {
     "bench_fmi3.py": ["FMI calls per macro step", "| FMI 2.0 |", "| FMI 3.0 |",
                       "ratio FMI 3.0 / FMI 2.0, native plan:", "ratio FMI 3.0 / FMI 2.0, Python path:"],
     "bench_memory.py": [" stop (s)     steps  peak RSS (MB)   ratio  wall (s)  results.csv (MB)",
-                        "      0.1       100", "      0.2       200"],
+                        "     0.05        50", "      0.1       100"],
     "bench_native.py": ["| FMUs | process with 0 steps (s) | with 300 steps (s) | 0-step spread (s) | per step (us) |",
                         "per-step ratio pythonfmu / native:", "| FMUs | wall (s) | per step (us) |",
-                        "phantom-cosim tune, 2 evaluations, 2 workers"],
-    "bench_realtime.py": ["unpaced:", " factor  target (s)  wall (s)  wall/target", "      1       0.200",
-                          "      2       0.100"],
-    "bench_sweep.py": ["2 runs of 0.5 s", "| executor | sweep wall (s) | runs per second |", "| 2 workers |",
+                        "phantom-cosim tune, 2 evaluations, 1 worker"],
+    "bench_realtime.py": ["unpaced:", " factor  target (s)  wall (s)  wall/target", "      1       0.050",
+                          "      2       0.025"],
+    "bench_sweep.py": ["2 runs of 0.05 s", "| executor | sweep wall (s) | runs per second |", "| 2 workers |",
                        "| instances kept and reset (fmi2Reset) |", "| instantiated and freed per run |"],
     "bench_tune.py": ["(1) best cost after n evaluations", "| nelder-mead | ", "(2) evaluations per second",
                       "| native | cmaes |", "(3) Dask:", "(4) PROJECTION, not a measurement"],
@@ -43,12 +43,15 @@ NEEDS = {"accuracy.py": "libcosimpy", "bench_cosim.py": "libcosimpy"}  # a modul
 
 
 @pytest.fixture(scope="module")
-def build_dir(tmp_path_factory):
-    """A build of its own, so that no benchmark builds into the checkout beside other tests."""
-    from phantom_cosim.fmu.build import build_all
+def build_dir(ssp, native_ssp, fmi3_ssp):
+    """The session's build (tests/conftest.py: every output build_all writes, in its layout),
+    recorded as up to date so that no benchmark builds again, nor into the checkout beside other tests."""
+    from phantom_cosim.fmu.build import record_build, up_to_date
 
-    folder = tmp_path_factory.mktemp("bench-build")
-    build_all(folder)
+    folder = ssp.parent
+    assert native_ssp.parent == fmi3_ssp.parent == folder
+    record_build(folder)
+    assert up_to_date(folder)
     return folder
 
 
@@ -68,8 +71,12 @@ def test_quick_mode_prints_its_tables(script, build_dir):
         pytest.importorskip(NEEDS[script])
     if script == "bench_native.py" and shutil.which("gcc") is None:
         pytest.skip("no C compiler for the C host")
+    from phantom_cosim.fmu.build import BUILD_STAMP
+
+    recorded = (build_dir / BUILD_STAMP).stat().st_mtime_ns
     completed = quick_run(script, build_dir)
     assert completed.returncode == 0, completed.stderr[-3000:]
+    assert (build_dir / BUILD_STAMP).stat().st_mtime_ns == recorded, "the benchmark built again"
     lines = completed.stdout.splitlines()
     for expected in EXPECTED[script]:
         assert any(line.startswith(expected) or expected in line for line in lines), (expected, completed.stdout)

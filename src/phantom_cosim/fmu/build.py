@@ -168,6 +168,14 @@ def _record(build_dir: Path, inputs: str | None) -> dict:
                                           for path in _outputs(build_dir) if path.is_file()}}
 
 
+def record_build(build_dir: Path, inputs: str | None = None) -> None:
+    """Record ``build_dir``'s outputs as the build of ``inputs`` (a digest taken before building;
+    by default the present inputs'), so that ``up_to_date`` holds until an input or output changes."""
+    build_dir = Path(build_dir)
+    record = _record(build_dir, inputs if inputs is not None else _inputs_digest())
+    write_atomically(build_dir / BUILD_STAMP, json.dumps(record, indent=1).encode())
+
+
 def up_to_date(build_dir: Path = DEFAULT_BUILD_DIR) -> bool:
     """Whether ``build_dir`` holds a build of the present inputs, every output as that build
     wrote it (a file changed or removed since is built again)."""
@@ -211,7 +219,7 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
         build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
         build_ssp(build_dir, build_native_fmus(build_dir, fmus, "3.0"), FMI3_SSP_NAME)
         built = build_ssp(build_dir, fmus)
-        write_atomically(build_dir / BUILD_STAMP, json.dumps(_record(build_dir, inputs), indent=1).encode())
+        record_build(build_dir, inputs)
     except (OSError, OutputError, CompilerError) as error:
         raise BuildError(f"cannot build into {build_dir}: {error}") from None
     except ValueError as error:  # a malformed SOURCE_DATE_EPOCH
