@@ -12,9 +12,6 @@ import pytest
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
-# Several minutes in all on a 2-core machine (the tuning runs start Dask clusters): the full suite only.
-pytestmark = pytest.mark.slow
-
 # script -> lines (or their beginnings) its quick run prints
 EXPECTED = {
     "accuracy.py": ["IK(FK(q)) - q over 200 random reachable q", "plant FMU vs scipy DOP853",
