@@ -20,7 +20,6 @@ tune.json reports x the 3 tuning trajectories x their steps), timed inside the p
 
 from __future__ import annotations
 
-import argparse
 import json
 import platform
 import re
@@ -39,10 +38,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(TESTS))
 
 from bench_native import host_binary  # noqa: E402
+from options import benchmark_parser  # noqa: E402
 
 from phantom_cosim.app.tune import DEFAULT_TUNING, GAIN_NAMES, TUNING_SPEED, stop_time_of, system_gains  # noqa: E402
 from phantom_cosim.compiler import compile_library  # noqa: E402
-from phantom_cosim.fmu.build import DEFAULT_BUILD_DIR, FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all  # noqa: E402
+from phantom_cosim.fmu.build import FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all  # noqa: E402
 from phantom_cosim.fmu.native.build import C_FLAGS, LIBRARIES  # noqa: E402
 from phantom_cosim.fmu.platforms import available_platforms  # noqa: E402
 from phantom_cosim.master.parameters import resolve_parameters  # noqa: E402
@@ -412,13 +412,7 @@ def tuning_ratio(args, work: Path, plain: Path) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="the same measurements on tiny sizes, to check that the benchmark runs (its figures "
-                             "mean nothing)")
-    parser.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR,
-                        help="where the FMUs and the .ssp files are built when not up to date (default: build/)")
-    args = parser.parse_args()
+    args = benchmark_parser(__doc__).parse_args()
     if shutil.which("gcc") is None:
         print("bench_instructions: skipped: gcc is not installed (the hosts are built with it)")
         return 0

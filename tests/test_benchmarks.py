@@ -59,7 +59,8 @@ def quick_run(script: str, build_dir: Path, *extra: str) -> subprocess.Completed
 
 def test_every_benchmark_is_covered():
     assert sorted(EXPECTED) == sorted(p.name for p in BENCHMARKS.glob("*.py")
-                                      if p.name not in ("options.py", "fmi_floor.py"))  # fmi_floor: bench_cosim's
+                                      # fmi_floor: bench_cosim's; bench_instructions: test_bench_instructions.py
+                                      if p.name not in ("options.py", "fmi_floor.py", "bench_instructions.py"))
 
 
 @pytest.mark.parametrize("script", sorted(EXPECTED))
