@@ -12,7 +12,7 @@ import zipfile
 import pytest
 
 from phantom_cosim.compiler import WARNINGS
-from phantom_cosim.fmu.binary import SOURCE_DIR, fmi2_headers, identity_flags
+from phantom_cosim.fmu.binary import binary_source_files, identity_flags, include_flags
 from phantom_cosim.fmu.platforms import GLIBC_FLOOR, LINUX_LIBRARIES, MACOS_FLOOR, available_platforms
 
 lief = pytest.importorskip("lief")
@@ -31,11 +31,11 @@ FMI2_COSIMULATION = {
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
 def test_the_binary_builds_without_a_warning_under_the_static_analyzer(tmp_path):
-    sources = sorted(SOURCE_DIR.glob("*.c"))
+    sources = [path for path in binary_source_files() if path.suffix == ".c"]
     assert len(sources) > 1  # split by concern
     completed = subprocess.run(
         ["gcc", "-shared", "-fPIC", "-O2", *WARNINGS, "-Werror", "-fanalyzer", "-fvisibility=hidden",
-         f"-I{fmi2_headers()}", *identity_flags("package.module", "Block", "guid"), "-o", str(tmp_path / "Block.so"),
+         *include_flags(), *identity_flags("package.module", "Block", "guid"), "-o", str(tmp_path / "Block.so"),
          *map(str, sources), *LINUX_LIBRARIES], capture_output=True, text=True, timeout=300)
     assert completed.returncode == 0, completed.stderr[-5000:]
     assert completed.stderr == ""
@@ -43,7 +43,7 @@ def test_the_binary_builds_without_a_warning_under_the_static_analyzer(tmp_path)
 
 def test_no_source_includes_pythons_headers():
     """The binary runs in any CPython 3.10 to 3.13: it must not take one version's layouts."""
-    for source in [*SOURCE_DIR.glob("*.c"), *SOURCE_DIR.glob("*.h")]:
+    for source in binary_source_files():
         assert not re.search(r'#include\s*[<"]Python\.h', source.read_text()), source.name
 
 

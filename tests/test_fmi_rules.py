@@ -197,10 +197,12 @@ def test_a_discarded_step_answers_the_status_queries(probe):
 # -- states ---------------------------------------------------------------------------------
 
 def test_a_state_of_another_fmu_is_refused(probe):
+    """Without being read: only the instance's own live states are read (a serialized state of
+    another FMU is refused by the GUID it records)."""
     controller, plant = probe("controller", name="controller"), probe("plant", name="plant")
     state = controller.fmu.getFMUstate()
     plant.refused(lambda: plant.fmu.setFMUstate(state),
-                  r"fmi2SetFMUstate: the state cannot be used: it was saved by another FMU")
+                  r"fmi2SetFMUstate: the state cannot be used: it is not a live state of this FMU instance")
     controller.fmu.freeFMUstate(state)
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from helpers import MINIMAL_ENVIRONMENT
-from phantom_cosim.fmu.binary import SOURCE_DIR
+from phantom_cosim.fmu.binary import C_DIR
 from phantom_cosim.model import PhantomRobot
 
 HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
@@ -207,7 +207,7 @@ def test_a_python_older_than_3_10_is_named_with_its_version(host, system, fmus, 
 
 def test_a_library_without_pythons_none_object_is_named_in_words(host, system, fmus, tmp_path):
     """Every function the binary calls, but not the data symbol _Py_NoneStruct."""
-    names = re.findall(r"X\([^,]+,\s*(\w+),", (SOURCE_DIR / "python_api.h").read_text())
+    names = re.findall(r"X\([^,]+,\s*(\w+),", (C_DIR / "python_bridge" / "python_api.h").read_text())
     version = f"{sys.version_info.major}.{sys.version_info.minor}"
     stub = tmp_path / "almost_python.c"
     stub.write_text("".join(f"void {name}(void) {{}}\n" for name in names if name != "Py_GetVersion")

@@ -18,9 +18,9 @@ from phantom_cosim.cache import unpacked
 from phantom_cosim.master.logs import log_callbacks, release_log
 
 H = 1e-3
-# The records begin with a magic text ("phantom-cosim ... FMU state, v1" and its NUL): a flip
+# The records begin with a magic text ("phantom-cosim FMU state, v2" and its NUL): a flip
 # there makes the record no phantom-cosim state at all, one anywhere else a damaged state.
-MAGIC_SIZES = {"fmus": 28, "native_fmus": 35, "fmi3_fmus": 35}
+MAGIC_SIZES = {"fmus": 28, "native_fmus": 28, "fmi3_fmus": 28}  # one record format (the shells')
 DAMAGED = r": the state cannot be used: it is damaged \(checksum mismatch\)"
 FOREIGN = r": the state cannot be used: it was not saved by a phantom-cosim FMU"
 

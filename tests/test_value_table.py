@@ -85,7 +85,8 @@ def test_a_value_table_pointing_outside_its_values_is_refused(bad_table_fmu, tmp
     fmu.enterInitializationMode()
     with pytest.raises(FMICallException):
         fmu.exitInitializationMode()
-    assert log == ["bad: fmi_value_table() of BadTable is malformed: a slot lies outside the value array"]
+    assert log == ["bad: fmi2ExitInitializationMode: fmi_value_table() of BadTable is malformed: a slot lies outside "
+                   "the value array"]
     with pytest.raises(FMICallException):  # in the error state: no step, only reset, free, restore
         fmu.doStep(0.0, 1e-3)
     fmu.freeInstance()

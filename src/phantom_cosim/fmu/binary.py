@@ -1,4 +1,5 @@
-"""The FMUs' own binaries, compiled from ``fmu/fmi2/*.c`` at build time for every platform
+"""The FMUs' own binaries, compiled at build time from the FMI 2.0 shell over the bridge to a
+Python slave (``fmu/c/fmi2/``, ``fmu/c/python_bridge/``, ``fmu/c/common/``) for every platform
 this machine can build for (:mod:`phantom_cosim.fmu.platforms`), with the FMU's code bundled
 under a package name of its own build (:mod:`phantom_cosim.fmu.bundle`).
 
@@ -37,8 +38,10 @@ from .platforms import (
 )
 from .reproducible import content_uuid, generation_date_and_time, read_zip, write_zip
 
-SOURCE_DIR = Path(__file__).resolve().parent / "fmi2"
-IDENTITY_SOURCE = SOURCE_DIR / "identity.c"
+C_DIR = Path(__file__).resolve().parent / "c"
+# The folders of the pythonfmu-flavour binary's sources; each is also on the include path.
+SOURCE_DIRS = [C_DIR, C_DIR / "common", C_DIR / "fmi2", C_DIR / "python_bridge"]
+IDENTITY_SOURCE = C_DIR / "python_bridge" / "identity.c"
 PYTHON_LOCATION_FILE = "python.txt"
 
 
@@ -82,22 +85,31 @@ def identity_flags(module: str, class_name: str, guid: str) -> list[str]:
     return [f'-DSLAVE_MODULE="{module}"', f'-DSLAVE_CLASS="{class_name}"', f'-DFMU_GUID="{guid}"']
 
 
+def binary_source_files() -> list[Path]:
+    return sorted(path for folder in SOURCE_DIRS for path in folder.iterdir()
+                  if path.is_file() and path.suffix in (".c", ".h"))
+
+
+def include_flags() -> list[str]:
+    return [f"-I{folder}" for folder in SOURCE_DIRS] + [f"-I{fmi2_headers()}"]
+
+
 def _sources_digest() -> str:
     digest = hashlib.sha256()
-    for path in sorted([*SOURCE_DIR.iterdir(), *fmi2_headers().glob("fmi2*.h")]):
-        if path.is_file() and path != IDENTITY_SOURCE:
+    for path in sorted([*binary_source_files(), *fmi2_headers().glob("fmi2*.h")]):
+        if path != IDENTITY_SOURCE:
             digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()[:16]
 
 
 def compiled_objects(toolchain: Toolchain) -> list[Path]:
     """The objects of every source but identity.c for ``toolchain``, compiled once into the cache."""
-    sources = sorted(path for path in SOURCE_DIR.glob("*.c") if path != IDENTITY_SOURCE)
+    sources = [path for path in binary_source_files() if path.suffix == ".c" and path != IDENTITY_SOURCE]
 
     def compile_all(work: Path) -> None:
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
             list(pool.map(lambda source: run_compiler(
-                [*toolchain.compiler, "-c", "-O2", *WARNINGS, *toolchain.flags, f"-I{fmi2_headers()}",
+                [*toolchain.compiler, "-c", "-O2", *WARNINGS, *toolchain.flags, *include_flags(),
                  "-o", str(work / f"{source.stem}.o"), str(source)], f"{source.name} ({toolchain.described})"),
                 sources))
 
@@ -111,7 +123,7 @@ def link_binary(target_platform: Platform, identity: list[str], model: str, targ
     for index, toolchain in enumerate(target_platform.toolchains):
         part = target.with_name(f"{target.stem}.{index}{target.suffix}")
         compile_library([*compiled_objects(toolchain), IDENTITY_SOURCE], part,
-                        [*toolchain.flags, *REPRODUCIBLE_LINK_FLAGS, f"-I{fmi2_headers()}", *identity],
+                        [*toolchain.flags, *REPRODUCIBLE_LINK_FLAGS, *include_flags(), *identity],
                         [*toolchain.libraries, *library_name_flags(target_platform, model)],
                         f"the {target_platform.name} binary ({toolchain.described})", list(toolchain.compiler))
         parts.append(part)

@@ -19,20 +19,22 @@ from ..platforms import REPRODUCIBLE_LINK_FLAGS, Platform, available_platforms, 
 from ..reproducible import content_uuid, write_zip
 from . import equations, fmi3, variables
 
-C_DIR = Path(__file__).resolve().parent / "c"
-FMI2_DIR = C_DIR.parent.parent / "fmi2"
-# The core of the blocks' FMUs, and what it shares with the Python FMUs' binary.
-COMMON_SOURCES = [C_DIR / "native.c", C_DIR / "native.h", FMI2_DIR / "fmi_states.c", FMI2_DIR / "fmi_states.h",
-                  FMI2_DIR / "text.c", FMI2_DIR / "text.h", FMI2_DIR / "checksum.c", FMI2_DIR / "checksum.h",
-                  FMI2_DIR / "registry.c", FMI2_DIR / "registry.h"]
-# The FMI layers, and the standard's headers each needs (as fmpy ships them).
-FMI2_SOURCES = [C_DIR / "fmi2_native.c", FMI2_DIR / "emit.c", FMI2_DIR / "emit.h"]
-FMI3_SOURCES = [C_DIR / "fmi3_native.c"]
+C_DIR = Path(__file__).resolve().parent.parent / "c"
+COMMON_DIR, BLOCKS_DIR = C_DIR / "common", C_DIR / "blocks"
+# What every Python-free FMU compiles: the block interface, the shells' common parts and the core.
+COMMON_SOURCES = [C_DIR / "block.h", *(COMMON_DIR / f"{name}{suffix}" for name in
+                                      ("text", "checksum", "registry", "time_rules", "state_record")
+                                      for suffix in (".c", ".h")),
+                  BLOCKS_DIR / "native.c", BLOCKS_DIR / "native.h"]
+# The FMI shells, and the standard's headers each needs (as fmpy ships them).
+SHELL_SOURCES = {"2.0": [C_DIR / "fmi2" / "fmi2_shell.c"],
+                 "3.0": [C_DIR / "fmi3" / "fmi3_shell.c", C_DIR / "fmi3" / "block_arrays.h"]}
 HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
            "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
-ARM_SOURCES = [C_DIR / "arm.c", C_DIR / "arm.h"]
-BLOCK_SOURCES = {"plant": [C_DIR / "plant.c", *ARM_SOURCES], "controller": [C_DIR / "controller.c", *ARM_SOURCES],
-                 "planner": [C_DIR / "planner.c"]}
+ARM_SOURCES = [BLOCKS_DIR / "arm.c", BLOCKS_DIR / "arm.h"]
+BLOCK_SOURCES = {"plant": [BLOCKS_DIR / "plant.c", *ARM_SOURCES],
+                 "controller": [BLOCKS_DIR / "controller.c", *ARM_SOURCES],
+                 "planner": [BLOCKS_DIR / "planner.c"]}
 # The C library and libm only; an undefined symbol is an error at link time.
 LIBRARIES = {"linux64": ("-Wl,--no-undefined", "-lm"), "win64": (), "darwin64": ("-Wl,-undefined,error",)}
 C_FLAGS = ("-ffp-contract=off",)  # the same IEEE-754 operations as the Python model: no fused multiply-add
@@ -51,8 +53,7 @@ def native_guid(python_guid: str, fmi_version: str, sources: Path, description: 
 def write_sources(component: str, slave, guid: str, folder: Path, fmi_version: str = "2.0") -> list[str]:
     """The FMU's sources/ into ``folder``; returns the names of its C files (compile them all)."""
     folder.mkdir(parents=True, exist_ok=True)
-    layer = FMI2_SOURCES if fmi_version == "2.0" else FMI3_SOURCES
-    for path in [*COMMON_SOURCES, *layer, *BLOCK_SOURCES[component]]:
+    for path in [*COMMON_SOURCES, *SHELL_SOURCES[fmi_version], *BLOCK_SOURCES[component]]:
         shutil.copyfile(path, folder / path.name)
     for name in HEADERS[fmi_version]:
         shutil.copyfile(fmi2_headers() / name, folder / name)

@@ -90,5 +90,5 @@ def generate_arrays(slave) -> dict[str, str]:
         kind = next(code for cls, code in _KINDS.items() if isinstance(members[0], cls))
         rows.append(f'    {{"{name}", {kind}, {members[0].value_reference}, {len(members)}}},')
     comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
-    return {ARRAYS_NAME: "\n".join([comment, '#include "native.h"', "", "const ArrayVariable block_arrays[] = {", *rows,
-                                     "};", f"const size_t block_array_count = {len(rows)};", ""])}
+    return {ARRAYS_NAME: "\n".join([comment, '#include "block_arrays.h"', "", "const ArrayVariable block_arrays[] = {",
+                                     *rows, "};", f"const size_t block_array_count = {len(rows)};", ""])}

@@ -1,28 +1,9 @@
-#include "fmi_states.h"
+#include "time_rules.h"
 
 #include <math.h>
 #include <stddef.h>
 
 #include "text.h"
-
-#define AS_RULE(name, mask) {#name, mask},
-static const struct { const char *name; unsigned states; } RULES[] = {FMI_FUNCTIONS(AS_RULE)};
-
-const char *function_name(int function) { return RULES[function].name; }
-
-int allowed_in(int function, Phase phase) { return (RULES[function].states & phase) != 0; }
-
-const char *phase_name(Phase phase) {
-    switch (phase) {
-    case INSTANTIATED: return "the instantiated state";
-    case INITIALIZATION: return "Initialization Mode";
-    case STEP_COMPLETE: return "step mode (stepComplete)";
-    case STEP_FAILED: return "stepFailed (after a discarded step)";
-    case TERMINATED: return "the terminated state";
-    case IN_ERROR: return "the error state (only fmi2Reset, fmi2FreeInstance and fmi2SetFMUstate remain)";
-    }
-    return "an unknown state";
-}
 
 char *experiment_refusal(int tolerance_defined, double tolerance, double start_time, int stop_time_defined,
                          double stop_time) {
@@ -43,7 +24,7 @@ char *step_refusal(double expected, double point, double step, int stop_time_def
     if (!isfinite(point)) return text_format("the communication point %g s is not a finite number", point);
     if (apart(point, expected))
         return text_format("the communication point %.17g s does not follow the last one, %.17g s (the FMU goes "
-                           "back only by fmi2SetFMUstate to a state saved earlier)", point, expected);
+                           "back in time only by restoring a state saved earlier)", point, expected);
     double end = point + step;
     char from[FLOAT_TEXT], to[FLOAT_TEXT], stop[FLOAT_TEXT];
     float_repr(point, from);

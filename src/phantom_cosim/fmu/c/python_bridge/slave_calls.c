@@ -1,19 +1,18 @@
 /* Calling the Python slave, and turning its exceptions and log queue into FMI messages. */
-#include "instance.h"
+#include "bridge.h"
 
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "emit.h"
 #include "text.h"
 
-void log_instance(Instance *c, fmi2Status status, const char *format, ...) {
+void log_instance(Instance *c, Status status, const char *format, ...) {
     va_list args;
     va_start(args, format);
     char *text = text_vformat(format, args);
     va_end(args);
-    emit(c->name, &c->callbacks, c->logging_on, status, text);
+    c->host.log(c->host.context, status, text ? text : "(a message was lost: out of memory)");
     free(text);
 }
 
@@ -36,7 +35,7 @@ PyObject *tuple_of(int n, ...) {
     return tuple;
 }
 
-PyObject *reference_list(const fmi2ValueReference vr[], size_t n) {
+PyObject *reference_list(const unsigned vr[], size_t n) {
     PyObject *list = PY(PyList_New)((Py_ssize_t)n);
     for (size_t i = 0; list != NULL && i < n; ++i) {
         PyObject *item = PY(PyLong_FromUnsignedLong)(vr[i]);
@@ -136,11 +135,11 @@ void flush_log(Instance *c) {
         PyObject *status = PY(PyObject_GetAttrString)(message, "status");
         PyObject *text = PY(PyObject_GetAttrString)(message, "msg");
         PyObject *text_str = text ? PY(PyObject_Str)(text) : NULL;
-        long level = status ? PY(PyLong_AsLong)(status) : fmi2Error;
-        if (level < fmi2OK || level > fmi2Fatal) level = fmi2Error;
+        long level = status ? PY(PyLong_AsLong)(status) : STATUS_ERROR;
+        if (level < STATUS_OK || level > STATUS_ERROR) level = STATUS_ERROR; /* a fatal message too: block.h has no fatal status */
         const char *body = text_str ? PY(PyUnicode_AsUTF8)(text_str) : NULL;
         PY(PyErr_Clear)();
-        emit(c->name, &c->callbacks, c->logging_on, (fmi2Status)level, body ? body : "(unprintable message)");
+        c->host.log(c->host.context, (Status)level, body ? body : "(unprintable message)");
         if (status) PY(Py_DecRef)(status);
         if (text) PY(Py_DecRef)(text);
         if (text_str) PY(Py_DecRef)(text_str);
@@ -149,15 +148,13 @@ void flush_log(Instance *c) {
     PY(PyErr_Clear)();
 }
 
-fmi2Status fail(Instance *c, const char *function) {
+Status fail(Instance *c, Reason *why) {
     int refusal = 0;
     char *detail = describe_exception(&refusal);
     flush_log(c);
-    if (refusal) log_instance(c, fmi2Error, "%s: %s: %s", c->name, function, detail ? detail : "refused");
-    else log_instance(c, fmi2Error, "%s: %s failed: %s", c->name, function, detail ? detail : "out of memory");
-    free(detail);
-    c->phase = IN_ERROR;
-    return fmi2Error;
+    why->text = detail;
+    why->failed = !refusal;
+    return STATUS_ERROR;
 }
 
 int create_slave(Instance *c) {

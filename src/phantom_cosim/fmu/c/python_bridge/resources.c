@@ -1,5 +1,5 @@
-/* The resource location FMI 2.0 hands to fmi2Instantiate, as a local folder. */
-#include "instance.h"
+/* The resource location the host hands to the shell (a file URI), as a local folder. */
+#include "bridge.h"
 
 #include <ctype.h>
 #include <stdlib.h>

@@ -1,42 +1,105 @@
-/* FMI 3.0 co-simulation entry points of the Python-free FMUs, the same for every block, over
- * the core (native.c) that the FMI 2.0 layer uses too. The block's vectors and its waypoint
- * table are arrays here: one value reference each (block_arrays), its elements the core's
+/* The FMI 3.0 co-simulation shell of the Python-free FMUs, the same for every block (over
+ * block.h): FMI 3.0's own state machine (section 4.2, without Event Mode: hasEventMode="false"),
+ * the instance name and logger, the time rules, the instantiation token check, the instances
+ * and FMU states handed out, and the FMU-state record. The block's vectors and its waypoint
+ * table are arrays here: one value reference each (block_arrays), its elements the block's
  * scalar variables; value reference 0 is the independent variable, time. */
+#include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "block.h"
+#include "block_arrays.h"
 #include "fmi3Functions.h"
-#include "native.h"
+#include "registry.h"
+#include "state_record.h"
 #include "text.h"
+#include "time_rules.h"
 
-/* -- FMI 3.0's co-simulation states (section 5.3) without event mode ----------------------- */
+/* -- FMI 3.0's co-simulation states, one bit each, and the states each function may be called in
+ *
+ * Without Event Mode and clocks, and with no structural parameter (the model descriptions declare
+ * none), Configuration and Reconfiguration Mode are never entered: fmi3EnterConfigurationMode is
+ * refused where FMI 3.0 allows it (Instantiated, Step Mode). A discarded step changes nothing and
+ * leaves the instance in Step Mode (terminateSimulation = false: the host may retry or restore).
+ * Values are readable from Instantiated on, start values included (section 2.3.3); after an
+ * fmi3Error only fmi3Reset, fmi3SetFMUState and fmi3FreeInstance continue the instance (section
+ * 2.2.4): values stay readable for diagnosis, and states can be deserialized (to restore one),
+ * serialized and freed, but not saved. */
+typedef enum {
+    INSTANTIATED = 1 << 0,
+    INITIALIZATION_MODE = 1 << 1,
+    STEP_MODE = 1 << 2,
+    TERMINATED = 1 << 3,
+    IN_ERROR = 1 << 4,
+} State;
+
+#define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | IN_ERROR)
+#define READABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | IN_ERROR)
+#define SETTABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE)
+#define SAVED_IN (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED)
 
 #define FMI3_FUNCTIONS(X) \
-    X(fmi3SetDebugLogging, LIVE) \
+    X(fmi3SetDebugLogging, ANY) \
     X(fmi3EnterInitializationMode, INSTANTIATED) \
-    X(fmi3ExitInitializationMode, INITIALIZATION) \
-    X(fmi3Terminate, STEP_COMPLETE | STEP_FAILED) \
-    X(fmi3Reset, LIVE) \
+    X(fmi3ExitInitializationMode, INITIALIZATION_MODE) \
+    X(fmi3EnterConfigurationMode, INSTANTIATED | STEP_MODE) \
+    X(fmi3ExitConfigurationMode, 0) \
+    X(fmi3Terminate, STEP_MODE) \
+    X(fmi3Reset, ANY) \
     X(fmi3GetValues, READABLE) \
     X(fmi3SetValues, SETTABLE) \
-    X(fmi3FMUState, LIVE) \
-    X(fmi3DoStep, STEP_COMPLETE)
+    X(fmi3GetFMUState, SAVED_IN) \
+    X(fmi3SetFMUState, ANY) \
+    X(fmi3FreeFMUState, ANY) \
+    X(fmi3SerializedFMUStateSize, ANY) \
+    X(fmi3SerializeFMUState, ANY) \
+    X(fmi3DeserializeFMUState, ANY) \
+    X(fmi3DoStep, STEP_MODE)
 
 #define AS_RULE(name, mask) RULE_##name = mask,
 enum { FMI3_FUNCTIONS(AS_RULE) };
 
-#define BEGIN(function, rule)                                                           \
-    Instance *c = instance;                                                             \
-    if (c == NULL) return fmi3Error;                                                    \
-    if (out_of_state(c, (RULE_##rule & c->phase) != 0, #function)) return fmi3Error;
+static const char *state_name(State state) {
+    switch (state) {
+    case INSTANTIATED: return "the instantiated state";
+    case INITIALIZATION_MODE: return "Initialization Mode";
+    case STEP_MODE: return "Step Mode";
+    case TERMINATED: return "the terminated state";
+    case IN_ERROR: return "the error state (only fmi3Reset, fmi3FreeInstance and fmi3SetFMUState continue it)";
+    }
+    return "an unknown state";
+}
+
+/* -- the instance -------------------------------------------------------------------------- */
 
 typedef struct {
+    char *name;
     fmi3InstanceEnvironment environment;
     fmi3LogMessageCallback log_message;
-} Host;
+    int logging_on;
+    State state;
+    double start_time;
+    double time;           /* the communication point the next doStep starts from */
+    int stop_time_defined; /* by the host: no step may end past stop_time */
+    double stop_time;
+    fmi3Status last_step;  /* what the last doStep returned */
+    StateStore states;     /* the FMU states of this instance not yet freed */
+    Block *block;
+} Instance;
 
-static const Host *host_of(const Instance *c) { return (const Host *)(const void *)c->host; }
+/* FMI 3.0 has no memory callbacks: the C library's. */
+static void *block_allocate(void *context, size_t count, size_t size) {
+    (void)context;
+    return calloc(count, size);
+}
+
+static void block_release(void *context, void *pointer) {
+    (void)context;
+    free(pointer);
+}
 
 static const char *category_of(Status status) {
     static const char *categories[] = {"logAll", "logStatusWarning", "logStatusDiscard", "logStatusError"};
@@ -44,12 +107,52 @@ static const char *category_of(Status status) {
 }
 
 /* FMI 3.0's logger takes the message as it is (not a format) and no instance name. */
-static void fmi3_sink(const Instance *c, Status status, const char *text) {
+static void log_text(const Instance *c, Status status, const char *text) {
     if (!c->logging_on && status < STATUS_WARNING) return;
-    const Host *host = host_of(c);
-    if (host->log_message == NULL) fprintf(stderr, "%s: %s\n", c->name, text);
-    else host->log_message(host->environment, (fmi3Status)status, category_of(status), text);
+    if (text == NULL) text = "(the message could not be formatted: out of memory)";
+    if (c->log_message == NULL) fprintf(stderr, "%s: %s\n", c->name, text);
+    else c->log_message(c->environment, (fmi3Status)status, category_of(status), text);
 }
+
+static void log_instance(const Instance *c, Status status, const char *format, ...)
+    __attribute__((format(printf, 3, 4)));
+static void log_instance(const Instance *c, Status status, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    char *text = text_vformat(format, args);
+    va_end(args);
+    log_text(c, status, text);
+    free(text);
+}
+
+static void block_log(void *context, Status status, const char *text) { log_text(context, status, text); }
+
+static int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    if ((allowed & c->state) != 0) return 0;
+    log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
+    c->state = IN_ERROR;
+    return 1;
+}
+
+/* A refused or failed call: logged as "<instance>: <function>: <why>", the instance in error;
+ * the reason's text is freed. */
+static fmi3Status refuse(Instance *c, const char *function, Reason why) {
+    log_instance(c, STATUS_ERROR, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
+                 why.text ? why.text : "out of memory");
+    free(why.text);
+    c->state = IN_ERROR;
+    return fmi3Error;
+}
+
+static fmi3Status refuse_text(Instance *c, const char *function, char *text) {
+    return refuse(c, function, (Reason){text, 0});
+}
+
+#define BEGIN(function, rule)                                     \
+    Instance *c = instance;                                       \
+    if (c == NULL) return fmi3Error;                              \
+    if (out_of_state(c, RULE_##rule, #function)) return fmi3Error; \
+    Reason why = {NULL, 0};
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -58,6 +161,7 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
     (void)nCategories;
     (void)categories;
     BEGIN(fmi3SetDebugLogging, fmi3SetDebugLogging)
+    (void)why;
     c->logging_on = loggingOn;
     return fmi3OK;
 }
@@ -71,6 +175,13 @@ static fmi3Instance not_instantiated(const char *name, fmi3InstanceEnvironment e
     return NULL;
 }
 
+static void release_instance(Instance *c) {
+    clear_state_store(&c->states);
+    block_free(c->block);
+    free(c->name);
+    free(c);
+}
+
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                          fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
@@ -79,9 +190,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
-    (void)resourcePath, (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables;
+    (void)earlyReturnAllowed, (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables, (void)intermediateUpdate;
-    _Static_assert(sizeof(Host) <= sizeof ((Instance *)0)->host, "the host's callbacks fit");
     const char *name = instanceName && *instanceName ? instanceName : block_model;
     if (instantiationToken == NULL || strcmp(instantiationToken, fmu_guid) != 0)
         return not_instantiated(name, instanceEnvironment, logMessage,
@@ -91,11 +201,29 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (eventModeUsed)
         return not_instantiated(name, instanceEnvironment, logMessage,
                                 text_format("%s: %s has no event mode (hasEventMode=\"false\")", name, block_model));
-    Instance *c = new_instance(name, loggingOn, fmi3_sink);
-    if (c == NULL) return not_instantiated(name, instanceEnvironment, logMessage, text_format("%s: out of memory", name));
-    Host host = {instanceEnvironment, logMessage};
-    memcpy(c->host, &host, sizeof host);
-    c->exit_initialization = "fmi3ExitInitializationMode";
+    Instance *c = calloc(1, sizeof *c);
+    char *name_copy = c ? strdup(name) : NULL;
+    if (c == NULL || name_copy == NULL) {
+        free(c);
+        return not_instantiated(name, instanceEnvironment, logMessage, text_format("%s: out of memory", name));
+    }
+    c->name = name_copy;
+    c->environment = instanceEnvironment;
+    c->log_message = logMessage;
+    c->logging_on = loggingOn;
+    c->state = INSTANTIATED;
+    BlockSetup setup = {name, resourcePath, visible, "fmi3ExitInitializationMode",
+                        {block_allocate, block_release, block_log, c}};
+    c->states.memory = setup.host;
+    c->states.saved_phases = SAVED_IN;
+    Reason why = {NULL, 0};
+    c->block = block_new(&setup, &why);
+    if (c->block == NULL || registry_add(&live_instances, c) != 0) {
+        char *text = text_format("%s: %s", name, why.text ? why.text : "out of memory");
+        free(why.text);
+        release_instance(c);
+        return not_instantiated(name, instanceEnvironment, logMessage, text);
+    }
     return c;
 }
 
@@ -126,34 +254,63 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
     return not_co_simulation(instanceName, instanceEnvironment, logMessage, "scheduled execution");
 }
 
-void fmi3FreeInstance(fmi3Instance instance) { free_instance(instance); }
+void fmi3FreeInstance(fmi3Instance instance) {
+    /* FMI forbids using a freed instance: a second free (or one of a stranger) is not read, only ignored. */
+    if (instance != NULL && registry_remove(&live_instances, instance)) release_instance(instance);
+}
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
     BEGIN(fmi3EnterInitializationMode, fmi3EnterInitializationMode)
-    char *why = experiment_refusal(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
-    if (why != NULL) return (fmi3Status)refuse(c, "fmi3EnterInitializationMode", why);
+    char *refusal = experiment_refusal(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+    if (refusal != NULL) return refuse_text(c, "fmi3EnterInitializationMode", refusal);
+    if (block_setup_experiment(c->block, startTime, stopTimeDefined, stopTime, toleranceDefined, tolerance, &why) !=
+            STATUS_OK ||
+        block_enter_initialization(c->block, &why) != STATUS_OK)
+        return refuse(c, "fmi3EnterInitializationMode", why);
     c->start_time = c->time = startTime;
     c->stop_time_defined = stopTimeDefined != 0;
     c->stop_time = stopTime;
-    c->phase = INITIALIZATION;
+    c->state = INITIALIZATION_MODE;
     return fmi3OK;
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     BEGIN(fmi3ExitInitializationMode, fmi3ExitInitializationMode)
-    return (fmi3Status)start_stepping(c, "fmi3ExitInitializationMode");
+    if (block_exit_initialization(c->block, &why) != STATUS_OK) return refuse(c, "fmi3ExitInitializationMode", why);
+    c->state = STEP_MODE;
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
+    BEGIN(fmi3EnterConfigurationMode, fmi3EnterConfigurationMode)
+    (void)why;
+    return refuse_text(c, "fmi3EnterConfigurationMode",
+                       text_format("%s has no structural parameter (modelDescription.xml declares none), so it has "
+                                   "no Configuration or Reconfiguration Mode", block_model));
+}
+
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
+    BEGIN(fmi3ExitConfigurationMode, fmi3ExitConfigurationMode)
+    (void)why;
+    return fmi3Error; /* never reached: no state allows it */
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
     BEGIN(fmi3Terminate, fmi3Terminate)
-    c->phase = TERMINATED;
+    if (block_terminate(c->block, &why) != STATUS_OK) return refuse(c, "fmi3Terminate", why);
+    c->state = TERMINATED;
     return fmi3OK;
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
     BEGIN(fmi3Reset, fmi3Reset)
-    start_values(c);
+    if (block_reset(c->block, &why) != STATUS_OK) return refuse(c, "fmi3Reset", why);
+    c->state = INSTANTIATED;
+    c->start_time = c->time = 0.0;
+    c->stop_time_defined = 0;
+    c->stop_time = 0.0;
+    c->last_step = fmi3OK;
     return fmi3OK;
 }
 
@@ -163,21 +320,31 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Float64 *lastSuccessfulTime) {
     (void)noSetFMUStatePriorToCurrentPoint;
     BEGIN(fmi3DoStep, fmi3DoStep)
-    Status status = do_step(c, "fmi3DoStep", currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
-    if (terminateSimulation) *terminateSimulation = fmi3False; /* a discarded step can be retried from a state */
+    if (terminateSimulation) *terminateSimulation = fmi3False; /* a discarded step can be retried */
     if (earlyReturn) *earlyReturn = fmi3False;
+    char *refusal = step_refusal(c->time, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
+                                 c->stop_time);
+    Status status = refusal != NULL ? STATUS_ERROR
+                                    : block_step(c->block, currentCommunicationPoint, communicationStepSize, &why);
+    if (status == STATUS_OK) c->time = currentCommunicationPoint + communicationStepSize;
     if (lastSuccessfulTime) *lastSuccessfulTime = c->time;
-    return (fmi3Status)status;
+    c->last_step = (fmi3Status)status;
+    if (refusal != NULL) return refuse_text(c, "fmi3DoStep", refusal);
+    if (status == STATUS_ERROR) return refuse(c, "fmi3DoStep", why);
+    return (fmi3Status)status; /* a discarded step changed nothing: still Step Mode */
 }
 
-/* -- values: arrays of the core's scalars -------------------------------------------------- */
+/* -- values: arrays of the block's scalars, one block call per FMI call --------------------- */
 
 static const char *KIND_NAMES[] = {"Float64", "Int32", "Boolean"};
 
-/* Why `vr` (nvr of them, to hold nValues values) are not variables of `kind`, as a new text, or NULL. */
-static char *unknown_references(const fmi3ValueReference vr[], size_t nvr, Kind kind, size_t nValues) {
+/* Why `vr` (nvr of them, to hold nValues values) are not variables of `kind`, as a new text, or
+ * NULL; *scalars then counts the block's scalar values among them (time, vr 0, is the shell's). */
+static char *unknown_references(const fmi3ValueReference vr[], size_t nvr, Kind kind, size_t nValues,
+                                size_t *scalars) {
     size_t total = 0;
+    *scalars = 0;
     for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] == 0 && kind == KIND_REAL) {
             total += 1;
@@ -186,50 +353,85 @@ static char *unknown_references(const fmi3ValueReference vr[], size_t nvr, Kind 
         if (vr[i] == 0 || vr[i] > block_array_count || block_arrays[vr[i] - 1].kind != kind)
             return text_format("no %s variable has value reference %u", KIND_NAMES[kind], (unsigned)vr[i]);
         total += block_arrays[vr[i] - 1].count;
+        *scalars += block_arrays[vr[i] - 1].count;
     }
     if (total != nValues)
         return text_format("the %zu value reference(s) hold %zu values, but nValues is %zu", nvr, total, nValues);
     return NULL;
 }
 
+/* The block's scalar value references of the arrays `vr` (time left out), newly allocated. */
+static unsigned *scalar_references(const fmi3ValueReference vr[], size_t nvr, size_t scalars) {
+    unsigned *out = malloc((scalars ? scalars : 1) * sizeof *out);
+    size_t k = 0;
+    for (size_t i = 0; out != NULL && i < nvr; ++i) {
+        if (vr[i] == 0) continue;
+        const ArrayVariable *array = &block_arrays[vr[i] - 1];
+        for (size_t j = 0; j < array->count; ++j) out[k++] = (unsigned)(array->first + j);
+    }
+    return out;
+}
+
+/* The block's values of kind `kind` for `scalars` value references, as doubles (Int32 and Boolean
+ * are exact in one). */
+static Status block_read(Block *b, Kind kind, const unsigned scalar_vr[], size_t scalars, double out[],
+                         Reason *why) {
+    if (kind == KIND_REAL) return block_get_reals(b, scalar_vr, scalars, out, why);
+    int *integers = malloc((scalars ? scalars : 1) * sizeof *integers);
+    if (integers == NULL) return STATUS_ERROR;
+    Status status = kind == KIND_INTEGER ? block_get_integers(b, scalar_vr, scalars, integers, why)
+                                         : block_get_booleans(b, scalar_vr, scalars, integers, why);
+    for (size_t i = 0; status == STATUS_OK && i < scalars; ++i) out[i] = integers[i];
+    free(integers);
+    return status;
+}
+
+static Status block_write(Block *b, Kind kind, const unsigned scalar_vr[], size_t scalars, const double in[],
+                          Reason *why) {
+    if (kind == KIND_REAL) return block_set_reals(b, scalar_vr, scalars, in, why);
+    int *integers = malloc((scalars ? scalars : 1) * sizeof *integers);
+    if (integers == NULL) return STATUS_ERROR;
+    for (size_t i = 0; i < scalars; ++i) integers[i] = (int)in[i];
+    Status status = kind == KIND_INTEGER ? block_set_integers(b, scalar_vr, scalars, integers, why)
+                                         : block_set_booleans(b, scalar_vr, scalars, integers, why);
+    free(integers);
+    return status;
+}
+
 static fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
                               Kind kind, size_t nValues, double out[]) {
-    char *why = unknown_references(vr, nvr, kind, nValues);
-    if (why == NULL && nvr > 0) why = outputs_current(c);
-    if (why != NULL) return (fmi3Status)refuse(c, function, why);
-    size_t k = 0;
-    for (size_t i = 0; i < nvr; ++i) {
+    size_t scalars;
+    char *refusal = unknown_references(vr, nvr, kind, nValues, &scalars);
+    if (refusal != NULL) return refuse_text(c, function, refusal);
+    unsigned *scalar_vr = scalar_references(vr, nvr, scalars);
+    double *values = malloc((scalars ? scalars : 1) * sizeof *values);
+    Reason why = {NULL, 0};
+    Status status = scalar_vr && values ? block_read(c->block, kind, scalar_vr, scalars, values, &why) : STATUS_ERROR;
+    for (size_t i = 0, k = 0, s = 0; status == STATUS_OK && i < nvr; ++i) {
         if (vr[i] == 0) {
             out[k++] = c->time;
             continue;
         }
-        const ArrayVariable *array = &block_arrays[vr[i] - 1];
-        for (size_t j = 0; j < array->count; ++j) out[k++] = scalar_value(c, array->first + j);
+        for (size_t j = 0; j < block_arrays[vr[i] - 1].count; ++j) out[k++] = values[s++];
     }
-    return fmi3OK;
+    free(scalar_vr);
+    free(values);
+    return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
 /* Every value is checked before any is set: a refused call changes nothing. */
 static fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
                                Kind kind, size_t nValues, const double in[]) {
-    char *why = unknown_references(vr, nvr, kind, nValues);
-    size_t k = 0;
-    for (size_t i = 0; why == NULL && i < nvr; ++i) {
-        if (vr[i] == 0) {
-            why = text_format("time is the independent variable: only the FMU sets it");
-            break;
-        }
-        const ArrayVariable *array = &block_arrays[vr[i] - 1];
-        for (size_t j = 0; why == NULL && j < array->count; ++j) why = not_settable(c, array->first + j, in[k++]);
-    }
-    if (why != NULL) return (fmi3Status)refuse(c, function, why);
-    k = 0;
-    for (size_t i = 0; i < nvr; ++i) {
-        const ArrayVariable *array = &block_arrays[vr[i] - 1];
-        for (size_t j = 0; j < array->count; ++j) set_scalar(c, array->first + j, in[k++]);
-    }
-    c->outputs_stale = 1;
-    return fmi3OK;
+    size_t scalars;
+    char *refusal = unknown_references(vr, nvr, kind, nValues, &scalars);
+    for (size_t i = 0; refusal == NULL && i < nvr; ++i)
+        if (vr[i] == 0) refusal = text_format("time is the independent variable: only the FMU sets it");
+    if (refusal != NULL) return refuse_text(c, function, refusal);
+    unsigned *scalar_vr = scalar_references(vr, nvr, scalars);
+    Reason why = {NULL, 0};
+    Status status = scalar_vr ? block_write(c->block, kind, scalar_vr, scalars, in, &why) : STATUS_ERROR;
+    free(scalar_vr);
+    return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
 /* Values of the other types pass through doubles: Int32 and Boolean are exact in one. */
@@ -238,12 +440,14 @@ static double *buffer_of(size_t n) { return malloc((n ? n : 1) * sizeof(double))
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
     BEGIN(fmi3GetFloat64, fmi3GetValues)
+    (void)why;
     return read_values(c, "fmi3GetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues) {
     BEGIN(fmi3SetFloat64, fmi3SetValues)
+    (void)why;
     return write_values(c, "fmi3SetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
 }
 
@@ -251,8 +455,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                  \
                              size_t nValueReferences, ctype values[], size_t nValues) {                           \
         BEGIN(fmi3Get##Type, fmi3GetValues)                                                                       \
+        (void)why;                                                                                                \
         double *buffer = buffer_of(nValues);                                                                      \
-        if (buffer == NULL) return (fmi3Status)refuse(c, "fmi3Get" #Type, text_format("out of memory"));          \
+        if (buffer == NULL) return refuse_text(c, "fmi3Get" #Type, NULL);                                         \
         fmi3Status status = read_values(c, "fmi3Get" #Type, valueReferences, nValueReferences, kind, nValues,     \
                                         buffer);                                                                  \
         for (size_t i = 0; status == fmi3OK && i < nValues; ++i) values[i] = to_value;                            \
@@ -262,8 +467,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                  \
                              size_t nValueReferences, const ctype values[], size_t nValues) {                     \
         BEGIN(fmi3Set##Type, fmi3SetValues)                                                                       \
+        (void)why;                                                                                                \
         double *buffer = buffer_of(nValues);                                                                      \
-        if (buffer == NULL) return (fmi3Status)refuse(c, "fmi3Set" #Type, text_format("out of memory"));          \
+        if (buffer == NULL) return refuse_text(c, "fmi3Set" #Type, NULL);                                         \
         for (size_t i = 0; i < nValues; ++i) buffer[i] = (double)values[i];                                       \
         fmi3Status status = write_values(c, "fmi3Set" #Type, valueReferences, nValueReferences, kind, nValues,    \
                                          buffer);                                                                 \
@@ -278,7 +484,7 @@ DISCRETE_ACCESS(Boolean, fmi3Boolean, KIND_BOOLEAN, buffer[i] != 0.0)
 static fmi3Status none_of_type(Instance *c, const char *function, const char *type, const fmi3ValueReference vr[],
                                size_t nvr) {
     if (nvr == 0) return fmi3OK;
-    return (fmi3Status)refuse(c, function, text_format("no %s variable has value reference %u", type, (unsigned)vr[0]));
+    return refuse_text(c, function, text_format("no %s variable has value reference %u", type, (unsigned)vr[0]));
 }
 
 #define NO_SUCH_TYPE(Type, ctype)                                                                                 \
@@ -286,12 +492,14 @@ static fmi3Status none_of_type(Instance *c, const char *function, const char *ty
                              size_t nValueReferences, ctype values[], size_t nValues) {                           \
         (void)values, (void)nValues;                                                                              \
         BEGIN(fmi3Get##Type, fmi3GetValues)                                                                       \
+        (void)why;                                                                                                \
         return none_of_type(c, "fmi3Get" #Type, #Type, valueReferences, nValueReferences);                        \
     }                                                                                                             \
     fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                  \
                              size_t nValueReferences, const ctype values[], size_t nValues) {                     \
         (void)values, (void)nValues;                                                                              \
         BEGIN(fmi3Set##Type, fmi3SetValues)                                                                       \
+        (void)why;                                                                                                \
         return none_of_type(c, "fmi3Set" #Type, #Type, valueReferences, nValueReferences);                        \
     }
 
@@ -309,6 +517,7 @@ fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
                          size_t valueSizes[], fmi3Binary values[], size_t nValues) {
     (void)valueSizes, (void)values, (void)nValues;
     BEGIN(fmi3GetBinary, fmi3GetValues)
+    (void)why;
     return none_of_type(c, "fmi3GetBinary", "Binary", valueReferences, nValueReferences);
 }
 
@@ -316,53 +525,107 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
                          const size_t valueSizes[], const fmi3Binary values[], size_t nValues) {
     (void)valueSizes, (void)values, (void)nValues;
     BEGIN(fmi3SetBinary, fmi3SetValues)
+    (void)why;
     return none_of_type(c, "fmi3SetBinary", "Binary", valueReferences, nValueReferences);
 }
 
-/* -- FMU states (the core's complete state) ---------------------------------------------- */
+/* -- FMU states: records of the shell's fields and the block's blob (state_record.h) -------- */
+
+static fmi3Status refuse_state(Instance *c, const char *function, const char *why) {
+    return refuse_text(c, function, text_format("the state cannot be used: %s (this is %s, instantiation token %s)",
+                                                why, block_model, fmu_guid));
+}
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    BEGIN(fmi3GetFMUState, fmi3FMUState)
-    return (fmi3Status)get_state(c, "fmi3GetFMUState", FMUState);
+    BEGIN(fmi3GetFMUState, fmi3GetFMUState)
+    if (FMUState == NULL) return refuse_text(c, "fmi3GetFMUState", text_format("the state pointer is NULL"));
+    if (*FMUState != NULL && stored_state_unusable(&c->states, *FMUState) != NULL)
+        return refuse_state(c, "fmi3GetFMUState", "the state to overwrite is not one");
+    ShellFields shell = {(int32_t)c->state, (int32_t)c->last_step, c->stop_time_defined, c->start_time, c->time,
+                         c->stop_time};
+    if (save_state(&c->states, c->block, &shell, FMUState, &why) != STATUS_OK)
+        return refuse(c, "fmi3GetFMUState", why);
+    return fmi3OK;
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-    BEGIN(fmi3SetFMUState, fmi3FMUState)
-    return (fmi3Status)set_state(c, "fmi3SetFMUState", FMUState);
+    BEGIN(fmi3SetFMUState, fmi3SetFMUState)
+    const char *unusable = stored_state_unusable(&c->states, FMUState);
+    if (unusable != NULL) return refuse_state(c, "fmi3SetFMUState", unusable);
+    ShellFields shell;
+    if (restore_state(c->block, FMUState, &shell, &why) != STATUS_OK) return refuse(c, "fmi3SetFMUState", why);
+    c->state = (State)shell.phase;
+    c->last_step = (fmi3Status)shell.last_status;
+    c->stop_time_defined = shell.stop_time_defined;
+    c->start_time = shell.start_time;
+    c->time = shell.time;
+    c->stop_time = shell.stop_time;
+    return fmi3OK;
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    BEGIN(fmi3FreeFMUState, fmi3FMUState)
-    return (fmi3Status)free_state(c, "fmi3FreeFMUState", FMUState);
+    BEGIN(fmi3FreeFMUState, fmi3FreeFMUState)
+    (void)why;
+    if (FMUState == NULL || *FMUState == NULL) return fmi3OK;
+    /* Not read unless live: FMI forbids using a freed state, so one freed already is only refused. */
+    if (!free_stored_state(&c->states, *FMUState)) return refuse_state(c, "fmi3FreeFMUState", NOT_A_LIVE_STATE);
+    *FMUState = NULL;
+    return fmi3OK;
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size) {
-    BEGIN(fmi3SerializedFMUStateSize, fmi3FMUState)
-    return (fmi3Status)serialized_size(c, "fmi3SerializedFMUStateSize", FMUState, size);
+    BEGIN(fmi3SerializedFMUStateSize, fmi3SerializedFMUStateSize)
+    (void)why;
+    const char *unusable = stored_state_unusable(&c->states, FMUState);
+    if (unusable != NULL) return refuse_state(c, "fmi3SerializedFMUStateSize", unusable);
+    *size = record_length(FMUState);
+    return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
                                  size_t size) {
-    BEGIN(fmi3SerializeFMUState, fmi3FMUState)
-    return (fmi3Status)serialize_state(c, "fmi3SerializeFMUState", "fmi3SerializedFMUStateSize", FMUState,
-                                       serializedState, size);
+    BEGIN(fmi3SerializeFMUState, fmi3SerializeFMUState)
+    (void)why;
+    const char *unusable = stored_state_unusable(&c->states, FMUState);
+    if (unusable != NULL) return refuse_state(c, "fmi3SerializeFMUState", unusable);
+    if (size != record_length(FMUState))
+        return refuse_text(c, "fmi3SerializeFMUState",
+                           text_format("the buffer holds %zu bytes, the state needs %zu (from "
+                                       "fmi3SerializedFMUStateSize)", size, record_length(FMUState)));
+    memcpy(serializedState, FMUState, size);
+    return fmi3OK;
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *FMUState) {
-    BEGIN(fmi3DeserializeFMUState, fmi3FMUState)
-    return (fmi3Status)deserialize_state(c, "fmi3DeserializeFMUState", serializedState, size, FMUState);
+    BEGIN(fmi3DeserializeFMUState, fmi3DeserializeFMUState)
+    (void)why;
+    if (FMUState == NULL) return refuse_text(c, "fmi3DeserializeFMUState", text_format("the state pointer is NULL"));
+    const char *unusable = record_unusable(serializedState, size, SAVED_IN);
+    if (unusable != NULL) return refuse_state(c, "fmi3DeserializeFMUState", unusable);
+    unsigned char *saved = stored_record(&c->states, *FMUState, size);
+    if (saved == NULL) return refuse_text(c, "fmi3DeserializeFMUState", NULL);
+    memcpy(saved, serializedState, size);
+    *FMUState = saved;
+    return fmi3OK;
 }
 
 /* -- what the model description does not declare: refused with a message ------------------ */
+
+/* "<function> is not supported by <model>", an error (a NULL instance is only refused). */
+static fmi3Status unsupported(Instance *c, const char *function) {
+    if (c) log_instance(c, STATUS_ERROR, "%s: %s is not supported by %s (see modelDescription.xml)", c->name,
+                        function, block_model);
+    return fmi3Error;
+}
 
 /* Their parameters go unused: each of them only says no. */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #define UNSUPPORTED(name, ...) \
-    fmi3Status name(fmi3Instance instance, __VA_ARGS__) { return (fmi3Status)unsupported(instance, #name); }
+    fmi3Status name(fmi3Instance instance, __VA_ARGS__) { return unsupported(instance, #name); }
 #define UNSUPPORTED_PLAIN(name) \
-    fmi3Status name(fmi3Instance instance) { return (fmi3Status)unsupported(instance, #name); }
+    fmi3Status name(fmi3Instance instance) { return unsupported(instance, #name); }
 
 UNSUPPORTED_PLAIN(fmi3EnterEventMode)
 UNSUPPORTED(fmi3GetClock, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[])
@@ -378,8 +641,6 @@ UNSUPPORTED(fmi3GetDirectionalDerivative, const fmi3ValueReference unknowns[], s
 UNSUPPORTED(fmi3GetAdjointDerivative, const fmi3ValueReference unknowns[], size_t nUnknowns,
             const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
             fmi3Float64 sensitivity[], size_t nSensitivity)
-UNSUPPORTED_PLAIN(fmi3EnterConfigurationMode)
-UNSUPPORTED_PLAIN(fmi3ExitConfigurationMode)
 UNSUPPORTED(fmi3GetIntervalDecimal, const fmi3ValueReference valueReferences[], size_t nValueReferences,
             fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
 UNSUPPORTED(fmi3GetIntervalFraction, const fmi3ValueReference valueReferences[], size_t nValueReferences,

@@ -4,7 +4,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 
-Registry live_instances, live_states;
+Registry live_instances;
 static atomic_flag busy = ATOMIC_FLAG_INIT;
 
 static void lock(void) {
@@ -42,4 +42,27 @@ int registry_remove(Registry *registry, const void *item) {
     }
     unlock();
     return held;
+}
+
+int registry_holds(Registry *registry, const void *item) {
+    lock();
+    int held = 0;
+    for (size_t i = 0; i < registry->count && !held; ++i) held = registry->items[i] == item;
+    unlock();
+    return held;
+}
+
+void *registry_take(Registry *registry) {
+    lock();
+    void *item = registry->count > 0 ? registry->items[--registry->count] : NULL;
+    unlock();
+    return item;
+}
+
+void registry_clear(Registry *registry) {
+    lock();
+    free(registry->items);
+    registry->items = NULL;
+    registry->count = registry->capacity = 0;
+    unlock();
 }

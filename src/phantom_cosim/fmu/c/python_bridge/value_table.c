@@ -1,6 +1,7 @@
 /* The slave's value table (BlockSlave.fmi_value_table): Real vector inputs and outputs, and
  * Integer and Boolean outputs, read and written in place in step mode without the GIL. */
-#include "instance.h"
+#include "bridge.h"
+#include "text.h"
 
 #include <string.h>
 
@@ -11,11 +12,10 @@ void release_table(Instance *c) {
     memset(&c->table, 0, sizeof c->table);
 }
 
-/* Takes the slave's value table, if it has one; -1 (logged) if it is malformed. */
-int acquire_table(Instance *c) {
-    if (!PY(PyObject_HasAttrString)(c->slave, "fmi_value_table")) return 0;
+Status acquire_table(Instance *c, Reason *why) {
+    if (!PY(PyObject_HasAttrString)(c->slave, "fmi_value_table")) return STATUS_OK;
     PyObject *table = call_slave(c, "fmi_value_table", NULL);
-    if (table == NULL) return -1;
+    if (table == NULL) return fail(c, why);
     /* The tuple: reals, get_slots, set_slots, stale, refresh, integers, integer_slots. */
     static const int positions[TABLE_BUFFERS] = {0, 1, 2, 3, 5, 6};
     static const char *formats[TABLE_BUFFERS] = {"d", "i", "i", "B", "i", "i"};
@@ -52,8 +52,8 @@ int acquire_table(Instance *c) {
         for (int i = 0; i < acquired; ++i) PY(PyBuffer_Release)(&c->table.views[i]);
         memset(&c->table, 0, sizeof c->table);
         PY(Py_DecRef)(table);
-        log_instance(c, fmi2Error, "%s: fmi_value_table() of %s is malformed: %s", c->name, slave_class, problem);
-        return -1;
+        why->text = text_format("fmi_value_table() of %s is malformed: %s", slave_class, problem);
+        return STATUS_ERROR;
     }
     if (refresh != py.none) {
         PY(Py_IncRef)(refresh);
@@ -61,10 +61,10 @@ int acquire_table(Instance *c) {
     }
     c->table.held = 1;
     PY(Py_DecRef)(table);
-    return 0;
+    return STATUS_OK;
 }
 
-int table_covers(const Py_buffer *slots, const fmi2ValueReference vr[], size_t nvr) {
+int table_covers(const Py_buffer *slots, const unsigned vr[], size_t nvr) {
     const int *slot = slots->buf;
     size_t n = (size_t)slots->len / sizeof(int);
     for (size_t i = 0; i < nvr; ++i)

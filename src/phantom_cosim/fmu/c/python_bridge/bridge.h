@@ -1,15 +1,14 @@
-/* One FMU instance: its phase in FMI 2.0's co-simulation state machine, its Python slave, and
- * the value table the fast paths use. */
-#ifndef PHANTOM_INSTANCE_H
-#define PHANTOM_INSTANCE_H
+/* The block of a pythonfmu-flavour FMU (block.h): its Python slave, and the value table the
+ * fast paths use (python_block.c, slave_calls.c, value_table.c). */
+#ifndef PHANTOM_BRIDGE_H
+#define PHANTOM_BRIDGE_H
 
 #include "python_api.h"
 
-#include "fmi2Functions.h"
-#include "fmi_states.h"
+#include "block.h"
 
-/* The FMU's identity (identity.c): its slave's module and class, and its GUID. */
-extern const char slave_module[], slave_class[], fmu_guid[];
+/* The FMU's identity (identity.c): its slave's module and class (also block_model), and its GUID. */
+extern const char slave_module[], slave_class[];
 
 /* The slave's value table, held from step mode on (BlockSlave.fmi_value_table). */
 enum { TABLE_REALS, TABLE_GET_SLOTS, TABLE_SET_SLOTS, TABLE_STALE, TABLE_INTEGERS, TABLE_INTEGER_SLOTS,
@@ -22,40 +21,38 @@ typedef struct {
     PyObject *refresh;              /* called before a read while *stale; NULL if never */
 } ValueTable;
 
-typedef struct {
+typedef struct Block Instance;
+
+struct Block {
     char *name;
     char *resources;
-    fmi2CallbackFunctions callbacks;
-    int logging_on;
+    BlockHost host;
     int visible;
-    Phase phase;
-    double time;                /* the communication point the next doStep starts from */
-    int stop_time_defined;      /* by the host: no step may end past stop_time */
-    double stop_time;
-    fmi2Status last_step;       /* what the last doStep returned */
+    int step_mode;              /* initialization ended and not terminated: the value table's paths */
     PyObject *slave_class;
     PyObject *slave;
     PyObject *log_queue;
     PyObject *do_step;          /* the slave's bound do_step */
-    PyObject *strings;          /* the last fmi2GetString values, alive until the next call */
+    PyObject *strings;          /* the last block_get_strings values, alive until the next call */
     ValueTable table;
-} Instance;
+};
 
 /* A message of the instance to the host's logger, printf-formatted. */
-void log_instance(Instance *c, fmi2Status status, const char *format, ...) __attribute__((format(printf, 3, 4)));
+void log_instance(Instance *c, Status status, const char *format, ...) __attribute__((format(printf, 3, 4)));
 
 /* -- calling the slave (slave_calls.c); every one with the GIL held ----------------------- */
 
-/* Creates the Python slave object (at instantiation and at fmi2Reset); -1 with an exception. */
+/* Creates the Python slave object (at block_new and block_reset); -1 with an exception. */
 int create_slave(Instance *c);
 /* slave.method(*args); steals args (may be NULL); returns a new reference or NULL. */
 PyObject *call_slave(Instance *c, const char *method, PyObject *args);
 /* A tuple of n new references (stolen); NULL if one is NULL (the others released). */
 PyObject *tuple_of(int n, ...);
 /* A list of value references. */
-PyObject *reference_list(const fmi2ValueReference vr[], size_t n);
-/* Logs the pending Python exception as the failure of `function`: the instance is in IN_ERROR. */
-fmi2Status fail(Instance *c, const char *function);
+PyObject *reference_list(const unsigned vr[], size_t n);
+/* The pending Python exception as the reason of a failed call (a refusal of the slave's own, or
+ * a failure), the slave's queued messages sent first; STATUS_ERROR. */
+Status fail(Instance *c, Reason *why);
 /* Sends the messages the slave queued with Fmi2Slave.log to the host's logger. */
 void flush_log(Instance *c);
 /* The pending exception as a newly allocated text (never NULL unless out of memory); clears it. */
@@ -63,9 +60,10 @@ char *describe_exception(int *refusal);
 void release_python_objects(Instance *c);
 
 /* -- the value table (value_table.c) ---------------------------------------------------------- */
-int acquire_table(Instance *c);
+/* Takes the slave's value table, if it has one; STATUS_ERROR with *why if it is malformed. */
+Status acquire_table(Instance *c, Reason *why);
 void release_table(Instance *c);
-int table_covers(const Py_buffer *slots, const fmi2ValueReference vr[], size_t nvr);
+int table_covers(const Py_buffer *slots, const unsigned vr[], size_t nvr);
 
 /* -- resource locations (resources.c) -------------------------------------------------------- */
 /* The local folder of a file URI, newly allocated; NULL with `why` set when it names none. */

@@ -1,0 +1,84 @@
+/* The block interface: what an FMU's computation offers the FMI shell it is linked with
+ * (fmi2/fmi2_shell.c or fmi3/fmi3_shell.c), in no FMI version's terms. The shell owns the state
+ * machine, the instance name, logging, the time rules, the GUID check and the FMU-state
+ * record; a block keeps its variables and computes. Implemented by blocks/native.c (the
+ * Python-free blocks) and python_bridge/python_block.c (a Python slave); a new block means
+ * writing these functions, nothing of FMI.
+ *
+ * Every call that can fail returns STATUS_OK, or STATUS_ERROR with *why filled in: nothing was
+ * done, and the shell logs the reason and puts its instance in its error state. */
+#ifndef PHANTOM_BLOCK_H
+#define PHANTOM_BLOCK_H
+
+#include <stddef.h>
+
+/* The statuses FMI 2.0 and 3.0 share, with their values. */
+typedef enum { STATUS_OK = 0, STATUS_WARNING = 1, STATUS_DISCARD = 2, STATUS_ERROR = 3 } Status;
+
+/* The kinds of scalar value the interface carries (and a block's variables have). */
+typedef enum { KIND_REAL, KIND_INTEGER, KIND_BOOLEAN } Kind;
+
+/* Why a call was not done: a new text (NULL meaning out of memory), and whether the block's own
+ * code failed (a Python exception: "<function> failed: <text>") rather than refused the call. */
+typedef struct {
+    char *text;
+    int failed;
+} Reason;
+
+/* The host's memory and logger, as the shell hands them to its block. `allocate` is calloc's
+ * contract (zeroed), `release` free's; both are safe to call from any thread. */
+typedef struct {
+    void *(*allocate)(void *context, size_t count, size_t size);
+    void (*release)(void *context, void *pointer);
+    void (*log)(void *context, Status status, const char *text); /* a message to the host */
+    void *context;
+} BlockHost;
+
+typedef struct {
+    const char *instance_name;
+    const char *resource_location; /* as the host gave it (a file URI), or NULL */
+    int visible;
+    const char *exit_initialization; /* the shell's name of the call ending initialization, for messages */
+    BlockHost host;
+} BlockSetup;
+
+typedef struct Block Block;
+
+/* The model's name (the instance's when the host gives none) and the build's GUID, which the
+ * shell checks at instantiation. */
+extern const char block_model[], fmu_guid[];
+
+/* A new block at its start values; NULL with *why filled in when it cannot be made. */
+Block *block_new(const BlockSetup *setup, Reason *why);
+void block_free(Block *b);
+/* Back to the start values, as new. */
+Status block_reset(Block *b, Reason *why);
+Status block_setup_experiment(Block *b, double start_time, int stop_time_defined, double stop_time,
+                              int tolerance_defined, double tolerance, Reason *why);
+Status block_enter_initialization(Block *b, Reason *why);
+/* Checks the parameters and enters step mode. */
+Status block_exit_initialization(Block *b, Reason *why);
+Status block_terminate(Block *b, Reason *why);
+
+/* Values by (FMI 2.0-style scalar) value reference, one call per vector: a set checks every
+ * value before it sets any. Booleans are ints (0 or 1). */
+Status block_get_reals(Block *b, const unsigned vr[], size_t n, double values[], Reason *why);
+Status block_get_integers(Block *b, const unsigned vr[], size_t n, int values[], Reason *why);
+Status block_get_booleans(Block *b, const unsigned vr[], size_t n, int values[], Reason *why);
+/* The texts stay valid until the next call of the block. */
+Status block_get_strings(Block *b, const unsigned vr[], size_t n, const char *values[], Reason *why);
+Status block_set_reals(Block *b, const unsigned vr[], size_t n, const double values[], Reason *why);
+Status block_set_integers(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
+Status block_set_booleans(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
+Status block_set_strings(Block *b, const unsigned vr[], size_t n, const char *const values[], Reason *why);
+
+/* One communication step from `time` over `step` (the shell checked both): STATUS_OK,
+ * STATUS_DISCARD with the reason logged and nothing changed, or STATUS_ERROR. */
+Status block_step(Block *b, double time, double step, Reason *why);
+
+/* The block's complete state as a byte blob of *size bytes, allocated with the host's memory
+ * (the shell releases it), and the block put back in one; the shell seals and checks it. */
+Status block_save(Block *b, unsigned char **blob, size_t *size, Reason *why);
+Status block_restore(Block *b, const unsigned char blob[], size_t size, Reason *why);
+
+#endif

@@ -1,0 +1,336 @@
+/* The core of every Python-free block: the block interface (block.h) over the block's
+ * variables (variables.c), the rules on what may be set when (FMI 2.0 section 2.2.7 and FMI 3.0
+ * section 2.4.7 agree on them; runtime/access.py states them for the Python FMUs) and its
+ * complete state; the block's file computes (native.h's last section). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "native.h"
+#include "text.h"
+
+static void *allocate(const Instance *c, size_t count, size_t size) {
+    return c->host.allocate(c->host.context, count, size);
+}
+
+static void release(const Instance *c, void *pointer) {
+    if (pointer != NULL) c->host.release(c->host.context, pointer);
+}
+
+void log_instance(const Instance *c, Status status, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    char *text = text_vformat(format, args);
+    va_end(args);
+    c->host.log(c->host.context, status, text ? text : "(a message was lost: out of memory)");
+    free(text);
+}
+
+void warn(Instance *c, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    char *text = text_vformat(format, args);
+    va_end(args);
+    log_instance(c, STATUS_WARNING, "%s: %s", c->name, text ? text : "(out of memory)");
+    free(text);
+}
+
+int real_slot(const char *name) {
+    for (size_t vr = 0; vr < block_variable_count; ++vr)
+        if (block_variables[vr].kind == KIND_REAL && strcmp(block_variables[vr].name, name) == 0)
+            return block_variables[vr].slot;
+    return -1;
+}
+
+char *value_refusal(const Instance *c, const char *name, double value, double lower, double upper,
+                    int lower_inclusive, const char *unit) {
+    char number[FLOAT_TEXT];
+    const char *space = unit && *unit ? " " : "";
+    if (!isfinite(value))
+        return text_format("%s: parameter %s = %s is not a finite number", c->name, name, float_repr(value, number));
+    if (value < lower || (value == lower && !lower_inclusive) || value > upper)
+        return text_format("%s: parameter %s = %s%s%s is outside the allowed range %c%g, %g]%s%s", c->name, name,
+                           float_repr(value, number), space, unit ? unit : "", lower_inclusive ? '[' : '(', lower,
+                           upper, space, unit ? unit : "");
+    return NULL;
+}
+
+/* "name = value" of the first non-finite input (a new text), or NULL. */
+static char *non_finite_input(const Instance *c) {
+    char number[FLOAT_TEXT];
+    for (size_t vr = 0; vr < block_variable_count; ++vr) {
+        const Variable *v = &block_variables[vr];
+        if (v->causality == CAUSALITY_INPUT && v->kind == KIND_REAL && !isfinite(c->reals[v->slot]))
+            return text_format("%s = %s", v->name, float_repr(c->reals[v->slot], number));
+    }
+    return NULL;
+}
+
+/* -- the instance -------------------------------------------------------------------------- */
+
+/* Every variable at its start value, the block's data cleared. */
+static void start_values(Instance *c) {
+    for (size_t vr = 0; vr < block_variable_count; ++vr) {
+        const Variable *v = &block_variables[vr];
+        if (v->kind == KIND_REAL) c->reals[v->slot] = v->start;
+        else c->integers[v->slot] = (int)v->start;
+    }
+    memset(c->block, 0, block_data_size);
+    c->start_time = 0.0;
+    c->step_mode = 0;
+    c->outputs_stale = 1;
+}
+
+void block_free(Block *c) {
+    if (c == NULL) return;
+    release(c, c->name);
+    release(c, c->reals);
+    release(c, c->integers);
+    release(c, c->block);
+    BlockHost host = c->host;
+    host.release(host.context, c);
+}
+
+Block *block_new(const BlockSetup *setup, Reason *why) {
+    Instance *c = setup->host.allocate(setup->host.context, 1, sizeof *c);
+    if (c == NULL) return NULL;
+    c->host = setup->host;
+    c->exit_initialization = setup->exit_initialization;
+    size_t length = strlen(setup->instance_name) + 1;
+    c->name = allocate(c, length, 1);
+    if (c->name) memcpy(c->name, setup->instance_name, length);
+    c->reals = allocate(c, block_real_count + 1, sizeof *c->reals);
+    c->integers = allocate(c, block_integer_count + 1, sizeof *c->integers);
+    c->block = allocate(c, 1, block_data_size + 1);
+    if (!c->name || !c->reals || !c->integers || !c->block) {
+        block_free(c);
+        why->text = NULL; /* out of memory */
+        return NULL;
+    }
+    start_values(c);
+    return c;
+}
+
+/* A refusal of the call: *why takes `text` (a new text). */
+static Status refused(Reason *why, char *text) {
+    why->text = text;
+    return STATUS_ERROR;
+}
+
+Status block_reset(Block *c, Reason *why) {
+    (void)why;
+    start_values(c);
+    return STATUS_OK;
+}
+
+Status block_setup_experiment(Block *c, double start_time, int stop_time_defined, double stop_time,
+                              int tolerance_defined, double tolerance, Reason *why) {
+    (void)stop_time_defined, (void)stop_time, (void)tolerance_defined, (void)tolerance, (void)why;
+    c->start_time = start_time;
+    return STATUS_OK;
+}
+
+Status block_enter_initialization(Block *c, Reason *why) {
+    (void)c, (void)why;
+    return STATUS_OK;
+}
+
+Status block_exit_initialization(Block *c, Reason *why) {
+    char *text = block_start(c);
+    if (text != NULL) return refused(why, text);
+    c->step_mode = 1;
+    c->outputs_stale = 1;
+    return STATUS_OK;
+}
+
+Status block_terminate(Block *c, Reason *why) {
+    (void)c, (void)why;
+    return STATUS_OK;
+}
+
+Status block_step(Block *c, double time, double step, Reason *why) {
+    char *text = NULL;
+    Status status = block_do_step(c, time, step, &text);
+    if (status == STATUS_ERROR) return refused(why, text);
+    if (status == STATUS_OK) c->outputs_stale = 1;
+    else status = STATUS_DISCARD; /* nothing of the step was done */
+    return status;
+}
+
+/* -- values -------------------------------------------------------------------------------- */
+
+/* Before a read: the outputs computed from the parameters and inputs (NULL, or why not). */
+static char *outputs_current(Instance *c) {
+    if (!c->step_mode) {
+        char *why = block_initial_outputs(c);
+        if (why != NULL) return why;
+    }
+    if (block_direct_feedthrough && c->outputs_stale) {
+        block_refresh_outputs(c);
+        c->outputs_stale = 0;
+    }
+    return NULL;
+}
+
+/* Why `value` may not be set into the scalar variable `index` now (a new text), or NULL. */
+static char *not_settable(const Instance *c, size_t index, double value) {
+    const Variable *v = &block_variables[index];
+    char number[FLOAT_TEXT];
+    if (v->causality == CAUSALITY_OUTPUT) return text_format("%s is an output: only the FMU sets it", v->name);
+    if (v->causality != CAUSALITY_PARAMETER) return NULL;
+    if (v->fixed && c->step_mode)
+        return text_format("%s is a fixed parameter: it may be set only before %s", v->name, c->exit_initialization);
+    if (v->kind == KIND_REAL && !isfinite(value))
+        return text_format("parameter %s = %s is not a finite number", v->name, float_repr(value, number));
+    if (!(v->minimum <= value && value <= v->maximum)) {
+        if (v->kind == KIND_REAL) float_repr(value, number);
+        else if (v->kind == KIND_BOOLEAN) strcpy(number, value != 0 ? "True" : "False");
+        else snprintf(number, sizeof number, "%d", (int)value);
+        return text_format("parameter %s = %s is outside its range [%g, %g]", v->name, number, v->minimum, v->maximum);
+    }
+    return NULL;
+}
+
+static const char *KIND_NAMES[] = {"Real", "Integer", "Boolean"};
+
+/* Why a vr is not a variable of `kind` (a new text), or NULL. */
+static char *unknown_reference(const unsigned vr[], size_t n, Kind kind) {
+    for (size_t i = 0; i < n; ++i)
+        if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind)
+            return text_format("no %s variable has value reference %u", KIND_NAMES[kind], vr[i]);
+    return NULL;
+}
+
+/* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]. */
+static Status read_values(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
+                          Reason *why) {
+    if (n == 0) return STATUS_OK;
+    char *text = unknown_reference(vr, n, kind);
+    if (text == NULL) text = outputs_current(c);
+    if (text != NULL) return refused(why, text);
+    for (size_t i = 0; i < n; ++i) {
+        const Variable *v = &block_variables[vr[i]];
+        if (kind == KIND_REAL) reals[i] = c->reals[v->slot];
+        else integers[i] = kind == KIND_BOOLEAN ? c->integers[v->slot] != 0 : c->integers[v->slot];
+    }
+    return STATUS_OK;
+}
+
+/* Every value is checked before any is set: a refused call changes nothing. */
+static Status write_values(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
+                           const int integers[], Reason *why) {
+    if (n == 0) return STATUS_OK;
+    char *text = unknown_reference(vr, n, kind);
+    for (size_t i = 0; text == NULL && i < n; ++i)
+        text = not_settable(c, vr[i], kind == KIND_REAL ? reals[i] : kind == KIND_BOOLEAN ? integers[i] != 0
+                                                                                            : integers[i]);
+    if (text != NULL) return refused(why, text);
+    for (size_t i = 0; i < n; ++i) {
+        const Variable *v = &block_variables[vr[i]];
+        if (kind == KIND_REAL) c->reals[v->slot] = reals[i];
+        else c->integers[v->slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
+    }
+    c->outputs_stale = 1;
+    return STATUS_OK;
+}
+
+Status block_get_reals(Block *c, const unsigned vr[], size_t n, double values[], Reason *why) {
+    return read_values(c, vr, n, KIND_REAL, values, NULL, why);
+}
+
+Status block_get_integers(Block *c, const unsigned vr[], size_t n, int values[], Reason *why) {
+    return read_values(c, vr, n, KIND_INTEGER, NULL, values, why);
+}
+
+Status block_get_booleans(Block *c, const unsigned vr[], size_t n, int values[], Reason *why) {
+    return read_values(c, vr, n, KIND_BOOLEAN, NULL, values, why);
+}
+
+Status block_set_reals(Block *c, const unsigned vr[], size_t n, const double values[], Reason *why) {
+    return write_values(c, vr, n, KIND_REAL, values, NULL, why);
+}
+
+Status block_set_integers(Block *c, const unsigned vr[], size_t n, const int values[], Reason *why) {
+    return write_values(c, vr, n, KIND_INTEGER, NULL, values, why);
+}
+
+Status block_set_booleans(Block *c, const unsigned vr[], size_t n, const int values[], Reason *why) {
+    return write_values(c, vr, n, KIND_BOOLEAN, NULL, values, why);
+}
+
+/* The blocks have no String variable. */
+static Status no_strings(const unsigned vr[], size_t n, Reason *why) {
+    if (n == 0) return STATUS_OK;
+    return refused(why, text_format("no String variable has value reference %u", vr[0]));
+}
+
+Status block_get_strings(Block *c, const unsigned vr[], size_t n, const char *values[], Reason *why) {
+    (void)c, (void)values;
+    return no_strings(vr, n, why);
+}
+
+Status block_set_strings(Block *c, const unsigned vr[], size_t n, const char *const values[], Reason *why) {
+    (void)c, (void)values;
+    return no_strings(vr, n, why);
+}
+
+/* -- the complete state -------------------------------------------------------------------- */
+
+/* The blob (native byte order, checked by the shell's checksum): this header, then the reals,
+ * the integers and the block's data. */
+typedef struct {
+    int32_t step_mode, outputs_stale;
+    double start_time;
+} CoreHeader;
+
+static size_t blob_size(void) {
+    return sizeof(CoreHeader) + block_real_count * sizeof(double) + block_integer_count * sizeof(int) +
+           block_data_size;
+}
+
+Status block_save(Block *c, unsigned char **blob, size_t *size, Reason *why) {
+    unsigned char *out = allocate(c, 1, blob_size());
+    if (out == NULL) return refused(why, NULL);
+    CoreHeader header = {c->step_mode, c->outputs_stale, c->start_time};
+    memcpy(out, &header, sizeof header);
+    unsigned char *next = out + sizeof header;
+    memcpy(next, c->reals, block_real_count * sizeof(double));
+    next += block_real_count * sizeof(double);
+    memcpy(next, c->integers, block_integer_count * sizeof(int));
+    next += block_integer_count * sizeof(int);
+    memcpy(next, c->block, block_data_size);
+    *blob = out;
+    *size = blob_size();
+    return STATUS_OK;
+}
+
+Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *why) {
+    if (size != blob_size())
+        return refused(why, text_format("its block part holds %zu bytes, %s's holds %zu", size, block_model,
+                                        blob_size()));
+    CoreHeader header;
+    memcpy(&header, blob, sizeof header);
+    const unsigned char *in = blob + sizeof header;
+    memcpy(c->reals, in, block_real_count * sizeof(double));
+    in += block_real_count * sizeof(double);
+    memcpy(c->integers, in, block_integer_count * sizeof(int));
+    in += block_integer_count * sizeof(int);
+    memcpy(c->block, in, block_data_size);
+    c->step_mode = header.step_mode;
+    c->outputs_stale = header.outputs_stale;
+    c->start_time = header.start_time;
+    return STATUS_OK;
+}
+
+/* -- for the blocks' files ----------------------------------------------------------------- */
+
+Status discard_non_finite_input(Instance *c, double time) {
+    char *bad = non_finite_input(c);
+    if (bad == NULL) return STATUS_OK;
+    log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
+    free(bad);
+    return STATUS_DISCARD;
+}

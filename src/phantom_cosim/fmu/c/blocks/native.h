@@ -1,0 +1,76 @@
+/* The Python-free blocks' core (native.c): one implementation of the block interface
+ * (block.h) for every Python-free block, keeping its variables, the rules on setting them and
+ * its complete state; the block's file (plant.c, controller.c, planner.c) computes, through the
+ * functions at the end. */
+#ifndef PHANTOM_NATIVE_H
+#define PHANTOM_NATIVE_H
+
+#include <stddef.h>
+
+#include "block.h"
+
+typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;
+
+/* One scalar variable (an FMI 2.0 variable, an element of an FMI 3.0 array); its value
+ * reference is its index in block_variables. */
+typedef struct {
+    const char *name;
+    Kind kind;
+    Causality causality;
+    int fixed;      /* a fixed parameter: settable only before initialization ends */
+    int slot;       /* its place in Instance.reals (Real) or Instance.integers (Integer, Boolean) */
+    double minimum, maximum, start;
+} Variable;
+
+/* The block's variables (variables.c, written by the build from the Python FMU). */
+extern const Variable block_variables[];
+extern const size_t block_variable_count, block_real_count, block_integer_count;
+extern const int block_direct_feedthrough; /* every output depends on every input at once */
+
+/* A Python-free block's instance: the Block of block.h. */
+typedef struct Block Instance;
+
+struct Block {
+    char *name;
+    BlockHost host;
+    const char *exit_initialization; /* the shell's name of the call that leaves initialization */
+    double start_time;      /* of the experiment */
+    int step_mode;          /* initialization ended: block_start ran */
+    int outputs_stale;      /* an input or parameter changed since the outputs were computed */
+    double *reals;
+    int *integers;          /* Integer and Boolean variables */
+    void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
+};
+
+/* -- for the blocks' files (native.c) ------------------------------------------------------ */
+
+/* BlockSlave.non_finite_input and discard: STATUS_DISCARD, logged naming the first non-finite
+ * input, its value and the time; STATUS_OK when every input is finite. */
+Status discard_non_finite_input(Instance *c, double time);
+
+/* The slot in Instance.reals of the Real variable `name`, or -1. */
+int real_slot(const char *name);
+
+/* A message of the instance to the host's logger, printf-formatted. */
+void log_instance(const Instance *c, Status status, const char *format, ...) __attribute__((format(printf, 3, 4)));
+/* "<instance>: <message>" as a warning. */
+void warn(Instance *c, const char *format, ...) __attribute__((format(printf, 2, 3)));
+
+/* model.check_value: why `value` of parameter `name` is outside [lower, upper] (or (lower, upper]
+ * when !lower_inclusive), as a new text naming the component, or NULL. */
+char *value_refusal(const Instance *c, const char *name, double value, double lower, double upper,
+                    int lower_inclusive, const char *unit);
+
+/* -- what each block defines --------------------------------------------------------------- */
+extern const size_t block_data_size;
+/* The outputs from the current parameters and inputs, before step mode; NULL or why not (new text). */
+char *block_initial_outputs(Instance *c);
+/* Checks the parameters and sets the block up for step mode; NULL or why not (new text). */
+char *block_start(Instance *c);
+/* A direct-feedthrough block's outputs from its inputs (never called for the others). */
+void block_refresh_outputs(Instance *c);
+/* One communication step: STATUS_OK, STATUS_DISCARD with the reason logged (nothing changed), or
+ * STATUS_ERROR with *why (a new text) saying why the step cannot be taken (nothing changed). */
+Status block_do_step(Instance *c, double time, double step, char **why);
+
+#endif
