@@ -1,5 +1,6 @@
-"""A second free of an FMU state or instance, which FMI forbids, is refused or ignored without
-reading freed memory: a C host frees both twice under valgrind (``native_host/free_twice.c``)."""
+"""A freed FMU state used again, or an instance freed twice, which FMI forbids, is refused or
+ignored without reading freed memory: a C host does both under valgrind
+(``native_host/free_twice.c``)."""
 
 import shutil
 import subprocess
@@ -28,7 +29,7 @@ def free_twice(tmp_path_factory):
 
 @pytest.mark.slow
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
-def test_a_second_free_of_a_state_or_an_instance_reads_no_freed_memory(free_twice, flavour_fmus, tmp_path):
+def test_a_freed_state_or_instance_used_again_reads_no_freed_memory(free_twice, flavour_fmus, tmp_path):
     fmu = flavour_fmus["controller"]
     description = read_model_description(str(fmu))
     folder = unpacked(fmu)
@@ -40,8 +41,10 @@ def test_a_second_free_of_a_state_or_an_instance_reads_no_freed_memory(free_twic
          description.guid, (folder / "resources").as_uri()],
         capture_output=True, text=True, timeout=600, env={**MINIMAL_ENVIRONMENT, "PYTHONMALLOC": "malloc"})
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert completed.stdout.splitlines() == ["get 0", "free state 0", "free state again 3", "freed twice"]
-    assert "fmi2FreeFMUstate: the state cannot be used: it is not a live state of this FMU" in completed.stderr
+    assert completed.stdout.splitlines() == ["get 0", "free state 0", "set freed state 3", "size of freed state 3",
+                                             "serialize freed state 3", "free state again 3", "freed twice"]
+    for function in ("fmi2SetFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2FreeFMUstate"):
+        assert f"{function}: the state cannot be used: it is not a live state of this FMU" in completed.stderr
     text = log.read_text()
     assert "ERROR SUMMARY" in text
     assert errors_in_fmu_binary(text) == []
