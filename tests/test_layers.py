@@ -31,18 +31,16 @@ ALLOWED = {  # layer -> the layers (and shared leaves) it may import
 }
 # The folder-dependent rules of the C sources, as globs relative to the package (each must match a file).
 C_LAYOUT = {
-    # Files that reach no FMI header: the blocks' C and what the FMI layers share.
-    "fmi_free": ["fmu/native/c/native.[ch]", "fmu/native/c/arm.[ch]", "fmu/native/c/plant.c",
-                 "fmu/native/c/controller.c", "fmu/native/c/planner.c", "fmu/fmi2/text.[ch]",
-                 "fmu/fmi2/checksum.[ch]", "fmu/fmi2/registry.[ch]", "fmu/fmi2/fmi_states.[ch]", "master/*.c"],
-    # Files that reach no file of the Python bridge: the Python-free FMUs' and the master's.
-    "python_free": ["fmu/native/c/*", "fmu/fmi2/text.[ch]", "fmu/fmi2/checksum.[ch]", "fmu/fmi2/registry.[ch]",
-                    "fmu/fmi2/fmi_states.[ch]", "fmu/fmi2/emit.[ch]", "master/*.c"],
-    "python_bridge": ["fmu/fmi2/python_api.h"],
+    # Files that reach no FMI header: the block interface, the blocks' C and what the shells share.
+    "fmi_free": ["fmu/c/block.h", "fmu/c/blocks/*", "fmu/c/common/*", "master/*.c"],
+    # Files that reach no file of the Python bridge: the Python-free FMUs' (both shells too) and the master's.
+    "python_free": ["fmu/c/block.h", "fmu/c/blocks/*", "fmu/c/common/*", "fmu/c/fmi2/*", "fmu/c/fmi3/*",
+                    "master/*.c"],
+    "python_bridge": ["fmu/c/python_bridge/*"],
     # Headers written at build time next to the sources (fmu/native/equations.py and variables.py).
     "generated": ["phantom_equations.h", "variables.h"],
     # Circles of calls there today, each to be broken (the test fails once one is gone, to drop it here).
-    "known_call_circles": ["fmu/fmi2/slave_calls.c -> fmu/fmi2/value_table.c -> fmu/fmi2/slave_calls.c"],
+    "known_call_circles": [],
 }
 
 

@@ -26,13 +26,14 @@ char *step_refusal(double expected, double point, double step, int stop_time_def
         return text_format("the communication point %.17g s does not follow the last one, %.17g s (the FMU goes "
                            "back in time only by restoring a state saved earlier)", point, expected);
     double end = point + step;
+    int stays = end == point, overflows = !isfinite(end);
+    int past_stop = stop_time_defined && end > stop_time && apart(end, stop_time);
+    if (!(stays || overflows || past_stop)) return NULL; /* the times are formatted only for a refusal */
     char from[FLOAT_TEXT], to[FLOAT_TEXT], stop[FLOAT_TEXT];
     float_repr(point, from);
-    if (end == point)
+    if (stays)
         return text_format("the step size %g s does not advance the time from %s s (t + h rounds to t)", step, from);
-    if (!isfinite(end)) return text_format("the step of %g s from %s s ends past the largest time", step, from);
-    if (stop_time_defined && end > stop_time && apart(end, stop_time))
-        return text_format("the step from %s s over %g s ends at %s s, past the stop time %s s of the experiment",
-                           from, step, float_repr(end, to), float_repr(stop_time, stop));
-    return NULL;
+    if (overflows) return text_format("the step of %g s from %s s ends past the largest time", step, from);
+    return text_format("the step from %s s over %g s ends at %s s, past the stop time %s s of the experiment", from,
+                       step, float_repr(end, to), float_repr(stop_time, stop));
 }

@@ -42,7 +42,8 @@ void log_instance(Instance *c, Status status, const char *format, ...) __attribu
 
 /* -- calling the slave (slave_calls.c); every one with the GIL held ----------------------- */
 
-/* Creates the Python slave object (at block_new and block_reset); -1 with an exception. */
+/* Creates the Python slave object (at block_new and block_reset, the old slave's value table
+ * released first); -1 with an exception. */
 int create_slave(Instance *c);
 /* slave.method(*args); steals args (may be NULL); returns a new reference or NULL. */
 PyObject *call_slave(Instance *c, const char *method, PyObject *args);
@@ -57,6 +58,7 @@ Status fail(Instance *c, Reason *why);
 void flush_log(Instance *c);
 /* The pending exception as a newly allocated text (never NULL unless out of memory); clears it. */
 char *describe_exception(int *refusal);
+/* The slave and the objects taken from it (its value table released first). */
 void release_python_objects(Instance *c);
 
 /* -- the value table (value_table.c) ---------------------------------------------------------- */

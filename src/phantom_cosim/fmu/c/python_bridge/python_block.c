@@ -108,7 +108,7 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
                                 recorded ? recorded : "");
         free(detail);
         free(recorded);
-        release_python_objects(c);
+        release_python_objects(c); /* no value table is held before step mode */
         PY(PyGILState_Release)(gil);
         release_block(c);
         return NULL;
@@ -124,6 +124,7 @@ void block_free(Block *c) {
     if (python_running()) {
         PyGILState_STATE gil = PY(PyGILState_Ensure)();
         flush_log(c);
+        release_table(c);
         release_python_objects(c);
         PY(PyGILState_Release)(gil);
     }
@@ -169,6 +170,7 @@ Status block_terminate(Block *c, Reason *why) {
 
 Status block_reset(Block *c, Reason *why) {
     ENTER
+    release_table(c); /* the old slave's: the new one gets its own table at step mode */
     if (create_slave(c) != 0) status = fail(c, why);
     else c->step_mode = 0;
     LEAVE

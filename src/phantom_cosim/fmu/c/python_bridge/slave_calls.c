@@ -179,7 +179,6 @@ int create_slave(Instance *c) {
         PY(Py_DecRef)(slave);
         return -1;
     }
-    release_table(c);
     if (c->slave) PY(Py_DecRef)(c->slave);
     if (c->log_queue) PY(Py_DecRef)(c->log_queue);
     if (c->do_step) PY(Py_DecRef)(c->do_step);
@@ -190,7 +189,6 @@ int create_slave(Instance *c) {
 }
 
 void release_python_objects(Instance *c) {
-    release_table(c);
     PyObject **objects[] = {&c->slave, &c->log_queue, &c->do_step, &c->strings, &c->slave_class};
     for (size_t i = 0; i < sizeof objects / sizeof *objects; ++i) {
         if (*objects[i]) PY(Py_DecRef)(*objects[i]);
