@@ -215,8 +215,6 @@ def test_values_of_the_wrong_size_type_or_moment_are_refused_naming_them(fmi3_fm
     planner = Block3(fmi3_fmus["planner"], "probe")
     planner.refused(lambda: planner.fmu.setInt32([planner.variables["n_waypoints"].valueReference], [17]),
                     r"parameter n_waypoints = 17 is outside its range \[1, 16\]")
-    planner = Block3(fmi3_fmus["planner"], "probe")
-    planner.refused(lambda: planner.fmu.doStep(0.0, H), "fmi3DoStep may not be called in the instantiated state")
     unopened = Block3(fmi3_fmus["planner"], "probe", instantiate=False)
     with pytest.raises(Exception):
         unopened.fmu.instantiate(loggingOn=True, eventModeUsed=True, logMessage=unopened._logger)

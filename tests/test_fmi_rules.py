@@ -1,6 +1,7 @@
-"""FMI 2.0's rules at the FMU boundary: when each function may be called (section 4.2.4),
-what may be set by causality and variability (section 2.2.7), the step's time and size, the
-states an FMU accepts, and the status queries that come with a discarded step.
+"""FMI 2.0's rules at the FMU boundary: what may be set by causality and variability (section
+2.2.7), the step's time and size, the states an FMU accepts, and the status queries that come
+with a discarded step (when each function may be called, section 4.2.4, is
+tests/test_fmi_state_tables.py).
 
 Each refused call must return fmi2Error (fmpy raises FMICallException with status 3), say in
 the log which function, variable or value was refused and why, and change nothing.
@@ -30,11 +31,9 @@ class Probe:
         self.log: list[str] = []
         self._key, callbacks = log_callbacks(name, self.log)
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        steps = {"instantiated": [], "initialization": ["setup", "enter"], "step": ["setup", "enter", "exit"],
-                 "terminated": ["setup", "enter", "exit", "terminate"]}[phase]
+        steps = {"instantiated": [], "initialization": ["setup", "enter"], "step": ["setup", "enter", "exit"]}[phase]
         actions = {"setup": lambda: self.fmu.setupExperiment(startTime=0.0),
-                   "enter": self.fmu.enterInitializationMode, "exit": self.fmu.exitInitializationMode,
-                   "terminate": self.fmu.terminate}
+                   "enter": self.fmu.enterInitializationMode, "exit": self.fmu.exitInitializationMode}
         for step in steps:
             actions[step]()
 
@@ -61,32 +60,7 @@ def probe(flavour_fmus):
         instance.close()
 
 
-# -- when a function may be called ------------------------------------------------------------
-
-@pytest.mark.parametrize("phase, call, function", [
-    ("instantiated", lambda f: f.doStep(0.0, H), "fmi2DoStep"),
-    ("instantiated", lambda f: f.getReal([0]), "fmi2GetReal"),
-    ("instantiated", lambda f: f.exitInitializationMode(), "fmi2ExitInitializationMode"),
-    ("instantiated", lambda f: f.terminate(), "fmi2Terminate"),
-    ("initialization", lambda f: f.doStep(0.0, H), "fmi2DoStep"),
-    ("initialization", lambda f: f.setupExperiment(startTime=0.0), "fmi2SetupExperiment"),
-    ("initialization", lambda f: f.enterInitializationMode(), "fmi2EnterInitializationMode"),
-    ("step", lambda f: f.setupExperiment(startTime=0.0), "fmi2SetupExperiment"),
-    ("step", lambda f: f.enterInitializationMode(), "fmi2EnterInitializationMode"),
-    ("step", lambda f: f.exitInitializationMode(), "fmi2ExitInitializationMode"),
-    ("terminated", lambda f: f.doStep(0.0, H), "fmi2DoStep"),
-    ("terminated", lambda f: f.setReal([0], [0.0]), "fmi2SetReal"),
-    ("terminated", lambda f: f.terminate(), "fmi2Terminate"),
-    ("instantiated", lambda f: f.getStatus(fmi2DoStepStatus), "fmi2GetStatus"),
-])
-def test_a_call_outside_its_states_is_refused_naming_the_function_and_the_state(probe, phase, call, function):
-    names = {"instantiated": "the instantiated state", "initialization": "Initialization Mode",
-             "step": r"step mode", "terminated": "the terminated state"}
-    plant = probe("plant", phase)
-    plant.refused(lambda: call(plant.fmu), f"{function} may not be called in {names[phase]}")
-    # Only reset, free and restoring a state are left: a step is refused too.
-    plant.refused(lambda: plant.fmu.doStep(0.0, H), "fmi2DoStep may not be called in the error state")
-
+# -- after an error ----------------------------------------------------------------------
 
 def test_after_an_error_reset_brings_the_instance_back(probe):
     plant = probe("plant", "instantiated")
@@ -191,7 +165,6 @@ def test_a_discarded_step_answers_the_status_queries(probe):
     assert plant.fmu.getRealStatus(fmi2LastSuccessfulTime) == H
     assert plant.fmu.getBooleanStatus(fmi2Terminated) is False or plant.fmu.getBooleanStatus(fmi2Terminated) == 0
     assert plant.fmu.getStatus(fmi2DoStepStatus) == 2
-    plant.fmu.terminate()  # allowed after a discarded step
 
 
 # -- states ---------------------------------------------------------------------------------
