@@ -343,16 +343,19 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
 
 fmi2Status fmi2CancelStep(fmi2Component component) {
     Instance *c = component;
-    if (c) log_instance(c, fmi2Error, "%s: fmi2CancelStep: doStep never runs asynchronously", c->name);
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    return refuse_text(c, "fmi2CancelStep", text_format("doStep never runs asynchronously (canRunAsynchronuously is "
+                                                        "not declared), so there is no step to cancel"));
 }
 
 /* -- status queries: doStep completes before it returns, there is never a pending step ------ */
 
+/* FMI 2.0.5 section 4.2.3: "If a status is required which cannot be retrieved by the slave it
+ * returns fmi2Discard" (not an error: the instance stays in its state). */
 static fmi2Status no_such_status(Instance *c, const char *function, fmi2StatusKind kind) {
-    log_instance(c, fmi2Error, "%s: %s has no status of kind %d (doStep never returns fmi2Pending)", c->name,
+    log_instance(c, fmi2Discard, "%s: %s has no status of kind %d (doStep never returns fmi2Pending)", c->name,
                  function, (int)kind);
-    return fmi2Error;
+    return fmi2Discard;
 }
 
 #define STATUS_QUERY(function) \
@@ -518,11 +521,11 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte seria
 
 /* -- declared unsupported by the model description: refused with a message ---------------- */
 
+/* An error like any other (section 2.1.3): the instance is in the error state after it. */
 static fmi2Status unsupported(fmi2Component component, const char *function) {
     Instance *c = component;
-    if (c) log_instance(c, fmi2Error, "%s: %s is not supported by %s (see modelDescription.xml)", c->name, function,
-                        block_model);
-    return fmi2Error;
+    if (c == NULL) return fmi2Error;
+    return refuse_text(c, function, text_format("not supported by %s (see modelDescription.xml)", block_model));
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
