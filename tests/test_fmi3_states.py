@@ -63,9 +63,12 @@ def test_exit_configuration_mode_is_refused_in_every_state_it_never_enters(block
 
 def test_messages_name_fmi3_functions_and_states_only(block3):
     planner = block3("planner")
-    planner.refused(lambda: planner.fmu.doStep(0.0, H), "fmi3DoStep may not be called in the instantiated state")
-    planner.refused(lambda: planner.fmu.doStep(0.0, H), r"fmi3DoStep may not be called in the error state \(only "
-                                                        r"fmi3Reset, fmi3FreeInstance and fmi3SetFMUState")
+    planner.refused(lambda: planner.fmu.doStep(0.0, H), "fmi3DoStep may not be called in the Instantiated state")
+    # FMI 3.0.2 2.3.1 has no error state: "If any function called in super state FMUStateSettable
+    # returns fmi3Error, the FMU enters state Terminated."
+    planner.refused(lambda: planner.fmu.doStep(0.0, H), r"fmi3DoStep may not be called in the Terminated state "
+                                                        r"\(entered by fmi3Terminate or an fmi3Error; only fmi3Reset, "
+                                                        r"fmi3SetFMUState and fmi3FreeInstance")
     planner.fmu.reset()
     planner.start()
     planner.refused(planner.fmu.exitInitializationMode, "fmi3ExitInitializationMode may not be called in Step Mode")

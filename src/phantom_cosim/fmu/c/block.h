@@ -6,7 +6,7 @@
  * writing these functions, nothing of FMI.
  *
  * Every call that can fail returns STATUS_OK, or STATUS_ERROR with *why filled in: nothing was
- * done, and the shell logs the reason and puts its instance in its error state. */
+ * done, and the shell logs the reason and puts its instance in its error state (FMI 3.0: Terminated). */
 #ifndef PHANTOM_BLOCK_H
 #define PHANTOM_BLOCK_H
 

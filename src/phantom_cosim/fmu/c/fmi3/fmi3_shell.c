@@ -24,22 +24,21 @@
  * none), Configuration and Reconfiguration Mode are never entered: fmi3EnterConfigurationMode is
  * refused where FMI 3.0 allows it (Instantiated, Step Mode). A discarded step changes nothing and
  * leaves the instance in Step Mode (terminateSimulation = false: the host may retry or restore).
- * Values are readable from Instantiated on, start values included (section 2.3.3); after an
- * fmi3Error only fmi3Reset, fmi3SetFMUState and fmi3FreeInstance continue the instance (section
- * 2.2.4): values stay readable for diagnosis, and states can be deserialized (to restore one),
- * serialized and freed, but not saved. */
+ * Values are readable in every state, start values in Instantiated (section 2.3.3). FMI 3.0 has
+ * no error state: "If any function called in super state FMUStateSettable returns fmi3Error, the
+ * FMU enters state Terminated" (section 2.3.1), where values are read for debugging only and
+ * fmi3Reset, fmi3SetFMUState and fmi3FreeInstance continue the instance. */
 typedef enum {
     INSTANTIATED = 1 << 0,
     INITIALIZATION_MODE = 1 << 1,
     STEP_MODE = 1 << 2,
     TERMINATED = 1 << 3,
-    IN_ERROR = 1 << 4,
 } State;
 
-#define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | IN_ERROR)
-#define READABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | IN_ERROR)
+#define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED)
+#define READABLE ANY
 #define SETTABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE)
-#define SAVED_IN (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED)
+#define SAVED_IN ANY
 
 #define FMI3_FUNCTIONS(X) \
     X(fmi3SetDebugLogging, ANY) \
@@ -64,11 +63,11 @@ enum { FMI3_FUNCTIONS(AS_RULE) };
 
 static const char *state_name(State state) {
     switch (state) {
-    case INSTANTIATED: return "the instantiated state";
+    case INSTANTIATED: return "the Instantiated state";
     case INITIALIZATION_MODE: return "Initialization Mode";
     case STEP_MODE: return "Step Mode";
-    case TERMINATED: return "the terminated state";
-    case IN_ERROR: return "the error state (only fmi3Reset, fmi3FreeInstance and fmi3SetFMUState continue it)";
+    case TERMINATED: return "the Terminated state (entered by fmi3Terminate or an fmi3Error; only fmi3Reset, "
+                            "fmi3SetFMUState and fmi3FreeInstance continue it)";
     }
     return "an unknown state";
 }
@@ -130,17 +129,17 @@ static void block_log(void *context, Status status, const char *text) { log_text
 static int out_of_state(Instance *c, unsigned allowed, const char *function) {
     if ((allowed & c->state) != 0) return 0;
     log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
-    c->state = IN_ERROR;
+    c->state = TERMINATED;
     return 1;
 }
 
-/* A refused or failed call: logged as "<instance>: <function>: <why>", the instance in error;
+/* A refused or failed call: logged as "<instance>: <function>: <why>", the instance Terminated;
  * the reason's text is freed. */
 static fmi3Status refuse(Instance *c, const char *function, Reason why) {
     log_instance(c, STATUS_ERROR, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
                  why.text ? why.text : "out of memory");
     free(why.text);
-    c->state = IN_ERROR;
+    c->state = TERMINATED;
     return fmi3Error;
 }
 
@@ -612,11 +611,10 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
 
 /* -- what the model description does not declare: refused with a message ------------------ */
 
-/* "<function> is not supported by <model>", an error (a NULL instance is only refused). */
+/* An error like any other: the instance Terminated (a NULL instance is only refused). */
 static fmi3Status unsupported(Instance *c, const char *function) {
-    if (c) log_instance(c, STATUS_ERROR, "%s: %s is not supported by %s (see modelDescription.xml)", c->name,
-                        function, block_model);
-    return fmi3Error;
+    if (c == NULL) return fmi3Error;
+    return refuse_text(c, function, text_format("not supported by %s (see modelDescription.xml)", block_model));
 }
 
 /* Their parameters go unused: each of them only says no. */
