@@ -17,6 +17,11 @@ from test_fmi_rules import Probe
 
 H = 1e-3
 ERROR_STATE = "may not be called in the error state"
+# What a doStep error leaves in each version: FMI 2.0's error state, FMI 3.0's Terminated (FMI 3.0.2
+# 2.3.1: "If any function called in super state FMUStateSettable returns fmi3Error, the FMU enters
+# state Terminated"; FMI 3.0 has no error state).
+AFTER_ERROR_2 = " and the FMU is now in the error state"
+AFTER_ERROR_3 = r" and the FMU is now in the Terminated state \(entered by fmi3Terminate or an fmi3Error"
 
 
 @pytest.fixture
@@ -132,7 +137,7 @@ def test_fmi3_a_step_of_too_many_sub_steps_is_refused_before_integrating(fmi3_pl
 # -- a state that is no longer finite -------------------------------------------------------
 
 NON_FINITE = (r"DoStep: the step from t = 0 s over 0.001 s makes q\[1\] = nan, not a finite number: q and qd keep "
-              r"their values at t = 0 s and the FMU is now in the error state")
+              r"their values at t = 0 s")
 
 
 def test_fmi2_a_step_to_a_non_finite_state_is_an_error_that_keeps_the_state_before(fmi2_plant):
@@ -140,7 +145,7 @@ def test_fmi2_a_step_to_a_non_finite_state_is_an_error_that_keeps_the_state_befo
     before = q2(fmi2_plant)
     saved = fmi2_plant.fmu.getFMUstate()
     fmi2_plant.fmu.setReal([fmi2_plant.vr["tau[1]"]], [1e200])  # finite, but the arm's state overflows
-    fmi2_plant.refused(lambda: fmi2_plant.fmu.doStep(0.0, H), NON_FINITE)
+    fmi2_plant.refused(lambda: fmi2_plant.fmu.doStep(0.0, H), NON_FINITE + AFTER_ERROR_2)
     assert q2(fmi2_plant) == before and all(math.isfinite(v) for v in before)
     fmi2_plant.refused(lambda: fmi2_plant.fmu.doStep(0.0, H), f"fmi2DoStep {ERROR_STATE}")
     # Restoring the saved state leaves the error state, as the message says.
@@ -154,7 +159,7 @@ def test_fmi3_a_step_to_a_non_finite_state_is_an_error_that_keeps_the_state_befo
     start3(fmi3_plant)
     before = q3(fmi3_plant)
     fmi3_plant.set("tau", [1e200, 0.0, 0.0])
-    fmi3_plant.refused(lambda: fmi3_plant.fmu.doStep(0.0, H), NON_FINITE)
+    fmi3_plant.refused(lambda: fmi3_plant.fmu.doStep(0.0, H), NON_FINITE + AFTER_ERROR_3)
     assert q3(fmi3_plant) == before
 
 
@@ -162,7 +167,7 @@ def test_fmi3_a_step_to_a_non_finite_state_is_an_error_that_keeps_the_state_befo
 # With Kp[1] = Kd[1] = 0 and Ki[1] = 1 N/(m.s), F[1] is the integral itself.
 INTEGRAL_AXIS_1 = {"Kp": [0.0, 200.0, 31.0], "Ki": [1.0, 100.0, 14.5], "Kd": [0.0, 4.0, 1.85]}
 INTEGRAL_OVERFLOW = (r"DoStep: the step from t = 1 s over 1 s makes integral\[1\] = inf, not a finite number: the "
-                     r"integral keeps its value at t = 1 s and the FMU is now in the error state")
+                     r"integral keeps its value at t = 1 s")
 
 
 @pytest.fixture
@@ -187,7 +192,7 @@ def test_fmi2_a_step_to_a_non_finite_integral_is_an_error_that_keeps_the_integra
     c.fmu.setReal([c.vr["p[1]"]], [-1e308])
     c.fmu.doStep(0.0, 1.0)
     assert c.fmu.getReal([force]) == [1e308]
-    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW)
+    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW + AFTER_ERROR_2)
     assert c.fmu.getReal([force]) == [1e308]
     c.refused(lambda: c.fmu.doStep(1.0, 1.0), f"fmi2DoStep {ERROR_STATE}")
 
@@ -198,5 +203,5 @@ def test_fmi3_a_step_to_a_non_finite_integral_is_an_error_that_keeps_the_integra
     c.set("p", [-1e308, 0.0, 0.0])
     c.fmu.doStep(0.0, 1.0)
     assert c.get("F")[0] == 1e308
-    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW)
+    c.refused(lambda: c.fmu.doStep(1.0, 1.0), INTEGRAL_OVERFLOW + AFTER_ERROR_3)
     assert c.get("F")[0] == 1e308

@@ -39,6 +39,7 @@ typedef struct {
     const char *resource_location; /* as the host gave it (a file URI), or NULL */
     int visible;
     const char *exit_initialization; /* the shell's name of the call ending initialization, for messages */
+    const char *error_state;         /* the shell's name of the state an error leaves, for messages */
     BlockHost host;
 } BlockSetup;
 

@@ -47,9 +47,8 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
         if (!isfinite(integral[i])) {
             char number[FLOAT_TEXT];
             *why = text_format("the step from t = %.6g s over %g s makes integral[%d] = %s, not a finite number: the "
-                               "integral keeps its value at t = %.6g s and the FMU is now in the error state (only "
-                               "reset, free and restoring a saved state remain)", time, step, i + 1,
-                               float_repr(integral[i], number), time);
+                               "integral keeps its value at t = %.6g s and the FMU is now in %s", time, step, i + 1,
+                               float_repr(integral[i], number), time, c->error_state);
             return STATUS_ERROR;
         }
     memcpy(controller->integral, integral, sizeof integral);

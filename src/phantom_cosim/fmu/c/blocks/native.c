@@ -99,6 +99,7 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
     if (c == NULL) return NULL;
     c->host = setup->host;
     c->exit_initialization = setup->exit_initialization;
+    c->error_state = setup->error_state;
     size_t length = strlen(setup->instance_name) + 1;
     c->name = allocate(c, length, 1);
     if (c->name) memcpy(c->name, setup->instance_name, length);

@@ -34,6 +34,7 @@ struct Block {
     char *name;
     BlockHost host;
     const char *exit_initialization; /* the shell's name of the call that leaves initialization */
+    const char *error_state;         /* the shell's name of the state an error leaves */
     double start_time;      /* of the experiment */
     int step_mode;          /* initialization ended: block_start ran */
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */

@@ -131,14 +131,13 @@ static int substeps_allowed(const Instance *c, double step, long *count, char **
 
 /* Whether the integrated (q, qd) is finite (as BlockSlave.refuse_non_finite_state); if not, *why says
  * which element is not ("q[2] = nan ..."): the step is refused and the state at its start kept. */
-static int finite_state(const double state[6], double time, double step, char **why) {
+static int finite_state(const Instance *c, const double state[6], double time, double step, char **why) {
     char number[FLOAT_TEXT];
     for (int i = 0; i < 6; ++i)
         if (!isfinite(state[i])) {
             *why = text_format("the step from t = %.6g s over %g s makes %s[%d] = %s, not a finite number: q and qd "
-                               "keep their values at t = %.6g s and the FMU is now in the error state (only reset, "
-                               "free and restoring a saved state remain)", time, step, i < 3 ? "q" : "qd", i % 3 + 1,
-                               float_repr(state[i], number), time);
+                               "keep their values at t = %.6g s and the FMU is now in %s", time, step,
+                               i < 3 ? "q" : "qd", i % 3 + 1, float_repr(state[i], number), time, c->error_state);
             return 0;
         }
     return 1;
@@ -164,7 +163,7 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
     double dt = step / (double)n;
     double state[6] = {V(q)[0], V(q)[1], V(q)[2], V(qd)[0], V(qd)[1], V(qd)[2]};
     for (long i = 0; i < n; ++i) phantom_rk4_substep(&plant->arm, state, tau, dt);
-    if (!finite_state(state, time, step, why)) return STATUS_ERROR;
+    if (!finite_state(c, state, time, step, why)) return STATUS_ERROR;
     memcpy(V(q), state, 3 * sizeof(double));
     memcpy(V(qd), state + 3, 3 * sizeof(double));
     phantom_fkine(&plant->arm, V(q), V(p));

@@ -253,6 +253,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->logging_on = loggingOn != 0;
     c->phase = INSTANTIATED;
     BlockSetup setup = {name, fmuResourceLocation, visible != 0, "fmi2ExitInitializationMode",
+                        "the error state (only reset, free and restoring a saved state remain)",
                         {block_allocate, block_release, block_log, c}};
     c->states.memory = setup.host;
     c->states.saved_phases = SAVED_IN;

@@ -211,7 +211,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     c->log_message = logMessage;
     c->logging_on = loggingOn;
     c->state = INSTANTIATED;
-    BlockSetup setup = {name, resourcePath, visible, "fmi3ExitInitializationMode",
+    BlockSetup setup = {name, resourcePath, visible, "fmi3ExitInitializationMode", state_name(TERMINATED),
                         {block_allocate, block_release, block_log, c}};
     c->states.memory = setup.host;
     c->states.saved_phases = SAVED_IN;
