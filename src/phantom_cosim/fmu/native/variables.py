@@ -41,13 +41,15 @@ def generate(slave, guid: str) -> dict[str, str]:
     variables = list(slave.vars.values())
     if [v.value_reference for v in variables] != list(range(len(variables))):
         raise ValueError(f"{slave.modelName}: the value references are not 0..{len(variables) - 1} in order")
-    rows, macros, slots = [], {}, {"KIND_REAL": 0, "KIND_INTEGER": 0}
+    rows, macros, slots, real_inputs = [], {}, {"KIND_REAL": 0, "KIND_INTEGER": 0}, []
     for variable in variables:
         kind = next(code for cls, code in _KINDS.items() if isinstance(variable, cls))
         storage = "KIND_REAL" if kind == "KIND_REAL" else "KIND_INTEGER"
         slot = slots[storage]
         slots[storage] += 1
         macros.setdefault(("R_" if storage == "KIND_REAL" else "I_") + _base(variable.name), slot)
+        if kind == "KIND_REAL" and variable.causality == Fmi2Causality.input:
+            real_inputs.append(slot)
         declared = slave.declared[variable.value_reference]
         fixed = int(variable.causality == Fmi2Causality.parameter and variable.variability == Fmi2Variability.fixed)
         start = float(variable.getter())
@@ -64,7 +66,8 @@ def generate(slave, guid: str) -> dict[str, str]:
         f"const int block_direct_feedthrough = {int(slave.direct_feedthrough)};",
         f"const size_t block_variable_count = {len(variables)}, block_real_count = {slots['KIND_REAL']}, "
         f"block_integer_count = {slots['KIND_INTEGER']};", "",
-        "const Variable block_variables[] = {", *rows, "};", ""])
+        "const Variable block_variables[] = {", *rows, "};",
+        f"const int block_real_input_slots[] = {{{', '.join(map(str, [*real_inputs, -1]))}}};", ""])
     return {HEADER_NAME: header, SOURCE_NAME: source}
 
 

@@ -58,14 +58,19 @@ char *value_refusal(const Instance *c, const char *name, double value, double lo
     return NULL;
 }
 
+/* The name of the Real variable in `slot`. */
+static const char *real_name(int slot) {
+    for (size_t vr = 0; vr < block_variable_count; ++vr)
+        if (block_variables[vr].kind == KIND_REAL && block_variables[vr].slot == slot) return block_variables[vr].name;
+    return "?"; /* never: every slot has its variable */
+}
+
 /* "name = value" of the first non-finite input (a new text), or NULL. */
 static char *non_finite_input(const Instance *c) {
     char number[FLOAT_TEXT];
-    for (size_t vr = 0; vr < block_variable_count; ++vr) {
-        const Variable *v = &block_variables[vr];
-        if (v->causality == CAUSALITY_INPUT && v->kind == KIND_REAL && !isfinite(c->reals[v->slot]))
-            return text_format("%s = %s", v->name, float_repr(c->reals[v->slot], number));
-    }
+    for (const int *slot = block_real_input_slots; *slot >= 0; ++slot)
+        if (!isfinite(c->reals[*slot]))
+            return text_format("%s = %s", real_name(*slot), float_repr(c->reals[*slot], number));
     return NULL;
 }
 
@@ -204,36 +209,90 @@ static char *unknown_reference(const unsigned vr[], size_t n, Kind kind) {
     return NULL;
 }
 
-/* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]. */
-static Status read_values(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
-                          Reason *why) {
-    if (n == 0) return STATUS_OK;
+/* The values go through the functions below, inlined into each of block_get_reals ...
+ * block_set_booleans with `kind` a constant: a call whose values need no more than a comparison
+ * each (values of `kind`, the outputs ready; inputs to set) costs a few instructions per value;
+ * any other call takes the path with the complete checks, which say why it is refused. */
+#define VALUE_PATH static inline __attribute__((always_inline))
+#define CHECKED_PATH static __attribute__((noinline))
+
+/* Whether every vr is a variable of `kind`. */
+VALUE_PATH int all_of_kind(const unsigned vr[], size_t n, Kind kind) {
+    for (size_t i = 0; i < n; ++i)
+        if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind) return 0;
+    return 1;
+}
+
+/* Whether every vr is an input of `kind`: settable in every state the shell lets a set through,
+ * with any value (a step discards a non-finite one), so that nothing else needs checking. */
+VALUE_PATH int all_inputs(const unsigned vr[], size_t n, Kind kind) {
+    for (size_t i = 0; i < n; ++i)
+        if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind ||
+            block_variables[vr[i]].causality != CAUSALITY_INPUT)
+            return 0;
+    return 1;
+}
+
+/* Whether a read needs nothing computed first (outputs_current would do nothing). */
+VALUE_PATH int outputs_ready(const Instance *c) {
+    return c->step_mode && !(block_direct_feedthrough && c->outputs_stale);
+}
+
+VALUE_PATH void copy_out(const Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[],
+                         int integers[]) {
+    for (size_t i = 0; i < n; ++i) {
+        int slot = block_variables[vr[i]].slot;
+        if (kind == KIND_REAL) reals[i] = c->reals[slot];
+        else integers[i] = kind == KIND_BOOLEAN ? c->integers[slot] != 0 : c->integers[slot];
+    }
+}
+
+VALUE_PATH void copy_in(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
+                        const int integers[]) {
+    for (size_t i = 0; i < n; ++i) {
+        int slot = block_variables[vr[i]].slot;
+        if (kind == KIND_REAL) c->reals[slot] = reals[i];
+        else c->integers[slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
+    }
+    c->outputs_stale = 1;
+}
+
+/* A read with its checks and the outputs computed first. */
+CHECKED_PATH Status read_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[],
+                                 int integers[], Reason *why) {
     char *text = unknown_reference(vr, n, kind);
     if (text == NULL) text = outputs_current(c);
     if (text != NULL) return refused(why, text);
-    for (size_t i = 0; i < n; ++i) {
-        const Variable *v = &block_variables[vr[i]];
-        if (kind == KIND_REAL) reals[i] = c->reals[v->slot];
-        else integers[i] = kind == KIND_BOOLEAN ? c->integers[v->slot] != 0 : c->integers[v->slot];
-    }
+    copy_out(c, vr, n, kind, reals, integers);
     return STATUS_OK;
 }
 
-/* Every value is checked before any is set: a refused call changes nothing. */
-static Status write_values(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
-                           const int integers[], Reason *why) {
-    if (n == 0) return STATUS_OK;
+/* A write with every value checked before any is set: a refused call changes nothing. */
+CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
+                                  const int integers[], Reason *why) {
     char *text = unknown_reference(vr, n, kind);
     for (size_t i = 0; text == NULL && i < n; ++i)
         text = not_settable(c, vr[i], kind == KIND_REAL ? reals[i] : kind == KIND_BOOLEAN ? integers[i] != 0
                                                                                             : integers[i]);
     if (text != NULL) return refused(why, text);
-    for (size_t i = 0; i < n; ++i) {
-        const Variable *v = &block_variables[vr[i]];
-        if (kind == KIND_REAL) c->reals[v->slot] = reals[i];
-        else c->integers[v->slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
-    }
-    c->outputs_stale = 1;
+    copy_in(c, vr, n, kind, reals, integers);
+    return STATUS_OK;
+}
+
+/* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]. */
+VALUE_PATH Status read_values(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
+                              Reason *why) {
+    if (n == 0) return STATUS_OK;
+    if (!all_of_kind(vr, n, kind) || !outputs_ready(c)) return read_checked(c, vr, n, kind, reals, integers, why);
+    copy_out(c, vr, n, kind, reals, integers);
+    return STATUS_OK;
+}
+
+VALUE_PATH Status write_values(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
+                               const int integers[], Reason *why) {
+    if (n == 0) return STATUS_OK;
+    if (!all_inputs(vr, n, kind)) return write_checked(c, vr, n, kind, reals, integers, why);
+    copy_in(c, vr, n, kind, reals, integers);
     return STATUS_OK;
 }
 

@@ -26,6 +26,8 @@ typedef struct {
 extern const Variable block_variables[];
 extern const size_t block_variable_count, block_real_count, block_integer_count;
 extern const int block_direct_feedthrough; /* every output depends on every input at once */
+/* The slots of the Real inputs, in value-reference order, ended by -1: what a step checks is finite. */
+extern const int block_real_input_slots[];
 
 /* A Python-free block's instance: the Block of block.h. */
 typedef struct Block Instance;
