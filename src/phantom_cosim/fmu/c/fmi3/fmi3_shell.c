@@ -360,16 +360,25 @@ static char *unknown_references(const fmi3ValueReference vr[], size_t nvr, Kind 
     return NULL;
 }
 
-/* The block's scalar value references of the arrays `vr` (time left out), newly allocated. */
-static unsigned *scalar_references(const fmi3ValueReference vr[], size_t nvr, size_t scalars) {
-    unsigned *out = malloc((scalars ? scalars : 1) * sizeof *out);
+/* Up to SMALL values of a call go through buffers on the stack, more through the heap: the calls
+ * of a simulation loop allocate nothing. */
+enum { SMALL = 64 };
+
+/* `small` (SMALL elements) if n fit in it, else n new elements of `size` bytes (NULL when out of memory). */
+static void *scratch(void *small, size_t n, size_t size) { return n <= SMALL ? small : malloc(n * size); }
+
+static void release_scratch(void *buffer, const void *small) {
+    if (buffer != small) free(buffer);
+}
+
+/* The block's scalar value references of the arrays `vr` (time left out) into out[]. */
+static void scalar_references(const fmi3ValueReference vr[], size_t nvr, unsigned out[]) {
     size_t k = 0;
-    for (size_t i = 0; out != NULL && i < nvr; ++i) {
+    for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] == 0) continue;
         const ArrayVariable *array = &block_arrays[vr[i] - 1];
         for (size_t j = 0; j < array->count; ++j) out[k++] = (unsigned)(array->first + j);
     }
-    return out;
 }
 
 /* The block's values of kind `kind` for `scalars` value references, as doubles (Int32 and Boolean
@@ -377,65 +386,97 @@ static unsigned *scalar_references(const fmi3ValueReference vr[], size_t nvr, si
 static Status block_read(Block *b, Kind kind, const unsigned scalar_vr[], size_t scalars, double out[],
                          Reason *why) {
     if (kind == KIND_REAL) return block_get_reals(b, scalar_vr, scalars, out, why);
-    int *integers = malloc((scalars ? scalars : 1) * sizeof *integers);
+    int small[SMALL], *integers = scratch(small, scalars, sizeof *integers);
     if (integers == NULL) return STATUS_ERROR;
     Status status = kind == KIND_INTEGER ? block_get_integers(b, scalar_vr, scalars, integers, why)
                                          : block_get_booleans(b, scalar_vr, scalars, integers, why);
     for (size_t i = 0; status == STATUS_OK && i < scalars; ++i) out[i] = integers[i];
-    free(integers);
+    release_scratch(integers, small);
     return status;
 }
 
 static Status block_write(Block *b, Kind kind, const unsigned scalar_vr[], size_t scalars, const double in[],
                           Reason *why) {
     if (kind == KIND_REAL) return block_set_reals(b, scalar_vr, scalars, in, why);
-    int *integers = malloc((scalars ? scalars : 1) * sizeof *integers);
+    int small[SMALL], *integers = scratch(small, scalars, sizeof *integers);
     if (integers == NULL) return STATUS_ERROR;
     for (size_t i = 0; i < scalars; ++i) integers[i] = (int)in[i];
     Status status = kind == KIND_INTEGER ? block_set_integers(b, scalar_vr, scalars, integers, why)
                                          : block_set_booleans(b, scalar_vr, scalars, integers, why);
-    free(integers);
+    release_scratch(integers, small);
     return status;
+}
+
+/* The quick path of a call whose arrays `vr` are all of `kind` (no time) and hold nValues <= SMALL
+ * values: their scalar value references into out[] in one pass; 0 for any other call, which the
+ * complete checks then take. */
+static int quick_references(const fmi3ValueReference vr[], size_t nvr, Kind kind, size_t nValues, unsigned out[]) {
+    size_t k = 0;
+    for (size_t i = 0; i < nvr; ++i) {
+        if (vr[i] == 0 || vr[i] > block_array_count) return 0;
+        const ArrayVariable *array = &block_arrays[vr[i] - 1];
+        if (array->kind != kind || k + array->count > SMALL) return 0;
+        for (size_t j = 0; j < array->count; ++j) out[k++] = (unsigned)(array->first + j);
+    }
+    return k == nValues;
 }
 
 static fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
                               Kind kind, size_t nValues, double out[]) {
+    unsigned quick_vr[SMALL];
+    if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
+        Reason why = {NULL, 0};
+        return block_read(c->block, kind, quick_vr, nValues, out, &why) == STATUS_OK ? fmi3OK
+                                                                                      : refuse(c, function, why);
+    }
     size_t scalars;
     char *refusal = unknown_references(vr, nvr, kind, nValues, &scalars);
     if (refusal != NULL) return refuse_text(c, function, refusal);
-    unsigned *scalar_vr = scalar_references(vr, nvr, scalars);
-    double *values = malloc((scalars ? scalars : 1) * sizeof *values);
+    unsigned small_vr[SMALL], *scalar_vr = scratch(small_vr, scalars, sizeof *scalar_vr);
+    /* Without time among them, the block's values are all of out. */
+    double small_values[SMALL], *values = scalars == nValues ? out : scratch(small_values, scalars, sizeof *values);
     Reason why = {NULL, 0};
-    Status status = scalar_vr && values ? block_read(c->block, kind, scalar_vr, scalars, values, &why) : STATUS_ERROR;
-    for (size_t i = 0, k = 0, s = 0; status == STATUS_OK && i < nvr; ++i) {
+    Status status = STATUS_ERROR;
+    if (scalar_vr && values) {
+        scalar_references(vr, nvr, scalar_vr);
+        status = block_read(c->block, kind, scalar_vr, scalars, values, &why);
+    }
+    for (size_t i = 0, k = 0, s = 0; status == STATUS_OK && values != out && i < nvr; ++i) {
         if (vr[i] == 0) {
             out[k++] = c->time;
             continue;
         }
         for (size_t j = 0; j < block_arrays[vr[i] - 1].count; ++j) out[k++] = values[s++];
     }
-    free(scalar_vr);
-    free(values);
+    release_scratch(scalar_vr, small_vr);
+    if (values != out) release_scratch(values, small_values);
     return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
 /* Every value is checked before any is set: a refused call changes nothing. */
 static fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
                                Kind kind, size_t nValues, const double in[]) {
+    unsigned quick_vr[SMALL];
+    if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
+        Reason why = {NULL, 0};
+        return block_write(c->block, kind, quick_vr, nValues, in, &why) == STATUS_OK ? fmi3OK
+                                                                                      : refuse(c, function, why);
+    }
     size_t scalars;
     char *refusal = unknown_references(vr, nvr, kind, nValues, &scalars);
     for (size_t i = 0; refusal == NULL && i < nvr; ++i)
         if (vr[i] == 0) refusal = text_format("time is the independent variable: only the FMU sets it");
     if (refusal != NULL) return refuse_text(c, function, refusal);
-    unsigned *scalar_vr = scalar_references(vr, nvr, scalars);
+    unsigned small_vr[SMALL], *scalar_vr = scratch(small_vr, scalars, sizeof *scalar_vr);
     Reason why = {NULL, 0};
-    Status status = scalar_vr ? block_write(c->block, kind, scalar_vr, scalars, in, &why) : STATUS_ERROR;
-    free(scalar_vr);
+    Status status = STATUS_ERROR;
+    if (scalar_vr) {
+        scalar_references(vr, nvr, scalar_vr);
+        status = block_write(c->block, kind, scalar_vr, scalars, in, &why);
+    }
+    release_scratch(scalar_vr, small_vr);
     return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
-
-/* Values of the other types pass through doubles: Int32 and Boolean are exact in one. */
-static double *buffer_of(size_t n) { return malloc((n ? n : 1) * sizeof(double)); }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
@@ -451,29 +492,30 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     return write_values(c, "fmi3SetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
 }
 
+/* Values of the other types pass through doubles: Int32 and Boolean are exact in one. */
 #define DISCRETE_ACCESS(Type, ctype, kind, to_value)                                                              \
     fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                  \
                              size_t nValueReferences, ctype values[], size_t nValues) {                           \
         BEGIN(fmi3Get##Type, fmi3GetValues)                                                                       \
         (void)why;                                                                                                \
-        double *buffer = buffer_of(nValues);                                                                      \
+        double small[SMALL], *buffer = scratch(small, nValues, sizeof *buffer);                                   \
         if (buffer == NULL) return refuse_text(c, "fmi3Get" #Type, NULL);                                         \
         fmi3Status status = read_values(c, "fmi3Get" #Type, valueReferences, nValueReferences, kind, nValues,     \
                                         buffer);                                                                  \
         for (size_t i = 0; status == fmi3OK && i < nValues; ++i) values[i] = to_value;                            \
-        free(buffer);                                                                                             \
+        release_scratch(buffer, small);                                                                           \
         return status;                                                                                            \
     }                                                                                                             \
     fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],                  \
                              size_t nValueReferences, const ctype values[], size_t nValues) {                     \
         BEGIN(fmi3Set##Type, fmi3SetValues)                                                                       \
         (void)why;                                                                                                \
-        double *buffer = buffer_of(nValues);                                                                      \
+        double small[SMALL], *buffer = scratch(small, nValues, sizeof *buffer);                                   \
         if (buffer == NULL) return refuse_text(c, "fmi3Set" #Type, NULL);                                         \
         for (size_t i = 0; i < nValues; ++i) buffer[i] = (double)values[i];                                       \
         fmi3Status status = write_values(c, "fmi3Set" #Type, valueReferences, nValueReferences, kind, nValues,    \
                                          buffer);                                                                 \
-        free(buffer);                                                                                             \
+        release_scratch(buffer, small);                                                                           \
         return status;                                                                                            \
     }
 
