@@ -47,7 +47,7 @@ SCHEDULER_TIMEOUT = 10.0  # s to reach a --scheduler (Dask's own default is 30 s
 # s without a finished run after which the runs stop: a worker stopped (SIGSTOP) or hung, or
 # every worker of a --scheduler gone, would otherwise keep a sweep waiting for ever.
 STALL_TIMEOUT = 600.0
-STALL_POLL = 0.1  # s between two looks at the runs while waiting for one to finish
+STALL_POLL = 0.1  # s at most between two looks at the stall timeout while waiting for a run
 
 
 # -- one run ------------------------------------------------------------------------------
@@ -258,7 +258,7 @@ class Executor:
         try:
             while not completed.is_empty():
                 try:
-                    rows, seconds = self._rows_of(self._next_finished(completed))
+                    rows, seconds = self._rows_of(self._next_finished(completed, futures))
                 except (CancelledError, KilledWorker, CommClosedError) as error:
                     detail = " ".join(str(error).split())  # Dask's messages run over lines
                     raise WorkersLost(f"the Dask cluster lost its workers or its scheduler ({type(error).__name__}: "
@@ -274,14 +274,24 @@ class Executor:
             for future in futures:
                 future.cancel()
 
-    def _next_finished(self, completed):
-        """The next future of ``completed`` to finish; WorkersLost when none does within the stall
-        timeout."""
+    def _next_finished(self, completed, futures):
+        """The next future of ``completed`` (made of ``futures``) to finish, as soon as it does;
+        WorkersLost when none does within the stall timeout."""
+        from distributed import wait
+
         deadline = time.monotonic() + self.stall_timeout
         while not completed.has_ready():
-            if time.monotonic() > deadline:
+            left = deadline - time.monotonic()
+            if left <= 0:
                 raise self._stalled()
-            time.sleep(STALL_POLL)
+            pending = [future for future in futures if not future.done()]
+            if not pending:  # finished, and about to be handed to ``completed``
+                time.sleep(0.001)
+                continue
+            try:
+                wait(pending, timeout=min(left, STALL_POLL), return_when="FIRST_COMPLETED")
+            except TimeoutError:  # distributed's TimeoutError is the built-in one
+                pass
         return next(completed)
 
     def _rows_of(self, future):
