@@ -24,7 +24,7 @@ MAX_ENTRIES = 64
 IDLE_BEFORE_REMOVAL = 600.0  # s: a folder this recently used may still be read by a run
 
 # (path, inode, size, mtime_ns, ctime_ns) -> SHA-256; any write to the file changes its ctime
-_digests: dict[tuple[str, int, int, int, int], str] = {}
+_digests: dict[tuple[int, int, int, int, int], str] = {}
 
 
 def cache_root() -> Path:
@@ -52,8 +52,8 @@ def unusable_root() -> str | None:
 
 def file_digest(path: Path) -> str:
     """SHA-256 of a file, remembered for this process while the file is not written to."""
-    info = path.stat()
-    key = (str(path.resolve()), info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
+    info = path.stat()  # the file itself by its device and inode, whatever path names it
+    key = (info.st_dev, info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
     digest = _digests.get(key)
     if digest is None:
         digest_of = hashlib.sha256()

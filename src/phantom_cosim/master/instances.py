@@ -184,9 +184,15 @@ class FmuInstance:
 
     def _set_values(self, values: dict[str, object]) -> None:
         """Set values by name; an FMI 3.0 array whole, its other elements at their start values."""
-        if not self.fmi3:
+        if not self.fmi3:  # one call per type: a parameter set's few dozen values in a few calls
+            by_call: dict[str, tuple[list[int], list]] = {}
             for name, value in values.items():
-                self.set(self.component.variables[name], value)
+                variable = self.component.variables[name]
+                references, converted = by_call.setdefault(call_type(variable).call, ([], []))
+                references.append(variable.value_reference)
+                converted.append(python_value(variable, value))
+            for call, (references, converted) in by_call.items():
+                getattr(self.fmu, f"set{call}")(references, converted)
             return
         arrays: dict[int, tuple[Variable, list]] = {}
         for name, value in values.items():
