@@ -387,8 +387,12 @@ def tuning_ratio(args, work: Path, plain: Path) -> None:
     command = [sys.executable, "-m", "phantom_cosim", "tune", "--ssp", native, "--workers", "0", "--max-evaluations",
                evaluations, "--out", out]
     start = time.perf_counter()
-    run(command)
+    printed = run(command).stdout
     tune_wall = time.perf_counter() - start
+    search = re.search(r"^search: \d+ evaluations .* in ([0-9.]+) s$", printed, re.MULTILINE)
+    if search is None:
+        raise BenchmarkError(f"tune printed no 'search: ... in ... s' line:\n{printed}")
+    search_wall = float(search.group(1))
     evaluated = json.loads((out / "tune.json").read_text())["evaluations"]
     with load_system(native) as system:
         parameters = task_parameters(system, resolve_parameters(system))
@@ -407,8 +411,11 @@ def tuning_ratio(args, work: Path, plain: Path) -> None:
     print("| | seconds |")
     print("|---|---|")
     print(f"| phantom-cosim tune | {tune_wall:.2f} |")
+    print(f"| its search (the line `search: ... in ... s` it prints) | {search_wall:.2f} |")
     print(f"| plain C, the same model steps | {plain_seconds:.3f} |")
-    print(f"tune / plain C: {tune_wall / plain_seconds:.1f}")
+    print(f"tune / plain C: {tune_wall / plain_seconds:.1f}; its search / plain C: {search_wall / plain_seconds:.1f} "
+          f"(the rest, {tune_wall - search_wall:.2f} s: Python's start, the checks before the search, the held-out "
+          "runs and the plots)")
 
 
 def main() -> int:

@@ -61,8 +61,13 @@ def test_quick_mode_prints_the_counts_the_function_tables_and_the_tuning_ratio(t
         assert any(line.startswith(f"{flavour}, the 10 most instructions per macro step") for line in lines)
     assert number(row(lines, "| phantom-cosim tune |")[1]) > 0
     assert number(row(lines, "| plain C, the same model steps |")[1]) > 0
+    search = number(row(lines, "| its search (the line `search: ... in ... s` it prints) |")[1])
+    assert 0 < search <= number(row(lines, "| phantom-cosim tune |")[1])
     ratio = [line for line in lines if line.startswith("tune / plain C: ")]
-    assert len(ratio) == 1 and number(ratio[0].split(": ")[1]) > 0
+    assert len(ratio) == 1
+    whole, part = re.fullmatch(r"tune / plain C: (\S+); its search / plain C: (\S+) \(the rest, .*\)",
+                               ratio[0]).groups()
+    assert number(whole) >= number(part) > 0
 
 
 def test_a_generated_function_gone_from_the_sources_fails_loudly(tmp_path):

@@ -198,6 +198,7 @@ def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
                                cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert completed.returncode == 0, completed.stderr
     assert "held-out trajectory: tracking error" in completed.stdout
+    assert re.search(r"^search: 3 evaluations \(3 runs each\) in [0-9]+\.[0-9]{2} s$", completed.stdout, re.MULTILINE)
     report = json.loads((tmp_path / "t" / "tune.json").read_text())
     assert report["evaluations"] == 3 and report["start_gains"]["controller.Kp[1]"] == 100.0
     assert np.isfinite(report["validation"]["tuned_cost"])

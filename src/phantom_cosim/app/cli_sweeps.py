@@ -7,6 +7,7 @@ import functools
 import json
 import signal
 import sys
+import time
 
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
@@ -105,6 +106,14 @@ def sweep_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def search_time(tuner, replayed: int, seconds: float) -> str:
+    """What the search took: its evaluations (those replayed from the checkpoint among them) and
+    its wall time."""
+    runs = len(tuner.trajectories) * len(tuner.variations)
+    replay = f", {replayed} replayed from the checkpoint" if replayed else ""
+    return f"search: {len(tuner.evaluations)} evaluations ({runs} runs each{replay}) in {seconds:.2f} s"
+
+
 @reporting_stops("the evaluations so far", "tune_evaluations.jsonl")
 def tune_command(args: argparse.Namespace) -> int:
     from ..cache import file_digest
@@ -179,6 +188,7 @@ def tune_command(args: argparse.Namespace) -> int:
             progress = Progress(args.max_evaluations, already_done=min(replayed, args.max_evaluations),
                                 unit="evaluations")
             tuner.on_evaluation = lambda cost, best: progress.update(detail=f"best cost {best:.4f}")
+            search_start = time.monotonic()
             try:
                 before = tuner.search_evaluation(tuner.start)
                 if args.method == "cmaes":
@@ -194,6 +204,7 @@ def tune_command(args: argparse.Namespace) -> int:
                 return 1
             finally:
                 checkpoint.close()
+            print(search_time(tuner, replayed, time.monotonic() - search_start))
             gains = ", ".join(f"{name} = {value:.6g}" for name, value in zip(GAIN_NAMES, best.gains))
             try:
                 search = {key: settings[key] for key in ("method", "population", "seed") if key in settings}
