@@ -66,8 +66,18 @@ def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["--param", "controller.Kp[1]"], "is not COMPONENT.VARIABLE=VALUE"),
     (["--param", "controller.kp[1]=5"], r"has no parameter 'kp\[1\]'; did you mean Kp\[1\], Kp\[3\], Kp\[2\]\?"),
+    (["--param", "controller.Kp=200"], r"controller has no parameter 'Kp'; it is an array of 3 elements, set one at "
+                                        r"a time: Kp\[1\] \.\. Kp\[3\] \(e\.g\. controller\.Kp\[1\]=\.\.\.\)"),
+    (["--param", "planner.waypoints=0"], r"array of 48 elements, set one at a time: waypoints\[1,1\] \.\. "
+                                          r"waypoints\[16,3\]"),
+    (["--param", "controller.gravity_compensation=yes"],
+     r"'yes' is not a valid Boolean value: give true or false \(any case\), or 1 or 0"),
+    # millimetres for metres: the hint only where the point read as millimetres is reachable
+    (["--waypoints", "0,0,40; 40,0,40"], r"outside the workspace shell \[0.045, 0.385\] m \(coordinates are in "
+                                          r"metres: read as millimetres, the point would be inside it\)"),
     (["--step", "-0.001"], "must be a finite number > 0 s"),
-    (["--waypoints", "0,0,0.03; 0.5,0,0"], r"waypoint 2 point \(0.5, 0, 0\) m is unreachable: .*workspace shell"),
+    (["--waypoints", "0,0,0.03; 0.5,0,0"], r"waypoint 2 point \(0.5, 0, 0\) m is unreachable: .*workspace shell "
+                                            r"\[0.045, 0.385\] m$"),
     (["--waypoints", "0,0,0.03; 0,0.1"], "waypoint 2 '0,0.1': expected x,y,z"),
     (["--real-time", "1e-300"], r"real-time factor 1e-300: give a number from 0.001 to 1000"),  # overflowed
     (["--real-time", "1e-12"], r"real-time factor 1e-12: give a number from 0.001 to 1000"),  # 30 years a step

@@ -49,7 +49,10 @@ def typed_value(value, type_name: str, where: str):
             return True
         if text in ("false", "0", False, 0):
             return False
-        raise ValueError
+        raise ParameterValueError(f"{where}: {value!r} is not a valid Boolean value: give true or false "
+                                  "(any case), or 1 or 0")
+    except ParameterValueError:
+        raise
     except (TypeError, ValueError, OverflowError):
         raise ParameterValueError(f"{where}: {value!r} is not a valid {type_name} value") from None
 
@@ -94,6 +97,12 @@ def parameter_variable(component: Component, name: str, where: str) -> Variable:
             if close:
                 break
         hint = f"; did you mean {', '.join(close)}?" if close else ""
+        elements = [v.name for v in component.variables.values()
+                    if v.causality in ("parameter", "input") and v.name.startswith(f"{name}[")]
+        if elements:  # an array is set element by element
+            hint = (f"; it is an array of {len(elements)} elements, set one at a time: "
+                    f"{elements[0]}{f' .. {elements[-1]}' if len(elements) > 1 else ''} "
+                    f"(e.g. {component.name}.{elements[0]}=...)")
         raise ParameterValueError(f"{where}: {component.name} has no parameter {name!r}{hint}")
     return variable
 

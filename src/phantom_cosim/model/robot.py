@@ -140,9 +140,13 @@ class PhantomRobot:
         distance = math.hypot(r, yc)
         inner, outer = abs(l1 - l2), l1 + l2
         if not inner <= distance <= outer:
+            # Ten times the arm's reach is no slip in metres: most likely millimetres.
+            in_millimetres = math.hypot(math.hypot(p[0] / 1e3, p[2] / 1e3 + l1), p[1] / 1e3 - l2)
+            hint = (" (coordinates are in metres: read as millimetres, the point would be inside it)"
+                    if distance > 10 * outer and inner <= in_millimetres <= outer else "")
             raise UnreachableError(
                 p, f"distance {distance:.6g} m from the shoulder is outside the workspace shell "
-                   f"[{inner:.6g}, {outer:.6g}] m")
+                   f"[{inner:.6g}, {outer:.6g}] m{hint}")
         if distance == 0.0:  # reachable only when l1 == l2
             raise UnreachableError(p, "the tip is at the shoulder, where the elbow's direction is undefined")
         if r == 0.0:
