@@ -25,6 +25,16 @@ def test_variation_specifications(ssp):
     assert parse_variation("controller.Kp[3]=20:40:3").grid(None) == [20.0, 30.0, 40.0]
     assert parse_variation("plant.ma=+-10%:3").grid(0.0202) == pytest.approx([0.01818, 0.0202, 0.02222])
     assert parse_variation("controller.gravity_compensation=true,false").grid(None) == [True, False]
+
+
+def test_grid_points_are_the_decimals_the_spec_means_not_their_round_off():
+    """0.0303 * 0.8 computes to 0.024239999999999998, which legends and sweep.csv would show;
+    the point is 0.02424, a relative change of at most a few units of the last bit."""
+    grid = parse_variation("plant.ma=+-20%:3").grid(0.0303)
+    assert [repr(point) for point in grid] == ["0.02424", "0.0303", "0.03636"]
+    assert grid == pytest.approx(np.linspace(0.0303 * 0.8, 0.0303 * 1.2, 3).tolist(), rel=1e-15)
+    assert [repr(point) for point in parse_variation("x.y=0:0.7:8").grid(None)] == [
+        "0.0", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7"]
     for bad in ("controller.Kp[3]", "Kp=1", "plant.ma=+-10:3", "plant.ma=a:b"):
         with pytest.raises(SweepSpecError):
             parse_variation(bad)

@@ -32,7 +32,9 @@ class Variation:
         if self.values is not None:
             return list(self.values)
         low, high = self._bounds(default)
-        return np.linspace(low, high, self.count).tolist()
+        # A grid point is the decimal number the spec means (0.0303 - 20 % is 0.02424), not the
+        # binary round-off of computing it (0.024239999999999998): 15 significant digits.
+        return [float(f"{point:.15g}") for point in np.linspace(low, high, self.count).tolist()]
 
     def sample(self, default: float | None, rng: np.random.Generator):
         if self.values is not None:
