@@ -14,7 +14,7 @@ import pytest
 from fmpy.model_description import read_build_description
 
 from phantom_cosim.app.cli import main
-from phantom_cosim.fmu.build import build_all, up_to_date
+from phantom_cosim.fmu.build import SSP_NAMES, build_all, up_to_date
 from phantom_cosim.fmu.native import equations
 
 OUTPUTS = ["PhantomCosim.ssp", "PhantomCosimNative.ssp", "PhantomCosimFmi3.ssp",
@@ -44,7 +44,12 @@ def test_two_builds_of_one_checkout_are_the_same_bytes_and_an_unchanged_one_is_s
     before = _mtimes(second)
     capsys.readouterr()
     assert main(["build", "--build-dir", str(second)]) == 0
-    assert f"phantom-cosim: {second} is up to date" in capsys.readouterr().err
+    printed = capsys.readouterr()
+    assert f"phantom-cosim: {second} is up to date" in printed.err
+    # every .ssp the build wrote, one path a line (the FMI 3.0 one was left out)
+    assert printed.out.splitlines() == [str(second / name) for name in
+                                        ("PhantomCosim.ssp", "PhantomCosimNative.ssp", "PhantomCosimFmi3.ssp")]
+    assert all((second / name).is_file() for name in SSP_NAMES)
     assert _mtimes(second) == before
 
     assert main(["build", "--build-dir", str(second), "--force"]) == 0

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from ..cache import unusable_root
-from ..fmu.build import DEFAULT_BUILD_DIR, NATIVE_SSP_NAME, SSP_NAME, BuildError, build_all, up_to_date
+from ..fmu.build import DEFAULT_BUILD_DIR, SSP_NAME, SSP_NAMES, BuildError, build_all, up_to_date
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_blocks import check_command, compare_command
@@ -69,8 +69,8 @@ def _build(args: argparse.Namespace) -> int:
         ssp = args.build_dir / SSP_NAME
     else:
         ssp = build_all(args.build_dir, notify=to_stderr)
-    print(ssp)
-    print(ssp.with_name(NATIVE_SSP_NAME))
+    for name in SSP_NAMES:
+        print(ssp.with_name(name))
     return 0
 
 

@@ -45,6 +45,7 @@ DEFAULT_BUILD_DIR = SOURCES_ROOT / "build" if IN_CHECKOUT else cache_root() / "b
 SSP_NAME = "PhantomCosim.ssp"
 NATIVE_SSP_NAME = "PhantomCosimNative.ssp"  # the same system of the Python-free FMUs
 FMI3_SSP_NAME = "PhantomCosimFmi3.ssp"  # and of their FMI 3.0 twins
+SSP_NAMES = (SSP_NAME, NATIVE_SSP_NAME, FMI3_SSP_NAME)  # every .ssp a build writes
 # What the last build was made of and wrote: an unchanged build is skipped.
 BUILD_STAMP = ".build-inputs.json"
 
