@@ -13,7 +13,7 @@ from helpers import COMMAND, edited_ssp, stopped_by_signal
 from phantom_cosim.app.runs import Executor
 from phantom_cosim.app.sweep import read_table, run_sweep
 from phantom_cosim.app.sweep_cases import SweepSpecError, make_cases, parse_variation
-from phantom_cosim.app.tune import DEFAULT_VALIDATION, Tuner
+from phantom_cosim.app.tune import DEFAULT_VALIDATION, LOG_LOWER, LOG_UPPER, Tuner
 from phantom_cosim.app.tune_cost import tracking_error_mm, within_actuator_limits
 from phantom_cosim.model import CONTINUOUS_TORQUE
 
@@ -201,6 +201,19 @@ def test_tuned_gains_beat_the_report_on_a_held_out_trajectory(ssp, tmp_path):
     assert all(row[f"tau_peak_{j}_Nm"] <= limit for j, limit in zip((1, 2, 3), CONTINUOUS_TORQUE))
 
 
+def test_a_tuned_gain_on_a_bound_of_the_search_is_named_with_the_bound(ssp):
+    tuner = Tuner(ssp, executor=None)
+    lower, upper = tuner.start * np.exp(LOG_LOWER), tuner.start * np.exp(LOG_UPPER)
+    gains = tuner.start.copy()
+    gains[0], gains[3], gains[6] = upper[0], lower[3], lower[6]  # Kp[1] at 20x, Ki[1] at 0.1x, Kd[1] at 1x
+    gains[1] = upper[1] * 0.99  # near a bound is not on it
+    assert tuner.bound_reached(gains) == {"controller.Kp[1]": "upper bound (20x the start)",
+                                          "controller.Ki[1]": "lower bound (0.1x the start)",
+                                          "controller.Kd[1]": "lower bound (1x the start)",
+                                          "controller.Kd[2]": "lower bound (1x the start)",
+                                          "controller.Kd[3]": "lower bound (1x the start)"}
+
+
 @pytest.mark.slow
 def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
     completed = subprocess.run(COMMAND + ["tune", "--ssp", str(ssp), "--out", "t", "--max-evaluations", "3",
@@ -209,8 +222,10 @@ def test_cli_tune_reports_gains_metrics_and_plots(ssp, tmp_path):
     assert completed.returncode == 0, completed.stderr
     assert "held-out trajectory: tracking error" in completed.stdout
     assert re.search(r"^search: 3 evaluations \(3 runs each\) in [0-9]+\.[0-9]{2} s$", completed.stdout, re.MULTILINE)
+    assert "search stopped by the budget of 3 evaluations (--max-evaluations)" in completed.stdout
     report = json.loads((tmp_path / "t" / "tune.json").read_text())
     assert report["evaluations"] == 3 and report["start_gains"]["controller.Kp[1]"] == 100.0
+    assert report["search"]["stopped_by"] == "the budget of 3 evaluations (--max-evaluations)"
     assert np.isfinite(report["validation"]["tuned_cost"])
     for name in ("tune_progress.png", "tune_validation.png"):
         assert (tmp_path / "t" / name).exists()

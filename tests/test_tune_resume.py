@@ -88,7 +88,10 @@ def test_a_cmaes_tuning_resumed_ends_where_an_uninterrupted_one_does(native_ssp,
     second = tune(native_ssp, "parts", *CMAES, "--max-evaluations", "19", "--resume", cwd=tmp_path)
     assert second.returncode == 0, second.stderr
     expected, resumed = (json.loads((tmp_path / name / "tune.json").read_text()) for name in ("whole", "parts"))
-    assert expected["search"] == {"method": "cmaes", "population": 6, "seed": 3}
+    assert expected["search"] == {"method": "cmaes", "population": 6, "seed": 3, "stopped_by": (
+        "the budget: 19 evaluations done, and one more generation of 6 would pass --max-evaluations 19")}
+    assert "search stopped by the budget: 19 evaluations done" in whole.stdout
+    assert resumed["search"] == expected["search"]
     assert expected["evaluations"] == 1 + 3 * 6  # the start, then three generations
     assert resumed["tuned_gains"] == expected["tuned_gains"] and resumed["evaluations"] == expected["evaluations"]
     other_seed = tune(native_ssp, "seed4", *CMAES[:-1], "4", "--max-evaluations", "19", cwd=tmp_path)

@@ -56,4 +56,9 @@ def run_cmaes(tuner: Tuner, max_evaluations: int, population: int, seed: int) ->
         for k, evaluation in enumerate(evaluations):
             tuner.record(evaluation, replayed=k < stored)
         strategy.tell(points, [evaluation.cost for evaluation in evaluations])
+    criteria = strategy.stop()
+    tuner.stop_reason = (f"CMA-ES's own criteria ({', '.join(f'{name} = {value}' for name, value in criteria.items())})"
+                         if criteria else
+                         f"the budget: {len(tuner.evaluations)} evaluations done, and one more generation of "
+                         f"{population} would pass --max-evaluations {max_evaluations}")
     return min(tuner.evaluations, key=lambda e: e.cost)

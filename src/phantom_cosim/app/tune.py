@@ -112,6 +112,7 @@ class Tuner:
         self.replayed = 0  # evaluations taken from the checkpoint instead of run
         self._known: dict[tuple[bytes, str], Evaluation] = {}  # (gains, the runs) -> their evaluation
         self.start = system_gains(self.ssp)
+        self.stop_reason = ""  # why the search ended, once it has
 
     def gains_of(self, log_ratio: np.ndarray) -> np.ndarray:
         """The gains at a point of the search space: the log of their ratio to the start, bounded."""
@@ -188,10 +189,25 @@ class Tuner:
     def run(self, max_evaluations: int = 150) -> Evaluation:
         from scipy.optimize import minimize
 
-        minimize(self._objective, np.zeros(len(GAIN_NAMES)), method="Nelder-Mead",
-                 options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4,
-                          "initial_simplex": _initial_simplex(len(GAIN_NAMES))})
+        result = minimize(self._objective, np.zeros(len(GAIN_NAMES)), method="Nelder-Mead",
+                          options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4,
+                                   "initial_simplex": _initial_simplex(len(GAIN_NAMES))})
+        self.stop_reason = (f"the budget of {max_evaluations} evaluations (--max-evaluations)" if result.status == 1
+                            else f"Nelder-Mead converged ({result.message.rstrip('.')}: the simplex within 1e-3 "
+                                 "in the log-gains and 1e-4 in cost)" if result.success
+                            else f"Nelder-Mead: {result.message}")
         return min(self.evaluations, key=lambda e: e.cost)
+
+    def bound_reached(self, gains: np.ndarray) -> dict[str, str]:
+        """The gains on a bound of the search (a search held there may have wanted to go further),
+        each with the bound: 'lower bound (1x the start)' or 'upper bound (20x the start)'."""
+        ratios = np.log(np.asarray(gains, dtype=float) / self.start)
+        reached = {}
+        for name, ratio, low, high in zip(GAIN_NAMES, ratios, LOG_LOWER, LOG_UPPER):
+            for side, bound in (("lower", low), ("upper", high)):
+                if abs(ratio - bound) <= 1e-9:
+                    reached[name] = f"{side} bound ({np.exp(bound):g}x the start)"
+        return reached
 
 
 def check_start_runs(tuner: Tuner, validation) -> None:

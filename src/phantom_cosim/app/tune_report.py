@@ -43,7 +43,8 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
                 "failed, incomplete or outside the joint limits",
         "start_gains": dict(zip(GAIN_NAMES, tuner.start.tolist())),
         "tuned_gains": dict(zip(GAIN_NAMES, best.gains.tolist())),
-        "search": search or {"method": "nelder-mead"},
+        "search": {**(search or {"method": "nelder-mead"}), "stopped_by": tuner.stop_reason},
+        "tuned_gains_at_bounds": tuner.bound_reached(best.gains),
         "evaluations": len(tuner.evaluations),
         "tuning_trajectories": [[list(p) for p in w] for w in tuner.trajectories],
         "validation_trajectory": [list(p) for p in validation],
@@ -90,9 +91,14 @@ def write_tuning_report(tuner: Tuner, before: Evaluation, best: Evaluation, vali
     save_figure(figure, out_dir / "tune_validation.png", dpi=100)
     plt.close(figure)
 
-    lines = [f"{'gain':<22}{'start':>10}{'tuned':>12}"]
+    at_bounds = tuner.bound_reached(best.gains)
+    lines = [f"search stopped by {tuner.stop_reason}",
+             f"{'gain':<22}{'start':>10}{'tuned':>12}"]
     for name, old, new in zip(GAIN_NAMES, tuner.start, best.gains):
-        lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}")
+        bound = f"  at its {at_bounds[name]}" if name in at_bounds else ""
+        lines.append(f"{name:<22}{old:>10.4g}{new:>12.4g}{bound}")
+    if best is before or np.array_equal(best.gains, tuner.start):
+        lines.append("no evaluation did better than the start: the tuned gains are the system's")
     varied = f" and {len(tuner.variations)} variations" if len(tuner.variations) > 1 else ""
     lines.append(f"cost on the tuning trajectories{varied}: {before.cost:.4f} -> {best.cost:.4f}")
     old, new = (tracking_error_mm(e.rows[0]) for e in (held_out_before, held_out_after))
