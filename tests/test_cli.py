@@ -63,6 +63,22 @@ def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
     assert metrics["trajectory_end_time_s"] == pytest.approx(np.linalg.norm([0.04, 0.02, 0.02]) / 0.05, abs=1e-3)
 
 
+def test_fail_on_limits_makes_a_run_past_the_torque_limits_exit_3_with_every_result_written(ssp, tmp_path):
+    fast = ["run", "--ssp", str(ssp), "--speed", "1"]
+    allowed = run(fast + ["--out", "allowed"], cwd=tmp_path)
+    assert allowed.returncode == 0 and "TORQUE LIMIT EXCEEDED" in allowed.stdout
+    failing = run(fast + ["--out", "failing", "--fail-on-limits"], cwd=tmp_path)
+    assert failing.returncode == 3
+    metrics = json.loads((tmp_path / "failing" / "metrics.json").read_text())
+    over = [j for j, (peak, limit) in enumerate(zip(metrics["tau_peak_abs_Nm"], metrics["tau_limit_Nm"]), 1)
+            if peak > limit]
+    assert over and all(f"joint {j} torque peaked at" in failing.stderr for j in over)
+    assert "(--fail-on-limits; the results are written)" in failing.stderr
+    assert (tmp_path / "failing" / "results.csv").read_bytes() == (tmp_path / "allowed" / "results.csv").read_bytes()
+    within = run(["run", "--ssp", str(ssp), "--out", "within", "--fail-on-limits"], cwd=tmp_path)
+    assert within.returncode == 0, within.stderr
+
+
 @pytest.mark.parametrize("args, message", [
     (["--param", "controller.Kp[1]"], "is not COMPONENT.VARIABLE=VALUE"),
     (["--param", "controller.kp[1]=5"], r"has no parameter 'kp\[1\]'; did you mean Kp\[1\], Kp\[3\], Kp\[2\]\?"),

@@ -140,6 +140,10 @@ def make_parser() -> argparse.ArgumentParser:
                      help="task waypoints (m); the plant starts at rest on the first one")
     run.add_argument("--speed", type=_positive("m/s"), metavar="V", help="tip speed along the path (m/s)")
     run.add_argument("--animate", action="store_true", help="also write arm.gif, the arm following its task")
+    run.add_argument("--fail-on-limits", action="store_true",
+                     help="exit with code 3 (after writing every result) when a joint torque exceeded its limit or "
+                          "the joints left their limits, for scripts and CI; without it such a run exits 0 with "
+                          "the warning")
     run.add_argument("--output-interval", type=_positive("s"), metavar="S",
                      help="record every S seconds, a whole number of steps (default: every step)")
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",

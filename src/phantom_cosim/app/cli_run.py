@@ -134,7 +134,32 @@ def run_command(args: argparse.Namespace) -> int:
     if failure is not None:
         print(f"phantom-cosim: error: {failure}", file=sys.stderr)
         return 1
-    return 128 + SIGNALS.signum if SIGNALS.signum else 0
+    if SIGNALS.signum:
+        return 128 + SIGNALS.signum
+    exceeded = limits_exceeded(metrics) if args.fail_on_limits else []
+    if exceeded:
+        print(f"phantom-cosim: error: {'; '.join(exceeded)} (--fail-on-limits; the results are written)",
+              file=sys.stderr)
+        return LIMITS_EXIT_CODE
+    return 0
+
+
+# The exit code of a run that went through but exceeded a limit under --fail-on-limits.
+LIMITS_EXIT_CODE = 3
+
+
+def limits_exceeded(metrics: dict) -> list[str]:
+    """What a complete run's metrics say went past the plant's limits: each joint's peak torque
+    over its limit, and the joint limits left."""
+    if "tau_peak_abs_Nm" not in metrics:
+        return []
+    exceeded = [f"joint {joint} torque peaked at {peak:.4g} N.m, over its limit {limit:.4g} N.m"
+                for joint, (peak, limit, over) in enumerate(zip(metrics["tau_peak_abs_Nm"], metrics["tau_limit_Nm"],
+                                                                metrics["tau_limit_exceeded"]), start=1) if over]
+    if metrics["joint_limits_left"]:
+        exceeded.append(f"the joints left their limits (by {-metrics['joint_limit_margin_min_rad']:.4g} rad at "
+                        f"t = {metrics['joint_limit_margin_min_time_s']:.3f} s)")
+    return exceeded
 
 
 def progress_printer(stop_time: float, clock=time.monotonic, every: float = 1.0):
