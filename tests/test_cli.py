@@ -199,6 +199,35 @@ def test_a_second_ctrl_c_while_the_outputs_are_written_stops_at_once_and_leaves_
     assert not (tmp_path / "out" / "arm.gif").exists()
 
 
+def test_on_a_terminal_the_interrupt_message_starts_a_line_of_its_own_after_the_progress_line(ssp, tmp_path):
+    import os
+    import pty
+    import signal
+    import time
+
+    controller, terminal = pty.openpty()
+    process = subprocess.Popen(COMMAND + ["run", "--ssp", str(ssp), "--out", "out", "--real-time"], cwd=tmp_path,
+                               stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=terminal)
+    os.close(terminal)
+    said = b""
+    deadline = time.monotonic() + 120
+    while b"s elapsed" not in said and time.monotonic() < deadline:  # a second into the real-time run
+        said += os.read(controller, 4096)
+    process.send_signal(signal.SIGINT)
+    while True:
+        try:
+            chunk = os.read(controller, 4096)
+        except OSError:  # the terminal's other end closed: the process is gone
+            break
+        if not chunk:
+            break
+        said += chunk
+    os.close(controller)
+    assert process.wait(timeout=60) == 130
+    text = said.decode()
+    assert re.search(r"\033\[K\r?\nphantom-cosim: interrupted at t = [0-9.]+ s: writing the metrics", text), text[-500:]
+
+
 @pytest.mark.parametrize("command", ["run", "sweep", "tune"])
 def test_an_ssp_that_is_no_file_is_refused_as_a_bad_argument(tmp_path, command):
     (tmp_path / "folder.ssp").mkdir()
@@ -271,12 +300,17 @@ def test_values_almost_surely_in_another_unit_are_warned_of_before_the_run(ssp, 
 
 
 def test_the_progress_line_moves_every_second_of_a_slow_run_and_at_each_tenth_of_a_fast_one(capsys):
-    from phantom_cosim.app.cli_run import progress_printer
+    from phantom_cosim.app.cli_run import ProgressLine
 
-    wall = iter([0.0, 0.2, 1.3, 1.5, 2.6, 2.7, 2.8])  # seconds, one per call (the first at creation)
-    report = progress_printer(60.0, clock=lambda: next(wall))
+    wall = iter([0.0, 0.2, 1.3, 1.5, 2.6, 2.7, 2.8, 3.0])  # seconds, one per call (the first at creation)
+    report = ProgressLine(60.0, clock=lambda: next(wall))
     for t in (0.001, 0.002, 0.003, 0.004, 6.0, 6.1):  # a run in real time: 0 % for seconds
         report(t)
+    report.end_line()  # stopped there: what follows starts on a line of its own
+    report.end_line()  # and only one line is ended
     lines = capsys.readouterr().err.split("\r")[1:]
-    assert lines == ["simulating:   0 % (t = 0.001 s)", "simulating:   0 % (t = 0.002 s)",
-                     "simulating:   0 % (t = 0.004 s)", "simulating:  10 % (t = 6.000 s)"]
+    # the time left at the pace so far: 0.002 s of 60 in 1.3 s leaves 1.3 * 29999 s; 6 s of 60 in 2.7 s, 24.3 s
+    assert lines == ["simulating:   0 % (t = 0.001 s)\033[K",
+                     "simulating:   0 % (t = 0.002 s), 1 s elapsed, about 38999 s left\033[K",
+                     "simulating:   0 % (t = 0.004 s), 3 s elapsed, about 38997 s left\033[K",
+                     "simulating:  10 % (t = 6.000 s), 3 s elapsed, about 24 s left\033[K\n"]

@@ -73,7 +73,7 @@ def run_command(args: argparse.Namespace) -> int:
         plotted = MemoryRecorder(every=stride * max(1, math.ceil(rows / stride / PLOT_POINTS)))
         metrics_observer = MetricsObserver()
         results = CsvRecorder(out_dir / "results.csv", every=stride)
-        progress = progress_printer(stop) if sys.stderr.isatty() else None
+        progress = ProgressLine(stop) if sys.stderr.isatty() else None
         with FolderLock(prepare_folder(out_dir)):
             failure, real_time = None, None
             try:
@@ -83,6 +83,8 @@ def run_command(args: argparse.Namespace) -> int:
                     call_timeout=args.call_timeout if fmus else None).real_time
             except (SimulationError, SimulationInterrupted) as error:
                 failure, real_time = error, error.result.real_time
+            if progress is not None:
+                progress.end_line()
             result = plotted.result(None if failure is None else str(failure))
             if results.restored:
                 to_stderr(f"warning: {out_dir} was removed during the run: made again, with results.csv "
@@ -162,17 +164,39 @@ def limits_exceeded(metrics: dict) -> list[str]:
     return exceeded
 
 
-def progress_printer(stop_time: float, clock=time.monotonic, every: float = 1.0):
-    """A progress line on the terminal, rewritten at each tenth of the run and at least every
-    ``every`` seconds of wall time (a run in real time moves slowly)."""
-    last = {"tenth": -1, "at": clock()}
+class ProgressLine:
+    """A progress line on the terminal for a run, rewritten at each tenth of it and at least every
+    ``every`` seconds of wall time (a run in real time moves slowly), with the time elapsed and,
+    once a second has passed, the time left at the pace so far. :meth:`end_line` ends a line left
+    open, so that a message after it (an interrupt, an error) starts on a line of its own."""
 
-    def report(t: float) -> None:
-        percent = int(100 * t / stop_time) if stop_time > 0 else 100
-        now = clock()
-        if percent // 10 != last["tenth"] or now - last["at"] >= every:
-            last["tenth"], last["at"] = percent // 10, now
-            print(f"\rsimulating: {percent:3d} % (t = {t:.3f} s)", end="" if percent < 100 else "\n",
-                  file=sys.stderr, flush=True)
+    def __init__(self, stop_time: float, clock=time.monotonic, every: float = 1.0, stream=None):
+        self.stop_time, self.clock, self.every = stop_time, clock, every
+        self.stream = stream
+        self.start = self.at = clock()
+        self.tenth = -1
+        self.open = False
 
-    return report
+    def __call__(self, t: float) -> None:
+        fraction = min(1.0, t / self.stop_time) if self.stop_time > 0 else 1.0
+        percent = int(100 * fraction)
+        now = self.clock()
+        if percent // 10 == self.tenth and now - self.at < self.every:
+            return
+        self.tenth, self.at = percent // 10, now
+        elapsed = now - self.start
+        timing = ""
+        if elapsed >= 1.0:
+            left = elapsed * (1.0 - fraction) / fraction if fraction > 0 else math.inf
+            timing = f", {elapsed:.0f} s elapsed, {'?' if math.isinf(left) else f'about {left:.0f}'} s left"
+        stream = self.stream or sys.stderr
+        stream.write(f"\rsimulating: {percent:3d} % (t = {t:.3f} s){timing}\033[K")
+        self.open = percent < 100
+        if not self.open:
+            stream.write("\n")
+        stream.flush()
+
+    def end_line(self) -> None:
+        if self.open:
+            (self.stream or sys.stderr).write("\n")
+            self.open = False
