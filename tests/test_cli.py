@@ -63,6 +63,22 @@ def test_waypoints_start_the_plant_at_rest_on_the_first_one(ssp, tmp_path):
     assert metrics["trajectory_end_time_s"] == pytest.approx(np.linalg.norm([0.04, 0.02, 0.02]) / 0.05, abs=1e-3)
 
 
+@pytest.mark.parametrize("step", [None, 0.0007])
+def test_a_task_runs_to_a_point_of_the_grid_after_its_settling_time_with_no_shorter_last_step(ssp, step):
+    from phantom_cosim.app.scenario import TASK_SETTLE_TIME, stop_time_for, task_values
+    from phantom_cosim.master.ssp import load_system
+    from phantom_cosim.model import LinePath
+
+    waypoints = [(-0.03, 0.0, 0.04), (0.03, 0.02, 0.05)]  # the --help example: its path ends at 1.2806 s
+    with load_system(ssp) as system:
+        stop = stop_time_for(system, task_values(system, {}, waypoints, 0.05), step=step)
+        h = step or system.step
+        start = system.start_time
+    settled = start + LinePath(waypoints, 0.05).end_time + TASK_SETTLE_TIME
+    steps = (stop - start) / h
+    assert abs(steps - round(steps)) < 1e-9 and settled <= stop < settled + h
+
+
 def test_fail_on_limits_makes_a_run_past_the_torque_limits_exit_3_with_every_result_written(ssp, tmp_path):
     fast = ["run", "--ssp", str(ssp), "--speed", "1"]
     allowed = run(fast + ["--out", "allowed"], cwd=tmp_path)

@@ -45,7 +45,7 @@ def run_command(args: argparse.Namespace) -> int:
         try:
             waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
             values = task_values(system, dict(args.param), waypoints, args.speed)
-            stop = stop_time_for(system, values, args.stop_time)
+            stop = stop_time_for(system, values, args.stop_time, step)
             check_grid(system.start_time, stop, step)
             stride = output_stride(args.output_interval, step)
             if args.real_time is not None:

@@ -70,7 +70,7 @@ def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None
         with load_system(ssp) as system:
             values = case_values(system, case)
             # Without a stop time each case follows its own task (its speed and waypoints).
-            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time), step=step,
+            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time, step), step=step,
                                 pool=RUN_POOL)
         metrics = compute_metrics(result)
         row["status"] = "ok"

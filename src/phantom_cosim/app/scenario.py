@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..master.grid import grid_point_at_or_after
 from ..master.parameters import ParameterValueError, parameter_values, parameter_vector, resolve_parameters
 from ..model import (
     ROBOT_PARAMETERS,
@@ -133,16 +134,18 @@ def check_task(system, values) -> None:
         check_reachable(waypoints, robot, limits)
 
 
-def stop_time_for(system, values, requested: float | None = None) -> float:
-    """``requested`` if given; else the end of the planner's trajectory plus TASK_SETTLE_TIME; else,
-    for a system without a planner, the SSD's stop time."""
+def stop_time_for(system, values, requested: float | None = None, step: float | None = None) -> float:
+    """``requested`` if given; else the end of the planner's trajectory plus TASK_SETTLE_TIME, on
+    the grid of ``step`` (the SSD's by default: no shorter last step); else, for a system without
+    a planner, the SSD's stop time."""
     if requested is not None:
         return requested
     task = task_of(system, values)
     if task is None:
         return system.stop_time
     waypoints, speed, _, _ = task
-    return system.start_time + LinePath(waypoints, speed).end_time + TASK_SETTLE_TIME
+    end = system.start_time + LinePath(waypoints, speed).end_time + TASK_SETTLE_TIME
+    return grid_point_at_or_after(system.start_time, end, step or system.step)
 
 
 def task_values(system, overrides: dict, waypoints=None, speed: float | None = None):

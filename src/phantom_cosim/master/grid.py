@@ -20,6 +20,11 @@ def grid_index(start: float, t: float, step: float) -> int:
     return math.floor((t - start) / step + GRID_TOLERANCE)
 
 
+def grid_point_at_or_after(start: float, t: float, step: float) -> float:
+    """The first grid point start + k step at or after t (within GRID_TOLERANCE of a step)."""
+    return start + math.ceil((t - start) / step - GRID_TOLERANCE) * step
+
+
 def check_step(step: float) -> None:
     """Refuse a communication step that is not a finite number of at least MIN_STEP."""
     if not (math.isfinite(step) and step > 0.0):
