@@ -6,17 +6,21 @@ import platform
 import re
 import shutil
 import subprocess
+import time
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
 
+import fmpy
 import pytest
 from fmpy.model_description import read_build_description
 
 from phantom_cosim.app.cli import main
 from phantom_cosim.fmu.build import SSP_NAMES, build_all, up_to_date
 from phantom_cosim.fmu.native import equations
+from phantom_cosim.fmu.reproducible import DATED_SOURCES
 
+CHECKOUT = Path(__file__).resolve().parent.parent
 OUTPUTS = ["PhantomCosim.ssp", "PhantomCosimNative.ssp", "PhantomCosimFmi3.ssp",
            *(f"{folder}/{model}.fmu" for folder in ("fmus", "native", "fmi3")
              for model in ("PhantomPlant", "CartesianPid", "LinePlanner"))]
@@ -36,10 +40,20 @@ def test_two_builds_of_one_checkout_are_the_same_bytes_and_an_unchanged_one_is_s
     build_all(second)
     for name in OUTPUTS:
         assert (first / name).read_bytes() == (second / name).read_bytes(), name
-    with zipfile.ZipFile(first / "fmus" / "PhantomPlant.fmu") as archive:
-        assert {item.date_time for item in archive.infolist()} == {(1980, 1, 1, 0, 0, 0)}
-        assert archive.namelist() == sorted(archive.namelist())
-        assert b"generationDateAndTime" not in archive.read("modelDescription.xml")  # no SOURCE_DATE_EPOCH
+    # Without SOURCE_DATE_EPOCH, the date of the last commit of the FMUs' sources (none outside a checkout).
+    committed = subprocess.run(["git", "-C", str(CHECKOUT), "log", "-1", "--format=%ct", "--", *DATED_SOURCES],
+                               capture_output=True, text=True).stdout.strip()
+    for folder in ("fmus", "native", "fmi3"):
+        with zipfile.ZipFile(first / folder / "PhantomPlant.fmu") as archive:
+            assert archive.namelist() == sorted(archive.namelist())
+            date = fmpy.read_model_description(first / folder / "PhantomPlant.fmu").generationDateAndTime
+            if committed:
+                when = time.gmtime(int(committed))
+                assert {item.date_time for item in archive.infolist()} == {tuple(when[:6])}
+                assert date == time.strftime("%Y-%m-%dT%H:%M:%SZ", when), folder
+            else:
+                assert {item.date_time for item in archive.infolist()} == {(1980, 1, 1, 0, 0, 0)}
+                assert date is None, folder
 
     before = _mtimes(second)
     capsys.readouterr()

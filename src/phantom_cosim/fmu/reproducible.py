@@ -1,15 +1,19 @@
 """What makes two builds of the same sources the same bytes (https://reproducible-builds.org):
 archives with their entries in name order, each stamped with one fixed time and mode; names
 (GUIDs, instantiation tokens) derived from the content; and the one date a build records, the
-model description's ``generationDateAndTime``, taken from ``SOURCE_DATE_EPOCH`` when it is set
-and left out otherwise (the attribute is optional in FMI 2.0 and 3.0).
+model description's ``generationDateAndTime`` (and the zip entries' time), taken from
+``SOURCE_DATE_EPOCH`` when it is set; otherwise, in a git checkout, from the last commit of the
+files an FMU is built from (as reproducible-builds.org recommends: the same commit gives the same
+date wherever it is built); otherwise left out (the attribute is optional in FMI 2.0 and 3.0).
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import os
+import subprocess
 import time
 import uuid
 import zipfile
@@ -27,11 +31,31 @@ class SourceDateEpochError(ValueError):
     """SOURCE_DATE_EPOCH is set to something that is not a date a build can record."""
 
 
+# The checkout's files an FMU is built from (fmu/build.py's inputs inside the checkout).
+CHECKOUT = Path(__file__).resolve().parents[3]
+DATED_SOURCES = ("src/phantom_cosim/__init__.py", "src/phantom_cosim/naming.py", "src/phantom_cosim/runtime",
+                 "src/phantom_cosim/model", "src/phantom_cosim/fmu", "fmus", "ssp")
+
+
+@functools.lru_cache(maxsize=1)
+def last_commit_epoch() -> int | None:
+    """The commit time of the last commit that changed DATED_SOURCES, None outside a git checkout
+    (an installed package) or without git."""
+    try:
+        completed = subprocess.run(["git", "-C", str(CHECKOUT), "log", "-1", "--format=%ct", "--", *DATED_SOURCES],
+                                   capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    text = completed.stdout.strip()
+    return int(text) if completed.returncode == 0 and text.isdigit() else None
+
+
 def source_date_epoch() -> int | None:
-    """SOURCE_DATE_EPOCH (seconds since 1970-01-01 UTC), None when unset; SourceDateEpochError when malformed."""
+    """The date a build records (seconds since 1970-01-01 UTC): SOURCE_DATE_EPOCH, else the last
+    commit of the FMUs' sources, else None; SourceDateEpochError when SOURCE_DATE_EPOCH is malformed."""
     text = os.environ.get("SOURCE_DATE_EPOCH")
     if text is None or text == "":
-        return None
+        return last_commit_epoch()
     # isascii: str.isdigit also takes digits int() refuses, such as '²'
     if not (text.isascii() and text.isdigit()) or int(text) > LAST_ZIP_TIME:
         raise SourceDateEpochError(
@@ -42,7 +66,7 @@ def source_date_epoch() -> int | None:
 
 
 def generation_date_and_time() -> str | None:
-    """The model description's generationDateAndTime: SOURCE_DATE_EPOCH in UTC, else None (left out)."""
+    """The model description's generationDateAndTime: :func:`source_date_epoch` in UTC, or None (left out)."""
     epoch = source_date_epoch()
     return None if epoch is None else time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(epoch))
 
