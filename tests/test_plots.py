@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from phantom_cosim.app import plots, sweep_plots
+from phantom_cosim.model import CONTINUOUS_TORQUE, JointLimits
 
 
 @pytest.fixture
@@ -22,18 +23,51 @@ def saved(monkeypatch):
 def test_each_run_figure_has_at_most_one_legend_and_the_desired_path_shows_above_the_actual(default_run, tmp_path,
                                                                                             saved):
     plots.write_plots(default_run, tmp_path)
-    for name in ("force.png", "tip_position.png", "joint_angles.png", "tracking_error.png"):
+    for name in ("force.png", "tip_position.png", "joint_angles.png", "joint_torques.png", "tracking_error.png"):
         figure = saved[name]
         assert not [ax for ax in figure.axes if ax.get_legend() is not None], name  # no legend per panel
         assert len(figure.legends) == (1 if name == "tip_position.png" else 0), name
         assert "dashed: trajectory end" in figure._suptitle.get_text()
-        assert figure.axes[1].get_ylabel().endswith(", up") == (name != "joint_angles.png")
+        assert figure.axes[1].get_ylabel().endswith(", up") == (name not in ("joint_angles.png", "joint_torques.png"))
     tip = saved["tip_position.png"]
     assert [t.get_text() for t in tip.legends[0].get_texts()] == ["desired", "actual"]
     for ax in tip.axes:
         actual, desired = (next(line for line in ax.get_lines() if line.get_label() == label)
                            for label in ("actual", "desired"))
         assert desired.get_zorder() > actual.get_zorder() and desired.get_linewidth() < actual.get_linewidth()
+
+
+def _limit_lines(ax) -> list[float]:
+    """The y values of the panel's horizontal red dashed lines."""
+    return sorted(line.get_ydata()[0] for line in ax.get_lines()
+                  if line.get_color() == "tab:red" and line.get_linestyle() == "--")
+
+
+def test_the_joint_figures_draw_the_published_limits_beside_the_signals(default_run, tmp_path, saved):
+    plots.write_plots(default_run, tmp_path)
+    limits = JointLimits()  # the plant's defaults: the PHANToM 1.5's ranges and continuous torques
+    for i, ax in enumerate(saved["joint_angles.png"].axes):
+        assert _limit_lines(ax) == pytest.approx([limits.q_min[i], limits.q_max[i]])
+        assert "range" in saved["joint_angles.png"]._suptitle.get_text()
+    torques = saved["joint_torques.png"]
+    assert "actuator limits" in torques._suptitle.get_text()
+    for i, ax in enumerate(torques.axes):
+        assert _limit_lines(ax) == pytest.approx([-CONTINUOUS_TORQUE[i], CONTINUOUS_TORQUE[i]])
+        curve = next(line for line in ax.get_lines() if line.get_label() == f"tau{i + 1}")
+        assert np.array_equal(curve.get_ydata(), default_run[f"controller.tau[{i + 1}]"])
+
+
+def test_the_arm_figure_shows_the_tip_paths_at_their_own_scale_beside_the_arm(default_run, tmp_path, saved):
+    plots.write_plots(default_run, tmp_path)
+    arm, paths = saved["arm.png"].axes[:2]
+    tip = np.array([default_run[f"plant.p[{i}]"] for i in (1, 2, 3)]) * 1e3  # mm
+    width = [np.ptp(axis) for axis in tip]
+    # the arm's panel spans the links (the shoulder lies some 200 mm from the path); the paths' spans them alone
+    assert np.ptp(arm.get_ylim()) > 150.0
+    for (low, high), extent in zip((paths.get_xlim(), paths.get_ylim(), paths.get_zlim()),
+                                   (width[0], width[2], width[1])):
+        assert extent <= high - low <= extent + 10.0 + 1e-6
+    assert {line.get_label() for line in paths.get_lines()} == {"desired tip path", "actual tip path"}
 
 
 def test_the_arm_figure_draws_no_pose_hidden_under_another(default_run, tmp_path, saved):

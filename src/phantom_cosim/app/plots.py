@@ -1,8 +1,10 @@
-"""The report's figures (13-16) from a run: force, tip position, joint angles, error.
+"""The report's figures (13-16) from a run: force, tip position, joint angles, error; and the
+joint torques beside their limits.
 
 Every figure has three panels of one size, dotted lines at the planner's segment corners and a
 dashed line at the trajectory's end (said in the title); a figure with more than one curve
-per panel has one legend for all of them. The y axis is up (gravity acts along -y).
+per panel has one legend for all of them; limits the plant ran with (joint ranges, actuator
+torques) are red dashed lines. The y axis is up (gravity acts along -y).
 """
 
 from __future__ import annotations
@@ -31,33 +33,42 @@ def _events(result) -> tuple[np.ndarray, float | None]:
 
 # Every file a run may write into its folder, plots and animation included.
 RUN_FILES = ("results.csv", "metrics.json", "force.png", "tip_position.png", "joint_angles.png",
-             "tracking_error.png", "arm.png", "arm.gif")
+             "joint_torques.png", "tracking_error.png", "arm.png", "arm.gif")
+LIMIT_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.0}
 
 
 def write_plots(result, out_dir: Path) -> list[Path]:
-    """Write force.png, tip_position.png, joint_angles.png, tracking_error.png and arm.png."""
+    """Write force.png, tip_position.png, joint_angles.png, joint_torques.png, tracking_error.png
+    and arm.png."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from .metrics import plant_limits
 
     out_dir = Path(out_dir)
     time = result.time
     corners, end = _events(result)
     desired, actual = role_vector(result, "planner", "p_ref"), role_vector(result, "plant", "p")
+    joints, tau_max = plant_limits(result.parameters.get(roles_of(result.system)["plant"], {}))
     up = {"y": ", up"}
+    # name: (title, [(y label, [(curve label, values, style)], (lower, upper) limit or None)])
     panels = {
         "force.png": ("Controller force output",
-                      [(f"F{a} (N){up.get(a, '')}", [("F", role_vector(result, "controller", "F")[:, i], {})])
+                      [(f"F{a} (N){up.get(a, '')}", [("F", role_vector(result, "controller", "F")[:, i], {})], None)
                        for i, a in enumerate(AXES)]),
         "tip_position.png": ("End-effector position, desired and actual",
                              [(f"{a} (mm){up.get(a, '')}", [("actual", actual[:, i] * 1e3, ACTUAL_STYLE),
-                                                             ("desired", desired[:, i] * 1e3, DESIRED_STYLE)])
+                                                             ("desired", desired[:, i] * 1e3, DESIRED_STYLE)], None)
                               for i, a in enumerate(AXES)]),
-        "joint_angles.png": ("Joint angles",
-                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], {})])
-                              for i in range(3)]),
+        "joint_angles.png": ("Joint angles, red dashed: each joint's range",
+                             [(f"q{i + 1} (rad)", [(f"q{i + 1}", role_vector(result, "plant", "q")[:, i], {})],
+                               (joints.q_min[i], joints.q_max[i])) for i in range(3)]),
+        "joint_torques.png": ("Joint torques, red dashed: the actuator limits +-tau_max",
+                              [(f"tau{i + 1} (N.m)", [(f"tau{i + 1}", role_vector(result, "controller", "tau")[:, i],
+                                                       {})], (-tau_max[i], tau_max[i])) for i in range(3)]),
         "tracking_error.png": ("Desired minus actual end-effector position",
-                               [(f"e{a} (mm){up.get(a, '')}", [(f"e{a}", (desired - actual)[:, i] * 1e3, {})])
+                               [(f"e{a} (mm){up.get(a, '')}", [(f"e{a}", (desired - actual)[:, i] * 1e3, {})], None)
                                 for i, a in enumerate(AXES)]),
     }
     marks = [text for text, shown in (("dotted: segment corners", len(corners)),
@@ -65,9 +76,11 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     written = []
     for name, (title, rows) in panels.items():
         figure, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7.2))
-        for ax, (label, lines) in zip(axes, rows):
+        for ax, (label, lines, limits) in zip(axes, rows):
             for line_label, values, style in lines:
                 ax.plot(time, values, label=line_label, **style)
+            for limit in limits or ():
+                ax.axhline(limit, **LIMIT_STYLE)
             for corner in corners:
                 ax.axvline(corner, color="0.6", linestyle=":", linewidth=0.8)
             if end is not None:
@@ -75,7 +88,7 @@ def write_plots(result, out_dir: Path) -> list[Path]:
             ax.set_ylabel(label)
             ax.grid(True, alpha=0.3)
         axes[-1].set_xlabel("time (s)")
-        figure.suptitle(title + (f" ({'; '.join(marks)})" if marks else ""))
+        figure.suptitle(title + (f"\n({'; '.join(marks)})" if marks else ""))
         figure.tight_layout()
         if len(rows[0][1]) > 1:
             handles, labels = axes[0].get_legend_handles_labels()
@@ -95,9 +108,9 @@ def _arm_of(result):
     return PhantomRobot(robot_parameters(result.parameters.get(roles_of(result.system)["plant"], {})))
 
 
-def _draw_arm_axes(plt, title: str):
-    figure = plt.figure(figsize=(7, 6.5))
-    ax = figure.add_subplot(projection="3d")
+def _draw_arm_axes(plt, title: str, figure=None, position=111):
+    figure = figure or plt.figure(figsize=(7, 6.5))
+    ax = figure.add_subplot(position, projection="3d")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("z (mm)")
     ax.set_zlabel("y (mm), up")
@@ -110,11 +123,11 @@ def _links(points):
     return points[..., 0] * 1e3, points[..., 2] * 1e3, points[..., 1] * 1e3
 
 
-def _true_scale(ax, points) -> None:
+def _true_scale(ax, points, margin_mm: float = 15.0) -> None:
     """Equal millimetres on the three axes, around every drawn point."""
     coordinates = [np.ravel(c) for c in _links(points)]
-    low = np.array([c.min() for c in coordinates]) - 15
-    high = np.array([c.max() for c in coordinates]) + 15
+    low = np.array([c.min() for c in coordinates]) - margin_mm
+    high = np.array([c.max() for c in coordinates]) + margin_mm
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_zlim(low[2], high[2])
@@ -141,9 +154,13 @@ def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
 
     arm = _arm_of(result)
     q = role_vector(result, "plant", "q")
-    figure, ax = _draw_arm_axes(plt, "The arm along its task (links at evenly spaced instants)")
-    ax.plot(*_links(role_vector(result, "planner", "p_ref")), label="desired tip path", **DESIRED_STYLE)
-    ax.plot(*_links(role_vector(result, "plant", "p")), label="actual tip path", **ACTUAL_STYLE)
+    desired, actual = role_vector(result, "planner", "p_ref"), role_vector(result, "plant", "p")
+    from matplotlib.ticker import MaxNLocator
+
+    figure = plt.figure(figsize=(13, 6.5))
+    figure, ax = _draw_arm_axes(plt, "The arm along its task (links at evenly spaced instants)", figure, 121)
+    ax.plot(*_links(desired), label="desired tip path", **DESIRED_STYLE)
+    ax.plot(*_links(actual), label="actual tip path", **ACTUAL_STYLE)
     instants = _distinct_poses(arm, q, poses)
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(instants)))
     for color, k in zip(colors, instants):
@@ -151,7 +168,16 @@ def write_arm_figure(result, out_dir: Path, poses: int = 6) -> Path:
         ax.plot(x, z, y, "o-", color=color, linewidth=2.5, markersize=4, label=f"t = {result.time[k]:.2f} s")
     _true_scale(ax, arm.link_points(q[instants]))
     ax.legend(loc="upper left", fontsize="small")
+    # At the arm's scale the two paths lie within a line's width: the tip's paths alone, at theirs.
+    figure, paths = _draw_arm_axes(plt, "The tip paths alone, at their own scale", figure, 122)
+    paths.plot(*_links(desired), label="desired tip path", **DESIRED_STYLE)
+    paths.plot(*_links(actual), label="actual tip path", **ACTUAL_STYLE)
+    _true_scale(paths, np.vstack([desired, actual]), margin_mm=5.0)
+    for axis in (paths.xaxis, paths.yaxis, paths.zaxis):
+        axis.set_major_locator(MaxNLocator(5, steps=[1, 2, 5, 10]))
+    paths.legend(loc="upper left", fontsize="small")
     figure.tight_layout()
+    figure.subplots_adjust(top=0.95)
     path = save_figure(figure, Path(out_dir) / "arm.png", dpi=100)
     plt.close(figure)
     return path
