@@ -83,6 +83,33 @@ def test_the_arm_figure_draws_no_pose_hidden_under_another(default_run, tmp_path
     assert sum(float(line.get_label()[4:-2]) >= 2.0 for line in poses) <= 1
 
 
+def test_the_check_figure_draws_the_reference_over_the_candidate_and_the_torque_limits(native_fmus, native_ssp,
+                                                                                         tmp_path, monkeypatch):
+    from phantom_cosim import outputs
+    from phantom_cosim.app.check import run_checks, write_check_report
+
+    figures = {}
+
+    def keep(figure, path, dpi):
+        figures[path.name] = figure
+        return path
+    monkeypatch.setattr(outputs, "save_figure", keep)
+    checks, loops = run_checks(native_fmus["controller"], "controller", native_ssp)
+    write_check_report(checks, loops, native_fmus["controller"], "controller", tmp_path)
+    figure = figures["check.png"]
+    for error_ax, torque_ax in np.reshape(figure.axes, (-1, 2)):
+        for ax in (error_ax, torque_ax):
+            reference = [line for line in ax.get_lines()
+                         if line.get_linestyle() == "--" and line.get_color() == "black"]
+            candidate = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
+            assert reference and candidate
+            # the reference thin on top of the wider candidate: both show where they coincide
+            assert min(r.get_zorder() for r in reference) > max(c.get_zorder() for c in candidate)
+            assert max(r.get_linewidth() for r in reference) < min(c.get_linewidth() for c in candidate)
+        limits = sorted({sign * t for t in CONTINUOUS_TORQUE for sign in (-1, 1)})  # joints 2 and 3 share one
+        assert _limit_lines(torque_ax) == pytest.approx(limits)
+
+
 def _row(kp, kd, error):
     return {"status": "ok", "controller.Kp[1]": kp, "controller.Kd[1]": kd, "completion_time_s": 2.0,
             **{f"error_mean_abs_{a}_m": error for a in "xyz"}, **{f"tau_peak_{j}_Nm": 0.1 for j in (1, 2, 3)}}

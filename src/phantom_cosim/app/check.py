@@ -328,7 +328,9 @@ def write_check_report(checks: list[Check], loops: dict, fmu_path: Path, role: s
     import matplotlib.pyplot as plt
 
     from ..outputs import save_figure, write_atomically
-    from .roles import role_vector
+    from .metrics import plant_limits
+    from .plots import ACTUAL_STYLE, DESIRED_STYLE, LIMIT_STYLE
+    from .roles import role_vector, roles_of
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -338,19 +340,26 @@ def write_check_report(checks: list[Check], loops: dict, fmu_path: Path, role: s
     written = [out_dir / "check.json"]
     if loops:
         figure, axes = plt.subplots(len(loops), 2, figsize=(11, 3.6 * len(loops)), squeeze=False)
+        # The candidate wide below, the reference thin and dashed on top: both show where they coincide.
         for row, (task, ((candidate, *_), (reference, *_))) in zip(axes, loops.items()):
-            for result, label, style in ((reference, "reference", {"color": "black", "linestyle": "--"}),
-                                         (candidate, Path(fmu_path).name, {"color": "tab:orange"})):
+            for result, label, style in ((candidate, Path(fmu_path).name, ACTUAL_STYLE),
+                                         (reference, "reference", DESIRED_STYLE)):
                 error = role_vector(result, "planner", "p_ref") - role_vector(result, "plant", "p")
                 row[0].plot(result.time, np.linalg.norm(error, axis=1) * 1e3, label=label, **style)
                 torque = role_vector(result, "controller", "tau")
                 for joint in range(3):
-                    row[1].plot(result.time, torque[:, joint], linewidth=1.0,
-                                **style | {"color": "black" if label == "reference" else f"C{joint}"},
-                                label=f"joint {joint + 1}" if label != "reference" else None)
+                    joint_style = style | ({"color": f"C{joint}"} if result is candidate else {})
+                    row[1].plot(result.time, torque[:, joint], **joint_style,
+                                label=f"joint {joint + 1}" if result is candidate else
+                                "reference" if joint == 0 else None)
+            _, tau_max = plant_limits(candidate.parameters.get(roles_of(candidate.system)["plant"], {}))
+            limits_label = f"+-tau_max ({', '.join(f'{limit:.3g}' for limit in tau_max)} N.m)"
+            for k, limit in enumerate(sorted({float(limit) for limit in tau_max})):  # joints may share one
+                for sign in (-1.0, 1.0):
+                    row[1].axhline(sign * limit, **LIMIT_STYLE, label=limits_label if k == 0 and sign > 0 else None)
             row[0].set_ylabel(f"{task}\n{TIP_DISTANCE_LABEL}")
-            row[1].set_ylabel("tau (N.m); dashed: reference")
-            row[1].legend(fontsize="small", loc="upper right")
+            row[1].set_ylabel("tau (N.m)")
+            row[1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
             for ax in row:
                 ax.grid(True, alpha=0.3)
                 ax.set_xlabel("time (s)")
