@@ -119,8 +119,12 @@ def test_a_two_parameter_sweep_plot_tells_the_other_parameters_values_apart(tmp_
     rows = [_row(kp, kd, 1e-3 * kp / kd) for kp in (500, 700, 900) for kd in (5, 10)]
     sweep_plots.write_sweep_plots(rows, ["controller.Kp[1]", "controller.Kd[1]"], tmp_path)
     figure = saved[sweep_plots.sweep_plot_name("controller.Kp[1]")]
-    labels = [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
-    assert labels == ["controller.Kd[1] = 5", "controller.Kd[1] = 10"]
+    # the markers' legend is the figure's, for every panel; each panel's own tells the colours apart
+    assert [t.get_text() for t in figure.legends[0].get_texts()] == ["controller.Kd[1] = 5", "controller.Kd[1] = 10"]
+    assert figure.axes[1].get_legend() is None
+    # completion (2.0 s) and the peak torques (0.1 N.m) are the same in every row: those panels say so
+    notes = [[t.get_text() for t in ax.texts] for ax in figure.axes]
+    assert notes == [[], ["the same in all 6 runs: 2 s"], ["the same in all 6 runs: 0.1 N.m"]]
     first_color = figure.axes[0].get_lines()[0].get_color()
     x_error = [line for line in figure.axes[0].get_lines() if line.get_color() == first_color]
     # one line per Kd, each through its own three points: error = Kp / Kd mm

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 from pathlib import Path
 
@@ -58,6 +59,16 @@ def _groups(rows: list[dict], others: list[str]) -> list[tuple[str, list[dict]]]
             for key, members in groups.items()]
 
 
+def _say_when_flat(ax, runs: int, unit: str) -> None:
+    """A panel whose points all have one value says so (and the value), rather than showing a
+    line that looks like a failure to plot."""
+    values = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in ax.get_lines()])
+    values = values[np.isfinite(values)]
+    if len(values) and np.ptp(values) <= 1e-12 * max(1.0, abs(values[0])):
+        ax.text(0.5, 0.85, f"the same in all {runs} runs: {values[0]:.4g} {unit}", transform=ax.transAxes,
+                ha="center", va="top", fontsize="small", bbox={"facecolor": "white", "edgecolor": "0.7"})
+
+
 def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
                       units: dict[str, str] | None = None) -> list[Path]:
     """For each swept parameter, the mean |error| per axis, completion time and peak torque;
@@ -88,13 +99,10 @@ def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
             for color, joint in zip(colors, (1, 2, 3)):
                 axes[2].plot(x, [float(r[f"tau_peak_{joint}_Nm"]) for r in members], marker + line, color=color,
                              linewidth=0.8, label=f"joint {joint}" if marker == "o" else None)
-        axes[0].set_ylabel("mean |error| (mm)")
-        axes[1].set_ylabel("completion (s)")
-        axes[2].set_ylabel("peak |tau| (N.m)")
-        if groups[0][0]:
-            handles = [Line2D([], [], marker=m, color="0.3", linewidth=0.8) for m, _ in zip(GROUP_MARKERS, groups)]
-            axes[1].legend(handles, [label for label, _ in groups], loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                           fontsize="small")
+        for ax, label, unit_text in zip(axes, ("mean |error| (mm)", "completion (s)", "peak |tau| (N.m)"),
+                                        ("mm", "s", "N.m")):
+            ax.set_ylabel(label)
+            _say_when_flat(ax, len(ok), unit_text)
         unit = (units or {}).get(parameter)
         axes[2].set_xlabel(f"{parameter} ({unit})" if unit else parameter)
         for ax in (axes[0], axes[2]):
@@ -104,6 +112,11 @@ def write_sweep_plots(rows: list[dict], parameters: list[str], out_dir: Path,
         mixed = f"; {', '.join(others)} vary too" if others and not groups[0][0] else ""
         figure.suptitle(f"sweep over {parameter} ({len(ok)} runs ok, {len(rows) - len(ok)} failed{mixed})")
         figure.tight_layout()
+        if groups[0][0]:  # the markers tell the other parameters' values apart in every panel
+            handles = [Line2D([], [], marker=m, color="0.3", linewidth=0.8) for m, _ in zip(GROUP_MARKERS, groups)]
+            figure.legend(handles, [label for label, _ in groups], loc="lower center", ncols=min(3, len(groups)),
+                          fontsize="small", title="markers, in every panel", title_fontsize="small")
+            figure.subplots_adjust(bottom=0.1 + 0.03 * math.ceil(len(groups) / 3))
         path = out_dir / sweep_plot_name(parameter)
         save_figure(figure, path, dpi=100)
         plt.close(figure)
