@@ -1,6 +1,6 @@
 """An actuator drop-out with the step-wise Execution: plant.tau[2] held at 0 for 50 ms.
 
-    python examples/actuator_dropout.py [--out docs/actuator_dropout.png]
+    python examples/actuator_dropout.py [--out examples/output/actuator_dropout.png]
 
 Runs the default task twice, undisturbed and with joint 2's torque input overridden from
 t = 0.5 s to 0.55 s, and plots the tracking error p_ref - p of both.
@@ -30,7 +30,7 @@ def run(ssp, drop_out: bool):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs") / "actuator_dropout.png")
+    parser.add_argument("--out", type=Path, default=Path("examples") / "output" / "actuator_dropout.png")
     args = parser.parse_args()
     ssp = build_all(DEFAULT_BUILD_DIR, force=False)
     runs = {"undisturbed": run(ssp, False), "tau[2] = 0 for 50 ms": run(ssp, True)}

@@ -4,6 +4,7 @@ import json
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,14 @@ def test_the_planner_offered_as_the_controller_fails_its_interface_naming_what_i
     assert interface.status == "fail" and not loops
     assert "p_ref[1] is an output, the system needs an input" in interface.detail
     assert "no variable tau[1] (an output the system connects" in interface.detail
+
+
+def test_the_example_fmu_script_run_as_a_program_says_what_it_is():
+    completed = subprocess.run([sys.executable, str(REPOSITORY / "examples" / "stiff_pid.py")], capture_output=True,
+                               text=True, timeout=60)
+    assert completed.returncode == 1 and "Traceback" not in completed.stderr
+    assert "is an FMU script, not a program: build it into an FMU beside a copy of " \
+           "fmus/controller/cartesian_pid.py" in completed.stderr
 
 
 def test_a_controller_with_other_gains_fails_the_reference_and_passes_as_its_own(stiff_pid, ssp):
