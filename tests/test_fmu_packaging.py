@@ -1,6 +1,7 @@
 """Each FMU is self-contained (runs without the project installed) and passes fmpy validate."""
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -89,6 +90,13 @@ def test_without_zig_the_build_ships_linux64_and_says_what_is_missing(monkeypatc
     stderr = capsys.readouterr().err
     assert ("the FMUs carry no binary for win64 (pip install ziglang (or the Debian package gcc-mingw-w64-x86-64)); "
             "darwin64 (pip install ziglang)") in stderr
+    # progress the whole way: what is built, for which platforms, each FMU as it is done, and the total
+    assert f"phantom-cosim: building into {tmp_path}: 3 FMUs in 3 flavours with binaries for linux64, and" in stderr
+    done = re.findall(r"^phantom-cosim:   (\w+/\w+\.fmu) \(.*\): \d+\.\d s$", stderr, re.MULTILINE)
+    assert sorted(done) == sorted(f"{folder}/{model}.fmu" for folder in ("fmus", "native", "fmi3")
+                                  for model in ("LinePlanner", "CartesianPid", "PhantomPlant"))
+    assert re.search(r"^phantom-cosim: built in \d+ s: PhantomCosim.ssp, PhantomCosimNative.ssp, "
+                     r"PhantomCosimFmi3.ssp$", stderr, re.MULTILINE)
     with zipfile.ZipFile(tmp_path / "fmus" / "PhantomPlant.fmu") as archive:
         assert sorted(name for name in archive.namelist() if name.startswith("binaries/")) == [
             "binaries/linux64/PhantomPlant.so"]

@@ -12,6 +12,7 @@ import hashlib
 import json
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,8 +83,19 @@ def build_block_fmu(scripts: list[Path], class_name: str, destination: Path) -> 
     return path
 
 
-def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
-    """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path."""
+def _timed(progress: Callable[[str], None] | None, what: str, build: Callable[[], Path]) -> Path:
+    """``build()``, then ``progress`` hears what was built and how long it took."""
+    start = time.monotonic()
+    path = build()
+    if progress is not None:
+        progress(f"  {what}: {time.monotonic() - start:.1f} s")
+    return path
+
+
+def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR, progress: Callable[[str], None] | None = None
+               ) -> dict[str, Path]:
+    """Build every FMU into ``build_dir/fmus``; returns component name -> FMU path. ``progress``
+    hears of each FMU as it is done."""
     missing = [str(block.script) for block in BLOCKS if not block.script.is_file()]
     if missing:
         raise BuildError(f"FMU scripts not found: {', '.join(missing)} (they come with a source checkout "
@@ -93,20 +105,26 @@ def build_fmus(build_dir: Path = DEFAULT_BUILD_DIR) -> dict[str, Path]:
     built = {}
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_docs_") as work:
         for block in BLOCKS:
-            path = build_block_fmu([block.script], block.model, fmu_dir / block.fmu_name)
-            add_documentation(path, block.model, block.script.parent / "cross-check", Path(work))
-            built[block.component] = path
+            def build(block=block) -> Path:
+                path = build_block_fmu([block.script], block.model, fmu_dir / block.fmu_name)
+                add_documentation(path, block.model, block.script.parent / "cross-check", Path(work))
+                return path
+            built[block.component] = _timed(progress, f"fmus/{block.fmu_name} (pythonfmu)", build)
     return built
 
 
-def build_native_fmus(build_dir: Path, fmus: dict[str, Path], fmi_version: str = "2.0") -> dict[str, Path]:
+def build_native_fmus(build_dir: Path, fmus: dict[str, Path], fmi_version: str = "2.0",
+                      progress: Callable[[str], None] | None = None) -> dict[str, Path]:
     """The Python-free twins of the built FMUs ``fmus`` into ``build_dir/native`` (FMI 2.0) or
-    ``build_dir/fmi3`` (FMI 3.0)."""
+    ``build_dir/fmi3`` (FMI 3.0); ``progress`` hears of each as it is done."""
     from .native.build import build_native_fmu
 
-    folder = Path(build_dir) / ("native" if fmi_version == "2.0" else "fmi3")
-    return {block.component: build_native_fmu(fmus[block.component], block.component, block.script, block.model,
-                                              folder / block.fmu_name, fmi_version)
+    name = "native" if fmi_version == "2.0" else "fmi3"
+    folder = Path(build_dir) / name
+    return {block.component: _timed(progress, f"{name}/{block.fmu_name} (Python-free, FMI {fmi_version})",
+                                    lambda block=block: build_native_fmu(
+                                        fmus[block.component], block.component, block.script, block.model,
+                                        folder / block.fmu_name, fmi_version))
             for block in BLOCKS}
 
 
@@ -210,16 +228,24 @@ def build_all(build_dir: Path = DEFAULT_BUILD_DIR, force: bool = True,
         return target
     if build_dir.exists() and not build_dir.is_dir():
         raise BuildError(f"the build folder {build_dir} is a file: give another --build-dir")
+    start = time.monotonic()
     try:
         inputs = _inputs_digest()
+        if notify:
+            names = ", ".join(p.name for p in available_platforms()[0])
+            notify(f"building into {build_dir}: 3 FMUs in 3 flavours with binaries for {names}, and an .ssp of each "
+                   "flavour (the first build on a machine takes minutes, as zig builds its C libraries once per "
+                   "platform; later ones reuse every binary whose sources are unchanged)")
         (build_dir / BUILD_STAMP).unlink(missing_ok=True)
-        fmus = build_fmus(build_dir)
-        build_ssp(build_dir, build_native_fmus(build_dir, fmus), NATIVE_SSP_NAME)
-        build_ssp(build_dir, build_native_fmus(build_dir, fmus, "3.0"), FMI3_SSP_NAME)
+        fmus = build_fmus(build_dir, notify)
+        build_ssp(build_dir, build_native_fmus(build_dir, fmus, progress=notify), NATIVE_SSP_NAME)
+        build_ssp(build_dir, build_native_fmus(build_dir, fmus, "3.0", notify), FMI3_SSP_NAME)
         built = build_ssp(build_dir, fmus)
         record_build(build_dir, inputs)
     except (OSError, OutputError, CompilerError) as error:
         raise BuildError(f"cannot build into {build_dir}: {error}") from None
+    if notify:
+        notify(f"built in {time.monotonic() - start:.0f} s: {', '.join(SSP_NAMES)}")
     note = missing_platforms()
     if note and notify:
         notify(note)
