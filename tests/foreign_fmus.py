@@ -14,7 +14,7 @@ from pathlib import Path
 import fmpy
 
 SOURCES = Path(__file__).parent / "foreign"
-NAMES = ["types2", "types3", "me_only2", "me_only3"]
+NAMES = ["types2", "types3", "me_only2", "me_only3", "ball2"]
 MISBEHAVIOURS = ["segfault", "abort", "exit", "hang", "stack"]  # misbehaving2's, by its MISBEHAVE
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 # A fixed timestamp, so that the same sources always zip to the same bytes.

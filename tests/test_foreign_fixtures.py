@@ -41,7 +41,7 @@ def test_fmpy_parses(foreign, name, capsys):
     description = read_model_description(fmu)
     interface = description.coSimulation if name.startswith("types") else description.modelExchange
     assert interface.modelIdentifier == name
-    assert (description.coSimulation is None) == name.startswith("me_only")
+    assert (description.coSimulation is None) == (not name.startswith("types"))  # the others: Model Exchange only
     assert description.fmiVersion == ("3.0" if name.endswith("3") else "2.0")
     assert supported_platforms(fmu) == ["linux64"]
     dump(fmu)

@@ -24,15 +24,19 @@ from phantom_cosim.master.ssp.components import read_component
 HEAD = ('<?xml version="1.0" encoding="UTF-8"?>\n<ssd:SystemStructureDescription version="1.0" name="foreign" '
         'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
         'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '
-        'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">\n')
+        'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+        'xmlns:pc="https://github.com/phantom-cosim/ssp">\n')
+ANNOTATION = '<ssd:Annotations><ssc:Annotation type="https://github.com/phantom-cosim/ssp">{}</ssc:Annotation></ssd:Annotations>'
 
 
 def write_ssp(target, fmus: dict, connectors: dict | None = None, connections=(), bindings: dict | None = None,
-              stop_time: float = 1.0):
+              stop_time: float = 1.0, step: float | None = None, model_exchange: dict | None = None):
     """An .ssp of ``fmus`` (component -> FMU file) with ``connectors`` (component -> (name, kind,
     type element or "")), ``connections`` (start, connector, end, connector) and inline
-    parameter ``bindings`` (component -> ssv:Parameter elements); no step given, so the FMUs'
-    DefaultExperiment gives it, as in an SSD that knows nothing of this project."""
+    parameter ``bindings`` (component -> ssv:Parameter elements); without a ``step`` the FMUs'
+    DefaultExperiment gives it, as in an SSD that knows nothing of this project. The components
+    in ``model_exchange`` carry the project's ModelExchange annotation, with the tolerance it
+    maps them to (None: without one)."""
     parts = [HEAD, '<ssd:System name="foreign"><ssd:Elements>']
     for name, fmu in fmus.items():
         parts.append(f'<ssd:Component name="{name}" source="resources/{name}.fmu">')
@@ -45,14 +49,19 @@ def write_ssp(target, fmus: dict, connectors: dict | None = None, connections=()
                          f'<ssv:ParameterSet version="1.0" name="{name}"><ssv:Parameters>{bindings[name]}'
                          '</ssv:Parameters><ssv:Units><ssc:Unit name="m"><ssc:BaseUnit m="1"/></ssc:Unit></ssv:Units>'
                          '</ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>')
+        if name in (model_exchange or {}):
+            tolerance = model_exchange[name]
+            given = "" if tolerance is None else f' tolerance="{tolerance!r}"'
+            parts.append(ANNOTATION.format(f"<pc:ModelExchange{given}/>"))
         parts.append("</ssd:Component>")
     parts.append("</ssd:Elements>")
     if connections:
         parts.append("<ssd:Connections>" + "".join(
             f'<ssd:Connection startElement="{a}" startConnector="{x}" endElement="{b}" endConnector="{y}"/>'
             for a, x, b, y in connections) + "</ssd:Connections>")
-    parts.append(f'</ssd:System><ssd:DefaultExperiment startTime="0" stopTime="{stop_time}"/>'
-                 "</ssd:SystemStructureDescription>\n")
+    master = "" if step is None else ANNOTATION.format(f'<pc:FixedStepMaster stepSize="{step!r}"/>')
+    parts.append(f'</ssd:System><ssd:DefaultExperiment startTime="0" stopTime="{stop_time}">{master}'
+                 "</ssd:DefaultExperiment></ssd:SystemStructureDescription>\n")
     with zipfile.ZipFile(target, "w") as archive:
         archive.writestr("SystemStructure.ssd", "".join(parts))
         for name, fmu in fmus.items():
@@ -207,13 +216,18 @@ def test_start_values_are_set_where_fmi_lets_each_be_set(foreign, monkeypatch):
         assert sets == [before, during], name
 
 
-def test_a_model_exchange_only_fmu_is_refused_with_the_reason(foreign, ssp, tmp_path):
+def test_a_model_exchange_only_fmu_is_integrated_and_judged_by_its_connectors(foreign, ssp, tmp_path):
+    """An FMU that offers only Model Exchange is no longer refused for it: the master integrates it
+    (tests/test_model_exchange_master.py checks how well); standing in for the project's
+    controller, it is refused for what it lacks of the controller's connectors."""
     for name in ("me_only2", "me_only3"):
-        with pytest.raises(SystemDescriptionError, match=r"is not a co-simulation FMU: it offers only Model Exchange"):
-            load_system(write_ssp(tmp_path / f"{name}.ssp", {"x": foreign[name]}))
+        with load_system(write_ssp(tmp_path / f"{name}.ssp", {"x": foreign[name]}, step=0.01)) as system:
+            component = system.components["x"]
+            assert component.integrated and component.tolerance == 1e-6  # its DefaultExperiment's
     completed = subprocess.run(COMMAND + ["run", "--ssp", str(ssp), "--fmu", f"controller={foreign['me_only2']}",
                                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
-    assert completed.returncode == 2 and "offers only Model Exchange" in completed.stderr
+    assert completed.returncode == 2 and "cannot stand in for component controller" in completed.stderr
+    assert "Model Exchange" not in completed.stderr
 
 
 def controller_with_more(fmus, target):

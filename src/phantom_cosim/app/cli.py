@@ -145,6 +145,13 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--real-time", type=_positive("x real time"), nargs="?", const=1.0, metavar="FACTOR",
                      help="pace the steps to the wall clock at FACTOR (0.001 to 1000) times real time (default 1); "
                           "deadline statistics go to metrics.json and the summary")
+    run.add_argument("--model-exchange", action="append", default=[], metavar="COMPONENT",
+                     help="run this component through its FMU's Model Exchange interface, integrated by the master "
+                          "with CVode between communication points (repeatable; an FMU that offers only Model "
+                          "Exchange runs so anyway, and so does a component the SSD annotates pc:ModelExchange)")
+    run.add_argument("--tolerance", type=_positive("(relative)"), metavar="RTOL",
+                     help="relative tolerance of every Model Exchange integration (default: the SSD annotation's, "
+                          "else the FMU's DefaultExperiment tolerance, else 1e-6)")
     add_call_timeout(run, "FMI call of a run with --fmu (its FMUs run in a child process)")
     run.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     run.set_defaults(handler=run_command, parser=run)

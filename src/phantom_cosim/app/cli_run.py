@@ -37,7 +37,7 @@ def run_command(args: argparse.Namespace) -> int:
     ssp = ssp_of(args)
     fmus = dict(args.fmu)
     try:
-        system = load_system(ssp, fmus)
+        system = load_system(ssp, fmus, args.model_exchange, args.tolerance)
     except ReplacementError as error:
         args.parser.error(str(error))
     with system:
@@ -101,6 +101,9 @@ def run_command(args: argparse.Namespace) -> int:
                     if fmus:
                         metrics["fmus"] = {name: str(path) for name, path in fmus.items()}
                     metrics["inputs_at_start"] = at_start
+                    integrated = {name: c.tolerance for name, c in system.components.items() if c.integrated}
+                    if integrated:  # the components run as Model Exchange, with their tolerances
+                        metrics["model_exchange"] = integrated
                     if system.unit_conversions:
                         metrics["unit_conversions"] = system.unit_conversions
                     if real_time is not None:

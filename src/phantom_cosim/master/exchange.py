@@ -297,8 +297,19 @@ class Exchange:
             by_name = {t[0].name: t for t in entries}
             self.writes[phase] = [_Write(functions, kind, [by_name[v.name] for v in inputs], signals, exact)
                                   for kind, inputs in _by_call([t[0] for t in entries])]
-        self.do_step_name = functions.do_step_name
-        self.do_step = functions[self.do_step_name]
+        # A Model Exchange component is integrated by the master: its instance steps it, in Python,
+        # knowing where its connected inputs come from.
+        self._integrated_step = instance.step if instance.component.integrated else None
+        if self._integrated_step is not None:
+            connected = [entry for entries in transfers.values() for entry in entries]
+            writes = [write for phase_writes in self.writes.values() for write in phase_writes]
+            columns = np.array([entry[1] - 1 for entry in connected], dtype=int)
+
+            def connected_inputs():  # their sources' values (and the overrides held against them)
+                return signals[columns].tobytes(), [sorted(write.held.items()) for write in writes]
+            instance.watch_inputs(connected_inputs, any(entry[0].variability != "continuous" for entry in connected))
+        self.do_step_name = "Model Exchange integration" if self._integrated_step else functions.do_step_name
+        self.do_step = None if self._integrated_step else functions[self.do_step_name]
         if version == "3.0":
             flags = [ctypes.c_bool() for _ in range(3)]  # eventHandlingNeeded, terminateSimulation, earlyReturn
             self._terminate = flags[1]
@@ -307,7 +318,11 @@ class Exchange:
             self._terminate, self._step_outputs = None, None
 
     def step(self, t: float, h: float) -> None:
-        """doStep from t over h (noSetFMUStatePriorToCurrentPoint: the master never goes back)."""
+        """doStep from t over h (noSetFMUStatePriorToCurrentPoint: the master never goes back), or
+        the integration of a Model Exchange component."""
+        if self._integrated_step is not None:
+            self._integrated_step(t, h)
+            return
         if self._step_outputs is None:
             check_status(self.do_step_name, self.do_step(self.component, t, h, 1))
             return

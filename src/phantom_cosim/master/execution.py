@@ -19,6 +19,8 @@ from ..outputs import OutputError
 from .exchange import Exchange, NonFiniteSignalError, plan_transfers
 from .grid import GRID_TOLERANCE, check_step, grid_index
 from .instances import FmuError, FmuInstance, InstancePool
+from .integrator import IntegrationError
+from .model_exchange import new_instance
 from .observers import Observer
 from .pacing import RealTimePacer
 from .parameters import (
@@ -41,8 +43,9 @@ STRETCH_STEPS = 1000
 STRETCH_BYTES = 1 << 22
 
 # What an FMU's failure looks like to the master: a call's status, a failed load or
-# instantiation, a non-finite value on its way between FMUs.
-FMU_FAILURES = (FMICallException, FmuError, NonFiniteSignalError)
+# instantiation, a non-finite value on its way between FMUs, a Model Exchange FMU that
+# cannot be integrated.
+FMU_FAILURES = (FMICallException, FmuError, NonFiniteSignalError, IntegrationError)
 
 
 class ObserverError(RuntimeError):
@@ -158,7 +161,7 @@ class Execution:
         for name in self.system.order:
             self._current = name
             component = self.system.components[name]
-            self.instances[name] = self._pool.take(component) if self._pool else FmuInstance(component)
+            self.instances[name] = (self._pool.take(component) if self._pool else None) or new_instance(component)
             self.instances[name].initialize(self.start_time, self.values[name])
         transfers = plan_transfers(self.system, self._column_of)
         self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],

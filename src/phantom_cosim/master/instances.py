@@ -120,12 +120,9 @@ class FmuInstance:
         self.instantiated = False
         self.status = 0  # the worst status a call of this instance returned
         try:
-            if self.fmi3:
-                from fmpy.fmi3 import FMU3Slave as Slave
-            else:
-                from fmpy.fmi2 import FMU2Slave as Slave
             unzip_dir = str(unpacked(component.fmu_path))
-            self.fmu = journal.loaded(component.name, lambda: Slave(
+            fmpy_class = self._fmpy_class()
+            self.fmu = journal.loaded(component.name, lambda: fmpy_class(
                 guid=component.guid, unzipDirectory=unzip_dir, modelIdentifier=component.model_identifier,
                 instanceName=component.name))
         except Exception as error:  # fmpy: OSError from the loader, or a missing function
@@ -140,24 +137,38 @@ class FmuInstance:
             # The FMU's own message says why; fmpy's exception only that it failed.
             release_log(self._log_key)
             detail = "; ".join(self.log)
-            function = "fmi3InstantiateCoSimulation" if self.fmi3 else "fmi2Instantiate"
+            function = self.INSTANTIATE3 if self.fmi3 else "fmi2Instantiate"
             raise FmuError(f"{function} failed{': ' + detail if detail else ''}") from None
         self.instantiated = True
+
+    INSTANTIATE3 = "fmi3InstantiateCoSimulation"
+
+    def _fmpy_class(self):
+        """fmpy's class for this instance's interface."""
+        if self.fmi3:
+            from fmpy.fmi3 import FMU3Slave
+            return FMU3Slave
+        from fmpy.fmi2 import FMU2Slave
+        return FMU2Slave
 
     def _instantiate3(self) -> None:
         """fmi3InstantiateCoSimulation with this instance's log key as its environment (fmpy's
         instantiate passes none, so messages could not be told apart)."""
         from fmpy.fmi3 import fmi3IntermediateUpdateCallback, fmi3ValueReference
 
-        resources = os.path.join(self.fmu.unzipDirectory, "resources") + os.path.sep
         self.fmu.logMessage = fmi3_logger()
         self.fmu.intermediateUpdate = fmi3IntermediateUpdateCallback()
-        component = self.fmu.fmi3InstantiateCoSimulation(
-            self.component.name.encode("utf-8"), self.component.guid.encode("utf-8"), resources.encode("utf-8"),
+        self._instantiated3(self.fmu.fmi3InstantiateCoSimulation(
+            self.component.name.encode("utf-8"), self.component.guid.encode("utf-8"), self._resources(),
             False, True, False, False, (fmi3ValueReference * 0)(), 0, self._log_key, self.fmu.logMessage,
-            self.fmu.intermediateUpdate)
+            self.fmu.intermediateUpdate))
+
+    def _resources(self) -> bytes:
+        return (os.path.join(self.fmu.unzipDirectory, "resources") + os.path.sep).encode("utf-8")
+
+    def _instantiated3(self, component) -> None:
         if not component:
-            raise FmuError("fmi3InstantiateCoSimulation returned no instance")
+            raise FmuError(f"{self.INSTANTIATE3} returned no instance")
         self.fmu.component = component
 
     def initialize(self, start_time: float, values: dict[str, object]) -> None:
@@ -172,11 +183,13 @@ class FmuInstance:
                 raise FmuError(f"{self.component.name}.{name} cannot be given a value: FMI lets a variable of "
                                f"causality {v.causality}, variability {v.variability} and initial {v.initial} be set "
                                "neither in Instantiated nor in Initialization Mode")
+        # A Model Exchange component's tolerance tells the FMU how exactly it is integrated.
+        tolerance = self.component.tolerance
         if self.fmi3:
             self._set_values(early)
-            self.fmu.enterInitializationMode(startTime=start_time)
+            self.fmu.enterInitializationMode(tolerance=tolerance, startTime=start_time)
         else:
-            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.setupExperiment(tolerance=tolerance, startTime=start_time)
             self._set_values(early)
             self.fmu.enterInitializationMode()
         self._set_values(late)
@@ -244,6 +257,26 @@ class FmuInstance:
             return python_value(variable, self._accessor("get", variable)([variable.value_reference])[0])
         return python_value(variable, self._get_array(variable)[variable.element or 0])
 
+    # -- the FMU's state (FMI 2.0 section 2.1.8, FMI 3.0 "Getting and Setting the Complete FMU
+    # State"; fmpy names both versions' functions alike) -------------------------------------
+    def get_state(self):
+        """A copy of the instance's state, for :meth:`set_state` (freed with :meth:`free_state`)."""
+        return self.fmu.getFMUState()
+
+    def set_state(self, state) -> None:
+        """Back to a state from :meth:`get_state` or :meth:`deserialize_state`."""
+        self.fmu.setFMUState(state)
+
+    def free_state(self, state) -> None:
+        self.fmu.freeFMUState(state)
+
+    def serialize_state(self, state) -> bytes:
+        """A state as bytes, which :meth:`deserialize_state` of an instance of the same FMU takes."""
+        return self.fmu.serializeFMUState(state)
+
+    def deserialize_state(self, data: bytes):
+        return self.fmu.deserializeFMUState(data)
+
     def functions(self, timing: dict | None = None) -> FmiFunctions:
         return FmiFunctions(self.fmu, self.component.fmi_version, self.component.name, timing)
 
@@ -283,29 +316,28 @@ class InstancePool:
 
     A process that runs many cases of one .ssp (a sweep or tuning worker) instantiates each
     FMU once: the binary, fmpy's function table and the slave's module are loaded once. An
-    instance is matched by its FMU's content, GUID and instance name.
+    instance is matched by its FMU's content, GUID, instance name and interface.
     """
 
     KEPT = 2  # idle instances kept per FMU and instance name
 
     def __init__(self):
-        self._idle: dict[tuple[str, str, str], list[FmuInstance]] = {}
+        self._idle: dict[tuple[str, str, str, bool], list[FmuInstance]] = {}
         self._lock = threading.Lock()
 
     @staticmethod
-    def _key(component: Component) -> tuple[str, str, str]:
+    def _key(component: Component) -> tuple[str, str, str, bool]:
         from ..cache import file_digest
 
-        return file_digest(component.fmu_path), component.guid, component.name
+        return file_digest(component.fmu_path), component.guid, component.name, component.integrated
 
-    def take(self, component: Component) -> FmuInstance:
-        """An idle instance of the component's FMU, or a new one."""
+    def take(self, component: Component) -> FmuInstance | None:
+        """An idle instance of the component's FMU, or None if there is none."""
         with self._lock:
             idle = self._idle.get(self._key(component))
             instance = idle.pop() if idle else None
-        if instance is None:
-            return FmuInstance(component)
-        instance.component = component
+        if instance is not None:
+            instance.component = component
         return instance
 
     def give(self, instance: FmuInstance) -> None:

@@ -161,6 +161,8 @@ class StepPlan:
                     owners.append((name, read.function_name, None, 0))
         steps = []
         for exchange in exchanges:
+            if exchange.do_step is None:  # a Model Exchange component, integrated in Python
+                return None
             address = _address(exchange.do_step)
             if address is None:
                 return None

@@ -10,7 +10,7 @@ from ...naming import array_element_names
 from ..parameters import typed_value
 from ..types import fmi_type
 from ..units import fmu_units
-from .model import Component, SystemDescriptionError, Variable, check_array_size
+from .model import Component, ModelExchangeInterface, SystemDescriptionError, Variable, check_array_size
 
 # The model descriptions read in this process, by the FMU's content: check and run read one FMU
 # several times, and fmpy takes seconds over a description of many variables. Read-only.
@@ -76,18 +76,15 @@ def _read_component(name: str, fmu_path: Path, source: str) -> Component:
     except Exception as error:  # fmpy raises lxml, zipfile and plain exceptions
         reason = _unreadable_size(fmu_path) or error
         raise SystemDescriptionError(f"{where}: modelDescription.xml cannot be read: {reason}") from None
-    if description.coSimulation is None:
-        interfaces = (("Model Exchange", description.modelExchange),
-                      ("Scheduled Execution", getattr(description, "scheduledExecution", None)))
-        offered = [name for name, interface in interfaces if interface is not None]
-        raise SystemDescriptionError(f"{where} is not a co-simulation FMU: it offers only "
-                                     f"{' and '.join(offered) or 'no interface'}, and the master runs FMI "
-                                     "co-simulation FMUs (their <CoSimulation> interface)")
     fmi3 = description.fmiVersion.startswith("3.")
-    identifier = description.coSimulation.modelIdentifier
-    binary = f"binaries/{_platform(fmi3)}/{identifier}{_library_suffix()}"
-    if binary not in members:
-        raise SystemDescriptionError(f"{where} has no binary for this platform ({binary})")
+    model_exchange = _model_exchange(description)
+    if description.coSimulation is None and model_exchange is None:
+        scheduled = getattr(description, "scheduledExecution", None) is not None
+        raise SystemDescriptionError(f"{where} offers {'only Scheduled Execution' if scheduled else 'no interface'}, "
+                                     "and the master runs an FMU's <CoSimulation> or <ModelExchange> interface")
+    # Without Co-Simulation the master integrates the FMU itself (see integrate_as_model_exchange).
+    identifier = (description.coSimulation or description.modelExchange).modelIdentifier
+    _check_binary(where, members, fmi3, identifier)
     version = "3.0" if fmi3 else "2.0"
     variables: dict[str, Variable] = {}
     elements_of: dict[str, list[str]] = {}  # an FMI 3.0 variable -> the names of its elements
@@ -126,8 +123,56 @@ def _read_component(name: str, fmu_path: Path, source: str) -> Component:
             feedthrough[output] = depends
     experiment = description.defaultExperiment
     default_step = float(experiment.stepSize) if experiment is not None and experiment.stepSize else None
-    return Component(name, fmu_path, description.guid, identifier, variables, feedthrough,
-                     units=fmu_units(description), default_step=default_step, fmi_version=version, aliases=aliases)
+    component = Component(name, fmu_path, description.guid, identifier, variables, feedthrough,
+                          units=fmu_units(description), default_step=default_step, fmi_version=version,
+                          aliases=aliases, model_exchange=model_exchange)
+    if description.coSimulation is None:
+        integrate_as_model_exchange(component, None, "the FMU")
+    return component
+
+
+# The relative tolerance of a Model Exchange component's integration when neither the system,
+# the command line nor the FMU's DefaultExperiment gives one.
+DEFAULT_TOLERANCE = 1e-6
+
+
+def _model_exchange(description) -> ModelExchangeInterface | None:
+    interface = description.modelExchange
+    if interface is None:
+        return None
+    experiment = description.defaultExperiment
+    tolerance = experiment.tolerance if experiment is not None else None
+    return ModelExchangeInterface(
+        interface.modelIdentifier, description.numberOfContinuousStates, description.numberOfEventIndicators,
+        bool(interface.needsCompletedIntegratorStep), bool(interface.canGetAndSetFMUstate),
+        bool(interface.canSerializeFMUstate), float(tolerance) if tolerance is not None else None)
+
+
+def integrate_as_model_exchange(component: Component, tolerance: float | None, who: str) -> None:
+    """Run ``component`` through its FMU's Model Exchange interface, integrated by the master at
+    relative ``tolerance`` (None: the FMU's DefaultExperiment tolerance, else DEFAULT_TOLERANCE);
+    ``who`` names who asks, for the message when the FMU offers no Model Exchange."""
+    interface = component.model_exchange
+    if interface is None:
+        raise SystemDescriptionError(f"component {component.name}: {who} asks to run it as Model Exchange, and its "
+                                     f"FMU {Path(component.fmu_path).name} offers only Co-Simulation")
+    chosen = tolerance if tolerance is not None else interface.tolerance or DEFAULT_TOLERANCE
+    if not 0.0 < chosen < 1.0:
+        raise SystemDescriptionError(f"component {component.name}: Model Exchange tolerance {chosen!r} must be a "
+                                     "relative tolerance in (0, 1)")
+    if interface.model_identifier != component.model_identifier:
+        with zipfile.ZipFile(component.fmu_path) as archive:
+            members = set(archive.namelist())
+        _check_binary(f"component {component.name}: {Path(component.fmu_path).name}", members,
+                      component.fmi_version == "3.0", interface.model_identifier)
+    component.model_identifier = interface.model_identifier
+    component.tolerance = chosen
+
+
+def _check_binary(where: str, members, fmi3: bool, identifier: str) -> None:
+    binary = f"binaries/{_platform(fmi3)}/{identifier}{_library_suffix()}"
+    if binary not in members:
+        raise SystemDescriptionError(f"{where} has no binary for this platform ({binary})")
 
 
 # Of FMI 2.0 variables sharing a value reference (aliases), the one the master keeps is the first

@@ -76,6 +76,19 @@ class Variable:
         return self.type in EXCHANGED_KINDS
 
 
+@dataclass(frozen=True)
+class ModelExchangeInterface:
+    """What an FMU's ``<ModelExchange>`` declares that the master's integrator needs."""
+
+    model_identifier: str
+    continuous_states: int
+    event_indicators: int
+    needs_completed_integrator_step: bool
+    can_get_and_set_state: bool
+    can_serialize_state: bool
+    tolerance: float | None  # the FMU's DefaultExperiment tolerance, if it gives one
+
+
 @dataclass
 class Component:
     name: str
@@ -90,6 +103,15 @@ class Component:
     default_step: float | None = None  # the stepSize of the FMU's DefaultExperiment
     fmi_version: str = "2.0"  # "2.0" or "3.0"
     aliases: dict[str, str] = field(default_factory=dict)  # another name of a variable -> its own name
+    model_exchange: ModelExchangeInterface | None = None  # the FMU's Model Exchange interface, if it has one
+    # Set when the master integrates the FMU through its Model Exchange interface (and
+    # model_identifier is that interface's): the integrator's relative tolerance.
+    tolerance: float | None = None
+
+    @property
+    def integrated(self) -> bool:
+        """Whether the master runs this component as Model Exchange, integrating it itself."""
+        return self.tolerance is not None
 
     def copy(self) -> Component:
         """A copy whose containers (bindings, units, ...) are its own; the variables, units and

@@ -12,7 +12,7 @@ from ...cache import ArchiveError, file_digest, unpacked
 from ..units import parse_units
 from .archive import Element, inside, read_description, validate_description
 from .bindings import bind, bind_system_parameters, parameter_sets
-from .components import read_component
+from .components import integrate_as_model_exchange, read_component
 from .model import FMU_TYPE, MIN_STEP, SSD_NAMESPACES, Component, ReplacementError, System, SystemDescriptionError
 from .wiring import (
     check_array_connectors,
@@ -57,6 +57,19 @@ def _experiment(root: Element) -> tuple[float, float | None, float | None]:
     return start, stop, step
 
 
+def _tolerance(annotation: Element, component: str) -> float | None:
+    """The ``tolerance`` of a component's ModelExchange annotation, or None (its range is checked
+    where it is used, whatever gives it)."""
+    text = annotation.get("tolerance")
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise SystemDescriptionError(f"component {component}: ModelExchange tolerance = {text!r} is not a "
+                                     "number") from None
+
+
 def _refuse_unsupported(system: Element) -> None:
     """What of SSP 1.0 the master does not run, refused by name before anything else."""
     if system is None:
@@ -77,10 +90,16 @@ _READ: dict[str, System] = {}
 _READ_KEPT = 8
 
 
-def load_system(ssp_path, fmus: dict[str, Path] | None = None) -> System:
+def load_system(ssp_path, fmus: dict[str, Path] | None = None, model_exchange=(),
+                tolerance: float | None = None) -> System:
     """Read, schema-validate and check an .ssp without instantiating any FMU; ``fmus`` maps a
     component to an FMU file that stands in for the one in the .ssp (checked against the
     connections and bindings it must serve: ReplacementError lists what does not fit).
+
+    The components named in ``model_exchange`` run as Model Exchange, integrated by the master,
+    as do those the SSD annotates so (``pc:ModelExchange``) and those whose FMU offers nothing
+    else; ``tolerance``, when given, is the relative tolerance of every such integration (over
+    the annotation's and the FMU's DefaultExperiment's).
 
     An .ssp with the same content (and the same replacements) as one read before in this
     process is not read again: the caller gets its own copy of that System.
@@ -104,6 +123,13 @@ def load_system(ssp_path, fmus: dict[str, Path] | None = None) -> System:
         _unpacked(ssp_path)  # marks its folder used (and unpacks it again if the cache lost a file)
     system = known.copy()
     system.ssp_path = ssp_path
+    unknown = sorted(set(model_exchange) - set(system.components))
+    if unknown:
+        raise SystemDescriptionError(f"no component {', '.join(unknown)} to run as Model Exchange (components: "
+                                     f"{', '.join(system.components)})")
+    for name, component in system.components.items():
+        if name in model_exchange or (tolerance is not None and component.integrated):
+            integrate_as_model_exchange(component, tolerance, "--model-exchange")
     return system
 
 
@@ -154,6 +180,9 @@ def _read_system(ssp_path: Path, replacements: dict[str, Path]) -> System:
                 if name not in replacements:
                     raise
                 unbound[name].append(str(error))
+        annotation = element.find("ssd:Annotations/ssc:Annotation/pc:ModelExchange", SSD_NAMESPACES)
+        if annotation is not None:
+            integrate_as_model_exchange(component, _tolerance(annotation, name), "the SSD's ModelExchange annotation")
         components[name] = component
     unknown = sorted(set(replacements) - set(components))
     if unknown:
