@@ -14,7 +14,7 @@ from pathlib import Path
 import fmpy
 
 SOURCES = Path(__file__).parent / "foreign"
-NAMES = ["types2", "types3", "me_only2", "me_only3", "ball2"]
+NAMES = ["types2", "types3", "me_only2", "me_only3", "ball2", "ball3"]
 MISBEHAVIOURS = ["segfault", "abort", "exit", "hang", "stack"]  # misbehaving2's, by its MISBEHAVE
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 # A fixed timestamp, so that the same sources always zip to the same bytes.
@@ -39,8 +39,9 @@ def build(name: str, folder: Path, defines: dict[str, str] | None = None) -> Pat
     with tempfile.TemporaryDirectory() as scratch:
         binary = Path(scratch) / "model.so"
         macros = [f"-D{macro}={value}" for macro, value in (defines or {}).items()]
-        subprocess.run(["gcc", *GCC_FLAGS, *macros, f"-I{FMI_HEADERS}", *sources, "-o", str(binary), "-lm"],
-                       check=True)
+        # tests/foreign/ itself is on the include path: headers two fixtures share live there.
+        subprocess.run(["gcc", *GCC_FLAGS, *macros, f"-I{FMI_HEADERS}", f"-I{SOURCES}", *sources, "-o", str(binary),
+                        "-lm"], check=True)
         fmu = Path(folder) / "-".join([name, *(value.lower() for value in (defines or {}).values())])
         fmu = fmu.with_name(fmu.name + ".fmu")
         with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:

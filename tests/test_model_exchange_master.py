@@ -1,8 +1,8 @@
 """The master running Model Exchange FMUs: it integrates their states between communication points
 (CVode) and handles their events. Checked against closed-form solutions: the exponential decay of
 the hand-written fixtures me_only2 and me_only3 (FMI 2.0 and 3.0), and the bouncing, kicked ball
-of ball2, whose bounce and kick times and states between them follow from the parabolas of free
-fall (a quadratic's root per bounce)."""
+of ball2 and ball3 (FMI 2.0 and 3.0), whose bounce and kick times and states between them follow
+from the parabolas of free fall (a quadratic's root per bounce)."""
 
 import json
 import math
@@ -18,11 +18,11 @@ from phantom_cosim.master.run import simulate
 from phantom_cosim.master.ssp import SystemDescriptionError, load_system
 from test_foreign_fmus import parameter, write_ssp
 
-G, RESTITUTION, KICK_TIME, KICK = 9.81, 0.7, 0.8125, 2.0  # ball2's start values
+G, RESTITUTION, KICK_TIME, KICK = 9.81, 0.7, 0.8125, 2.0  # the balls' start values
 
 
 def ball_events(stop: float, h: float = 1.0, v: float = 0.0, accelerations=((0.0, 0.0),), e: float = RESTITUTION):
-    """ball2's motion in closed form: the pieces [(start time, h, v, acceleration)] of its
+    """The balls' motion in closed form: the pieces [(start time, h, v, acceleration)] of its
     trajectory up to ``stop`` and its events [(time, "bounce" or "kick")]. ``accelerations`` lists
     (from time, input a) on the communication grid; gravity pulls with G - a."""
     pieces, events, t, kicked = [], [], 0.0, False
@@ -59,10 +59,15 @@ def ball_state(pieces, t: float) -> tuple[float, float]:
     return h + v * s + acceleration * s * s / 2, v + acceleration * s
 
 
+@pytest.fixture(scope="module", params=["ball2", "ball3"])
+def ball(request):
+    """The name of the ball fixture: ball2 (FMI 2.0), ball3 (FMI 3.0)."""
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def ball_ssp(foreign, tmp_path_factory):
-    return write_ssp(tmp_path_factory.mktemp("ball") / "ball.ssp", {"ball": foreign["ball2"]}, stop_time=2.0,
-                     step=0.01)
+def ball_ssp(foreign, ball, tmp_path_factory):
+    return write_ssp(tmp_path_factory.mktemp(ball) / "ball.ssp", {"ball": foreign[ball]}, stop_time=2.0, step=0.01)
 
 
 # -- the exponential decay of me_only2 and me_only3 -------------------------------------------
@@ -101,12 +106,12 @@ def _run(system, stop):
     return run_system(system, resolve_parameters(system, None), stop_time=stop)
 
 
-# -- the bouncing, kicked ball (ball2): a state event and a time event ------------------------
+# -- the bouncing, kicked ball (ball2, ball3): a state event and a time event -----------------
 
 def test_the_ball_bounces_and_is_kicked_at_the_times_of_its_parabolas(ball_ssp):
     """At every communication point h, v and the bounce count are the closed-form ones; the kick
     (0.8125 s) falls between points (0.81, 0.82) and the bounces wherever the parabolas meet the
-    floor. At rtol 1e-8 (ball2's DefaultExperiment) h and v agree within 1e-6."""
+    floor. At rtol 1e-8 (the ball's DefaultExperiment) h and v agree within 1e-6."""
     result = simulate(ball_ssp)
     pieces, events = ball_events(2.0)
     kinds = [kind for _, kind in events]
@@ -157,11 +162,11 @@ def test_an_input_held_between_steps_and_a_tunable_parameter_take_effect_from_th
         assert execution.get("ball.v") == pytest.approx(v_end, abs=1e-6)
 
 
-def test_the_run_command_takes_a_model_exchange_only_fmu_for_a_component(foreign, ball_ssp, tmp_path):
-    """`run --fmu` (its FMUs in a child process) with ball2 standing in for itself: the results are
-    those of the run in this process, and metrics.json says how it was integrated."""
+def test_the_run_command_takes_a_model_exchange_only_fmu_for_a_component(foreign, ball, ball_ssp, tmp_path):
+    """`run --fmu` (its FMUs in a child process) with the ball standing in for itself: the results
+    are those of the run in this process, and metrics.json says how it was integrated."""
     out = tmp_path / "out"
-    completed = subprocess.run(COMMAND + ["run", "--ssp", str(ball_ssp), "--fmu", f"ball={foreign['ball2']}",
+    completed = subprocess.run(COMMAND + ["run", "--ssp", str(ball_ssp), "--fmu", f"ball={foreign[ball]}",
                                           "--tolerance", "1e-9", "--out", str(out)], capture_output=True, text=True)
     assert completed.returncode == 0, completed.stderr
     assert json.loads((out / "metrics.json").read_text())["model_exchange"] == {"ball": 1e-9}
@@ -253,12 +258,13 @@ def test_a_non_finite_input_is_refused_before_it_reaches_the_integration(ball_ss
             execution.set("ball.a", math.nan)
 
 
-def test_a_connected_input_is_held_over_each_step(foreign, tmp_path):
-    """me_only2's x = exp(-t) drives ball2's input a: both integrated by the master, a set at each
-    point and held over the step. The ball then falls with the piecewise constant acceleration
-    exp(-t_k) - G over [t_k, t_k + h], in closed form parabola by parabola."""
+@pytest.mark.parametrize("decay, ball", [("me_only2", "ball2"), ("me_only3", "ball3")])
+def test_a_connected_input_is_held_over_each_step(foreign, tmp_path, decay, ball):
+    """The decay's x = exp(-t) drives the ball's input a: both integrated by the master, a set at
+    each point and held over the step. The ball then falls with the piecewise constant
+    acceleration exp(-t_k) - G over [t_k, t_k + h], in closed form parabola by parabola."""
     connectors = {"x": [("x", "output", "<ssc:Real/>")], "ball": [("a", "input", "<ssc:Real/>")]}
-    ssp = write_ssp(tmp_path / "driven.ssp", {"x": foreign["me_only2"], "ball": foreign["ball2"]}, connectors,
+    ssp = write_ssp(tmp_path / "driven.ssp", {"x": foreign[decay], "ball": foreign[ball]}, connectors,
                     [("x", "x", "ball", "a")], stop_time=1.0, step=0.01, model_exchange={"x": 1e-10, "ball": 1e-10})
     result = simulate(ssp)
     t = result["time"]
@@ -271,3 +277,28 @@ def test_a_connected_input_is_held_over_each_step(foreign, tmp_path):
     # Held, not followed: the same run with a constant exp(-t_0) = 1 would be off by about 1e-3 m.
     constant, _ = ball_events(1.0, accelerations=((0.0, 1.0),))
     assert abs(result["ball.h"][-1] - ball_state(constant, 1.0)[0]) > 1e-3
+
+
+def test_a_discrete_input_is_set_in_event_mode_at_the_point_after_its_source_changed(foreign, ball, tmp_path):
+    """Ball a's bounce count drives ball b's discrete input frozen: a bounces at 0.4515 s, the
+    master sees it at the point 0.46 s and sets b.frozen there, in Event Mode (the fixture refuses
+    it in Continuous-Time Mode, as FMI says). From 0.46 s b stands still where it was, its own
+    bounce behind it; the kick at 0.8125 s still changes its velocity. (A discrete input makes b's
+    integration start again at every point, so it runs at rtol 1e-10 for the 1e-6 bound.)"""
+    connectors = {"a": [("bounces", "output", "<ssc:Integer/>")], "b": [("frozen", "input", "<ssc:Integer/>")]}
+    ssp = write_ssp(tmp_path / "frozen.ssp", {"a": foreign[ball], "b": foreign[ball]}, connectors,
+                    [("a", "bounces", "b", "frozen")], stop_time=1.0, step=0.01, model_exchange={"b": 1e-10})
+    result = simulate(ssp)
+    t = result["time"]
+    pieces, _ = ball_events(1.0)
+    frozen_at = int(np.flatnonzero(np.isclose(t, 0.46))[0])
+    h, v = ball_state(pieces, 0.46)
+    assert result["b.h"][frozen_at] == pytest.approx(h, abs=1e-6)
+    assert np.all(result["b.h"][frozen_at:] == result["b.h"][frozen_at])
+    kicked = t > KICK_TIME
+    assert np.all(result["b.v"][frozen_at:][~kicked[frozen_at:]] == result["b.v"][frozen_at])
+    assert np.allclose(result["b.v"][kicked], v + KICK, atol=1e-6)
+    assert list(result["b.bounces"][t > 0.46]) == [1] * int(np.sum(t > 0.46))
+    before = t < 0.46
+    expected = np.array([ball_state(pieces, time) for time in t[before]])
+    assert np.max(np.abs(result["b.h"][before] - expected[:, 0])) < 1e-6

@@ -153,9 +153,10 @@ class ModelExchangeInstance(FmuInstance):
             time_event = self._next_event_time is not None and reached >= self._next_event_time
             if roots or time_event or step_event:
                 self._enter_event_mode()
-                self._update_discrete_states()
                 if reached < end or not self._discrete_inputs:
                     self._continuous_time_mode()
+                else:  # stays in Event Mode for the inputs of the point
+                    self._update_discrete_states()
             if reached >= end:
                 break
         if self._discrete_inputs and not self._event_mode:

@@ -1,35 +1,21 @@
-/* ball2: an FMI 2.0 Model Exchange FMU with a state event and a time event, for an importer's event handling.
-   A ball falls from height h, der(h) = v, der(v) = a - g; event indicator h: when it reaches the floor falling,
-   it bounces (v := -e v, bounces := bounces + 1). At time kick_time (a time event, announced by nextEventTime)
-   its velocity jumps by kick. The input a is an acceleration added to gravity's. Its whole state (physics and
-   phase) is one struct, so FMU states are plain copies of it. */
+/* ball2: an FMI 2.0 Model Exchange FMU with a state event and a time event, for an importer's event handling:
+   the ball of ../ball_model.h. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "ball_model.h"
 #include "fmi2Functions.h"
 
 /* The FMI signatures carry arguments that most of these functions do not need. */
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 
 #define GUID "{8c1d3f52-7a9e-4b6d-a0c4-2f5e6d7b8a09}"
-#define N_STATES 2
-
-enum { V_TIME, V_H, V_DER_H, V_V, V_DER_V, V_G, V_E, V_A, V_KICK_TIME, V_KICK, V_BOUNCES };
-
-typedef enum { INSTANTIATED, INITIALIZATION, EVENT, CONTINUOUS, TERMINATED } Phase;
-
-typedef struct {
-    Phase phase;
-    fmi2Real time, h, v, g, e, a, kick_time, kick;
-    fmi2Integer bounces;
-    fmi2Boolean kicked;
-} State;
 
 typedef struct {
     fmi2CallbackFunctions cb; /* a copy: the importer's struct need not outlive fmi2Instantiate */
     char name[64];
-    State s;
+    Ball s;
 } Instance;
 
 __attribute__((format(printf, 2, 3))) static fmi2Status fail(Instance *m, const char *format, ...)
@@ -42,11 +28,6 @@ __attribute__((format(printf, 2, 3))) static fmi2Status fail(Instance *m, const 
     if (m && m->cb.logger)
         m->cb.logger(m->cb.componentEnvironment, m->name, fmi2Error, "logStatusError", "%s", message);
     return fmi2Error;
-}
-
-static void start_values(State *s)
-{
-    *s = (State){.phase = INSTANTIATED, .h = 1, .g = 9.81, .e = 0.7, .kick_time = 0.8125, .kick = 2};
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -71,7 +52,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     memset(m, 0, sizeof *m);
     m->cb = *functions;
     snprintf(m->name, sizeof m->name, "%s", instanceName ? instanceName : "ball2");
-    start_values(&m->s);
+    ball_start(&m->s);
     return m;
 }
 
@@ -122,23 +103,8 @@ fmi2Status fmi2Reset(fmi2Component c)
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    start_values(&m->s);
+    ball_start(&m->s);
     return fmi2OK;
-}
-
-static fmi2Real *real(State *s, fmi2ValueReference vr)
-{
-    switch (vr) {
-    case V_TIME: return &s->time;
-    case V_H: return &s->h;
-    case V_V: return &s->v;
-    case V_G: return &s->g;
-    case V_E: return &s->e;
-    case V_A: return &s->a;
-    case V_KICK_TIME: return &s->kick_time;
-    case V_KICK: return &s->kick;
-    default: return NULL;
-    }
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
@@ -146,38 +112,20 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    for (size_t i = 0; i < nvr; i++) {
-        fmi2Real *variable = real(&m->s, vr[i]);
-        if (vr[i] == V_DER_H)
-            value[i] = m->s.v;
-        else if (vr[i] == V_DER_V)
-            value[i] = m->s.a - m->s.g;
-        else if (variable)
-            value[i] = *variable;
-        else
+    for (size_t i = 0; i < nvr; i++)
+        if (!ball_get(&m->s, vr[i], &value[i]))
             return fail(m, "fmi2GetReal: no Real has value reference %u", vr[i]);
-    }
     return fmi2OK;
 }
 
-/* What may be set when (FMI 2.0, section 3.2.3): h, v, g, kick_time and kick (initial exact, fixed) before the end
-   of initialization; the tunable e and the input a also in Event Mode; the continuous input a in Continuous-Time
-   Mode too. */
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    int initializing = m->s.phase == INSTANTIATED || m->s.phase == INITIALIZATION;
-    for (size_t i = 0; i < nvr; i++) {
-        fmi2Real *variable = real(&m->s, vr[i]);
-        int allowed = variable && vr[i] != V_TIME &&
-                      (initializing || (vr[i] == V_E && m->s.phase == EVENT) ||
-                       (vr[i] == V_A && (m->s.phase == EVENT || m->s.phase == CONTINUOUS)));
-        if (!allowed)
+    for (size_t i = 0; i < nvr; i++)
+        if (!ball_set(&m->s, vr[i], value[i]))
             return fail(m, "fmi2SetReal: value reference %u cannot be set now", vr[i]);
-        *variable = value[i];
-    }
     return fmi2OK;
 }
 
@@ -186,11 +134,20 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != V_BOUNCES)
+    for (size_t i = 0; i < nvr; i++)
+        if (!ball_get_integer(&m->s, vr[i], &value[i]))
             return fail(m, "fmi2GetInteger: no Integer has value reference %u", vr[i]);
-        value[i] = m->s.bounces;
-    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
+{
+    Instance *m = c;
+    if (!m)
+        return fmi2Error;
+    for (size_t i = 0; i < nvr; i++)
+        if (!ball_set_integer(&m->s, vr[i], value[i]))
+            return fail(m, "fmi2SetInteger: value reference %u cannot be set now", vr[i]);
     return fmi2OK;
 }
 
@@ -206,10 +163,6 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 {
     return none_of_this_type(c, __func__, nvr);
 }
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{
-    return nvr ? fail(c, "fmi2SetInteger: bounces is an output") : c ? fmi2OK : fmi2Error;
-}
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
     return none_of_this_type(c, __func__, nvr);
@@ -219,8 +172,6 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return none_of_this_type(c, __func__, nvr);
 }
 
-/* The event: a bounce if the ball is at or below the floor and falling, the kick if its time has come. One update
-   settles it, so newDiscreteStatesNeeded stays false. */
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info)
 {
     Instance *m = c;
@@ -229,18 +180,9 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info)
     if (m->s.phase != EVENT)
         return fail(m, "fmi2NewDiscreteStates is allowed only in Event Mode");
     memset(info, 0, sizeof *info);
-    if (m->s.h <= 0 && m->s.v < 0) {
-        m->s.v = -m->s.e * m->s.v;
-        m->s.bounces++;
-        info->valuesOfContinuousStatesChanged = fmi2True;
-    }
-    if (!m->s.kicked && m->s.time >= m->s.kick_time) {
-        m->s.v += m->s.kick;
-        m->s.kicked = fmi2True;
-        info->valuesOfContinuousStatesChanged = fmi2True;
-    }
-    info->nextEventTimeDefined = !m->s.kicked;
-    info->nextEventTime = m->s.kick_time;
+    bool defined;
+    info->valuesOfContinuousStatesChanged = ball_event(&m->s, &defined, &info->nextEventTime);
+    info->nextEventTimeDefined = defined;
     return fmi2OK;
 }
 
@@ -294,8 +236,7 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx)
     Instance *m = c;
     if (two_states(m, __func__, nx) != fmi2OK)
         return fmi2Error;
-    dx[0] = m->s.v;
-    dx[1] = m->s.a - m->s.g;
+    ball_derivatives(&m->s, dx);
     return fmi2OK;
 }
 
@@ -312,21 +253,21 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz)
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    if (nz != 1)
-        return fail(m, "fmi2GetEventIndicators: ball2 has 1 event indicator, not %zu", nz);
+    if (nz != N_EVENT_INDICATORS)
+        return fail(m, "fmi2GetEventIndicators: ball2 has %d event indicator, not %zu", N_EVENT_INDICATORS, nz);
     z[0] = m->s.h;
     return fmi2OK;
 }
 
-/* FMU states: copies of the State struct, allocated with the importer's allocator. */
+/* FMU states: copies of the Ball struct, allocated with the importer's allocator. */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *saved)
 {
     Instance *m = c;
     if (!m)
         return fmi2Error;
-    if (!*saved && !(*saved = m->cb.allocateMemory(1, sizeof(State))))
+    if (!*saved && !(*saved = m->cb.allocateMemory(1, sizeof(Ball))))
         return fail(m, "fmi2GetFMUstate: out of memory");
-    memcpy(*saved, &m->s, sizeof(State));
+    memcpy(*saved, &m->s, sizeof(Ball));
     return fmi2OK;
 }
 
@@ -335,7 +276,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate saved)
     Instance *m = c;
     if (!m || !saved)
         return fail(m, "fmi2SetFMUstate: no state given");
-    memcpy(&m->s, saved, sizeof(State));
+    memcpy(&m->s, saved, sizeof(Ball));
     return fmi2OK;
 }
 
@@ -351,26 +292,26 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *saved)
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate saved, size_t *size)
 {
-    *size = sizeof(State);
+    *size = sizeof(Ball);
     return c ? fmi2OK : fmi2Error;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate saved, fmi2Byte bytes[], size_t size)
 {
-    if (size != sizeof(State))
-        return fail(c, "fmi2SerializeFMUstate: %zu bytes, not %zu", size, sizeof(State));
-    memcpy(bytes, saved, sizeof(State));
+    if (size != sizeof(Ball))
+        return fail(c, "fmi2SerializeFMUstate: %zu bytes, not %zu", size, sizeof(Ball));
+    memcpy(bytes, saved, sizeof(Ball));
     return fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *saved)
 {
     Instance *m = c;
-    if (size != sizeof(State))
-        return fail(m, "fmi2DeSerializeFMUstate: %zu bytes, not %zu", size, sizeof(State));
-    if (!*saved && !(*saved = m->cb.allocateMemory(1, sizeof(State))))
+    if (size != sizeof(Ball))
+        return fail(m, "fmi2DeSerializeFMUstate: %zu bytes, not %zu", size, sizeof(Ball));
+    if (!*saved && !(*saved = m->cb.allocateMemory(1, sizeof(Ball))))
         return fail(m, "fmi2DeSerializeFMUstate: out of memory");
-    memcpy(*saved, bytes, sizeof(State));
+    memcpy(*saved, bytes, sizeof(Ball));
     return fmi2OK;
 }
 

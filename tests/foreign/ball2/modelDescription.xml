@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A hand-written FMI 2.0 Model Exchange FMU with a state event (the ball reaching the floor) and a time event
-     (a kick at kick_time): der(h) = v, der(v) = a - g; at h = 0 falling v := -e v; at kick_time v := v + kick. -->
+     (a kick at kick_time): der(h) = v, der(v) = a - g; at h = 0 falling v := -e v; at kick_time v := v + kick;
+     standing still while the discrete input frozen is not 0. -->
 <fmiModelDescription fmiVersion="2.0" modelName="ball2" guid="{8c1d3f52-7a9e-4b6d-a0c4-2f5e6d7b8a09}"
                      description="bouncing ball, kicked once, Model Exchange only" generationTool="hand-written fixture"
                      variableNamingConvention="flat" numberOfEventIndicators="1">
@@ -38,6 +39,8 @@
       <Real unit="m/s" start="2"/></ScalarVariable>
     <!-- 11 --><ScalarVariable name="bounces" valueReference="10" causality="output" variability="discrete"
                                initial="exact"><Integer start="0"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="frozen" valueReference="11" causality="input" variability="discrete">
+      <Integer start="0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -46,12 +49,12 @@
       <Unknown index="11" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="3" dependencies="4" dependenciesKind="constant"/>
-      <Unknown index="5" dependencies="8" dependenciesKind="fixed"/>
+      <Unknown index="3" dependencies="4 12" dependenciesKind="dependent dependent"/>
+      <Unknown index="5" dependencies="8 12" dependenciesKind="dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="3" dependencies="4"/>
-      <Unknown index="5" dependencies="6 8"/>
+      <Unknown index="3" dependencies="4 12"/>
+      <Unknown index="5" dependencies="6 8 12"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
