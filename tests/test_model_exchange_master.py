@@ -21,7 +21,8 @@ from test_foreign_fmus import parameter, write_ssp
 G, RESTITUTION, KICK_TIME, KICK = 9.81, 0.7, 0.8125, 2.0  # the balls' start values
 
 
-def ball_events(stop: float, h: float = 1.0, v: float = 0.0, accelerations=((0.0, 0.0),), e: float = RESTITUTION):
+def ball_events(stop: float, h: float = 1.0, v: float = 0.0, accelerations=((0.0, 0.0),), e: float = RESTITUTION,
+                kick_time: float = KICK_TIME):
     """The balls' motion in closed form: the pieces [(start time, h, v, acceleration)] of its
     trajectory up to ``stop`` and its events [(time, "bounce" or "kick")]. ``accelerations`` lists
     (from time, input a) on the communication grid; gravity pulls with G - a."""
@@ -35,7 +36,7 @@ def ball_events(stop: float, h: float = 1.0, v: float = 0.0, accelerations=((0.0
         s_floor = (-v - math.sqrt(v * v - 2 * acceleration * h)) / acceleration
         candidates = [(t + s_floor, "bounce")]
         if not kicked:
-            candidates.append((KICK_TIME, "kick"))
+            candidates.append((kick_time, "kick"))
         candidates += [(since, "input") for since, _ in changes if since > t]
         when, kind = min(candidates)
         when = min(when, stop)
@@ -139,6 +140,21 @@ def test_each_event_happens_at_its_time_to_a_microsecond(ball_ssp):
                 assert after[0] == before[0] + 1 and before[1] < 0 < after[1], (when, before, after)
             else:
                 assert after[0] == before[0] and after[1] - before[1] == pytest.approx(KICK, abs=1e-4)
+
+
+def test_a_step_event_is_handled_where_the_integration_stops(foreign, ball, tmp_path):
+    """With announced = 0 the ball does not announce its kick as a time event: the first completed
+    integrator step at or after 0.8125 s asks for an event. The master's integration stops at the
+    communication points (and at events), so the kick lands at 0.82 s, and the trajectory is the
+    closed-form one with the kick there."""
+    ssp = write_ssp(tmp_path / "step_event.ssp", {"ball": foreign[ball]}, stop_time=2.0, step=0.01,
+                    bindings={"ball": parameter("announced", '<ssv:Integer value="0"/>')})
+    result = simulate(ssp)
+    pieces, events = ball_events(2.0, kick_time=0.82)
+    assert [kind for _, kind in events] == ["bounce", "kick", "bounce", "bounce"]
+    expected = np.array([ball_state(pieces, time) for time in result["time"]])
+    assert np.max(np.abs(result["ball.h"] - expected[:, 0])) < 1e-6
+    assert np.max(np.abs(result["ball.v"] - expected[:, 1])) < 1e-6
 
 
 def test_an_input_held_between_steps_and_a_tunable_parameter_take_effect_from_their_point(ball_ssp):

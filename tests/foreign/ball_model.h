@@ -1,13 +1,15 @@
 /* The ball of ball2 (FMI 2.0) and ball3 (FMI 3.0), whatever the FMI version: a ball falls from height h,
    der(h) = v, der(v) = a - g; event indicator h: when it reaches the floor falling, it bounces (v := -e v,
-   bounces := bounces + 1). At kick_time (a time event, announced as the next one) its velocity jumps by kick.
+   bounces := bounces + 1). At kick_time its velocity jumps by kick: a time event, announced as the next one, or
+   with the parameter announced = 0 a step event, asked for by the first completed integrator step at or after
+   kick_time.
    The input a is an acceleration added to gravity's; while the discrete input frozen is not 0 the ball stands
    still (der(h) = der(v) = 0; an importer may set it in Event Mode only). The whole state, physics and phase, is one struct, so an
    FMU state is a plain copy of it. A header of definitions, included by each fixture's one source file. */
 #include <stdbool.h>
 #include <stddef.h>
 
-enum { V_TIME, V_H, V_DER_H, V_V, V_DER_V, V_G, V_E, V_A, V_KICK_TIME, V_KICK, V_BOUNCES, V_FROZEN };
+enum { V_TIME, V_H, V_DER_H, V_V, V_DER_V, V_G, V_E, V_A, V_KICK_TIME, V_KICK, V_BOUNCES, V_FROZEN, V_ANNOUNCED };
 enum { N_STATES = 2, N_EVENT_INDICATORS = 1 };
 
 typedef enum { INSTANTIATED, INITIALIZATION, EVENT, CONTINUOUS, TERMINATED } Phase;
@@ -15,13 +17,13 @@ typedef enum { INSTANTIATED, INITIALIZATION, EVENT, CONTINUOUS, TERMINATED } Pha
 typedef struct {
     Phase phase;
     double time, h, v, g, e, a, kick_time, kick;
-    int bounces, frozen;
+    int bounces, frozen, announced;
     bool kicked;
 } Ball;
 
 static void ball_start(Ball *b)
 {
-    *b = (Ball){.phase = INSTANTIATED, .h = 1, .g = 9.81, .e = 0.7, .kick_time = 0.8125, .kick = 2};
+    *b = (Ball){.phase = INSTANTIATED, .h = 1, .g = 9.81, .e = 0.7, .kick_time = 0.8125, .kick = 2, .announced = 1};
 }
 
 static double *ball_variable(Ball *b, unsigned vr)
@@ -78,20 +80,30 @@ static bool ball_set(Ball *b, unsigned vr, double value)
 /* An integer's value into *value; false if no integer has value reference vr. */
 static bool ball_get_integer(const Ball *b, unsigned vr, int *value)
 {
-    if (vr != V_BOUNCES && vr != V_FROZEN)
+    switch (vr) {
+    case V_BOUNCES: *value = b->bounces; return true;
+    case V_FROZEN: *value = b->frozen; return true;
+    case V_ANNOUNCED: *value = b->announced; return true;
+    default: return false;
+    }
+}
+
+/* The discrete input frozen may be set before the end of initialization and in Event Mode, the fixed parameter
+   announced before the end of initialization; false otherwise. */
+static bool ball_set_integer(Ball *b, unsigned vr, int value)
+{
+    bool initializing = b->phase == INSTANTIATED || b->phase == INITIALIZATION;
+    if (vr == V_FROZEN && (initializing || b->phase == EVENT))
+        b->frozen = value;
+    else if (vr == V_ANNOUNCED && initializing)
+        b->announced = value;
+    else
         return false;
-    *value = vr == V_BOUNCES ? b->bounces : b->frozen;
     return true;
 }
 
-/* The discrete input frozen may be set before the end of initialization and in Event Mode; false otherwise. */
-static bool ball_set_integer(Ball *b, unsigned vr, int value)
-{
-    bool allowed = vr == V_FROZEN && (b->phase == INSTANTIATED || b->phase == INITIALIZATION || b->phase == EVENT);
-    if (allowed)
-        b->frozen = value;
-    return allowed;
-}
+/* Whether a completed integrator step asks for an event: the kick's time has come and it was not announced. */
+static bool ball_step_event(const Ball *b) { return !b->kicked && !b->announced && b->time >= b->kick_time; }
 
 /* The event: a bounce if the ball is at or below the floor and falling, the kick if its time has come. One update
    settles it. Returns whether the states jumped; *next_event_time is the next time event, if *defined. */
@@ -108,7 +120,7 @@ static bool ball_event(Ball *b, bool *defined, double *next_event_time)
         b->kicked = true;
         jumped = true;
     }
-    *defined = !b->kicked;
+    *defined = !b->kicked && b->announced;
     *next_event_time = b->kick_time;
     return jumped;
 }

@@ -191,7 +191,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 {
     if (!c)
         return fmi2Error;
-    *enterEventMode = *terminateSimulation = fmi2False;
+    *enterEventMode = ball_step_event(&((Instance *)c)->s);
+    *terminateSimulation = fmi2False;
     return fmi2OK;
 }
 

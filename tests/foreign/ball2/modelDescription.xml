@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A hand-written FMI 2.0 Model Exchange FMU with a state event (the ball reaching the floor) and a time event
      (a kick at kick_time): der(h) = v, der(v) = a - g; at h = 0 falling v := -e v; at kick_time v := v + kick;
-     standing still while the discrete input frozen is not 0. -->
+     standing still while the discrete input frozen is not 0. The kick is a time event, or with announced = 0 a
+     step event (completedIntegratorStep asks for it). -->
 <fmiModelDescription fmiVersion="2.0" modelName="ball2" guid="{8c1d3f52-7a9e-4b6d-a0c4-2f5e6d7b8a09}"
                      description="bouncing ball, kicked once, Model Exchange only" generationTool="hand-written fixture"
                      variableNamingConvention="flat" numberOfEventIndicators="1">
@@ -41,6 +42,8 @@
                                initial="exact"><Integer start="0"/></ScalarVariable>
     <!-- 12 --><ScalarVariable name="frozen" valueReference="11" causality="input" variability="discrete">
       <Integer start="0"/></ScalarVariable>
+    <!-- 13 --><ScalarVariable name="announced" valueReference="12" causality="parameter" variability="fixed"
+                               initial="exact"><Integer start="1" min="0" max="1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -196,7 +196,8 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetF
 {
     if (!instance)
         return fmi3Error;
-    *enterEventMode = *terminateSimulation = fmi3False;
+    *enterEventMode = ball_step_event(&((Instance *)instance)->s);
+    *terminateSimulation = fmi3False;
     return fmi3OK;
 }
 

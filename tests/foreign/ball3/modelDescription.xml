@@ -2,11 +2,13 @@
 <!-- The FMI 3.0 twin of ball2: a hand-written Model Exchange FMU with a state event (the ball reaching the floor)
      and a time event (a kick at kick_time): der(h) = v, der(v) = a - g; at h = 0 falling v := -e v; at kick_time
      v := v + kick;
-     standing still while the discrete input frozen is not 0. -->
+     standing still while the discrete input frozen is not 0. The kick is a time event, or with announced = 0 a
+     step event (completedIntegratorStep asks for it). -->
 <fmiModelDescription fmiVersion="3.0" modelName="ball3" instantiationToken="{3b7e9a41-5c2d-4f80-b6e1-9d0a8c7f6e53}"
                      description="bouncing ball, kicked once, Model Exchange only" generationTool="hand-written fixture"
                      variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="ball3" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
+  <ModelExchange modelIdentifier="ball3" needsCompletedIntegratorStep="true" canGetAndSetFMUState="true"
+                 canSerializeFMUState="true"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -32,6 +34,7 @@
     <Float64 name="kick" valueReference="9" causality="parameter" variability="fixed" unit="m/s" start="2"/>
     <Int32 name="bounces" valueReference="10" causality="output" variability="discrete" initial="exact" start="0"/>
     <Int32 name="frozen" valueReference="11" causality="input" variability="discrete" start="0"/>
+    <Int32 name="announced" valueReference="12" causality="parameter" variability="fixed" start="1" min="0" max="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies="1" dependenciesKind="constant"/>
