@@ -46,3 +46,33 @@ def stopped_by_signal(arguments, cwd, watched, lines: int, signum: int, timeout:
     process.send_signal(signum)
     _, stderr = process.communicate(timeout=timeout)
     return process.returncode, stderr
+
+
+# Every logger fmi2_callbacks made: fmpy's native logger proxy forwards every FMU's messages to
+# the last logger it was given (one global), for as long as the process runs.
+_LOGGERS: list = []
+
+
+def fmi2_callbacks(log: list):
+    """FMI 2.0 callback functions (fmpy's) whose logger appends (status, message) to ``log``;
+    keep the result alive while an instance uses it."""
+    from ctypes import byref
+
+    from fmpy.fmi2 import (
+        calloc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+        free,
+    )
+    from fmpy.logging import addLoggerProxy
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda env, instance, status, category, message: log.append((status, message.decode())))
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    _LOGGERS.append(callbacks.logger)
+    addLoggerProxy(byref(callbacks))
+    return callbacks

@@ -27,6 +27,13 @@ FMI2_COSIMULATION = {
     "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
     "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
     "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"}
+# And of its Model Exchange interface: the shell is one for both (the Python slave's refuses to be
+# instantiated for Model Exchange, and each of these functions refuses a co-simulation instance).
+FMI2_MODEL_EXCHANGE = {
+    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode", "fmi2CompletedIntegratorStep",
+    "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+    "fmi2GetDerivatives", "fmi2GetNominalsOfContinuousStates"}
+FMI2_EXPORTS = FMI2_COSIMULATION | FMI2_MODEL_EXCHANGE
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
@@ -61,7 +68,7 @@ def test_the_linux_binary_exports_fmi_links_no_python_and_asks_for_no_newer_glib
     binary = lief.parse(str(binary_of(fmus, tmp_path, "linux64", ".so")))
     assert binary.header.machine_type == lief.ELF.ARCH.X86_64
     exported = {symbol.name for symbol in binary.exported_symbols}
-    assert exported == FMI2_COSIMULATION | {PROCESS_RECORD}
+    assert exported == FMI2_EXPORTS | {PROCESS_RECORD}
     imported = {symbol.name for symbol in binary.imported_symbols}
     assert not [name for name in imported if name.startswith(("Py", "_Py"))]
     assert set(binary.libraries) <= {"libc.so.6", "libdl.so.2", "libpthread.so.0", "libm.so.6"}
@@ -78,7 +85,7 @@ def test_the_windows_binary_is_a_64_bit_dll_exporting_fmi_and_importing_only_win
     binary = lief.parse(str(binary_of(fmus, tmp_path, "win64", ".dll")))
     assert binary.header.machine == lief.PE.Header.MACHINE_TYPES.AMD64
     assert binary.header.has_characteristic(lief.PE.Header.CHARACTERISTICS.DLL)
-    assert {function.name for function in binary.exported_functions} == FMI2_COSIMULATION | {PROCESS_RECORD}
+    assert {function.name for function in binary.exported_functions} == FMI2_EXPORTS | {PROCESS_RECORD}
     imported = {library.name.lower() for library in binary.imports}
     assert not [name for name in imported if "python" in name]
     assert all(name in {"kernel32.dll", "advapi32.dll"} or name.startswith("api-ms-win-crt-") for name in imported), \
@@ -92,7 +99,7 @@ def test_the_macos_binary_is_universal_exporting_fmi_and_needing_only_the_system
     for binary in fat:
         assert binary.header.file_type == lief.MachO.Header.FILE_TYPE.DYLIB
         exported = {symbol.name for symbol in binary.exported_symbols} - MACHO_LINKER_SYMBOLS
-        assert exported == {f"_{name}" for name in FMI2_COSIMULATION | {PROCESS_RECORD}}
+        assert exported == {f"_{name}" for name in FMI2_EXPORTS | {PROCESS_RECORD}}
         # First its own install name (not the folder it was linked in), then what it needs.
         assert [library.name for library in binary.libraries] == ["@rpath/PhantomPlant.dylib",
                                                                   "/usr/lib/libSystem.B.dylib"]

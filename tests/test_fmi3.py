@@ -146,7 +146,7 @@ def test_fmpy_and_fmutool_find_the_fmi3_fmus_valid(fmi3_fmus):
 def test_the_fmi3_interface_is_the_fmi2_one_in_arrays(fmi3_fmus, native_fmus):
     for component, fmu in fmi3_fmus.items():
         fmi3, fmi2 = (read_model_description(str(path)) for path in (fmu, native_fmus[component]))
-        scalars = {v.name: v for v in fmi2.modelVariables}
+        scalars = {v.name: v for v in fmi2.modelVariables if v.causality != "local"}  # FMI 2.0 Model Exchange's
         assert fmi3.modelVariables[0].name == "time" and fmi3.modelVariables[0].causality == "independent"
         counted = 0
         for variable in fmi3.modelVariables[1:]:

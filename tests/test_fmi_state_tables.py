@@ -57,16 +57,11 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi2 import (
-    calloc,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    free,
+    fmi2EventInfo,
 )
 from fmpy.fmi3 import fmi3LogMessageCallback
-from fmpy.logging import addLoggerProxy
 
+from helpers import fmi2_callbacks
 from phantom_cosim.cache import unpacked
 
 H = 1e-3
@@ -121,6 +116,51 @@ fmi2GetBooleanStatus          .            .                  x            x    
 fmi2GetStringStatus           .            .                  x            x          x          .
 """)
 
+# FMI 2.0.5, 3.2.3 (Model Exchange), without the columns start/end and fatal. 1, 2, 3 and 7 as
+# above; 4: an input or a tunable parameter; 5: a continuous input or a continuous-time state;
+# 8: only for a pure discrete-time FMU (none of these FMUs with states: refused).
+FMI2_ME_TABLE = parse_table("""
+function                           instantiated initializationMode eventMode continuousTimeMode terminated error
+fmi2GetTypesPlatform               x            x                  x         x                  x          x
+fmi2GetVersion                     x            x                  x         x                  x          x
+fmi2SetDebugLogging                x            x                  x         x                  x          x
+fmi2FreeInstance                   x            x                  x         x                  x          x
+fmi2SetupExperiment                x            .                  .         .                  .          .
+fmi2EnterInitializationMode        x            .                  .         .                  .          .
+fmi2ExitInitializationMode         .            x                  .         .                  .          .
+fmi2Terminate                      .            .                  x         x                  .          .
+fmi2Reset                          x            x                  x         x                  x          x
+fmi2GetReal                        .            2                  x         x                  x          7
+fmi2GetInteger                     .            2                  x         x                  x          7
+fmi2GetBoolean                     .            2                  x         x                  x          7
+fmi2GetString                      .            2                  x         x                  x          7
+fmi2SetReal                        1            3                  4         5                  .          .
+fmi2SetInteger                     1            3                  4         .                  .          .
+fmi2SetBoolean                     1            3                  4         .                  .          .
+fmi2SetString                      1            3                  4         .                  .          .
+fmi2GetFMUstate                    x            x                  x         x                  x          7
+fmi2SetFMUstate                    x            x                  x         x                  x          x
+fmi2FreeFMUstate                   x            x                  x         x                  x          x
+fmi2SerializedFMUstateSize         x            x                  x         x                  x          x
+fmi2SerializeFMUstate              x            x                  x         x                  x          x
+fmi2DeSerializeFMUstate            x            x                  x         x                  x          x
+fmi2GetDirectionalDerivative       .            x                  x         x                  x          7
+fmi2EnterEventMode                 .            .                  x         x                  .          .
+fmi2NewDiscreteStates              .            .                  x         .                  .          .
+fmi2EnterContinuousTimeMode        .            .                  x         .                  .          .
+fmi2CompletedIntegratorStep        .            .                  .         x                  .          .
+fmi2SetTime                        .            .                  8         x                  .          .
+fmi2SetContinuousStates            .            .                  .         x                  .          .
+fmi2GetEventIndicators             .            x                  x         x                  x          7
+fmi2GetContinuousStates            .            x                  x         x                  x          7
+fmi2GetDerivatives                 .            x                  x         x                  x          7
+fmi2GetNominalsOfContinuousStates  x            x                  x         x                  x          7
+""")
+# The co-simulation functions, none of Model Exchange's: refused to a Model Exchange instance in every state.
+FMI2_COSIMULATION_ONLY = ["fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep",
+                          "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+                          "fmi2GetBooleanStatus", "fmi2GetStringStatus"]
+
 # FMI 3.0.2, 2.3 and 4.2.1, the reachable states of co-simulation without event mode.
 # fmi3Get/Set{VariableType} stand for all thirteen types.
 FMI3_TABLE = parse_table("""
@@ -155,7 +195,9 @@ FMI3_COLUMN = {"Instantiated": "Instantiated", "InitializationMode": "Initializa
 
 # How a message names each state (the standards' names).
 STATE_PATTERNS = {"instantiated": r"\binstantiated\b", "initializationMode": r"initiali[sz]ation mode",
-                  "stepComplete": r"step ?complete", "stepFailed": r"step ?failed", "terminated": r"\bterminated\b",
+                  "stepComplete": r"step ?complete", "eventMode": r"event mode",
+                  "continuousTimeMode": r"continuous-time mode", "stepFailed": r"step ?failed",
+                  "terminated": r"\bterminated\b",
                   "error": r"\berror\b", "Instantiated": r"\binstantiated\b",
                   "InitializationMode": r"initiali[sz]ation mode", "StepMode": r"\bstep mode\b",
                   "Terminated": r"\bterminated\b"}
@@ -275,20 +317,15 @@ def start_values(variable) -> list:
 # -- FMI 2.0 ------------------------------------------------------------------------------
 
 class Instance2:
-    """One FMI 2.0 co-simulation instance through ctypes, with its log of (status, message)."""
+    """One FMI 2.0 instance through ctypes (co-simulation, or model exchange with fmu_type 0),
+    with its log of (status, message)."""
 
-    def __init__(self, library, fmu: Path, variables: Variables, name: str):
+    def __init__(self, library, fmu: Path, variables: Variables, name: str, fmu_type: int = 1):
         self.lib, self.variables = library, variables
         self.log: list[tuple[int, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(
-            lambda env, instance, status, category, message: self.log.append((status, message.decode())))
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
+        self.callbacks = fmi2_callbacks(self.log)
         description = variables.description
-        self.c = c_void_p(library.fmi2Instantiate(name.encode(), 1, description.guid.encode(),
+        self.c = c_void_p(library.fmi2Instantiate(name.encode(), fmu_type, description.guid.encode(),
                                                   (unpacked(fmu) / "resources").as_uri().encode(),
                                                   byref(self.callbacks), False, True))
         assert self.c.value, self.log
@@ -326,6 +363,15 @@ def load2(binary: Path):
     library.fmi2SerializeFMUstate.argtypes = [c_void_p, c_void_p, c_void_p, c_size_t]
     library.fmi2DeSerializeFMUstate.argtypes = [c_void_p, c_void_p, c_size_t, c_void_p]
     library.fmi2SetFMUstate.argtypes = [c_void_p, c_void_p]
+    for name in ("fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
+                 "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetEventIndicators",
+                 "fmi2GetContinuousStates", "fmi2GetDerivatives", "fmi2GetNominalsOfContinuousStates"):
+        getattr(library, name).restype = c_int
+    library.fmi2SetTime.argtypes = [c_void_p, c_double]
+    library.fmi2CompletedIntegratorStep.argtypes = [c_void_p, c_int, c_void_p, c_void_p]
+    for name in ("fmi2SetContinuousStates", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+                 "fmi2GetDerivatives", "fmi2GetNominalsOfContinuousStates"):
+        getattr(library, name).argtypes = [c_void_p, c_void_p, c_size_t]
     return library
 
 
@@ -351,6 +397,8 @@ def fmi2_call(instance: Instance2, function: str, state: str) -> int | None:
     """Call ``function`` with valid arguments; its status (None for the functions without one)."""
     variables, c_state = instance.variables, c_void_p()
     output, input_ = variables.output(), variables.input()
+    states = len(variables.description.derivatives)  # the state vector passed is zeros: finite, q = 0
+    indicators = variables.description.numberOfEventIndicators
     if function in ("fmi2GetTypesPlatform", "fmi2GetVersion"):
         answer = getattr(instance.lib, function)()
         return OK if answer in (b"default", b"2.0") else ERROR
@@ -389,6 +437,13 @@ def fmi2_call(instance: Instance2, function: str, state: str) -> int | None:
         "fmi2GetIntegerStatus": lambda: instance.call(function, 0, byref(c_int())),  # no kind has this type
         "fmi2GetBooleanStatus": lambda: instance.call(function, 3, byref(c_int())),  # fmi2Terminated
         "fmi2GetStringStatus": lambda: instance.call(function, 1, byref(c_char_p())),  # fmi2PendingStatus
+        "fmi2NewDiscreteStates": lambda: instance.call(function, byref(fmi2EventInfo())),
+        "fmi2CompletedIntegratorStep": lambda: instance.call(function, 1, byref(c_int()), byref(c_int())),
+        "fmi2SetTime": lambda: instance.call(function, instance.time),
+        **{name: lambda name=name, count=count: instance.call(name, (c_double * max(count, 1))(), c_size_t(count))
+           for name, count in (("fmi2SetContinuousStates", states), ("fmi2GetContinuousStates", states),
+                               ("fmi2GetDerivatives", states), ("fmi2GetNominalsOfContinuousStates", states),
+                               ("fmi2GetEventIndicators", indicators))},
     }
     return simple[function]() if function in simple else instance.call(function)
 
@@ -417,6 +472,29 @@ def drive2(instance: Instance2, state: str) -> list[str]:
     problems += run_steps(instance, [actions[action] for action in path[state]])
     instance.time = H if state != "instantiated" and state != "initializationMode" else 0.0
     return problems
+
+
+FMI2_ME_STATES = ["instantiated", "initializationMode", "eventMode", "continuousTimeMode", "terminated", "error"]
+
+
+def drive2_me(instance: Instance2, state: str) -> list[str]:
+    """Bring a fresh Model Exchange instance into ``state``; what went wrong on the way."""
+    path = {"instantiated": [], "initializationMode": ["setup", "enter"], "eventMode": ["setup", "enter", "exit"],
+            "continuousTimeMode": ["setup", "enter", "exit", "new discrete states", "continuous"],
+            "terminated": ["setup", "enter", "exit", "terminate"],
+            "error": ["setup", "enter", "exit", "new discrete states", "continuous", "back in time"]}
+    actions = {
+        "setup": ("fmi2SetupExperiment", lambda: instance.call("fmi2SetupExperiment", 0, 0.0, 0.0, 0, 0.0), OK),
+        "enter": ("fmi2EnterInitializationMode", lambda: instance.call("fmi2EnterInitializationMode"), OK),
+        "exit": ("fmi2ExitInitializationMode", lambda: instance.call("fmi2ExitInitializationMode"), OK),
+        "new discrete states": ("fmi2NewDiscreteStates",
+                                lambda: instance.call("fmi2NewDiscreteStates", byref(fmi2EventInfo())), OK),
+        "continuous": ("fmi2EnterContinuousTimeMode", lambda: instance.call("fmi2EnterContinuousTimeMode"), OK),
+        "terminate": ("fmi2Terminate", lambda: instance.call("fmi2Terminate"), OK),
+        "back in time": ("fmi2SetTime", lambda: instance.call("fmi2SetTime", -1.0), ERROR),
+    }
+    instance.time = 0.0
+    return run_steps(instance, [actions[action] for action in path[state]])
 
 
 def run_steps(instance, steps) -> list[str]:
@@ -588,7 +666,8 @@ def state_to_pass(instance, deserializer: str) -> c_void_p:
 
 def serialized_state(instance, version: str) -> bytes:
     """The instance's state, serialized."""
-    names = (("fmi2GetFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate") if version == "2.0" else
+    names = (("fmi2GetFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate")
+             if version.startswith("2.0") else
              ("fmi3GetFMUState", "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState"))
     state, size = c_void_p(), c_size_t()
     problems = run_steps(instance, [(names[0], lambda: instance.call(names[0], byref(state)), OK),
@@ -601,10 +680,16 @@ def serialized_state(instance, version: str) -> bytes:
 VERSIONS = {
     "2.0": {"table": FMI2_TABLE, "not_provided": NOT_PROVIDED_2, "instance": Instance2, "load": load2,
             "drive": drive2, "call": fmi2_call, "binaries": "linux64", "error_state": "error",
-            "column": lambda state: state},
+            "column": lambda state: state, "error_probe": "fmi2DoStep", "donor_state": "stepComplete"},
+    "2.0 Model Exchange": {
+        "table": FMI2_ME_TABLE, "not_provided": {}, "foreign": FMI2_COSIMULATION_ONLY,
+        "instance": lambda *arguments: Instance2(*arguments, fmu_type=0), "load": load2,
+        "drive": drive2_me, "call": fmi2_call, "binaries": "linux64", "error_state": "error",
+        "column": lambda state: state, "error_probe": "fmi2EnterEventMode", "donor_state": "continuousTimeMode",
+        "discrete_only_cell": "8"},
     "3.0": {"table": FMI3_TABLE, "not_provided": NOT_PROVIDED_3, "instance": Instance3, "load": load3,
             "drive": drive3, "call": fmi3_call, "binaries": "x86_64-linux", "error_state": "Terminated",
-            "column": FMI3_COLUMN.get},
+            "column": FMI3_COLUMN.get, "error_probe": "fmi3DoStep", "donor_state": "StepMode"},
 }
 
 
@@ -617,18 +702,18 @@ def refusal_logged(instance, since: int, function: str, state_pattern: str | Non
 def in_error_state(instance, version: str) -> str | None:
     """Why the instance does not behave as in the error state (FMI 3.0: Terminated), or None."""
     spec = VERSIONS[version]
-    prefix = "fmi2" if version == "2.0" else "fmi3"
+    prefix = "fmi2" if version.startswith("2.0") else "fmi3"
     since = len(instance.log)
-    status = spec["call"](instance, f"{prefix}DoStep", spec["error_state"])
-    if status != ERROR or not refusal_logged(instance, since, f"{prefix}DoStep",
-                                             STATE_PATTERNS[spec["error_state"]]):
-        return (f"then {prefix}DoStep returned {STATUS_NAMES[status]} (log: {instance.log[since:]}), not the "
+    probe = spec["error_probe"]
+    status = spec["call"](instance, probe, spec["error_state"])
+    if status != ERROR or not refusal_logged(instance, since, probe, STATE_PATTERNS[spec["error_state"]]):
+        return (f"then {probe} returned {STATUS_NAMES[status]} (log: {instance.log[since:]}), not the "
                 f"refusal of the {spec['error_state']} state")
     output = instance.variables.output()
-    getter = f"{prefix}GetReal" if version == "2.0" else f"{prefix}GetFloat64"
+    getter = f"{prefix}GetReal" if prefix == "fmi2" else f"{prefix}GetFloat64"
     values = (c_double * size_of(output))()
     status = instance.call(getter, (c_uint32 * 1)(output.valueReference), c_size_t(1),
-                           values, *([] if version == "2.0" else [c_size_t(size_of(output))]))
+                           values, *([] if prefix == "fmi2" else [c_size_t(size_of(output))]))
     if status not in (OK, WARNING):
         return f"then {getter} of an output returned {STATUS_NAMES[status]} (log: {instance.log[since:]})"
     return None
@@ -642,9 +727,14 @@ def check_cell(instance, version: str, function: str, state: str, fmu: Path) -> 
     if capability is not None:
         assert not capability_declared(fmu, capability), f"{function}: the FMU declares {capability}: test it"
         allowed, state_pattern, why = False, None, f"no state: the FMU does not declare {capability}"
+    elif function in spec.get("foreign", ()):
+        allowed, state_pattern, why = False, None, "no state: a function of the other interface"
     else:
         cell = spec["table"][function][column]
-        allowed, state_pattern = cell != ".", STATE_PATTERNS[column]
+        # Model Exchange's condition 8 (fmi2SetTime in Event Mode) holds for a pure discrete-time FMU only.
+        discrete_only = cell == spec.get("discrete_only_cell")
+        allowed = cell != "." and not (discrete_only and Variables(fmu).description.numberOfContinuousStates > 0)
+        state_pattern = STATE_PATTERNS[column]
         why = f"the table's cell is '{cell}'" if allowed else f"the table does not allow it in {column}"
     since = len(instance.log)
     try:
@@ -682,10 +772,11 @@ def cells(version: str, fmu: Path, state: str) -> list[str]:
     variables = Variables(fmu)
     identifier = variables.description.coSimulation.modelIdentifier
     library = spec["load"](unpacked(fmu) / "binaries" / spec["binaries"] / f"{identifier}.so")
-    functions = FMI2_FUNCTIONS if version == "2.0" else FMI3_FUNCTIONS
+    functions = [*spec["table"], *spec["foreign"]] if version == "2.0 Model Exchange" else \
+        FMI2_FUNCTIONS if version == "2.0" else FMI3_FUNCTIONS
     donor = spec["instance"](library, fmu, variables, "donor")
     try:
-        problems = spec["drive"](donor, "stepComplete" if version == "2.0" else "StepMode")
+        problems = spec["drive"](donor, spec["donor_state"])
         assert not problems, problems
         serialized = serialized_state(donor, version)
     finally:
@@ -722,3 +813,20 @@ def test_every_fmi2_function_in_every_state_as_the_standard_says(flavour_fmus, b
 def test_every_fmi3_function_in_every_state_as_the_standard_says(fmi3_fmus, block, state):
     mismatches = cells("3.0", fmi3_fmus[block], state)
     assert not mismatches, f"{len(mismatches)} cell(s) of FMI 3.0.2 2.3/4.2:\n" + "\n".join(mismatches)
+
+
+def model_exchange_blocks() -> list[str]:
+    """The blocks whose Python-free FMU offers Model Exchange (from their C: the model description
+    writer's interfaces)."""
+    from phantom_cosim.fmu.native.model_exchange import INTERFACES
+
+    models = {"plant": "PhantomPlant", "controller": "CartesianPid", "planner": "LinePlanner"}
+    return [block for block in BLOCKS if models[block] in INTERFACES]
+
+
+@pytest.mark.parametrize("block, state", [(block, state) for block in model_exchange_blocks()
+                                          for state in FMI2_ME_STATES])
+def test_every_fmi2_function_in_every_model_exchange_state_as_the_standard_says(native_fmus, block, state):
+    assert read_model_description(str(native_fmus[block])).modelExchange is not None
+    mismatches = cells("2.0 Model Exchange", native_fmus[block], state)
+    assert not mismatches, f"{len(mismatches)} cell(s) of FMI 2.0.5 3.2.3:\n" + "\n".join(mismatches)

@@ -143,10 +143,16 @@ def test_fmpy_finds_no_problem_in_the_native_fmus(native_fmus, fmus):
         assert native.guid != python.guid
         described = [(v.name, v.valueReference, v.causality, v.variability, v.start, v.unit, v.min, v.max,
                       v.description) for v in native.modelVariables]
-        assert described == [(v.name, v.valueReference, v.causality, v.variability, v.start, v.unit, v.min, v.max,
-                              v.description) for v in python.modelVariables]
-        assert [(u.variable.name, [d.name for d in u.dependencies or []]) for u in native.outputs] == \
-               [(u.variable.name, [d.name for d in u.dependencies or []]) for u in python.outputs]
+        # The Python FMU's variables, then those Model Exchange adds: state derivatives, locals.
+        assert described[:len(python.modelVariables)] == [
+            (v.name, v.valueReference, v.causality, v.variability, v.start, v.unit, v.min, v.max, v.description)
+            for v in python.modelVariables]
+        added = native.modelVariables[len(python.modelVariables):]
+        assert all(v.causality == "local" and v.name.startswith("der(") for v in added), component
+        # The outputs' dependencies on inputs are the Python FMU's (Model Exchange adds states).
+        inputs = {v.name for v in python.modelVariables if v.causality == "input"}
+        assert [(u.variable.name, [d.name for d in u.dependencies or [] if d.name in inputs]) for u in native.outputs] \
+            == [(u.variable.name, [d.name for d in u.dependencies or []]) for u in python.outputs]
         assert (native.defaultExperiment.stopTime, native.defaultExperiment.stepSize) == \
                (python.defaultExperiment.stopTime, python.defaultExperiment.stepSize)
         assert native.coSimulation.canSerializeFMUstate and native.coSimulation.canGetAndSetFMUstate

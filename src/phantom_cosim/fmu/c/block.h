@@ -41,6 +41,7 @@ typedef struct {
     const char *exit_initialization; /* the shell's name of the call ending initialization, for messages */
     const char *error_state;         /* the shell's name of the state an error leaves, for messages */
     BlockHost host;
+    int model_exchange; /* the host integrates the continuous states (block_continuous); else block_step */
 } BlockSetup;
 
 typedef struct Block Block;
@@ -81,5 +82,35 @@ Status block_step(Block *b, double time, double step, Reason *why);
  * (the shell releases it), and the block put back in one; the shell seals and checks it. */
 Status block_save(Block *b, unsigned char **blob, size_t *size, Reason *why);
 Status block_restore(Block *b, const unsigned char blob[], size_t size, Reason *why);
+
+/* -- a block whose continuous states the host integrates with its own solver -------------- */
+
+/* What such a block offers, after block_exit_initialization of a block made with model_exchange
+ * set. The state and derivative vectors have state_count elements, in the order the model
+ * description lists the states; the indicators event_indicator_count. */
+typedef struct {
+    size_t state_count, event_indicator_count;
+    /* The independent variable, the time of everything computed next. */
+    Status (*set_time)(Block *b, double time, Reason *why);
+    Status (*get_states)(Block *b, double x[], Reason *why);
+    /* Refuses a non-finite element, naming it. */
+    Status (*set_states)(Block *b, const double x[], Reason *why);
+    /* STATUS_DISCARD (logged) when they cannot be computed here, as for a non-finite input. */
+    Status (*get_derivatives)(Block *b, double dx[], Reason *why);
+    Status (*get_nominals)(Block *b, double nominal[], Reason *why);
+    Status (*get_event_indicators)(Block *b, double z[], Reason *why);
+    /* At an event (and after initialization): the discrete variables updated; *next_event_defined
+     * and *next_event_time say when the next time event is. */
+    Status (*update_discrete_states)(Block *b, int *next_event_defined, double *next_event_time, Reason *why);
+    /* The host accepted its step up to the time set last. */
+    Status (*completed_integrator_step)(Block *b, Reason *why);
+    /* sensitivity[i] = sum_j d unknowns[i] / d knowns[j] seed[j], by value reference: the unknowns
+     * derivatives or outputs, the knowns states or inputs. NULL: not provided. */
+    Status (*directional_derivative)(Block *b, const unsigned unknowns[], size_t n_unknowns, const unsigned knowns[],
+                                     size_t n_knowns, const double seed[], double sensitivity[], Reason *why);
+} BlockContinuous;
+
+/* The block's continuous-time interface, or NULL when it is stepped only (block_step). */
+const BlockContinuous *block_continuous(void);
 
 #endif

@@ -5,6 +5,7 @@ build for."""
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import shutil
 import tempfile
@@ -17,7 +18,7 @@ from ...compiler import compile_library
 from ..binary import fmi2_headers
 from ..platforms import REPRODUCIBLE_LINK_FLAGS, Platform, available_platforms, library_name_flags, universal_library
 from ..reproducible import content_uuid, write_zip
-from . import equations, fmi3, variables
+from . import equations, fmi3, model_exchange, variables
 
 C_DIR = Path(__file__).resolve().parent.parent / "c"
 COMMON_DIR, BLOCKS_DIR = C_DIR / "common", C_DIR / "blocks"
@@ -65,7 +66,57 @@ def write_sources(component: str, slave, guid: str, folder: Path, fmi_version: s
     return sorted(path.name for path in folder.glob("*.c"))
 
 
-def _model_description(python_xml: bytes, guid: str, sources: list[str]) -> bytes:
+# What <ModelExchange> declares beside what it shares with <CoSimulation>.
+MODEL_EXCHANGE_SHARED = ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
+                         "canNotUseMemoryManagementFunctions", "canGetAndSetFMUstate", "canSerializeFMUstate")
+
+
+def _declare_model_exchange(root: ElementTree.Element, continuous: model_exchange.Continuous) -> None:
+    """FMI 2.0's <ModelExchange> (section 3.3) beside <CoSimulation>: the added derivative
+    variables, each derivative's ``derivative`` attribute, and ModelStructure's <Derivatives>
+    and dependencies on the states and inputs (the knowns of section 3.3.4)."""
+    co_simulation = root.find("CoSimulation")
+    attributes = {name: co_simulation.get(name) for name in MODEL_EXCHANGE_SHARED if co_simulation.get(name)}
+    attributes.update(completedIntegratorStepNotNeeded="false",
+                      providesDirectionalDerivative=str(continuous.directional_derivatives).lower())
+    interface = ElementTree.Element("ModelExchange", attributes)
+    interface.append(copy.deepcopy(co_simulation.find("SourceFiles")))
+    root.insert(list(root).index(co_simulation), interface)
+    units = root.find("UnitDefinitions")
+    for name, exponents in continuous.units.items():
+        if all(unit.get("name") != name for unit in units):
+            ElementTree.SubElement(ElementTree.SubElement(units, "Unit", name=name), "BaseUnit",
+                                   {key: str(value) for key, value in exponents.items()})
+    variables = root.find("ModelVariables")
+    for added in continuous.added:
+        element = ElementTree.SubElement(variables, "ScalarVariable", {
+            "name": added.name, "valueReference": str(len(variables)), "description": added.description,
+            "causality": "local", "variability": "continuous", "initial": "calculated"})
+        ElementTree.SubElement(element, "Real", unit=added.unit)
+    index = {v.get("name"): i for i, v in enumerate(variables, start=1)}
+
+    def indices(names: list[str]) -> str:
+        return " ".join(str(i) for i in sorted(index[name] for name in names))
+
+    for state, derivative in zip(continuous.states, continuous.derivatives):
+        variables[index[derivative] - 1].find("Real").set("derivative", str(index[state]))
+    structure = root.find("ModelStructure")
+    for unknown in structure.find("Outputs"):
+        name = variables[int(unknown.get("index")) - 1].get("name")
+        unknown.set("dependencies", indices(continuous.output_dependencies[name]))
+    derivatives = ElementTree.Element("Derivatives")
+    for derivative, reads in zip(continuous.derivatives, continuous.derivative_dependencies):
+        ElementTree.SubElement(derivatives, "Unknown", index=str(index[derivative]), dependencies=indices(reads))
+    structure.insert(list(structure).index(structure.find("Outputs")) + 1, derivatives)
+    initial = structure.find("InitialUnknowns")
+    listed = {unknown.get("index") for unknown in initial}
+    for derivative in continuous.derivatives:
+        if str(index[derivative]) not in listed:
+            ElementTree.SubElement(initial, "Unknown", index=str(index[derivative]))
+
+
+def _model_description(python_xml: bytes, guid: str, sources: list[str],
+                       continuous: model_exchange.Continuous | None) -> bytes:
     root = ElementTree.fromstring(python_xml)
     root.set("guid", f"{{{guid}}}" if python_xml.count(b'guid="{') else guid)
     root.set("generationTool", GENERATION_TOOL)
@@ -73,6 +124,8 @@ def _model_description(python_xml: bytes, guid: str, sources: list[str]) -> byte
     files = ElementTree.SubElement(co_simulation, "SourceFiles")
     for name in sources:
         ElementTree.SubElement(files, "File", name=name)
+    if continuous is not None:
+        _declare_model_exchange(root, continuous)
     ElementTree.indent(root, "\t")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
 
@@ -111,7 +164,7 @@ def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name:
 
     def described(guid: str, names: list[str]) -> bytes:
         if fmi_version == "2.0":
-            return _model_description(python_xml, guid, names)
+            return _model_description(python_xml, guid, names, model_exchange.interface(slave.modelName))
         return fmi3.model_description(python_xml, slave, guid, class_name)
 
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_native_") as work:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...model import integrator, parameters, pid, planner, robot
-from .expressions import Expression, c_statements, symbol, symbols
+from .expressions import Expression, c_statements, symbol, symbols, symbols_used, tangents
 
 HEADER_NAME = "phantom_equations.h"
 SOURCE_NAME = "phantom_equations.c"
@@ -74,14 +74,45 @@ def _pid(arm: robot.PhantomRobot, gravity: bool) -> list[tuple[str, object]]:
     return [(f"F[{i}]", force[i]) for i in range(3)] + [(f"tau[{i}]", tau[i]) for i in range(3)]
 
 
+def _accel(arm: robot.PhantomRobot):
+    """PhantomRobot.accel on the joints' numbers one by one, as the integrator takes it."""
+    def accel(*values):
+        return tuple(arm.accel(_one(values[0:3]), _one(values[3:6]), _one(values[6:9]))[0])
+    return accel
+
+
+# The plant's continuous state (q, qd) and what it depends on, by their C names.
+PLANT_STATE = [f"state[{i}]" for i in range(6)]
+PLANT_INPUTS = [f"tau[{i}]" for i in range(3)]
+
+
+def _state_derivatives(arm: robot.PhantomRobot) -> list[Expression]:
+    """d(q, qd)/dt = (qd, accel(q, qd, tau)) at state (q, qd) under torque tau."""
+    state, tau = _vector("state", 6), _vector("tau")
+    return [*state[3:6], *_accel(arm)(*state, *tau)]
+
+
+def plant_dependencies() -> tuple[list[list[int]], list[list[int]]]:
+    """For each element of d(q, qd)/dt and of the tip p, the indices into (q, qd, tau) of what
+    its traced expression reads: the plant's dependencies in ModelStructure, from the trace."""
+    known = PLANT_STATE + PLANT_INPUTS
+    arm = _kernel_robot(list(_traced_constants()))
+    tip = arm.fkine(_one(_vector("state", 6)[0:3]))[0]
+    return tuple([sorted(known.index(name) for name in symbols_used(value) if name in known) for value in values]
+                 for values in (_state_derivatives(arm), tip))
+
+
 def generate() -> dict[str, str]:
     """File name -> text of the two generated files."""
     constants = _traced_constants()
     arm = _kernel_robot(list(constants))
     q, state = _vector("q"), _vector("state", 6)
-
-    def accel(*values):
-        return tuple(arm.accel(_one(values[0:3]), _one(values[3:6]), _one(values[6:9]))[0])
+    accel = _accel(arm)
+    derivatives = _state_derivatives(arm)
+    tip = list(arm.fkine(_one(state[0:3]))[0])
+    seeds = {name: symbol(f"d{name}") for name in PLANT_STATE + PLANT_INPUTS}
+    derivative_tangents = tangents(derivatives, seeds)
+    tip_tangents = tangents(tip, seeds)
 
     substep = integrator.rk4_substep(accel, *state, *_vector("tau"), symbol("dt"))
     s2, c2, s3, c3 = symbols(("s2", "c2", "s3", "c3"))
@@ -110,6 +141,16 @@ def generate() -> dict[str, str]:
         _function(f"void phantom_rk4_substep({arm_arg}, double state[6], const double tau[3], double dt)",
                   [(f"state[{i}]", value) for i, value in enumerate(substep)],
                   "(q, qd) advanced by one RK4 sub-step dt under torque tau: integrator.rk4_substep."),
+        _function(f"void phantom_state_derivatives({arm_arg}, const double state[6], const double tau[3], "
+                  "double derivative[6])", [(f"derivative[{i}]", value) for i, value in enumerate(derivatives)],
+                  "d(q, qd)/dt = (qd, PhantomRobot.accel(q, qd, tau)) at state (q, qd)."),
+        _function(f"void phantom_state_tangents({arm_arg}, const double state[6], const double tau[3], "
+                  "const double dstate[6], const double dtau[3], double dderivative[6], double dp[3])",
+                  [(f"dderivative[{i}]", 0.0 if value is None else value)
+                   for i, value in enumerate(derivative_tangents)]
+                  + [(f"dp[{i}]", 0.0 if value is None else value) for i, value in enumerate(tip_tangents)],
+                  "The directional derivatives of d(q, qd)/dt and of the tip p = fkine(q) along (dstate, dtau): "
+                  "forward mode over the traced phantom_state_derivatives and phantom_fkine."),
         _function("void phantom_advance_integral(double integral[3], const double p_ref[3], const double p[3], "
                   "double h)", [(f"integral[{i}]", value) for i, value in enumerate(integral)],
                   "The PID integral after the error was held h seconds: pid.advanced_integral."),

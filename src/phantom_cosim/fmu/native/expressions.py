@@ -124,3 +124,74 @@ def c_statements(assignments: list[tuple[str, object]]) -> list[str]:
 
     results = [(target, name_of(Expression.of(expression))) for target, expression in assignments]
     return lines + [f"{target} = {value};" for target, value in results]
+
+
+def _added(a: Expression | None, b: Expression | None) -> Expression | None:
+    if a is None:
+        return b
+    return a if b is None else a + b
+
+
+def _scaled(factor: Expression, tangent: Expression | None) -> Expression | None:
+    return None if tangent is None else factor * tangent
+
+
+def tangents(expressions: list, seeds: dict[str, Expression]) -> list[Expression | None]:
+    """Forward mode over the recorded operations: the tangent of each expression when each
+    symbol named in ``seeds`` moves along its seed (an expression, typically a symbol ``dx[i]``)
+    and every other symbol stays; None where the tangent is zero whatever the seeds.
+
+    The tangents are expressions again, so :func:`c_statements` writes them beside the values,
+    sharing the values' operations (``cos(q)`` computed once for the value and the tangent)."""
+    memo: dict[int, Expression | None] = {}
+
+    def tangent(node: Expression) -> Expression | None:
+        if id(node) in memo:
+            return memo[id(node)]
+        operation, operands = node.operation, node.operands
+        if operation == "symbol":
+            result = seeds.get(node.text)
+        elif operation == "constant":
+            result = None
+        else:
+            da = tangent(operands[0])
+            db = tangent(operands[1]) if len(operands) > 1 else None
+            if operation == "+":
+                result = _added(da, db)
+            elif operation == "-":
+                result = da if db is None else -db if da is None else da - db
+            elif operation == "*":
+                result = _added(_scaled(operands[1], da), _scaled(operands[0], db))
+            elif operation == "/":  # (da - (a/b) db) / b, with a/b the node itself
+                numerator = da if db is None else -(node * db) if da is None else da - node * db
+                result = None if numerator is None else numerator / operands[1]
+            elif operation == "neg":
+                result = None if da is None else -da
+            elif operation == "sin":
+                result = _scaled(operands[0].cos(), da)
+            elif operation == "cos":
+                result = _scaled(-operands[0].sin(), da)
+            elif operation == "sqrt":
+                result = None if da is None else da / (2.0 * node)
+            else:
+                raise ValueError(f"no tangent rule for the operation {operation!r}")
+        memo[id(node)] = result
+        return result
+
+    return [tangent(Expression.of(expression)) for expression in expressions]
+
+
+def symbols_used(expression) -> set[str]:
+    """The symbols an expression's value depends on (its structural dependencies)."""
+    found: set[str] = set()
+    seen: set[int] = set()
+    stack = [Expression.of(expression)]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if node.operation == "symbol":
+            found.add(node.text)
+        stack.extend(node.operands)
+    return found

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
 
+from . import model_exchange
+
 HEADER_NAME = "variables.h"
 SOURCE_NAME = "variables.c"
 ARRAYS_NAME = "arrays.c"  # FMI 3.0 FMUs only
@@ -42,11 +44,14 @@ def generate(slave, guid: str) -> dict[str, str]:
     if [v.value_reference for v in variables] != list(range(len(variables))):
         raise ValueError(f"{slave.modelName}: the value references are not 0..{len(variables) - 1} in order")
     rows, macros, slots, real_inputs = [], {}, {"KIND_REAL": 0, "KIND_INTEGER": 0}, []
+    real_slot_of: dict[str, int] = {}
     for variable in variables:
         kind = next(code for cls, code in _KINDS.items() if isinstance(variable, cls))
         storage = "KIND_REAL" if kind == "KIND_REAL" else "KIND_INTEGER"
         slot = slots[storage]
         slots[storage] += 1
+        if storage == "KIND_REAL":
+            real_slot_of[variable.name] = slot
         macros.setdefault(("R_" if storage == "KIND_REAL" else "I_") + _base(variable.name), slot)
         if kind == "KIND_REAL" and variable.causality == Fmi2Causality.input:
             real_inputs.append(slot)
@@ -55,19 +60,35 @@ def generate(slave, guid: str) -> dict[str, str]:
         start = float(variable.getter())
         rows.append(f'    {{"{variable.name}", {kind}, {_CAUSALITIES[variable.causality]}, {fixed}, {slot}, '
                     f"{_number(declared.minimum)}, {_number(declared.maximum)}, {_number(start)}}},")
+    continuous = model_exchange.interface(slave.modelName)
+    for added in continuous.added if continuous else []:
+        real_slot_of[added.name] = slots["KIND_REAL"]
+        macros.setdefault(f"R_{added.c_name}", slots["KIND_REAL"])
+        rows.append(f'    {{"{added.name}", KIND_REAL, CAUSALITY_LOCAL, 0, {slots["KIND_REAL"]}, -INFINITY, INFINITY, '
+                    '0.0},')
+        slots["KIND_REAL"] += 1
+    state_slots = [real_slot_of[name] for name in continuous.states] if continuous else []
+    derivative_slots = [real_slot_of[name] for name in continuous.derivatives] if continuous else []
     comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
     header = "\n".join([comment, "#ifndef PHANTOM_VARIABLES_H", "#define PHANTOM_VARIABLES_H", "",
                         "/* The first slot of each variable (a vector's first element) in Instance.reals (R_) or",
                         " * Instance.integers (I_). */",
-                        *(f"#define {name} {slot}" for name, slot in macros.items()), "", "#endif", ""])
+                        *(f"#define {name} {slot}" for name, slot in macros.items()), "",
+                        "/* The continuous states a host integrates (model exchange). */",
+                        f"#define BLOCK_STATE_COUNT {len(state_slots)}", "", "#endif", ""])
+    hooks = (["extern const ContinuousHooks continuous_hooks; /* the block file's */",
+              "const ContinuousHooks *const block_hooks = &continuous_hooks;"] if continuous
+             else ["const ContinuousHooks *const block_hooks = NULL; /* stepped only */"])
     source = "\n".join([
         comment, "#include <math.h>", "", '#include "native.h"', "",
         f'const char block_model[] = "{slave.modelName}";', f'const char fmu_guid[] = "{guid}";',
         f"const int block_direct_feedthrough = {int(slave.direct_feedthrough)};",
-        f"const size_t block_variable_count = {len(variables)}, block_real_count = {slots['KIND_REAL']}, "
+        f"const size_t block_variable_count = {len(rows)}, block_real_count = {slots['KIND_REAL']}, "
         f"block_integer_count = {slots['KIND_INTEGER']};", "",
         "const Variable block_variables[] = {", *rows, "};",
-        f"const int block_real_input_slots[] = {{{', '.join(map(str, [*real_inputs, -1]))}}};", ""])
+        f"const int block_real_input_slots[] = {{{', '.join(map(str, [*real_inputs, -1]))}}};", "",
+        *hooks, f"const int block_state_slots[] = {{{', '.join(map(str, [*state_slots, -1]))}}};",
+        f"const int block_derivative_slots[] = {{{', '.join(map(str, [*derivative_slots, -1]))}}};", ""])
     return {HEADER_NAME: header, SOURCE_NAME: source}
 
 

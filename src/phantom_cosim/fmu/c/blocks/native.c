@@ -11,6 +11,7 @@
 
 #include "native.h"
 #include "text.h"
+#include "variables.h" /* BLOCK_STATE_COUNT */
 
 static void *allocate(const Instance *c, size_t count, size_t size) {
     return c->host.allocate(c->host.context, count, size);
@@ -84,7 +85,7 @@ static void start_values(Instance *c) {
         else c->integers[v->slot] = (int)v->start;
     }
     memset(c->block, 0, block_data_size);
-    c->start_time = 0.0;
+    c->start_time = c->time = 0.0;
     c->step_mode = 0;
     c->outputs_stale = 1;
 }
@@ -103,6 +104,7 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
     Instance *c = setup->host.allocate(setup->host.context, 1, sizeof *c);
     if (c == NULL) return NULL;
     c->host = setup->host;
+    c->model_exchange = setup->model_exchange;
     c->exit_initialization = setup->exit_initialization;
     c->error_state = setup->error_state;
     size_t length = strlen(setup->instance_name) + 1;
@@ -135,7 +137,7 @@ Status block_reset(Block *c, Reason *why) {
 Status block_setup_experiment(Block *c, double start_time, int stop_time_defined, double stop_time,
                               int tolerance_defined, double tolerance, Reason *why) {
     (void)stop_time_defined, (void)stop_time, (void)tolerance_defined, (void)tolerance, (void)why;
-    c->start_time = start_time;
+    c->start_time = c->time = start_time;
     return STATUS_OK;
 }
 
@@ -174,7 +176,7 @@ static char *outputs_current(Instance *c) {
         char *why = block_initial_outputs(c);
         if (why != NULL) return why;
     }
-    if (block_direct_feedthrough && c->outputs_stale) {
+    if ((block_direct_feedthrough || c->model_exchange) && c->outputs_stale) {
         block_refresh_outputs(c);
         c->outputs_stale = 0;
     }
@@ -186,6 +188,7 @@ static char *not_settable(const Instance *c, size_t index, double value) {
     const Variable *v = &block_variables[index];
     char number[FLOAT_TEXT];
     if (v->causality == CAUSALITY_OUTPUT) return text_format("%s is an output: only the FMU sets it", v->name);
+    if (v->causality == CAUSALITY_LOCAL) return text_format("%s is computed by the FMU: it cannot be set", v->name);
     if (v->causality != CAUSALITY_PARAMETER) return NULL;
     if (v->fixed && c->step_mode)
         return text_format("%s is a fixed parameter: it may be set only before %s", v->name, c->exit_initialization);
@@ -236,7 +239,7 @@ VALUE_PATH int all_inputs(const unsigned vr[], size_t n, Kind kind) {
 
 /* Whether a read needs nothing computed first (outputs_current would do nothing). */
 VALUE_PATH int outputs_ready(const Instance *c) {
-    return c->step_mode && !(block_direct_feedthrough && c->outputs_stale);
+    return c->step_mode && !((block_direct_feedthrough || c->model_exchange) && c->outputs_stale);
 }
 
 VALUE_PATH void copy_out(const Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[],
@@ -342,8 +345,8 @@ Status block_set_strings(Block *c, const unsigned vr[], size_t n, const char *co
 /* The blob (native byte order, checked by the shell's checksum): this header, then the reals,
  * the integers and the block's data. */
 typedef struct {
-    int32_t step_mode, outputs_stale;
-    double start_time;
+    int32_t step_mode, outputs_stale, model_exchange;
+    double start_time, time;
 } CoreHeader;
 
 static size_t blob_size(void) {
@@ -354,7 +357,7 @@ static size_t blob_size(void) {
 Status block_save(Block *c, unsigned char **blob, size_t *size, Reason *why) {
     unsigned char *out = allocate(c, 1, blob_size());
     if (out == NULL) return refused(why, NULL);
-    CoreHeader header = {c->step_mode, c->outputs_stale, c->start_time};
+    CoreHeader header = {c->step_mode, c->outputs_stale, c->model_exchange, c->start_time, c->time};
     memcpy(out, &header, sizeof header);
     unsigned char *next = out + sizeof header;
     memcpy(next, c->reals, block_real_count * sizeof(double));
@@ -373,6 +376,10 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
                                         blob_size()));
     CoreHeader header;
     memcpy(&header, blob, sizeof header);
+    if (header.model_exchange != c->model_exchange)
+        return refused(why, text_format("it was saved by an instance for %s, this one is for %s",
+                                        header.model_exchange ? "Model Exchange" : "Co-Simulation",
+                                        c->model_exchange ? "Model Exchange" : "Co-Simulation"));
     const unsigned char *in = blob + sizeof header;
     memcpy(c->reals, in, block_real_count * sizeof(double));
     in += block_real_count * sizeof(double);
@@ -382,6 +389,7 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
     c->step_mode = header.step_mode;
     c->outputs_stale = header.outputs_stale;
     c->start_time = header.start_time;
+    c->time = header.time;
     return STATUS_OK;
 }
 
@@ -393,4 +401,113 @@ Status discard_non_finite_input(Instance *c, double time) {
     log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
     free(bad);
     return STATUS_DISCARD;
+}
+
+/* -- continuous states a host integrates (block.h's BlockContinuous) ----------------------- */
+
+static const size_t state_count = BLOCK_STATE_COUNT; /* a variable: no warning on a loop to 0 */
+
+static Status set_time(Block *c, double time, Reason *why) {
+    (void)why;
+    c->time = time;
+    c->outputs_stale = 1;
+    return STATUS_OK;
+}
+
+static Status get_states(Block *c, double x[], Reason *why) {
+    (void)why;
+    for (size_t i = 0; i < state_count; ++i) x[i] = c->reals[block_state_slots[i]];
+    return STATUS_OK;
+}
+
+static Status set_states(Block *c, const double x[], Reason *why) {
+    char number[FLOAT_TEXT];
+    for (size_t i = 0; i < state_count; ++i)
+        if (!isfinite(x[i]))
+            return refused(why, text_format("the continuous state %s = %s is not a finite number: the states keep "
+                                            "their values at t = %.6g s", real_name(block_state_slots[i]),
+                                            float_repr(x[i], number), c->time));
+    for (size_t i = 0; i < state_count; ++i) c->reals[block_state_slots[i]] = x[i];
+    c->outputs_stale = 1;
+    return STATUS_OK;
+}
+
+static Status get_derivatives(Block *c, double dx[], Reason *why) {
+    if (discard_non_finite_input(c, c->time) != STATUS_OK) return STATUS_DISCARD;
+    char *text = outputs_current(c);
+    if (text != NULL) return refused(why, text);
+    for (size_t i = 0; i < state_count; ++i) dx[i] = c->reals[block_derivative_slots[i]];
+    return STATUS_OK;
+}
+
+static Status get_nominals(Block *c, double nominal[], Reason *why) {
+    (void)c, (void)why;
+    for (size_t i = 0; i < state_count; ++i) nominal[i] = 1.0; /* none is declared */
+    return STATUS_OK;
+}
+
+/* The Python-free blocks change at time events only (the planner's segment switches). */
+static Status get_event_indicators(Block *c, double z[], Reason *why) {
+    (void)c, (void)z, (void)why;
+    return STATUS_OK;
+}
+
+static Status update_discrete_states(Block *c, int *next_event_defined, double *next_event_time, Reason *why) {
+    *next_event_defined = 0;
+    *next_event_time = 0.0;
+    char *text = block_hooks->at_event(c, next_event_defined, next_event_time);
+    if (text != NULL) return refused(why, text);
+    c->outputs_stale = 1;
+    return STATUS_OK;
+}
+
+static Status completed_integrator_step(Block *c, Reason *why) {
+    (void)why;
+    block_hooks->accepted_step(c);
+    return STATUS_OK;
+}
+
+/* The slot of Real variable `vr` when it is one of the continuous states or a Real input
+ * (knowns) or, with `unknown`, any Real the block computes (a state, a derivative, an output);
+ * -1 if not. */
+static int directional_slot(unsigned vr, int unknown) {
+    if (vr >= block_variable_count || block_variables[vr].kind != KIND_REAL) return -1;
+    const Variable *v = &block_variables[vr];
+    if (v->causality == CAUSALITY_INPUT && !unknown) return v->slot;
+    for (size_t i = 0; i < state_count; ++i)
+        if (block_state_slots[i] == v->slot || (unknown && block_derivative_slots[i] == v->slot)) return v->slot;
+    return unknown && v->causality == CAUSALITY_OUTPUT ? v->slot : -1;
+}
+
+static Status directional_derivative(Block *c, const unsigned unknowns[], size_t n_unknowns, const unsigned knowns[],
+                                     size_t n_knowns, const double seed[], double sensitivity[], Reason *why) {
+    for (size_t i = 0; i < n_knowns; ++i)
+        if (directional_slot(knowns[i], 0) < 0)
+            return refused(why, text_format("value reference %u is neither a continuous state nor a Real input: "
+                                            "there is no derivative with respect to it", knowns[i]));
+    for (size_t i = 0; i < n_unknowns; ++i)
+        if (directional_slot(unknowns[i], 1) < 0)
+            return refused(why, text_format("value reference %u is neither a continuous state, a state derivative "
+                                            "nor a Real output: it has no derivative", unknowns[i]));
+    char *text = outputs_current(c); /* the block set up for its current values */
+    if (text != NULL) return refused(why, text);
+    double *seeds = allocate(c, 2 * block_real_count + 1, sizeof *seeds), *tangent = seeds + block_real_count;
+    if (seeds == NULL) return refused(why, NULL);
+    for (size_t i = 0; i < n_knowns; ++i) seeds[directional_slot(knowns[i], 0)] += seed[i];
+    block_hooks->tangent(c, seeds, tangent);
+    for (size_t i = 0; i < n_unknowns; ++i) sensitivity[i] = tangent[directional_slot(unknowns[i], 1)];
+    release(c, seeds);
+    return STATUS_OK;
+}
+
+const BlockContinuous *block_continuous(void) {
+    static const BlockContinuous with_tangents = {BLOCK_STATE_COUNT, 0, set_time, get_states, set_states,
+                                                  get_derivatives, get_nominals, get_event_indicators,
+                                                  update_discrete_states, completed_integrator_step,
+                                                  directional_derivative},
+                                 without = {BLOCK_STATE_COUNT, 0, set_time, get_states, set_states, get_derivatives,
+                                            get_nominals, get_event_indicators, update_discrete_states,
+                                            completed_integrator_step, NULL};
+    if (block_hooks == NULL) return NULL;
+    return block_hooks->tangent != NULL ? &with_tangents : &without;
 }

@@ -9,7 +9,7 @@
 
 #include "block.h"
 
-typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;
+typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_LOCAL } Causality;
 
 /* One scalar variable (an FMI 2.0 variable, an element of an FMI 3.0 array); its value
  * reference is its index in block_variables. */
@@ -40,10 +40,32 @@ struct Block {
     double start_time;      /* of the experiment */
     int step_mode;          /* initialization ended: block_start ran */
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */
+    int model_exchange;     /* the host integrates the continuous states: every read computes first */
+    double time;            /* the host's time, as it last set it (model exchange) */
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
 };
+
+/* What a block whose continuous states a host integrates defines beside the functions below
+ * (the block file's `continuous_hooks`, named by variables.c). */
+typedef struct {
+    /* At an event at c->time (and at the start): the discrete variables, the warnings; when the
+     * next time event is. NULL, or why not (a new text). */
+    char *(*at_event)(Instance *c, int *next_event_defined, double *next_event_time);
+    /* The host accepted its step up to c->time: what the block warns of. */
+    void (*accepted_step)(Instance *c);
+    /* Along seed[slot] of the states and inputs, tangent[slot] of every Real the block computes
+     * from them (the states', their derivatives', the outputs'), slots of Instance.reals; NULL
+     * when the block provides no directional derivatives. */
+    void (*tangent)(Instance *c, const double seed[], double tangent[]);
+} ContinuousHooks;
+
+/* variables.c: the block's hooks, or NULL for a block that is stepped only; the Real slots of its
+ * BLOCK_STATE_COUNT (variables.h) continuous states and of their derivatives, in the model
+ * description's order. */
+extern const ContinuousHooks *const block_hooks;
+extern const int block_state_slots[], block_derivative_slots[];
 
 /* -- for the blocks' files (native.c) ------------------------------------------------------ */
 
@@ -70,7 +92,8 @@ extern const size_t block_data_size;
 char *block_initial_outputs(Instance *c);
 /* Checks the parameters and sets the block up for step mode; NULL or why not (new text). */
 char *block_start(Instance *c);
-/* A direct-feedthrough block's outputs from its inputs (never called for the others). */
+/* A direct-feedthrough block's outputs from its inputs; in model exchange every block's outputs
+ * and state derivatives from its time, states and inputs (never called otherwise). */
 void block_refresh_outputs(Instance *c);
 /* One communication step: STATUS_OK, STATUS_DISCARD with the reason logged (nothing changed), or
  * STATUS_ERROR with *why (a new text) saying why the step cannot be taken (nothing changed). */

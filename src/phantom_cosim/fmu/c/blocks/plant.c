@@ -20,6 +20,8 @@ const size_t block_data_size = sizeof(Plant);
 
 #define V(name) (c->reals + R_##name)
 
+static void continuous_outputs(Instance *c);
+
 char *block_initial_outputs(Instance *c) {
     memcpy(V(q), V(q_start), 3 * sizeof(double));
     memcpy(V(qd), V(qd_start), 3 * sizeof(double));
@@ -29,6 +31,11 @@ char *block_initial_outputs(Instance *c) {
     arm.l1 = *V(l1);
     arm.l2 = *V(l2);
     phantom_fkine(&arm, V(q), V(p));
+    if (c->model_exchange) { /* the state derivatives are initial unknowns too */
+        char *why = arm_from_parameters(c, &((Plant *)c->block)->arm);
+        if (why != NULL) return why;
+        continuous_outputs(c);
+    }
     return NULL;
 }
 
@@ -110,7 +117,6 @@ char *block_start(Instance *c) {
     return NULL;
 }
 
-void block_refresh_outputs(Instance *c) { (void)c; }
 
 /* "the step ... needs ... sub-steps" when step / max_substep passes PHANTOM_MAX_SUBSTEPS (as
  * integrator.substep_count's TooManySubsteps), or NULL; *count the sub-steps. */
@@ -143,20 +149,38 @@ static int finite_state(const Instance *c, const double state[6], double time, d
     return 1;
 }
 
-Status block_do_step(Instance *c, double time, double step, char **why) {
+/* Warns of each torque that passes its limit at `time` (once per excursion). */
+static void check_torques(Instance *c, double time) {
     Plant *plant = c->block;
-    if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
-    double tau[3];
-    const int saturate = c->integers[I_saturate_torque];
     for (int i = 0; i < 3; ++i) {
         double value = V(tau)[i], limit = V(tau_max)[i];
         int over = fabs(value) > limit;
         if (over && !plant->over_torque[i])
             warn(c, "torque tau[%d] = %.4g N.m at t = %.6g s exceeds the actuator limit %.4g N.m%s", i + 1, value, time,
-                 limit, saturate ? " (clipped)" : "");
+                 limit, c->integers[I_saturate_torque] ? " (clipped)" : "");
         plant->over_torque[i] = over;
-        tau[i] = saturate ? fmin(fmax(value, -limit), limit) : value;
     }
+}
+
+/* Whether the joint gets tau[i] clipped to +-tau_max[i] (saturate_torque, and over the limit). */
+static int clipped(const Instance *c, int i) {
+    return c->integers[I_saturate_torque] && fabs(V(tau)[i]) > V(tau_max)[i];
+}
+
+/* The torque the joints get. */
+static void applied_torques(const Instance *c, double tau[3]) {
+    for (int i = 0; i < 3; ++i) {
+        double value = V(tau)[i], limit = V(tau_max)[i];
+        tau[i] = c->integers[I_saturate_torque] ? fmin(fmax(value, -limit), limit) : value;
+    }
+}
+
+Status block_do_step(Instance *c, double time, double step, char **why) {
+    Plant *plant = c->block;
+    if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
+    double tau[3];
+    check_torques(c, time);
+    applied_torques(c, tau);
     /* integrate_held_torque's loop. */
     long n;
     if (!substeps_allowed(c, step, &n, why)) return STATUS_ERROR;
@@ -170,3 +194,49 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
     check_joint_limits(c, time + step);
     return STATUS_OK;
 }
+
+/* -- model exchange: the host integrates (q, qd) ------------------------------------------- */
+
+/* The tip and d(qd)/dt from the states and the applied torque. */
+static void continuous_outputs(Instance *c) {
+    Plant *plant = c->block;
+    double state[6], tau[3], derivative[6];
+    memcpy(state, V(q), 3 * sizeof(double));
+    memcpy(state + 3, V(qd), 3 * sizeof(double));
+    applied_torques(c, tau);
+    phantom_state_derivatives(&plant->arm, state, tau, derivative);
+    memcpy(V(der_qd), derivative + 3, 3 * sizeof(double));
+    phantom_fkine(&plant->arm, V(q), V(p));
+}
+
+void block_refresh_outputs(Instance *c) { continuous_outputs(c); }
+
+/* The warnings of a step: the torque and joint limits at the host's time. */
+static void check_limits(Instance *c) {
+    check_torques(c, c->time);
+    check_joint_limits(c, c->time);
+}
+
+static char *at_event(Instance *c, int *next_event_defined, double *next_event_time) {
+    (void)next_event_defined, (void)next_event_time; /* no time events */
+    check_limits(c);
+    return NULL;
+}
+
+/* A clipped torque does not move with its input. */
+static void tangent(Instance *c, const double seed[], double tangent[]) {
+    Plant *plant = c->block;
+    double state[6], dstate[6], tau[3], dtau[3], dderivative[6];
+    memcpy(state, V(q), 3 * sizeof(double));
+    memcpy(state + 3, V(qd), 3 * sizeof(double));
+    memcpy(dstate, seed + R_q, 3 * sizeof(double));
+    memcpy(dstate + 3, seed + R_qd, 3 * sizeof(double));
+    applied_torques(c, tau);
+    for (int i = 0; i < 3; ++i) dtau[i] = clipped(c, i) ? 0.0 : seed[R_tau + i];
+    memcpy(tangent + R_q, dstate, 3 * sizeof(double));
+    memcpy(tangent + R_qd, dstate + 3, 3 * sizeof(double));
+    phantom_state_tangents(&plant->arm, state, tau, dstate, dtau, dderivative, tangent + R_p);
+    memcpy(tangent + R_der_qd, dderivative + 3, 3 * sizeof(double));
+}
+
+const ContinuousHooks continuous_hooks = {at_event, check_limits, tangent};

@@ -2,6 +2,7 @@
  * the bridge to a Python slave, over block.h): FMI 2.0's state machine (section 4.2.4), the
  * instance name and the host's logger and memory, the time rules, the GUID check, the instances
  * and FMU states handed out, and the FMU-state record. */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,26 +25,34 @@ typedef enum {
     STEP_FAILED = 1 << 3, /* doStep returned fmi2Discard */
     TERMINATED = 1 << 4,
     IN_ERROR = 1 << 5,    /* a call returned fmi2Error: only reset, free and restoring a state */
+    EVENT_MODE = 1 << 6,  /* model exchange (section 3.2.3) */
+    CONTINUOUS_TIME = 1 << 7,
 } Phase;
 
-#define LIVE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR)
-#define READABLE (INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR)
-#define SETTABLE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE)
+/* In a function's rule: the function belongs to one interface, refused to an instance of the other. */
+enum { COSIMULATION_ONLY = 1 << 8, MODEL_EXCHANGE_ONLY = 1 << 9 };
+
+#define MODEL_EXCHANGE_MODES (EVENT_MODE | CONTINUOUS_TIME)
+#define LIVE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR | MODEL_EXCHANGE_MODES)
+#define READABLE (INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR | MODEL_EXCHANGE_MODES)
+#define SETTABLE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | EVENT_MODE)
 #define STEPPED (STEP_COMPLETE | STEP_FAILED | TERMINATED)
-#define SAVED_IN (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED)
+#define SAVED_IN (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | MODEL_EXCHANGE_MODES)
+/* Where a model-exchange instance computes from its states (the table of section 3.2.3). */
+#define EVALUATED (INITIALIZATION | MODEL_EXCHANGE_MODES | TERMINATED | IN_ERROR | MODEL_EXCHANGE_ONLY)
 
 #define FMI2_FUNCTIONS(X) \
     X(fmi2SetDebugLogging, LIVE) \
     X(fmi2SetupExperiment, INSTANTIATED) \
     X(fmi2EnterInitializationMode, INSTANTIATED) \
     X(fmi2ExitInitializationMode, INITIALIZATION) \
-    X(fmi2Terminate, STEP_COMPLETE | STEP_FAILED) \
+    X(fmi2Terminate, STEP_COMPLETE | STEP_FAILED | MODEL_EXCHANGE_MODES) \
     X(fmi2Reset, LIVE) \
     X(fmi2GetReal, READABLE) \
     X(fmi2GetInteger, READABLE) \
     X(fmi2GetBoolean, READABLE) \
     X(fmi2GetString, READABLE) \
-    X(fmi2SetReal, SETTABLE) \
+    X(fmi2SetReal, SETTABLE | CONTINUOUS_TIME) \
     X(fmi2SetInteger, SETTABLE) \
     X(fmi2SetBoolean, SETTABLE) \
     X(fmi2SetString, SETTABLE) \
@@ -53,12 +62,23 @@ typedef enum {
     X(fmi2SerializedFMUstateSize, LIVE) \
     X(fmi2SerializeFMUstate, LIVE) \
     X(fmi2DeSerializeFMUstate, LIVE) \
-    X(fmi2DoStep, STEP_COMPLETE) \
-    X(fmi2GetStatus, STEPPED) \
-    X(fmi2GetRealStatus, STEPPED) \
-    X(fmi2GetIntegerStatus, STEPPED) \
-    X(fmi2GetBooleanStatus, STEPPED) \
-    X(fmi2GetStringStatus, STEPPED)
+    X(fmi2DoStep, STEP_COMPLETE | COSIMULATION_ONLY) \
+    X(fmi2GetStatus, STEPPED | COSIMULATION_ONLY) \
+    X(fmi2GetRealStatus, STEPPED | COSIMULATION_ONLY) \
+    X(fmi2GetIntegerStatus, STEPPED | COSIMULATION_ONLY) \
+    X(fmi2GetBooleanStatus, STEPPED | COSIMULATION_ONLY) \
+    X(fmi2GetStringStatus, STEPPED | COSIMULATION_ONLY) \
+    X(fmi2GetDirectionalDerivative, (EVALUATED & ~MODEL_EXCHANGE_ONLY) | STEP_COMPLETE | STEP_FAILED) \
+    X(fmi2EnterEventMode, MODEL_EXCHANGE_MODES | MODEL_EXCHANGE_ONLY) \
+    X(fmi2NewDiscreteStates, EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi2EnterContinuousTimeMode, EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi2CompletedIntegratorStep, CONTINUOUS_TIME | MODEL_EXCHANGE_ONLY) \
+    X(fmi2SetTime, MODEL_EXCHANGE_MODES | MODEL_EXCHANGE_ONLY) \
+    X(fmi2SetContinuousStates, CONTINUOUS_TIME | MODEL_EXCHANGE_ONLY) \
+    X(fmi2GetEventIndicators, EVALUATED) \
+    X(fmi2GetContinuousStates, EVALUATED) \
+    X(fmi2GetDerivatives, EVALUATED) \
+    X(fmi2GetNominalsOfContinuousStates, EVALUATED | INSTANTIATED)
 
 #define AS_RULE(name, mask) RULE_##name = mask,
 enum { FMI2_FUNCTIONS(AS_RULE) };
@@ -71,6 +91,8 @@ static const char *phase_name(Phase phase) {
     case STEP_FAILED: return "stepFailed (after a discarded step)";
     case TERMINATED: return "the terminated state";
     case IN_ERROR: return "the error state (only fmi2Reset, fmi2FreeInstance and fmi2SetFMUstate remain)";
+    case EVENT_MODE: return "Event Mode";
+    case CONTINUOUS_TIME: return "Continuous-Time Mode";
     }
     return "an unknown state";
 }
@@ -87,6 +109,8 @@ typedef struct {
     int stop_time_defined; /* by the host: no step may end past stop_time */
     double stop_time;
     fmi2Status last_step;  /* what the last doStep returned */
+    int model_exchange;    /* instantiated for model exchange: the host integrates */
+    double accepted_time;  /* model exchange: of the last completed integrator step or event, the earliest settable */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
 } Instance;
@@ -171,6 +195,14 @@ static void block_log(void *context, Status status, const char *text) {
 
 /* Whether the phase forbids `function` (its name): then it is logged, the instance in error. */
 static int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    unsigned foreign = c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
+    if ((allowed & foreign) != 0) {
+        log_instance(c, fmi2Error, "%s: %s is a function of %s; this instance was instantiated for %s", c->name,
+                     function, c->model_exchange ? "Co-Simulation" : "Model Exchange",
+                     c->model_exchange ? "Model Exchange" : "Co-Simulation");
+        c->phase = IN_ERROR;
+        return 1;
+    }
     if ((allowed & c->phase) != 0) return 0;
     log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, function, phase_name(c->phase));
     c->phase = IN_ERROR;
@@ -232,7 +264,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
     const char *name = instanceName && *instanceName ? instanceName : block_model;
-    if (fmuType != fmi2CoSimulation)
+    if (fmuType != fmi2CoSimulation && (fmuType != fmi2ModelExchange || block_continuous() == NULL))
         return not_instantiated(name, functions, text_format("%s: %s is a co-simulation FMU; it cannot be "
                                                              "instantiated for model exchange", name, block_model));
     if (fmuGUID == NULL || strcmp(fmuGUID, fmu_guid) != 0)
@@ -252,9 +284,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (functions) c->callbacks = *functions;
     c->logging_on = loggingOn != 0;
     c->phase = INSTANTIATED;
+    c->model_exchange = fmuType == fmi2ModelExchange;
     BlockSetup setup = {name, fmuResourceLocation, visible != 0, "fmi2ExitInitializationMode",
                         "the error state (only reset, free and restoring a saved state remain)",
-                        {block_allocate, block_release, block_log, c}};
+                        {block_allocate, block_release, block_log, c}, c->model_exchange};
     c->states.memory = setup.host;
     c->states.saved_phases = SAVED_IN;
     Reason why = {NULL, 0};
@@ -281,7 +314,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
     if (block_setup_experiment(c->block, startTime, stopTimeDefined != 0, stopTime, toleranceDefined != 0, tolerance,
                                &why) != STATUS_OK)
         return refuse(c, "fmi2SetupExperiment", why);
-    c->start_time = c->time = startTime;
+    c->start_time = c->time = c->accepted_time = startTime;
     c->stop_time_defined = stopTimeDefined != 0;
     c->stop_time = stopTime;
     return fmi2OK;
@@ -297,7 +330,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component component) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
     BEGIN(fmi2ExitInitializationMode)
     if (block_exit_initialization(c->block, &why) != STATUS_OK) return refuse(c, "fmi2ExitInitializationMode", why);
-    c->phase = STEP_COMPLETE;
+    c->phase = c->model_exchange ? EVENT_MODE : STEP_COMPLETE; /* section 3.2.3: "Event Mode is directly entered" */
     return fmi2OK;
 }
 
@@ -312,7 +345,7 @@ fmi2Status fmi2Reset(fmi2Component component) {
     BEGIN(fmi2Reset)
     if (block_reset(c->block, &why) != STATUS_OK) return refuse(c, "fmi2Reset", why);
     c->phase = INSTANTIATED;
-    c->start_time = c->time = 0.0;
+    c->start_time = c->time = c->accepted_time = 0.0;
     c->stop_time_defined = 0;
     c->stop_time = 0.0;
     c->last_step = fmi2OK;
@@ -469,7 +502,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate state) {
     c->last_step = (fmi2Status)shell.last_status;
     c->stop_time_defined = shell.stop_time_defined;
     c->start_time = shell.start_time;
-    c->time = shell.time;
+    c->time = c->accepted_time = shell.time;
     c->stop_time = shell.stop_time;
     return fmi2OK;
 }
@@ -529,13 +562,6 @@ static fmi2Status unsupported(fmi2Component component, const char *function) {
     return refuse_text(c, function, text_format("not supported by %s (see modelDescription.xml)", block_model));
 }
 
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
-                                        fmi2Real dz[]) {
-    (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
-}
-
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     (void)vr, (void)nvr, (void)order, (void)value;
@@ -546,4 +572,119 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2Integer order[], fmi2Real value[]) {
     (void)vr, (void)nvr, (void)order, (void)value;
     return unsupported(c, "fmi2GetRealOutputDerivatives");
+}
+
+/* -- model exchange (section 3.2): the host integrates the block's continuous states -------- */
+
+/* A vector of `given` elements where the block has `expected`: refused naming both. */
+static int wrong_length(Instance *c, const char *function, const char *what, size_t given, size_t expected) {
+    if (given == expected) return 0;
+    refuse_text(c, function, text_format("%s has %zu elements; %s has %zu", what, given, block_model, expected));
+    return 1;
+}
+
+/* The block's status as the call's, a discard passed on (the block logged why). */
+static fmi2Status continuous_status(Instance *c, const char *function, Status status, Reason why) {
+    if (status == STATUS_ERROR) return refuse(c, function, why);
+    return status == STATUS_DISCARD ? fmi2Discard : fmi2OK;
+}
+
+fmi2Status fmi2EnterEventMode(fmi2Component component) {
+    BEGIN(fmi2EnterEventMode)
+    (void)why;
+    c->phase = EVENT_MODE;
+    c->accepted_time = c->time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component component, fmi2EventInfo *info) {
+    BEGIN(fmi2NewDiscreteStates)
+    int next_defined = 0;
+    double next_time = 0.0;
+    if (block_continuous()->update_discrete_states(c->block, &next_defined, &next_time, &why) != STATUS_OK)
+        return refuse(c, "fmi2NewDiscreteStates", why);
+    /* One pass settles the discrete variables: they follow from the time alone. */
+    *info = (fmi2EventInfo){fmi2False, fmi2False, fmi2False, fmi2False, next_defined ? fmi2True : fmi2False,
+                            next_time};
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component component) {
+    BEGIN(fmi2EnterContinuousTimeMode)
+    (void)why;
+    c->phase = CONTINUOUS_TIME;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component component, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    BEGIN(fmi2CompletedIntegratorStep)
+    if (block_continuous()->completed_integrator_step(c->block, &why) != STATUS_OK)
+        return refuse(c, "fmi2CompletedIntegratorStep", why);
+    c->accepted_time = c->time;
+    *enterEventMode = fmi2False; /* no step event: the blocks' events are time events */
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component component, fmi2Real time) {
+    BEGIN(fmi2SetTime)
+    const BlockContinuous *continuous = block_continuous();
+    if (c->phase == EVENT_MODE && continuous->state_count > 0)
+        return refuse_text(c, "fmi2SetTime", text_format("%s has continuous states: time moves in Continuous-Time "
+                                                         "Mode only (in Event Mode only for a pure discrete-time FMU, "
+                                                         "FMI 2.0 section 3.2.3, condition 8)", block_model));
+    if (!isfinite(time) || time < c->accepted_time)
+        return refuse_text(c, "fmi2SetTime", text_format("time = %g s is not finite or before t = %.17g s, the last "
+                                                         "completed integrator step or event: going back over it is "
+                                                         "not allowed (section 3.2.2)", time, c->accepted_time));
+    if (continuous->set_time(c->block, time, &why) != STATUS_OK) return refuse(c, "fmi2SetTime", why);
+    c->time = time;
+    return fmi2OK;
+}
+
+/* The body of a function passing a vector of the block's (`count`: state_count or
+ * event_indicator_count), its length checked first. */
+#define VECTOR_CALL(function, what, given, count, call)                                  \
+    BEGIN(function)                                                                       \
+    const BlockContinuous *continuous = block_continuous();                               \
+    if (wrong_length(c, #function, what, given, continuous->count)) return fmi2Error;     \
+    return continuous_status(c, #function, continuous->call, why);
+
+fmi2Status fmi2SetContinuousStates(fmi2Component component, const fmi2Real x[], size_t nx) {
+    VECTOR_CALL(fmi2SetContinuousStates, "the state vector", nx, state_count, set_states(c->block, x, &why))
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component component, fmi2Real x[], size_t nx) {
+    VECTOR_CALL(fmi2GetContinuousStates, "the state vector", nx, state_count, get_states(c->block, x, &why))
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component component, fmi2Real derivatives[], size_t nx) {
+    VECTOR_CALL(fmi2GetDerivatives, "the derivative vector", nx, state_count,
+                get_derivatives(c->block, derivatives, &why))
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component component, fmi2Real eventIndicators[], size_t ni) {
+    VECTOR_CALL(fmi2GetEventIndicators, "the event indicator vector", ni, event_indicator_count,
+                get_event_indicators(c->block, eventIndicators, &why))
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component component, fmi2Real x_nominal[], size_t nx) {
+    VECTOR_CALL(fmi2GetNominalsOfContinuousStates, "the nominal vector", nx, state_count,
+                get_nominals(c->block, x_nominal, &why))
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    BEGIN(fmi2GetDirectionalDerivative)
+    const BlockContinuous *continuous = c->model_exchange ? block_continuous() : NULL;
+    if (continuous == NULL || continuous->directional_derivative == NULL)
+        return refuse_text(c, "fmi2GetDirectionalDerivative",
+                           text_format("not supported by %s %s (see modelDescription.xml: providesDirectionalDerivative)",
+                                       block_model, c->model_exchange ? "" : "in Co-Simulation"));
+    return BLOCK_CALL(fmi2GetDirectionalDerivative,
+                      continuous->directional_derivative(c->block, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown,
+                                                         dvUnknown, &why));
 }

@@ -188,6 +188,9 @@ Status block_step(Block *c, double time, double step, Reason *why) {
     LEAVE
 }
 
+/* A Python slave is stepped only (pythonfmu's FMUs are co-simulation FMUs). */
+const BlockContinuous *block_continuous(void) { return NULL; }
+
 /* -- values -------------------------------------------------------------------------------- */
 
 typedef enum { AS_REAL, AS_INTEGER, AS_BOOLEAN, AS_STRING } ValueType;
