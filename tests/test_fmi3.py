@@ -146,12 +146,12 @@ def test_fmpy_and_fmutool_find_the_fmi3_fmus_valid(fmi3_fmus):
 def test_the_fmi3_interface_is_the_fmi2_one_in_arrays(fmi3_fmus, native_fmus):
     for component, fmu in fmi3_fmus.items():
         fmi3, fmi2 = (read_model_description(str(path)) for path in (fmu, native_fmus[component]))
-        scalars = {v.name: v for v in fmi2.modelVariables if v.causality != "local"}  # FMI 2.0 Model Exchange's
+        scalars = {v.name: v for v in fmi2.modelVariables}
         assert fmi3.modelVariables[0].name == "time" and fmi3.modelVariables[0].causality == "independent"
         counted = 0
         for variable in fmi3.modelVariables[1:]:
-            elements = [v for name, v in scalars.items()
-                        if name == variable.name or name.startswith(variable.name + "[")]
+            # q[1] and der(qd[1]) are elements of q and der(qd)
+            elements = [v for name, v in scalars.items() if re.sub(r"\[[\d,]+\]", "", name) == variable.name]
             counted += len(elements)
             shape = [int(d.start) for d in variable.dimensions]
             assert int(np.prod(shape)) == len(elements), variable.name

@@ -182,12 +182,53 @@ fmi3DoStep                    .            .                  x        .
 fmi3Get{VariableType}         x            x                  x        x
 fmi3Set{VariableType}         x            x                  x        .
 """)
+# FMI 3.0.2, 2.3 (Instantiated, Initialization Mode, the super state Initialized, Event Mode,
+# Terminated) and 3.2 (Continuous-Time Mode): the functions each state's "Allowed Function Calls"
+# names, for Model Exchange. In Continuous-Time Mode only continuous inputs and states are set
+# (fmi3SetFloat64 here; the blocks have no continuous variable of another type).
+FMI3_ME_TABLE = parse_table("""
+function                           Instantiated InitializationMode EventMode ContinuousTimeMode Terminated
+fmi3GetVersion                     x            x                  x         x                  x
+fmi3SetDebugLogging                x            x                  x         x                  x
+fmi3FreeInstance                   x            x                  x         x                  x
+fmi3Reset                          x            x                  x         x                  x
+fmi3GetFMUState                    x            x                  x         x                  x
+fmi3SetFMUState                    x            x                  x         x                  x
+fmi3FreeFMUState                   x            x                  x         x                  x
+fmi3SerializedFMUStateSize         x            x                  x         x                  x
+fmi3SerializeFMUState              x            x                  x         x                  x
+fmi3DeserializeFMUState            x            x                  x         x                  x
+fmi3EnterInitializationMode        x            .                  .         .                  .
+fmi3ExitInitializationMode         .            x                  .         .                  .
+fmi3Terminate                      .            .                  x         x                  .
+fmi3Get{VariableType}              x            x                  x         x                  x
+fmi3Set{VariableType}              x            x                  x         .                  .
+fmi3SetFloat64                     x            x                  x         x                  .
+fmi3EnterEventMode                 .            .                  .         x                  .
+fmi3UpdateDiscreteStates           .            .                  x         .                  .
+fmi3EnterContinuousTimeMode        .            .                  x         .                  .
+fmi3CompletedIntegratorStep        .            .                  .         x                  .
+fmi3SetTime                        .            .                  .         x                  .
+fmi3SetContinuousStates            .            .                  .         x                  .
+fmi3GetContinuousStateDerivatives  .            x                  x         x                  x
+fmi3GetEventIndicators             .            x                  x         x                  x
+fmi3GetContinuousStates            .            x                  x         x                  x
+fmi3GetNominalsOfContinuousStates  .            x                  x         x                  x
+fmi3GetNumberOfContinuousStates    x            .                  x         .                  .
+fmi3GetNumberOfEventIndicators     x            .                  x         .                  .
+fmi3GetDirectionalDerivative       .            x                  x         x                  x
+""")
+FMI3_ME_COLUMN = {"Instantiated": "Instantiated", "InitializationMode": "InitializationMode",
+                  "EventMode": "EventMode", "ContinuousTimeMode": "ContinuousTimeMode", "Terminated": "Terminated",
+                  "TerminatedByError": "Terminated"}
 FMI3_TYPES = {"Float32": c_float, "Float64": c_double, "Int8": c_int8, "UInt8": c_uint8, "Int16": c_int16,
               "UInt16": c_uint16, "Int32": c_int32, "UInt32": c_uint32, "Int64": c_int64, "UInt64": c_uint64,
               "Boolean": c_bool, "String": c_char_p, "Binary": c_void_p}
-for _access in ("Get", "Set"):
-    _cells = FMI3_TABLE.pop(f"fmi3{_access}{{VariableType}}")
-    FMI3_TABLE.update({f"fmi3{_access}{name}": _cells for name in FMI3_TYPES})
+for _table in (FMI3_TABLE, FMI3_ME_TABLE):
+    for _access in ("Get", "Set"):
+        _cells = _table.pop(f"fmi3{_access}{{VariableType}}")
+        _table.update({f"fmi3{_access}{name}": _cells for name in FMI3_TYPES
+                       if f"fmi3{_access}{name}" not in _table})
 
 # The driven states of FMI 3.0 and the column of the table that holds for each (see the docstring).
 FMI3_COLUMN = {"Instantiated": "Instantiated", "InitializationMode": "InitializationMode", "StepMode": "StepMode",
@@ -197,6 +238,7 @@ FMI3_COLUMN = {"Instantiated": "Instantiated", "InitializationMode": "Initializa
 STATE_PATTERNS = {"instantiated": r"\binstantiated\b", "initializationMode": r"initiali[sz]ation mode",
                   "stepComplete": r"step ?complete", "eventMode": r"event mode",
                   "continuousTimeMode": r"continuous-time mode", "stepFailed": r"step ?failed",
+                  "EventMode": r"event mode", "ContinuousTimeMode": r"continuous-time mode",
                   "terminated": r"\bterminated\b",
                   "error": r"\berror\b", "Instantiated": r"\binstantiated\b",
                   "InitializationMode": r"initiali[sz]ation mode", "StepMode": r"\bstep mode\b",
@@ -209,6 +251,11 @@ NOT_PROVIDED_2 = {"fmi2GetDirectionalDerivative": "providesDirectionalDerivative
                   "fmi2GetRealOutputDerivatives": "maxOutputDerivativeOrder",
                   "fmi2CancelStep": "canRunAsynchronuously"}
 _CLOCKS = "a Clock variable"
+# Model Exchange's own functions: refused to a co-simulation instance of an FMU that offers both.
+FMI3_MODEL_EXCHANGE_ONLY = [f"fmi3{name}" for name in (
+    "EnterContinuousTimeMode", "CompletedIntegratorStep", "SetTime", "SetContinuousStates",
+    "GetContinuousStateDerivatives", "GetEventIndicators", "GetContinuousStates", "GetNominalsOfContinuousStates",
+    "GetNumberOfEventIndicators", "GetNumberOfContinuousStates")]
 _MODEL_EXCHANGE = "<ModelExchange>"
 NOT_PROVIDED_3 = {
     "fmi3EnterEventMode": "hasEventMode", "fmi3EnterStepMode": "hasEventMode",
@@ -222,10 +269,7 @@ NOT_PROVIDED_3 = {
     **{f"fmi3{name}": _CLOCKS for name in (
         "GetClock", "SetClock", "GetIntervalDecimal", "GetIntervalFraction", "GetShiftDecimal", "GetShiftFraction",
         "SetIntervalDecimal", "SetIntervalFraction", "SetShiftDecimal", "SetShiftFraction")},
-    **{f"fmi3{name}": _MODEL_EXCHANGE for name in (
-        "EnterContinuousTimeMode", "CompletedIntegratorStep", "SetTime", "SetContinuousStates",
-        "GetContinuousStateDerivatives", "GetEventIndicators", "GetContinuousStates", "GetNominalsOfContinuousStates",
-        "GetNumberOfEventIndicators", "GetNumberOfContinuousStates")},
+    **{name: _MODEL_EXCHANGE for name in FMI3_MODEL_EXCHANGE_ONLY},
     "fmi3ActivateModelPartition": "<ScheduledExecution>",
 }
 # Their arguments: p a zeroed buffer, vr an array of one value reference, v one value reference,
@@ -246,9 +290,9 @@ NOT_PROVIDED_3_ARGUMENTS = {
 }
 
 
-def capability_declared(fmu: Path, capability: str) -> bool:
-    """Whether the FMU's model description declares ``capability`` (an attribute of
-    <CoSimulation>, an interface element, clocks or structural parameters)."""
+def capability_declared(fmu: Path, capability: str, interface: str = "CoSimulation") -> bool:
+    """Whether the FMU's model description declares ``capability`` (an attribute of the
+    ``interface`` element, an interface element, clocks or structural parameters)."""
     root = ElementTree.fromstring((unpacked(fmu) / "modelDescription.xml").read_text())
     if capability.startswith("<"):
         return root.find(capability.strip("<>")) is not None
@@ -256,7 +300,7 @@ def capability_declared(fmu: Path, capability: str) -> bool:
         return root.find("ModelVariables/Clock") is not None
     if capability == "a structural parameter":
         return any(v.get("causality") == "structuralParameter" for v in root.iter() if v.get("causality"))
-    return root.find("CoSimulation").get(capability, "false") not in ("false", "0")
+    return root.find(interface).get(capability, "false") not in ("false", "0")
 
 
 # -- the variables each call passes ---------------------------------------------------------
@@ -512,14 +556,16 @@ def run_steps(instance, steps) -> list[str]:
 class Instance3:
     """One FMI 3.0 co-simulation instance through ctypes, with its log of (status, message)."""
 
-    def __init__(self, library, fmu: Path, variables: Variables, name: str):
+    def __init__(self, library, fmu: Path, variables: Variables, name: str, model_exchange: bool = False):
         self.lib, self.variables = library, variables
         self.log: list[tuple[int, str]] = []
         self._logger = fmi3LogMessageCallback(
             lambda env, status, category, message: self.log.append((status, message.decode())))
-        self.c = c_void_p(library.fmi3InstantiateCoSimulation(
-            name.encode(), variables.description.guid.encode(), (str(unpacked(fmu) / "resources") + "/").encode(),
-            False, True, False, False, None, 0, None, self._logger, None))
+        token, resources = variables.description.guid.encode(), (str(unpacked(fmu) / "resources") + "/").encode()
+        self.c = c_void_p(library.fmi3InstantiateModelExchange(name.encode(), token, resources, False, True, None,
+                                                               self._logger) if model_exchange else
+                          library.fmi3InstantiateCoSimulation(name.encode(), token, resources, False, True, False,
+                                                              False, None, 0, None, self._logger, None))
         assert self.c.value, self.log
         self.time = 0.0
         self.freed = False
@@ -535,6 +581,9 @@ class Instance3:
 
 def load3(binary: Path):
     library = ctypes.CDLL(str(binary))
+    library.fmi3InstantiateModelExchange.restype = c_void_p
+    library.fmi3InstantiateModelExchange.argtypes = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_void_p,
+                                                     fmi3LogMessageCallback]
     library.fmi3InstantiateCoSimulation.restype = c_void_p
     library.fmi3InstantiateCoSimulation.argtypes = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_bool, c_bool,
                                                     c_void_p, c_size_t, c_void_p, fmi3LogMessageCallback, c_void_p]
@@ -595,6 +644,18 @@ def fmi3_call(instance: Instance3, function: str, state: str) -> int | None:
         return None
     if re.fullmatch(rf"fmi3(Get|Set)({'|'.join(FMI3_TYPES)})", function):
         return access3(instance, function, state)
+    states = sum(size_of(d.variable) for d in instance.variables.description.derivatives)  # arrays' elements
+    vectors = {"fmi3SetContinuousStates": states, "fmi3GetContinuousStates": states,
+               "fmi3GetContinuousStateDerivatives": states, "fmi3GetNominalsOfContinuousStates": states,
+               "fmi3GetEventIndicators": instance.variables.description.numberOfEventIndicators}
+    if function in vectors:  # zeros: a finite state, q = 0
+        return instance.call(function, (c_double * max(vectors[function], 1))(), c_size_t(vectors[function]))
+    if function == "fmi3GetDirectionalDerivative" and instance.variables.description.derivatives:
+        output, state = instance.variables.output(), instance.variables.description.derivatives[0].variable.derivative
+        return instance.call(function, (c_uint32 * 1)(output.valueReference), c_size_t(1),
+                             (c_uint32 * 1)(state.valueReference), c_size_t(1),
+                             (c_double * size_of(state))(), c_size_t(size_of(state)),
+                             (c_double * size_of(output))(), c_size_t(size_of(output)))
     if function in NOT_PROVIDED_3:
         return instance.call(function, *not_provided_arguments(instance, function))
     simple = {
@@ -647,6 +708,28 @@ def drive3(instance: Instance3, state: str) -> list[str]:
     return problems
 
 
+def drive3_me(instance: Instance3, state: str) -> list[str]:
+    """Bring a fresh Model Exchange instance into ``state``; what went wrong on the way."""
+    flag, when = c_bool(), c_double()
+    actions = {
+        "enter": ("fmi3EnterInitializationMode",
+                  lambda: instance.call("fmi3EnterInitializationMode", False, 0.0, 0.0, False, 0.0), OK),
+        "exit": ("fmi3ExitInitializationMode", lambda: instance.call("fmi3ExitInitializationMode"), OK),
+        "update": ("fmi3UpdateDiscreteStates", lambda: instance.call(
+            "fmi3UpdateDiscreteStates", byref(flag), byref(flag), byref(flag), byref(flag), byref(flag),
+            byref(when)), OK),
+        "continuous": ("fmi3EnterContinuousTimeMode", lambda: instance.call("fmi3EnterContinuousTimeMode"), OK),
+        "terminate": ("fmi3Terminate", lambda: instance.call("fmi3Terminate"), OK),
+        "back in time": ("fmi3SetTime", lambda: instance.call("fmi3SetTime", -1.0), ERROR),
+    }
+    path = {"Instantiated": [], "InitializationMode": ["enter"], "EventMode": ["enter", "exit"],
+            "ContinuousTimeMode": ["enter", "exit", "update", "continuous"],
+            "Terminated": ["enter", "exit", "terminate"],
+            "TerminatedByError": ["enter", "exit", "update", "continuous", "back in time"]}
+    instance.time = 0.0
+    return run_steps(instance, [actions[action] for action in path[state]])
+
+
 # -- the check of one cell ----------------------------------------------------------------
 
 class Untestable(Exception):
@@ -682,14 +765,24 @@ VERSIONS = {
             "drive": drive2, "call": fmi2_call, "binaries": "linux64", "error_state": "error",
             "column": lambda state: state, "error_probe": "fmi2DoStep", "donor_state": "stepComplete"},
     "2.0 Model Exchange": {
-        "table": FMI2_ME_TABLE, "not_provided": {}, "foreign": FMI2_COSIMULATION_ONLY,
+        "table": FMI2_ME_TABLE, "not_provided": {"fmi2GetDirectionalDerivative": "providesDirectionalDerivative"},
+        "interface": "ModelExchange", "foreign": FMI2_COSIMULATION_ONLY, "foreign_interface": "<CoSimulation>",
         "instance": lambda *arguments: Instance2(*arguments, fmu_type=0), "load": load2,
         "drive": drive2_me, "call": fmi2_call, "binaries": "linux64", "error_state": "error",
         "column": lambda state: state, "error_probe": "fmi2EnterEventMode", "donor_state": "continuousTimeMode",
         "discrete_only_cell": "8"},
+    "3.0 Model Exchange": {
+        "table": FMI3_ME_TABLE, "not_provided": {**{name: capability for name, capability in NOT_PROVIDED_3.items()
+                                                    if name not in FMI3_ME_TABLE},
+                                                 "fmi3GetDirectionalDerivative": "providesDirectionalDerivatives"},
+        "interface": "ModelExchange", "foreign": ["fmi3DoStep"], "foreign_interface": "<CoSimulation>",
+        "instance": lambda *arguments: Instance3(*arguments, model_exchange=True), "load": load3,
+        "drive": drive3_me, "call": fmi3_call, "binaries": "x86_64-linux", "error_state": "Terminated",
+        "column": FMI3_ME_COLUMN.get, "error_probe": "fmi3EnterEventMode", "donor_state": "ContinuousTimeMode"},
     "3.0": {"table": FMI3_TABLE, "not_provided": NOT_PROVIDED_3, "instance": Instance3, "load": load3,
             "drive": drive3, "call": fmi3_call, "binaries": "x86_64-linux", "error_state": "Terminated",
-            "column": FMI3_COLUMN.get, "error_probe": "fmi3DoStep", "donor_state": "StepMode"},
+            "column": FMI3_COLUMN.get, "error_probe": "fmi3DoStep", "donor_state": "StepMode",
+            "foreign": FMI3_MODEL_EXCHANGE_ONLY, "foreign_interface": "<ModelExchange>"},
 }
 
 
@@ -724,11 +817,14 @@ def check_cell(instance, version: str, function: str, state: str, fmu: Path) -> 
     spec = VERSIONS[version]
     column = spec["column"](state)
     capability = spec["not_provided"].get(function)
-    if capability is not None:
+    if capability is not None and spec.get("interface") and capability_declared(fmu, capability, spec["interface"]):
+        capability = None  # declared where this interface's instances have it: the table holds
+    foreign = function in spec.get("foreign", ()) and capability_declared(fmu, spec["foreign_interface"])
+    if foreign:
+        allowed, state_pattern, why = False, None, "no state: a function of the other interface"
+    elif capability is not None:
         assert not capability_declared(fmu, capability), f"{function}: the FMU declares {capability}: test it"
         allowed, state_pattern, why = False, None, f"no state: the FMU does not declare {capability}"
-    elif function in spec.get("foreign", ()):
-        allowed, state_pattern, why = False, None, "no state: a function of the other interface"
     else:
         cell = spec["table"][function][column]
         # Model Exchange's condition 8 (fmi2SetTime in Event Mode) holds for a pure discrete-time FMU only.
@@ -772,8 +868,8 @@ def cells(version: str, fmu: Path, state: str) -> list[str]:
     variables = Variables(fmu)
     identifier = variables.description.coSimulation.modelIdentifier
     library = spec["load"](unpacked(fmu) / "binaries" / spec["binaries"] / f"{identifier}.so")
-    functions = [*spec["table"], *spec["foreign"]] if version == "2.0 Model Exchange" else \
-        FMI2_FUNCTIONS if version == "2.0" else FMI3_FUNCTIONS
+    functions = list(dict.fromkeys([*spec["table"], *spec["foreign"], *spec["not_provided"]])) \
+        if version.endswith("Model Exchange") else FMI2_FUNCTIONS if version == "2.0" else FMI3_FUNCTIONS
     donor = spec["instance"](library, fmu, variables, "donor")
     try:
         problems = spec["drive"](donor, spec["donor_state"])
@@ -830,3 +926,11 @@ def test_every_fmi2_function_in_every_model_exchange_state_as_the_standard_says(
     assert read_model_description(str(native_fmus[block])).modelExchange is not None
     mismatches = cells("2.0 Model Exchange", native_fmus[block], state)
     assert not mismatches, f"{len(mismatches)} cell(s) of FMI 2.0.5 3.2.3:\n" + "\n".join(mismatches)
+
+
+@pytest.mark.parametrize("block, state", [(block, state) for block in model_exchange_blocks()
+                                          for state in FMI3_ME_COLUMN])
+def test_every_fmi3_function_in_every_model_exchange_state_as_the_standard_says(fmi3_fmus, block, state):
+    assert read_model_description(str(fmi3_fmus[block])).modelExchange is not None
+    mismatches = cells("3.0 Model Exchange", fmi3_fmus[block], state)
+    assert not mismatches, f"{len(mismatches)} cell(s) of FMI 3.0.2 2.3/3.2:\n" + "\n".join(mismatches)

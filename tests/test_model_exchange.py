@@ -11,10 +11,12 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi3 import FMU3Model
 from scipy.integrate import solve_ivp
 
 from helpers import fmi2_callbacks
 from phantom_cosim.cache import unpacked
+from phantom_cosim.model.pid import pid_outputs
 from phantom_cosim.model.robot import PhantomRobot
 
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
@@ -271,3 +273,170 @@ def test_a_saved_state_restores_the_integration(plant_fmu):
             stepped.setFMUstate(stepped.deSerializeFMUstate(serialized))
     finally:
         stepped.freeInstance()
+
+
+# -- the controller and the planner ---------------------------------------------------------
+
+def test_the_controller_integrates_the_error_as_a_continuous_state(native_fmus):
+    """Inputs held: the integral is (p_ref - p) t, and F, tau the law of pid.pid_outputs with it
+    (the Python model's) at every output point."""
+    fmu = native_fmus["controller"]
+    description = read_model_description(str(fmu))
+    assert [d.variable.name for d in description.derivatives] == [f"der(integral[{i}])" for i in (1, 2, 3)]
+    inputs = {"p_ref[1]": 0.02, "p_ref[2]": -0.01, "p_ref[3]": 0.03, "p[1]": 0.005, "p[2]": 0.0, "p[3]": 0.01,
+              "v_ref[1]": 0.1, "q[1]": 0.2, "q[2]": 0.1, "q[3]": 0.4, "qd[1]": 0.3, "qd[2]": -0.2, "qd[3]": 0.1}
+    outputs = [f"{name}[{i}]" for name in ("F", "tau", "integral") for i in (1, 2, 3)]
+    result = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", stop_time=1.0, output_interval=0.1,
+                          relative_tolerance=1e-9, start_values=inputs, output=outputs)
+    value = {v.name: float(v.start) for v in description.modelVariables if v.type == "Real" and v.start is not None}
+    value.update(inputs)
+
+    def vector(name):
+        return np.array([value.get(f"{name}[{i}]", 0.0) for i in (1, 2, 3)])
+
+    robot = PhantomRobot()
+    jacobian = robot.jacob0(vector("q"))
+    compensated = next(v.start for v in description.modelVariables if v.name == "gravity_compensation") == "true"
+    gravity = robot.gravload(vector("q")) if compensated else None
+    for row in result:
+        integral = (vector("p_ref") - vector("p")) * row["time"]
+        assert np.allclose([row[f"integral[{i}]"] for i in (1, 2, 3)], integral, rtol=1e-9, atol=1e-12)
+        force, tau = pid_outputs(jacobian, gravity, vector("Kp"), vector("Ki"), vector("Kd"), integral,
+                                 vector("p_ref"), vector("v_ref"), vector("p"), vector("qd"))
+        assert np.allclose([row[f"F[{i}]"] for i in (1, 2, 3)], force, rtol=1e-9, atol=1e-12)
+        assert np.allclose([row[f"tau[{i}]"] for i in (1, 2, 3)], tau, rtol=1e-9, atol=1e-12)
+
+
+def test_the_controller_declares_what_moves_its_derivatives_and_outputs(native_fmus):
+    """Every (unknown, known) pair that moves under a central difference of fmi2GetDerivatives
+    and fmi2GetReal is declared in ModelStructure."""
+    plant = Plant(native_fmus["controller"])
+    try:
+        declared = {d.variable.name: {v.name for v in d.dependencies} for d in
+                    [*plant.description.derivatives, *plant.description.outputs]}
+        knowns = plant.states + [v.name for v in plant.description.modelVariables if v.causality == "input"]
+        unknowns = [name for name in declared if name not in plant.derivatives]
+        rng = np.random.default_rng(5)
+        x0, u0 = rng.uniform(-0.1, 0.1, len(plant.states)), rng.uniform(-0.3, 0.3, len(knowns) - len(plant.states))
+        inputs = knowns[len(plant.states):]
+
+        def evaluate(values):
+            plant.set_states(values[:len(plant.states)])
+            plant.model.setReal([plant.vr[name] for name in inputs], list(values[len(plant.states):]))
+            return np.concatenate([plant.derivative(), plant.reals(unknowns)])
+
+        base = np.concatenate([x0, u0])
+        for j, known in enumerate(knowns):
+            moved = base.copy()
+            moved[j] += 1e-4
+            changed = evaluate(moved) != evaluate(base)
+            for unknown, moves in zip(plant.derivatives + unknowns, changed):
+                assert not moves or known in declared[unknown], (unknown, known)
+    finally:
+        plant.free()
+
+
+def test_the_planner_switches_segments_at_time_events(native_fmus):
+    """The switch times are the cumulated segment lengths over the speed (numpy's norm here);
+    fmpy stops at each as a time event, where segment moves on, and p_ref is the straight-line
+    interpolation between the waypoints at every point."""
+    fmu = native_fmus["planner"]
+    description = read_model_description(str(fmu))
+    assert description.numberOfContinuousStates == 0
+    starts = {v.name: v.start for v in description.modelVariables}
+    n = int(starts["n_waypoints"])
+    waypoints = np.array([[float(starts[f"waypoints[{i},{j}]"]) for j in (1, 2, 3)] for i in range(1, n + 1)])
+    speed = float(starts["speed"])
+    durations = np.linalg.norm(np.diff(waypoints, axis=0), axis=1) / speed
+    switches = np.concatenate([[0.0], np.cumsum(durations)])
+    stop = switches[-1] + 0.5
+    result = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", stop_time=stop, output_interval=0.05,
+                          record_events=True, output=["p_ref[1]", "p_ref[2]", "p_ref[3]", "segment", "done"])
+    for switch in switches[1:]:
+        at = np.flatnonzero(np.abs(result["time"] - switch) < 1e-12)
+        assert len(at) >= 2, switch  # recorded before and after the event
+    for row in result:
+        t, segment, done = row["time"], int(row["segment"]), bool(row["done"])
+        at_switch = np.flatnonzero(np.abs(switches[1:] - t) < 1e-12)
+        if at_switch.size:  # before the event the segment ending here, after it the next (or done)
+            k = int(at_switch[0]) + 1
+            assert (segment, done) in ((k, False), (min(k + 1, n - 1), k == n - 1)), (t, segment, done)
+        else:
+            assert (segment, done) == (min(int(np.searchsorted(switches, t, side="right")), n - 1),
+                                       t > switches[-1]), t
+        i = segment - 1
+        along = (t - switches[i]) / durations[i]
+        p = waypoints[-1] if done else waypoints[i] + along * (waypoints[i + 1] - waypoints[i])
+        assert np.allclose([row[f"p_ref[{k}]"] for k in (1, 2, 3)], p, rtol=0, atol=1e-12), t
+
+
+# -- FMI 3.0: the same C behind fmi3_shell.c ------------------------------------------------
+
+def test_the_fmi3_plant_in_cvode_follows_dop853(fmi3_fmus):
+    """As the FMI 2.0 test at rtol 1e-9: fmpy's FMI 3.0 Model Exchange loop over the plant."""
+    fmu = fmi3_fmus["plant"]
+    assert read_model_description(str(fmu)).modelExchange is not None
+    result = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", stop_time=1.0, output_interval=0.01,
+                          relative_tolerance=1e-9, start_values={"tau": list(TORQUE)}, output=["q", "qd"])
+    description = read_model_description(str(fmu))
+    starts = {v.name: [float(x) for x in v.start.split()] for v in description.modelVariables
+              if v.type == "Float64" and v.start is not None}
+    reference = solve_ivp(python_derivative(PhantomRobot(), TORQUE), (0.0, 1.0), starts["q_start"] + starts["qd_start"],
+                          method="DOP853", rtol=1e-12, atol=1e-12, t_eval=result["time"])
+    got = np.hstack([np.vstack(result["q"]), np.vstack(result["qd"])]).T
+    error = np.max(np.abs(got - reference.y))
+    print(f"FMI 3.0, CVode rtol 1e-9: max |error| of (q, qd) vs solve_ivp {error:.3g}")
+    assert error < 1e-5
+
+
+def test_the_fmi3_directional_derivatives_are_central_differences(fmi3_fmus):
+    fmu = fmi3_fmus["plant"]
+    description = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    model = FMU3Model(guid=description.guid, unzipDirectory=str(unpacked(fmu)),
+                      modelIdentifier=description.modelExchange.modelIdentifier, instanceName="plant")
+    model.instantiate()
+    try:
+        model.enterInitializationMode()
+        model.exitInitializationMode()
+        model.updateDiscreteStates()
+        model.enterContinuousTimeMode()
+        x0 = np.array([0.3, -0.2, 0.5, 0.4, -0.7, 1.1])
+
+        def derivative(x):
+            model.setContinuousStates((ctypes.c_double * 6)(*x), 6)
+            dx = (ctypes.c_double * 6)()
+            model.getContinuousStateDerivatives(dx, 6)
+            return np.array(list(dx) + model.getFloat64([vr["p"]], 3))
+
+        worst = 0.0
+        for j, known in enumerate(["q"] * 3 + ["qd"] * 3):
+            seed = [1.0 if k == j % 3 else 0.0 for k in range(3)]
+            derivative(x0)
+            exact = np.array(model.getDirectionalDerivative([vr["qd"], vr["der(qd)"], vr["p"]], [vr[known]], seed, 9))
+            h = 1e-6
+            moved_up, moved_down = x0.copy(), x0.copy()
+            moved_up[j] += h
+            moved_down[j] -= h
+            difference = (derivative(moved_up) - derivative(moved_down)) / (2 * h)
+            error = np.abs(exact - difference) / np.maximum(1.0, np.abs(difference))
+            worst = max(worst, float(np.max(error)))
+            assert np.all(error < 1e-7), (known, j, exact, difference)
+        print(f"FMI 3.0: max relative difference, directional derivative vs central differences: {worst:.3g}")
+    finally:
+        model.freeInstance()
+
+
+def test_the_fmi3_planner_and_controller_as_in_fmi2(fmi3_fmus, native_fmus):
+    """The same C: FMI 3.0 Model Exchange gives the FMI 2.0 results (events included)."""
+    for block, outputs, fmi3_outputs in (("planner", ["p_ref[1]", "p_ref[2]", "segment"], ["p_ref", "segment"]),
+                                         ("controller", ["F[1]", "integral[1]"], ["F", "integral"])):
+        inputs = {} if block == "planner" else {"p_ref[1]": 0.02}
+        two = simulate_fmu(str(native_fmus[block]), fmi_type="ModelExchange", stop_time=2.0, output_interval=0.05,
+                           start_values=inputs, output=outputs)
+        three = simulate_fmu(str(fmi3_fmus[block]), fmi_type="ModelExchange", stop_time=2.0, output_interval=0.05,
+                             start_values={"p_ref": [0.02, 0.0, 0.0]} if inputs else {}, output=fmi3_outputs)
+        assert np.array_equal(two["time"], three["time"]), block
+        first = np.vstack(three[fmi3_outputs[0]])
+        assert np.array_equal(two[outputs[0]], first[:, 0]) and np.array_equal(two[outputs[1]], (
+            first[:, 1] if block == "planner" else np.vstack(three["integral"])[:, 0])), block

@@ -143,12 +143,12 @@ def test_fmpy_finds_no_problem_in_the_native_fmus(native_fmus, fmus):
         assert native.guid != python.guid
         described = [(v.name, v.valueReference, v.causality, v.variability, v.start, v.unit, v.min, v.max,
                       v.description) for v in native.modelVariables]
-        # The Python FMU's variables, then those Model Exchange adds: state derivatives, locals.
+        # The Python FMU's variables, then the locals Model Exchange adds: states, derivatives.
         assert described[:len(python.modelVariables)] == [
             (v.name, v.valueReference, v.causality, v.variability, v.start, v.unit, v.min, v.max, v.description)
             for v in python.modelVariables]
         added = native.modelVariables[len(python.modelVariables):]
-        assert all(v.causality == "local" and v.name.startswith("der(") for v in added), component
+        assert all(v.causality == "local" for v in added), component
         # The outputs' dependencies on inputs are the Python FMU's (Model Exchange adds states).
         inputs = {v.name for v in python.modelVariables if v.causality == "input"}
         assert [(u.variable.name, [d.name for d in u.dependencies or [] if d.name in inputs]) for u in native.outputs] \

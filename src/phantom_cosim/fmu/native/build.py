@@ -82,11 +82,7 @@ def _declare_model_exchange(root: ElementTree.Element, continuous: model_exchang
     interface = ElementTree.Element("ModelExchange", attributes)
     interface.append(copy.deepcopy(co_simulation.find("SourceFiles")))
     root.insert(list(root).index(co_simulation), interface)
-    units = root.find("UnitDefinitions")
-    for name, exponents in continuous.units.items():
-        if all(unit.get("name") != name for unit in units):
-            ElementTree.SubElement(ElementTree.SubElement(units, "Unit", name=name), "BaseUnit",
-                                   {key: str(value) for key, value in exponents.items()})
+    model_exchange.declare_units(root.find("UnitDefinitions"), continuous)
     variables = root.find("ModelVariables")
     for added in continuous.added:
         element = ElementTree.SubElement(variables, "ScalarVariable", {
@@ -94,25 +90,30 @@ def _declare_model_exchange(root: ElementTree.Element, continuous: model_exchang
             "causality": "local", "variability": "continuous", "initial": "calculated"})
         ElementTree.SubElement(element, "Real", unit=added.unit)
     index = {v.get("name"): i for i, v in enumerate(variables, start=1)}
+    knowns = {v.get("name") for v in variables if v.get("causality") == "input"} | set(continuous.states)
 
-    def indices(names: list[str]) -> str:
-        return " ".join(str(i) for i in sorted(index[name] for name in names))
+    def indices(names) -> str:
+        return " ".join(str(i) for i in sorted({index[name] for name in names if name in knowns}))
 
     for state, derivative in zip(continuous.states, continuous.derivatives):
         variables[index[derivative] - 1].find("Real").set("derivative", str(index[state]))
     structure = root.find("ModelStructure")
     for unknown in structure.find("Outputs"):
         name = variables[int(unknown.get("index")) - 1].get("name")
-        unknown.set("dependencies", indices(continuous.output_dependencies[name]))
-    derivatives = ElementTree.Element("Derivatives")
-    for derivative, reads in zip(continuous.derivatives, continuous.derivative_dependencies):
-        ElementTree.SubElement(derivatives, "Unknown", index=str(index[derivative]), dependencies=indices(reads))
-    structure.insert(list(structure).index(structure.find("Outputs")) + 1, derivatives)
+        if unknown.get("dependencies") is None:  # on every known already
+            continue
+        declared = [variables[int(i) - 1].get("name") for i in unknown.get("dependencies", "").split()]
+        unknown.set("dependencies", indices(declared + continuous.output_dependencies.get(name, [])))
+    if continuous.states:
+        derivatives = ElementTree.Element("Derivatives")
+        for derivative, reads in zip(continuous.derivatives, continuous.derivative_dependencies):
+            ElementTree.SubElement(derivatives, "Unknown", index=str(index[derivative]), dependencies=indices(reads))
+        structure.insert(list(structure).index(structure.find("Outputs")) + 1, derivatives)
     initial = structure.find("InitialUnknowns")
-    listed = {unknown.get("index") for unknown in initial}
-    for derivative in continuous.derivatives:
-        if str(index[derivative]) not in listed:
-            ElementTree.SubElement(initial, "Unknown", index=str(index[derivative]))
+    listed = {int(unknown.get("index")) for unknown in initial}
+    calculated = {index[name] for name in [*continuous.derivatives, *(added.name for added in continuous.added)]}
+    for unknown in sorted(calculated - listed):  # after the listed ones: the added variables come last
+        ElementTree.SubElement(initial, "Unknown", index=str(unknown))
 
 
 def _model_description(python_xml: bytes, guid: str, sources: list[str],

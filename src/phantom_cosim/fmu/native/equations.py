@@ -102,6 +102,36 @@ def plant_dependencies() -> tuple[list[list[int]], list[list[int]]]:
                  for values in (_state_derivatives(arm), tip))
 
 
+def _integral_rate() -> list[Expression]:
+    """d(integral)/dt: the rate pid.advanced_integral advances the integral at, its tangent in h."""
+    integral = pid.advanced_integral(_vector("integral"), _vector("p_ref"), _vector("p"), symbol("h"))
+    return tangents(list(integral), {"h": Expression.of(1.0)})
+
+
+def _variable_names(c_symbols: set[str]) -> list[str]:
+    """The block variables ``x[1]`` of the C symbols ``x[0]`` (the parameters k->... left out)."""
+    names = []
+    for text in sorted(c_symbols):
+        base, _, index = text.partition("[")
+        if index and not base.startswith("k->"):
+            names.append(f"{base}[{int(index.rstrip(']')) + 1}]")
+    return names
+
+
+def controller_dependencies() -> tuple[list[list[str]], dict[str, list[str]]]:
+    """What d(integral)/dt reads, element by element, and what each output reads (with or
+    without gravity compensation), as variable names, from the traces."""
+    arm = _kernel_robot(list(_traced_constants()))
+    rates = [_variable_names(symbols_used(rate)) for rate in _integral_rate()]
+    outputs: dict[str, set[str]] = {}
+    for gravity in (True, False):
+        for target, value in _pid(arm, gravity):
+            base, _, index = target.partition("[")
+            name = f"{base}[{int(index.rstrip(']')) + 1}]"
+            outputs.setdefault(name, set()).update(_variable_names(symbols_used(value)))
+    return rates, {name: sorted(reads) for name, reads in outputs.items()}
+
+
 def generate() -> dict[str, str]:
     """File name -> text of the two generated files."""
     constants = _traced_constants()
@@ -154,6 +184,9 @@ def generate() -> dict[str, str]:
         _function("void phantom_advance_integral(double integral[3], const double p_ref[3], const double p[3], "
                   "double h)", [(f"integral[{i}]", value) for i, value in enumerate(integral)],
                   "The PID integral after the error was held h seconds: pid.advanced_integral."),
+        _function("void phantom_integral_rate(const double p_ref[3], const double p[3], double rate[3])",
+                  [(f"rate[{i}]", value) for i, value in enumerate(_integral_rate())],
+                  "d(integral)/dt, the error p_ref - p: the rate of pid.advanced_integral."),
         _function("void phantom_segment_motion(const double start[3], const double end[3], double speed, "
                   "double *length, double *duration, double velocity[3])",
                   [("*length", length), ("*duration", duration)]

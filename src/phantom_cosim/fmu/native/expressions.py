@@ -133,7 +133,10 @@ def _added(a: Expression | None, b: Expression | None) -> Expression | None:
 
 
 def _scaled(factor: Expression, tangent: Expression | None) -> Expression | None:
-    return None if tangent is None else factor * tangent
+    if tangent is None:
+        return None
+    unit = tangent.operation == "constant" and float(tangent.text) == 1.0
+    return factor if unit else factor * tangent
 
 
 def tangents(expressions: list, seeds: dict[str, Expression]) -> list[Expression | None]:

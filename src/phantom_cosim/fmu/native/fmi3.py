@@ -12,7 +12,8 @@ from __future__ import annotations
 import re
 from xml.etree import ElementTree
 
-from .variables import array_groups
+from . import model_exchange
+from .variables import added_arrays, array_groups
 
 # FMI 2.0 platform -> FMI 3.0 platform tuples, one binary each (darwin64's two architectures apart).
 PLATFORM_TUPLES = {"linux64": ("x86_64-linux",), "win64": ("x86_64-windows",),
@@ -35,6 +36,12 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
         "generationTool": GENERATION_TOOL, "variableNamingConvention": "structured"})
     if fmi2.get("generationDateAndTime"):  # the build's date, when it records one (SOURCE_DATE_EPOCH)
         root.set("generationDateAndTime", fmi2.get("generationDateAndTime"))
+    continuous = model_exchange.interface(slave.modelName)
+    if continuous is not None:  # section 3.4: <ModelExchange> before <CoSimulation>
+        ElementTree.SubElement(root, "ModelExchange", {
+            "modelIdentifier": model_identifier, "needsCompletedIntegratorStep": "true",
+            "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+            "providesDirectionalDerivatives": str(continuous.directional_derivatives).lower()})
     ElementTree.SubElement(root, "CoSimulation", {
         "modelIdentifier": model_identifier, "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "hasEventMode": "false",
@@ -43,13 +50,18 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
         element = fmi2.find(section)
         if element is not None:
             root.append(element)
+    if continuous is not None:
+        model_exchange.declare_units(root.find("UnitDefinitions"), continuous)
     for category in root.iter("Category"):
         category.set("description", category.get("description", "").replace("fmi2", "fmi3"))
     variables = ElementTree.SubElement(root, "ModelVariables")
     ElementTree.SubElement(variables, "Float64", {"name": "time", "valueReference": "0", "causality": "independent",
                                                   "variability": "continuous", "description": "simulation time"})
     outputs, inputs = [], []
-    for vr, (name, members) in enumerate(array_groups(slave), start=1):
+    array_of: dict[str, int] = {}  # a scalar variable's name -> the value reference of its array
+    groups = array_groups(slave)
+    for vr, (name, members) in enumerate(groups, start=1):
+        array_of.update({member.name: vr for member in members})
         first = scalars[members[0].value_reference]
         typed = first[0]
         attributes = {"name": name, "valueReference": str(vr),
@@ -67,11 +79,38 @@ def model_description(fmi2_xml: bytes, slave, token: str, model_identifier: str)
             for size in filter(None, last.groups()):
                 ElementTree.SubElement(element, "Dimension", start=size)
         {"output": outputs, "input": inputs}.get(attributes["causality"], []).append(vr)
+    elements = {int(e.get("valueReference")): e for e in variables}
+    added = []
+    for vr, (name, members) in enumerate(added_arrays(slave), start=len(groups) + 1):
+        array_of.update({member.name: vr for member in members})
+        element = ElementTree.SubElement(variables, "Float64", {
+            "name": name, "valueReference": str(vr), "description": _base_description(members[0].description),
+            "causality": "local", "variability": "continuous", "initial": "calculated", "unit": members[0].unit})
+        ElementTree.SubElement(element, "Dimension", start=str(len(members)))
+        elements[vr] = element
+        added.append(vr)
+    states = [] if continuous is None else continuous.states
+    knowns = set(inputs) | {array_of[name] for name in states}
+
+    def arrays(names) -> str:
+        return " ".join(map(str, sorted({array_of[name] for name in names} & knowns)))
+
+    derivatives: dict[int, set[str]] = {}  # a derivative array -> what its elements read, in state order
+    for state, derivative, reads in zip(states, continuous.derivatives if states else [],
+                                        continuous.derivative_dependencies if states else []):
+        elements[array_of[derivative]].set("derivative", str(array_of[state]))
+        derivatives.setdefault(array_of[derivative], set()).update(reads)
     structure = ElementTree.SubElement(root, "ModelStructure")
-    dependencies = " ".join(map(str, inputs)) if slave.direct_feedthrough else ""
     for vr in outputs:
-        ElementTree.SubElement(structure, "Output", valueReference=str(vr), dependencies=dependencies)
-    for vr in outputs:
+        members = [name for name, array in array_of.items() if array == vr]
+        reads = [name for name, array in array_of.items() if array in inputs] if slave.direct_feedthrough else []
+        if continuous is not None:
+            reads += [name for member in members for name in continuous.output_dependencies.get(member, [])]
+        ElementTree.SubElement(structure, "Output", valueReference=str(vr), dependencies=arrays(reads))
+    for vr, reads in derivatives.items():
+        ElementTree.SubElement(structure, "ContinuousStateDerivative", valueReference=str(vr),
+                               dependencies=arrays(reads))
+    for vr in sorted({*outputs, *derivatives, *added}):
         ElementTree.SubElement(structure, "InitialUnknown", valueReference=str(vr))
     ElementTree.indent(root, "\t")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")

@@ -107,12 +107,26 @@ def array_groups(slave) -> list[tuple[str, list]]:
     return groups
 
 
+def added_arrays(slave) -> list[tuple[str, list]]:
+    """The FMI 3.0 arrays of the variables Model Exchange adds (after the Python FMU's, from its
+    last value reference on): (name, its Locals)."""
+    continuous = model_exchange.interface(slave.modelName)
+    groups: dict[str, list] = {}
+    for added in continuous.added if continuous else []:
+        groups.setdefault(added.array, []).append(added)
+    return list(groups.items())
+
+
 def generate_arrays(slave) -> dict[str, str]:
     """``arrays.c``: the FMI 3.0 variables over the scalar ones (value reference = index + 1)."""
     rows = []
     for name, members in array_groups(slave):
         kind = next(code for cls, code in _KINDS.items() if isinstance(members[0], cls))
         rows.append(f'    {{"{name}", {kind}, {members[0].value_reference}, {len(members)}}},')
+    first = len(slave.vars)
+    for name, members in added_arrays(slave):
+        rows.append(f'    {{"{name}", KIND_REAL, {first}, {len(members)}}},')
+        first += len(members)
     comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
     return {ARRAYS_NAME: "\n".join([comment, '#include "block_arrays.h"', "", "const ArrayVariable block_arrays[] = {",
                                      *rows, "};", f"const size_t block_array_count = {len(rows)};", ""])}

@@ -1,6 +1,8 @@
 /* The block of FMU CartesianPid (fmus/controller/cartesian_pid.py, the Python FMU it stands
  * beside): the PID force and tau = J^T F [+ N(q)] follow the inputs within the instant; the
- * integral advances in doStep by the error held over the step. */
+ * integral advances in doStep by the error held over the step, or is a continuous state that
+ * the host integrates (model exchange). The integral is the variable integral[1..3] (a local
+ * the Python FMU keeps to itself). */
 #include <math.h>
 #include <string.h>
 
@@ -11,7 +13,6 @@
 
 typedef struct {
     PhantomArm arm;
-    double integral[3];
 } Controller;
 
 const size_t block_data_size = sizeof(Controller);
@@ -22,7 +23,7 @@ char *block_initial_outputs(Instance *c) {
     Controller *controller = c->block;
     char *why = arm_from_parameters(c, &controller->arm);
     if (why != NULL) return why;
-    memset(controller->integral, 0, sizeof controller->integral); /* a new law, as the Python FMU's */
+    memset(V(integral), 0, 3 * sizeof(double)); /* a new law, as the Python FMU's */
     c->outputs_stale = 1;
     return NULL;
 }
@@ -32,16 +33,16 @@ char *block_start(Instance *c) { return block_initial_outputs(c); }
 void block_refresh_outputs(Instance *c) {
     Controller *controller = c->block;
     phantom_pid_outputs(&controller->arm, c->integers[I_gravity_compensation], V(q), V(qd), V(p), V(p_ref), V(v_ref),
-                        V(Kp), V(Ki), V(Kd), controller->integral, V(F), V(tau));
+                        V(Kp), V(Ki), V(Kd), V(integral), V(F), V(tau));
+    if (c->model_exchange) phantom_integral_rate(V(p_ref), V(p), V(der_integral));
 }
 
 /* A step whose integral is not finite (finite errors held long enough overflow) is refused, the
  * integral kept: as BlockSlave.refuse_non_finite_state in the Python FMU. */
 Status block_do_step(Instance *c, double time, double step, char **why) {
-    Controller *controller = c->block;
     if (discard_non_finite_input(c, time) != STATUS_OK) return STATUS_DISCARD;
     double integral[3];
-    memcpy(integral, controller->integral, sizeof integral);
+    memcpy(integral, V(integral), sizeof integral);
     phantom_advance_integral(integral, V(p_ref), V(p), step);
     for (int i = 0; i < 3; ++i)
         if (!isfinite(integral[i])) {
@@ -51,6 +52,9 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
                                float_repr(integral[i], number), time, c->error_state);
             return STATUS_ERROR;
         }
-    memcpy(controller->integral, integral, sizeof integral);
+    memcpy(V(integral), integral, sizeof integral);
     return STATUS_OK;
 }
+
+/* Model exchange: no event of its own, nothing to warn of, no directional derivatives. */
+const ContinuousHooks continuous_hooks = {NULL, NULL, NULL};

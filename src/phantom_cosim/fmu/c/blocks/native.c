@@ -455,7 +455,7 @@ static Status get_event_indicators(Block *c, double z[], Reason *why) {
 static Status update_discrete_states(Block *c, int *next_event_defined, double *next_event_time, Reason *why) {
     *next_event_defined = 0;
     *next_event_time = 0.0;
-    char *text = block_hooks->at_event(c, next_event_defined, next_event_time);
+    char *text = block_hooks->at_event ? block_hooks->at_event(c, next_event_defined, next_event_time) : NULL;
     if (text != NULL) return refused(why, text);
     c->outputs_stale = 1;
     return STATUS_OK;
@@ -463,7 +463,7 @@ static Status update_discrete_states(Block *c, int *next_event_defined, double *
 
 static Status completed_integrator_step(Block *c, Reason *why) {
     (void)why;
-    block_hooks->accepted_step(c);
+    if (block_hooks->accepted_step) block_hooks->accepted_step(c);
     return STATUS_OK;
 }
 

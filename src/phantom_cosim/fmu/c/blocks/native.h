@@ -48,7 +48,7 @@ struct Block {
 };
 
 /* What a block whose continuous states a host integrates defines beside the functions below
- * (the block file's `continuous_hooks`, named by variables.c). */
+ * (the block file's `continuous_hooks`, named by variables.c); a NULL hook: nothing to do. */
 typedef struct {
     /* At an event at c->time (and at the start): the discrete variables, the warnings; when the
      * next time event is. NULL, or why not (a new text). */

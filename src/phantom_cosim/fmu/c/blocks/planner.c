@@ -1,5 +1,6 @@
 /* The block of FMU LinePlanner (fmus/planner/line_planner.py, the Python FMU it stands beside):
- * model.planner.LinePath, straight segments through the waypoints at a constant speed. */
+ * model.planner.LinePath, straight segments through the waypoints at a constant speed. In model
+ * exchange the segment switches are time events: segment and done change at them only. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,6 +16,7 @@ typedef struct {
     int n_segments;
     double switch_times[CAPACITY];     /* n_segments + 1 of them, from 0 */
     double velocities[CAPACITY - 1][3];
+    int segment; /* of the last sample (model exchange: of the last event), as segment_at gives it */
 } Planner;
 
 const size_t block_data_size = sizeof(Planner);
@@ -33,31 +35,43 @@ static double snapped(const Planner *path, double t) {
     return t;
 }
 
-/* LinePlanner._sample: the reference at `time` (s) of the experiment. */
-static void sample(Instance *c, double time) {
-    const Planner *path = c->block;
-    double t = snapped(path, time - c->start_time);
+/* The segment the path is on at t (s since the start, snapped), from 0: -1 before the start,
+ * n_segments at and after the end. */
+static int segment_at(const Planner *path, double t) {
     int n = path->n_segments;
-    if (n == 0 || t >= path->switch_times[n]) {
-        memcpy(V(p_ref), WAYPOINT(n), 3 * sizeof(double));
-        memset(V(v_ref), 0, 3 * sizeof(double));
-        c->integers[I_segment] = n;
-        c->integers[I_done] = 1;
-        return;
-    }
-    if (t < 0.0) {
-        memcpy(V(p_ref), WAYPOINT(0), 3 * sizeof(double));
-        memset(V(v_ref), 0, 3 * sizeof(double));
-        c->integers[I_segment] = 1;
-        c->integers[I_done] = 0;
-        return;
-    }
+    if (n == 0 || t >= path->switch_times[n]) return n;
+    if (t < 0.0) return -1;
     int i = 0;
     while (i + 1 <= n && path->switch_times[i + 1] <= t) ++i; /* bisect_right - 1 */
+    return i;
+}
+
+/* The reference at t on segment i (as segment_at numbers them). */
+static void reference_on(Instance *c, int i, double t) {
+    const Planner *path = c->block;
+    int n = path->n_segments;
+    if (i >= n || i < 0) { /* at rest on the last waypoint, or on the first before the start */
+        memcpy(V(p_ref), WAYPOINT(i < 0 ? 0 : n), 3 * sizeof(double));
+        memset(V(v_ref), 0, 3 * sizeof(double));
+        c->integers[I_segment] = i < 0 ? 1 : n;
+        c->integers[I_done] = i >= n;
+        return;
+    }
     phantom_position_on_segment(WAYPOINT(i), path->velocities[i], t - path->switch_times[i], V(p_ref));
     memcpy(V(v_ref), path->velocities[i], 3 * sizeof(double));
     c->integers[I_segment] = i + 1;
     c->integers[I_done] = 0;
+}
+
+/* The time since the start of the experiment, snapped to a switch time near it. */
+static double path_time(const Instance *c, double time) { return snapped(c->block, time - c->start_time); }
+
+/* LinePlanner._sample: the reference at `time` (s) of the experiment. */
+static void sample(Instance *c, double time) {
+    Planner *path = c->block;
+    double t = path_time(c, time);
+    path->segment = segment_at(path, t);
+    reference_on(c, path->segment, t);
 }
 
 static char *point_text(const double *point) {
@@ -99,10 +113,27 @@ char *block_initial_outputs(Instance *c) {
 
 char *block_start(Instance *c) { return block_initial_outputs(c); }
 
-void block_refresh_outputs(Instance *c) { (void)c; }
+/* Model exchange: the reference at the host's time on the segment of the last event. */
+void block_refresh_outputs(Instance *c) {
+    const Planner *path = c->block;
+    reference_on(c, path->segment, path_time(c, c->time));
+}
 
 Status block_do_step(Instance *c, double time, double step, char **why) {
     (void)why; /* never refused */
     sample(c, time + step);
     return STATUS_OK;
 }
+
+/* An event: the segment at the host's time, and the next switch after it. */
+static char *at_event(Instance *c, int *next_event_defined, double *next_event_time) {
+    const Planner *path = c->block;
+    sample(c, c->time);
+    if (path->segment < path->n_segments) {
+        *next_event_defined = 1;
+        *next_event_time = c->start_time + path->switch_times[path->segment + 1];
+    }
+    return NULL;
+}
+
+const ContinuousHooks continuous_hooks = {at_event, NULL, NULL};

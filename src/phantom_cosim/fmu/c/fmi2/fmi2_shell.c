@@ -682,8 +682,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
     const BlockContinuous *continuous = c->model_exchange ? block_continuous() : NULL;
     if (continuous == NULL || continuous->directional_derivative == NULL)
         return refuse_text(c, "fmi2GetDirectionalDerivative",
-                           text_format("not supported by %s %s (see modelDescription.xml: providesDirectionalDerivative)",
-                                       block_model, c->model_exchange ? "" : "in Co-Simulation"));
+                           text_format("not supported by %s%s (see modelDescription.xml: providesDirectionalDerivative)",
+                                       block_model, c->model_exchange ? "" : " in Co-Simulation"));
     return BLOCK_CALL(fmi2GetDirectionalDerivative,
                       continuous->directional_derivative(c->block, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown,
                                                          dvUnknown, &why));

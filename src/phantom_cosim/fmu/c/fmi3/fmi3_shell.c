@@ -4,6 +4,7 @@
  * and FMU states handed out, and the FMU-state record. The block's vectors and its waypoint
  * table are arrays here: one value reference each (block_arrays), its elements the block's
  * scalar variables; value reference 0 is the independent variable, time. */
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -33,12 +34,19 @@ typedef enum {
     INITIALIZATION_MODE = 1 << 1,
     STEP_MODE = 1 << 2,
     TERMINATED = 1 << 3,
+    EVENT_MODE = 1 << 4, /* model exchange (section 3.2 and 2.3.4) */
+    CONTINUOUS_TIME_MODE = 1 << 5,
 } State;
 
-#define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED)
+/* In a function's rule: the function belongs to one interface, refused to an instance of the other. */
+enum { COSIMULATION_ONLY = 1 << 8, MODEL_EXCHANGE_ONLY = 1 << 9 };
+
+#define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | EVENT_MODE | CONTINUOUS_TIME_MODE)
 #define READABLE ANY
-#define SETTABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE)
+#define SETTABLE (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | EVENT_MODE)
 #define SAVED_IN ANY
+/* Where a model-exchange instance computes from its states (sections 2.3.3 to 2.3.5, 3.2). */
+#define EVALUATED (INITIALIZATION_MODE | EVENT_MODE | CONTINUOUS_TIME_MODE | TERMINATED | MODEL_EXCHANGE_ONLY)
 
 #define FMI3_FUNCTIONS(X) \
     X(fmi3SetDebugLogging, ANY) \
@@ -46,17 +54,31 @@ typedef enum {
     X(fmi3ExitInitializationMode, INITIALIZATION_MODE) \
     X(fmi3EnterConfigurationMode, INSTANTIATED | STEP_MODE) \
     X(fmi3ExitConfigurationMode, 0) \
-    X(fmi3Terminate, STEP_MODE) \
+    X(fmi3Terminate, STEP_MODE | EVENT_MODE | CONTINUOUS_TIME_MODE) \
     X(fmi3Reset, ANY) \
     X(fmi3GetValues, READABLE) \
     X(fmi3SetValues, SETTABLE) \
+    X(fmi3SetFloat64, SETTABLE | CONTINUOUS_TIME_MODE) \
     X(fmi3GetFMUState, SAVED_IN) \
     X(fmi3SetFMUState, ANY) \
     X(fmi3FreeFMUState, ANY) \
     X(fmi3SerializedFMUStateSize, ANY) \
     X(fmi3SerializeFMUState, ANY) \
     X(fmi3DeserializeFMUState, ANY) \
-    X(fmi3DoStep, STEP_MODE)
+    X(fmi3DoStep, STEP_MODE | COSIMULATION_ONLY) \
+    X(fmi3EnterEventMode, CONTINUOUS_TIME_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3UpdateDiscreteStates, EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3EnterContinuousTimeMode, EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3CompletedIntegratorStep, CONTINUOUS_TIME_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3SetTime, CONTINUOUS_TIME_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3SetContinuousStates, CONTINUOUS_TIME_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3GetContinuousStateDerivatives, EVALUATED) \
+    X(fmi3GetEventIndicators, EVALUATED) \
+    X(fmi3GetContinuousStates, EVALUATED) \
+    X(fmi3GetNominalsOfContinuousStates, EVALUATED) \
+    X(fmi3GetNumberOfContinuousStates, INSTANTIATED | EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3GetNumberOfEventIndicators, INSTANTIATED | EVENT_MODE | MODEL_EXCHANGE_ONLY) \
+    X(fmi3GetDirectionalDerivative, EVALUATED)
 
 #define AS_RULE(name, mask) RULE_##name = mask,
 enum { FMI3_FUNCTIONS(AS_RULE) };
@@ -68,6 +90,8 @@ static const char *state_name(State state) {
     case STEP_MODE: return "Step Mode";
     case TERMINATED: return "the Terminated state (entered by fmi3Terminate or an fmi3Error; only fmi3Reset, "
                             "fmi3SetFMUState and fmi3FreeInstance continue it)";
+    case EVENT_MODE: return "Event Mode";
+    case CONTINUOUS_TIME_MODE: return "Continuous-Time Mode";
     }
     return "an unknown state";
 }
@@ -85,6 +109,8 @@ typedef struct {
     int stop_time_defined; /* by the host: no step may end past stop_time */
     double stop_time;
     fmi3Status last_step;  /* what the last doStep returned */
+    int model_exchange;    /* instantiated for model exchange: the host integrates */
+    double accepted_time;  /* model exchange: of the last completed integrator step or event, the earliest settable */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
 } Instance;
@@ -127,6 +153,14 @@ static void log_instance(const Instance *c, Status status, const char *format, .
 static void block_log(void *context, Status status, const char *text) { log_text(context, status, text); }
 
 static int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    unsigned foreign = c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
+    if ((allowed & foreign) != 0) {
+        log_instance(c, STATUS_ERROR, "%s: %s is a function of %s; this instance was instantiated for %s", c->name,
+                     function, c->model_exchange ? "Co-Simulation" : "Model Exchange",
+                     c->model_exchange ? "Model Exchange" : "Co-Simulation");
+        c->state = TERMINATED;
+        return 1;
+    }
     if ((allowed & c->state) != 0) return 0;
     log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
     c->state = TERMINATED;
@@ -181,6 +215,17 @@ static void release_instance(Instance *c) {
     free(c);
 }
 
+/* Why `token` is not this binary's (a new text), or NULL. */
+static char *token_refusal(const char *name, fmi3String token) {
+    if (token != NULL && strcmp(token, fmu_guid) == 0) return NULL;
+    return text_format("%s: instantiation token '%s' is not this binary's '%s': the binary and modelDescription.xml "
+                       "come from different builds", name, token ? token : "(null)", fmu_guid);
+}
+
+static fmi3Instance new_instance(const char *name, fmi3String resourcePath, fmi3Boolean visible,
+                                 fmi3Boolean loggingOn, int model_exchange, fmi3InstanceEnvironment instanceEnvironment,
+                                 fmi3LogMessageCallback logMessage);
+
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                          fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
@@ -192,14 +237,17 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     (void)earlyReturnAllowed, (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables, (void)intermediateUpdate;
     const char *name = instanceName && *instanceName ? instanceName : block_model;
-    if (instantiationToken == NULL || strcmp(instantiationToken, fmu_guid) != 0)
-        return not_instantiated(name, instanceEnvironment, logMessage,
-                                text_format("%s: instantiation token '%s' is not this binary's '%s': the binary and "
-                                            "modelDescription.xml come from different builds", name,
-                                            instantiationToken ? instantiationToken : "(null)", fmu_guid));
+    char *wrong = token_refusal(name, instantiationToken);
+    if (wrong != NULL) return not_instantiated(name, instanceEnvironment, logMessage, wrong);
     if (eventModeUsed)
         return not_instantiated(name, instanceEnvironment, logMessage,
                                 text_format("%s: %s has no event mode (hasEventMode=\"false\")", name, block_model));
+    return new_instance(name, resourcePath, visible, loggingOn, 0, instanceEnvironment, logMessage);
+}
+
+static fmi3Instance new_instance(const char *name, fmi3String resourcePath, fmi3Boolean visible,
+                                 fmi3Boolean loggingOn, int model_exchange, fmi3InstanceEnvironment instanceEnvironment,
+                                 fmi3LogMessageCallback logMessage) {
     Instance *c = calloc(1, sizeof *c);
     char *name_copy = c ? strdup(name) : NULL;
     if (c == NULL || name_copy == NULL) {
@@ -211,8 +259,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     c->log_message = logMessage;
     c->logging_on = loggingOn;
     c->state = INSTANTIATED;
+    c->model_exchange = model_exchange;
     BlockSetup setup = {name, resourcePath, visible, "fmi3ExitInitializationMode", state_name(TERMINATED),
-                        {block_allocate, block_release, block_log, c}};
+                        {block_allocate, block_release, block_log, c}, model_exchange};
     c->states.memory = setup.host;
     c->states.saved_phases = SAVED_IN;
     Reason why = {NULL, 0};
@@ -238,8 +287,12 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
-    return not_co_simulation(instanceName, instanceEnvironment, logMessage, "model exchange");
+    if (block_continuous() == NULL)
+        return not_co_simulation(instanceName, instanceEnvironment, logMessage, "model exchange");
+    const char *name = instanceName && *instanceName ? instanceName : block_model;
+    char *wrong = token_refusal(name, instantiationToken);
+    if (wrong != NULL) return not_instantiated(name, instanceEnvironment, logMessage, wrong);
+    return new_instance(name, resourcePath, visible, loggingOn, 1, instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -267,7 +320,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
             STATUS_OK ||
         block_enter_initialization(c->block, &why) != STATUS_OK)
         return refuse(c, "fmi3EnterInitializationMode", why);
-    c->start_time = c->time = startTime;
+    c->start_time = c->time = c->accepted_time = startTime;
     c->stop_time_defined = stopTimeDefined != 0;
     c->stop_time = stopTime;
     c->state = INITIALIZATION_MODE;
@@ -277,7 +330,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     BEGIN(fmi3ExitInitializationMode, fmi3ExitInitializationMode)
     if (block_exit_initialization(c->block, &why) != STATUS_OK) return refuse(c, "fmi3ExitInitializationMode", why);
-    c->state = STEP_MODE;
+    c->state = c->model_exchange ? EVENT_MODE : STEP_MODE; /* section 3.2: Event Mode follows for Model Exchange */
     return fmi3OK;
 }
 
@@ -306,7 +359,7 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
     BEGIN(fmi3Reset, fmi3Reset)
     if (block_reset(c->block, &why) != STATUS_OK) return refuse(c, "fmi3Reset", why);
     c->state = INSTANTIATED;
-    c->start_time = c->time = 0.0;
+    c->start_time = c->time = c->accepted_time = 0.0;
     c->stop_time_defined = 0;
     c->stop_time = 0.0;
     c->last_step = fmi3OK;
@@ -486,7 +539,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues) {
-    BEGIN(fmi3SetFloat64, fmi3SetValues)
+    BEGIN(fmi3SetFloat64, fmi3SetFloat64)
     (void)why;
     return write_values(c, "fmi3SetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
 }
@@ -599,7 +652,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     c->last_step = (fmi3Status)shell.last_status;
     c->stop_time_defined = shell.stop_time_defined;
     c->start_time = shell.start_time;
-    c->time = shell.time;
+    c->time = c->accepted_time = shell.time;
     c->stop_time = shell.stop_time;
     return fmi3OK;
 }
@@ -667,7 +720,6 @@ static fmi3Status unsupported(Instance *c, const char *function) {
 #define UNSUPPORTED_PLAIN(name) \
     fmi3Status name(fmi3Instance instance) { return unsupported(instance, #name); }
 
-UNSUPPORTED_PLAIN(fmi3EnterEventMode)
 UNSUPPORTED(fmi3GetClock, const fmi3ValueReference valueReferences[], size_t nValueReferences, fmi3Clock values[])
 UNSUPPORTED(fmi3SetClock, const fmi3ValueReference valueReferences[], size_t nValueReferences,
             const fmi3Clock values[])
@@ -675,9 +727,6 @@ UNSUPPORTED(fmi3GetNumberOfVariableDependencies, fmi3ValueReference valueReferen
 UNSUPPORTED(fmi3GetVariableDependencies, fmi3ValueReference dependent, size_t elementIndicesOfDependent[],
             fmi3ValueReference independents[], size_t elementIndicesOfIndependents[],
             fmi3DependencyKind dependencyKinds[], size_t nDependencies)
-UNSUPPORTED(fmi3GetDirectionalDerivative, const fmi3ValueReference unknowns[], size_t nUnknowns,
-            const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
-            fmi3Float64 sensitivity[], size_t nSensitivity)
 UNSUPPORTED(fmi3GetAdjointDerivative, const fmi3ValueReference unknowns[], size_t nUnknowns,
             const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
             fmi3Float64 sensitivity[], size_t nSensitivity)
@@ -698,22 +747,160 @@ UNSUPPORTED(fmi3SetShiftDecimal, const fmi3ValueReference valueReferences[], siz
 UNSUPPORTED(fmi3SetShiftFraction, const fmi3ValueReference valueReferences[], size_t nValueReferences,
             const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
 UNSUPPORTED_PLAIN(fmi3EvaluateDiscreteStates)
-UNSUPPORTED(fmi3UpdateDiscreteStates, fmi3Boolean *discreteStatesNeedUpdate, fmi3Boolean *terminateSimulation,
-            fmi3Boolean *nominalsOfContinuousStatesChanged, fmi3Boolean *valuesOfContinuousStatesChanged,
-            fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
-UNSUPPORTED_PLAIN(fmi3EnterContinuousTimeMode)
-UNSUPPORTED(fmi3CompletedIntegratorStep, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *enterEventMode,
-            fmi3Boolean *terminateSimulation)
-UNSUPPORTED(fmi3SetTime, fmi3Float64 time)
-UNSUPPORTED(fmi3SetContinuousStates, const fmi3Float64 continuousStates[], size_t nContinuousStates)
-UNSUPPORTED(fmi3GetContinuousStateDerivatives, fmi3Float64 derivatives[], size_t nContinuousStates)
-UNSUPPORTED(fmi3GetEventIndicators, fmi3Float64 eventIndicators[], size_t nEventIndicators)
-UNSUPPORTED(fmi3GetContinuousStates, fmi3Float64 continuousStates[], size_t nContinuousStates)
-UNSUPPORTED(fmi3GetNominalsOfContinuousStates, fmi3Float64 nominals[], size_t nContinuousStates)
-UNSUPPORTED(fmi3GetNumberOfEventIndicators, size_t *nEventIndicators)
-UNSUPPORTED(fmi3GetNumberOfContinuousStates, size_t *nContinuousStates)
 UNSUPPORTED_PLAIN(fmi3EnterStepMode)
 UNSUPPORTED(fmi3GetOutputDerivatives, const fmi3ValueReference valueReferences[], size_t nValueReferences,
             const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
 UNSUPPORTED(fmi3ActivateModelPartition, fmi3ValueReference clockReference, fmi3Float64 activationTime)
 #pragma GCC diagnostic pop
+
+/* -- model exchange (section 3): the host integrates the block's continuous states ---------- */
+
+/* A vector of `given` elements where the block has `expected`: refused naming both. */
+static int wrong_length(Instance *c, const char *function, const char *what, size_t given, size_t expected) {
+    if (given == expected) return 0;
+    refuse_text(c, function, text_format("%s has %zu elements; %s has %zu", what, given, block_model, expected));
+    return 1;
+}
+
+/* The block's status as the call's, a discard passed on (the block logged why). */
+static fmi3Status continuous_status(Instance *c, const char *function, Status status, Reason why) {
+    if (status == STATUS_ERROR) return refuse(c, function, why);
+    return status == STATUS_DISCARD ? fmi3Discard : fmi3OK;
+}
+
+/* The body of a function passing a vector of the block's (`count`: state_count or
+ * event_indicator_count), its length checked first. */
+#define VECTOR_CALL(function, what, given, count, call)                                  \
+    BEGIN(function, function)                                                             \
+    const BlockContinuous *continuous = block_continuous();                               \
+    if (wrong_length(c, #function, what, given, continuous->count)) return fmi3Error;     \
+    return continuous_status(c, #function, continuous->call, why);
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    BEGIN(fmi3EnterEventMode, fmi3EnterEventMode)
+    (void)why;
+    c->state = EVENT_MODE;
+    c->accepted_time = c->time;
+    return fmi3OK;
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    BEGIN(fmi3UpdateDiscreteStates, fmi3UpdateDiscreteStates)
+    int next_defined = 0;
+    double next_time = 0.0;
+    if (block_continuous()->update_discrete_states(c->block, &next_defined, &next_time, &why) != STATUS_OK)
+        return refuse(c, "fmi3UpdateDiscreteStates", why);
+    /* One pass settles the discrete variables: they follow from the time alone. */
+    *discreteStatesNeedUpdate = *terminateSimulation = fmi3False;
+    *nominalsOfContinuousStatesChanged = *valuesOfContinuousStatesChanged = fmi3False;
+    *nextEventTimeDefined = next_defined != 0;
+    *nextEventTime = next_time;
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    BEGIN(fmi3EnterContinuousTimeMode, fmi3EnterContinuousTimeMode)
+    (void)why;
+    c->state = CONTINUOUS_TIME_MODE;
+    return fmi3OK;
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    BEGIN(fmi3CompletedIntegratorStep, fmi3CompletedIntegratorStep)
+    if (block_continuous()->completed_integrator_step(c->block, &why) != STATUS_OK)
+        return refuse(c, "fmi3CompletedIntegratorStep", why);
+    c->accepted_time = c->time;
+    *enterEventMode = fmi3False; /* no step event: the blocks' events are time events */
+    *terminateSimulation = fmi3False;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    BEGIN(fmi3SetTime, fmi3SetTime)
+    if (!isfinite(time) || time < c->accepted_time)
+        return refuse_text(c, "fmi3SetTime", text_format("time = %g s is not finite or before t = %.17g s, the last "
+                                                         "completed integrator step or event: going back over it is "
+                                                         "not allowed (section 3.2.1)", time, c->accepted_time));
+    if (block_continuous()->set_time(c->block, time, &why) != STATUS_OK) return refuse(c, "fmi3SetTime", why);
+    c->time = time;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    VECTOR_CALL(fmi3SetContinuousStates, "the state vector", nContinuousStates, state_count,
+                set_states(c->block, continuousStates, &why))
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates) {
+    VECTOR_CALL(fmi3GetContinuousStates, "the state vector", nContinuousStates, state_count,
+                get_states(c->block, continuousStates, &why))
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates) {
+    VECTOR_CALL(fmi3GetContinuousStateDerivatives, "the derivative vector", nContinuousStates, state_count,
+                get_derivatives(c->block, derivatives, &why))
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators) {
+    VECTOR_CALL(fmi3GetEventIndicators, "the event indicator vector", nEventIndicators, event_indicator_count,
+                get_event_indicators(c->block, eventIndicators, &why))
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates) {
+    VECTOR_CALL(fmi3GetNominalsOfContinuousStates, "the nominal vector", nContinuousStates, state_count,
+                get_nominals(c->block, nominals, &why))
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    BEGIN(fmi3GetNumberOfContinuousStates, fmi3GetNumberOfContinuousStates)
+    (void)why;
+    *nContinuousStates = block_continuous()->state_count;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    BEGIN(fmi3GetNumberOfEventIndicators, fmi3GetNumberOfEventIndicators)
+    (void)why;
+    *nEventIndicators = block_continuous()->event_indicator_count;
+    return fmi3OK;
+}
+
+/* The block's scalar value references of the Float64 arrays `vr` (time refused) into *scalar_vr,
+ * a new array of `values` elements; NULL and *why filled in when they are not. */
+static unsigned *float64_scalars(const fmi3ValueReference vr[], size_t nvr, size_t values, Reason *why) {
+    size_t scalars;
+    char *refusal = unknown_references(vr, nvr, KIND_REAL, values, &scalars);
+    if (refusal == NULL && scalars != values)
+        refusal = text_format("time is the independent variable: it has no directional derivative here");
+    unsigned *out = refusal == NULL ? malloc((values + 1) * sizeof *out) : NULL;
+    if (refusal == NULL && out != NULL) scalar_references(vr, nvr, out);
+    why->text = refusal;
+    return out;
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                        const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                        size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
+    BEGIN(fmi3GetDirectionalDerivative, fmi3GetDirectionalDerivative)
+    const BlockContinuous *continuous = block_continuous();
+    if (continuous->directional_derivative == NULL)
+        return refuse_text(c, "fmi3GetDirectionalDerivative",
+                           text_format("not supported by %s (see modelDescription.xml: providesDirectionalDerivatives)",
+                                       block_model));
+    unsigned *scalar_unknowns = float64_scalars(unknowns, nUnknowns, nSensitivity, &why);
+    unsigned *scalar_knowns = scalar_unknowns ? float64_scalars(knowns, nKnowns, nSeed, &why) : NULL;
+    Status status = scalar_knowns == NULL ? STATUS_ERROR
+                                          : continuous->directional_derivative(c->block, scalar_unknowns, nSensitivity,
+                                                                               scalar_knowns, nSeed, seed, sensitivity,
+                                                                               &why);
+    free(scalar_unknowns);
+    free(scalar_knowns);
+    return status == STATUS_OK ? fmi3OK : refuse(c, "fmi3GetDirectionalDerivative", why);
+}
