@@ -242,6 +242,25 @@ def test_the_refusals_name_what_is_wrong(plant_fmu):
         plant.free()
 
 
+def test_a_state_set_as_a_variable_is_the_state(plant_fmu):
+    """FMI 2.0 section 3.2.3, condition 5: fmi2SetReal on a continuous-time state in Continuous-Time
+    Mode; the same as fmi2SetContinuousStates, and a non-finite value refused naming it."""
+    plant = Plant(plant_fmu)
+    try:
+        x = plant.states_now()
+        x[1] += 0.25
+        plant.model.setReal([plant.vr["q[2]"]], [x[1]])
+        by_variable = plant.derivative()
+        assert np.array_equal(plant.states_now(), x)
+        plant.set_states(x)
+        assert np.array_equal(plant.derivative(), by_variable)
+        with pytest.raises(FMICallException):
+            plant.model.setReal([plant.vr["qd[3]"]], [math.inf])
+        assert "the continuous state qd[3] = inf is not a finite number" in plant.log[-1][1]
+    finally:
+        plant.free()
+
+
 def test_a_saved_state_restores_the_integration(plant_fmu):
     """Saved, the states moved on, restored: the same states and derivatives; serialized into
     another Model Exchange instance likewise; a Co-Simulation instance refuses it."""

@@ -183,10 +183,16 @@ static char *outputs_current(Instance *c) {
     return NULL;
 }
 
+static int is_state(const Variable *v);
+
 /* Why `value` may not be set into the scalar variable `index` now (a new text), or NULL. */
 static char *not_settable(const Instance *c, size_t index, double value) {
     const Variable *v = &block_variables[index];
     char number[FLOAT_TEXT];
+    /* FMI 2.0 section 3.2.3 condition 5, FMI 3.0 section 3.2: a host that integrates sets them. */
+    if (c->model_exchange && c->step_mode && is_state(v))
+        return isfinite(value) ? NULL : text_format("the continuous state %s = %s is not a finite number", v->name,
+                                                    float_repr(value, number));
     if (v->causality == CAUSALITY_OUTPUT) return text_format("%s is an output: only the FMU sets it", v->name);
     if (v->causality == CAUSALITY_LOCAL) return text_format("%s is computed by the FMU: it cannot be set", v->name);
     if (v->causality != CAUSALITY_PARAMETER) return NULL;
@@ -412,6 +418,12 @@ static Status set_time(Block *c, double time, Reason *why) {
     c->time = time;
     c->outputs_stale = 1;
     return STATUS_OK;
+}
+
+static int is_state(const Variable *v) {
+    for (size_t i = 0; v->kind == KIND_REAL && i < state_count; ++i)
+        if (block_state_slots[i] == v->slot) return 1;
+    return 0;
 }
 
 static Status get_states(Block *c, double x[], Reason *why) {
