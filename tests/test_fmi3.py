@@ -150,8 +150,8 @@ def test_the_fmi3_interface_is_the_fmi2_one_in_arrays(fmi3_fmus, native_fmus):
         assert fmi3.modelVariables[0].name == "time" and fmi3.modelVariables[0].causality == "independent"
         counted = 0
         for variable in fmi3.modelVariables[1:]:
-            elements = [v for name, v in scalars.items()
-                        if name == variable.name or name.startswith(variable.name + "[")]
+            # q[1] and der(qd[1]) are elements of q and der(qd)
+            elements = [v for name, v in scalars.items() if re.sub(r"\[[\d,]+\]", "", name) == variable.name]
             counted += len(elements)
             shape = [int(d.start) for d in variable.dimensions]
             assert int(np.prod(shape)) == len(elements), variable.name
