@@ -65,13 +65,11 @@ static const char *real_name(int slot) {
     return "?"; /* never: every slot has its variable */
 }
 
-/* "name = value" of the first non-finite input (a new text), or NULL. */
-static char *non_finite_input(const Instance *c) {
-    char number[FLOAT_TEXT];
+/* The slot of the first non-finite Real input, or -1. */
+static int non_finite_input(const Instance *c) {
     for (const int *slot = block_real_input_slots; *slot >= 0; ++slot)
-        if (!isfinite(c->reals[*slot]))
-            return text_format("%s = %s", real_name(*slot), float_repr(c->reals[*slot], number));
-    return NULL;
+        if (!isfinite(c->reals[*slot])) return *slot;
+    return -1;
 }
 
 /* -- the instance -------------------------------------------------------------------------- */
@@ -87,6 +85,7 @@ static void start_values(Instance *c) {
     c->start_time = 0.0;
     c->step_mode = 0;
     c->outputs_stale = 1;
+    c->inputs_finite = 0;
 }
 
 void block_free(Block *c) {
@@ -216,17 +215,14 @@ static char *unknown_reference(const unsigned vr[], size_t n, Kind kind) {
  * any other call takes the path with the complete checks, which say why it is refused. */
 #define VALUE_PATH static inline __attribute__((always_inline))
 #define CHECKED_PATH static __attribute__((noinline))
-
-/* Whether every vr is a variable of `kind`. */
-VALUE_PATH int all_of_kind(const unsigned vr[], size_t n, Kind kind) {
-    for (size_t i = 0; i < n; ++i)
-        if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind) return 0;
-    return 1;
-}
+/* A simulation's calls carry a value or a few: the value path's loops go one value at a time
+ * (unrolled, a call of one value paid for the set-up of four). */
+#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
 
 /* Whether every vr is an input of `kind`: settable in every state the shell lets a set through,
  * with any value (a step discards a non-finite one), so that nothing else needs checking. */
 VALUE_PATH int all_inputs(const unsigned vr[], size_t n, Kind kind) {
+    ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i)
         if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind ||
             block_variables[vr[i]].causality != CAUSALITY_INPUT)
@@ -239,28 +235,37 @@ VALUE_PATH int outputs_ready(const Instance *c) {
     return c->step_mode && !(block_direct_feedthrough && c->outputs_stale);
 }
 
+/* Value i of a read: variable v's, into reals[i] (KIND_REAL) or integers[i]. */
+VALUE_PATH void copy_out_one(const Instance *c, const Variable *v, Kind kind, double reals[], int integers[],
+                             size_t i) {
+    if (kind == KIND_REAL) reals[i] = c->reals[v->slot];
+    else integers[i] = kind == KIND_BOOLEAN ? c->integers[v->slot] != 0 : c->integers[v->slot];
+}
+
 VALUE_PATH void copy_out(const Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[],
                          int integers[]) {
-    for (size_t i = 0; i < n; ++i) {
-        int slot = block_variables[vr[i]].slot;
-        if (kind == KIND_REAL) reals[i] = c->reals[slot];
-        else integers[i] = kind == KIND_BOOLEAN ? c->integers[slot] != 0 : c->integers[slot];
-    }
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i) copy_out_one(c, &block_variables[vr[i]], kind, reals, integers, i);
 }
 
 VALUE_PATH void copy_in(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
                         const int integers[]) {
+    int finite = 1;
+    ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i) {
         int slot = block_variables[vr[i]].slot;
-        if (kind == KIND_REAL) c->reals[slot] = reals[i];
+        if (kind == KIND_REAL) c->reals[slot] = reals[i], finite &= isfinite(reals[i]) != 0;
         else c->integers[slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
     }
     c->outputs_stale = 1;
+    c->inputs_finite &= finite;
 }
 
-/* A read with its checks and the outputs computed first. */
-CHECKED_PATH Status read_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[],
-                                 int integers[], Reason *why) {
+/* A read with its checks and the outputs computed first, into `values` (doubles for KIND_REAL,
+ * else ints: six arguments, so that the value path jumps here without a frame of its own). */
+CHECKED_PATH Status read_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, void *values, Reason *why) {
+    double *reals = kind == KIND_REAL ? values : NULL;
+    int *integers = kind == KIND_REAL ? NULL : values;
     char *text = unknown_reference(vr, n, kind);
     if (text == NULL) text = outputs_current(c);
     if (text != NULL) return refused(why, text);
@@ -269,8 +274,10 @@ CHECKED_PATH Status read_checked(Instance *c, const unsigned vr[], size_t n, Kin
 }
 
 /* A write with every value checked before any is set: a refused call changes nothing. */
-CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
-                                  const int integers[], Reason *why) {
+CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Kind kind, const void *values,
+                                  Reason *why) {
+    const double *reals = kind == KIND_REAL ? values : NULL;
+    const int *integers = kind == KIND_REAL ? NULL : values;
     char *text = unknown_reference(vr, n, kind);
     for (size_t i = 0; text == NULL && i < n; ++i)
         text = not_settable(c, vr[i], kind == KIND_REAL ? reals[i] : kind == KIND_BOOLEAN ? integers[i] != 0
@@ -280,21 +287,42 @@ CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Ki
     return STATUS_OK;
 }
 
-/* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]. */
+/* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]: copied while
+ * they are of `kind` with the outputs ready; a call that is not is refused (or its outputs
+ * computed) by the complete checks, which copy it whole. */
+VALUE_PATH Status read_n(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
+                         Reason *why) {
+    void *values = kind == KIND_REAL ? (void *)reals : (void *)integers;
+    if (!outputs_ready(c)) return read_checked(c, vr, n, kind, values, why);
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i) {
+        if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind)
+            return read_checked(c, vr, n, kind, values, why);
+        copy_out_one(c, &block_variables[vr[i]], kind, reals, integers, i);
+    }
+    return STATUS_OK;
+}
+
+VALUE_PATH Status write_n(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
+                          const int integers[], Reason *why) {
+    if (!all_inputs(vr, n, kind))
+        return write_checked(c, vr, n, kind, kind == KIND_REAL ? (const void *)reals : (const void *)integers, why);
+    copy_in(c, vr, n, kind, reals, integers);
+    return STATUS_OK;
+}
+
+/* read_n and write_n, also inlined with n = 1 (an FMI 2.0 host's call of one connection): its
+ * own straight code, without loops. */
 VALUE_PATH Status read_values(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
                               Reason *why) {
-    if (n == 0) return STATUS_OK;
-    if (!all_of_kind(vr, n, kind) || !outputs_ready(c)) return read_checked(c, vr, n, kind, reals, integers, why);
-    copy_out(c, vr, n, kind, reals, integers);
-    return STATUS_OK;
+    if (n == 1) return read_n(c, vr, 1, kind, reals, integers, why);
+    return n == 0 ? STATUS_OK : read_n(c, vr, n, kind, reals, integers, why);
 }
 
 VALUE_PATH Status write_values(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
                                const int integers[], Reason *why) {
-    if (n == 0) return STATUS_OK;
-    if (!all_inputs(vr, n, kind)) return write_checked(c, vr, n, kind, reals, integers, why);
-    copy_in(c, vr, n, kind, reals, integers);
-    return STATUS_OK;
+    if (n == 1) return write_n(c, vr, 1, kind, reals, integers, why);
+    return n == 0 ? STATUS_OK : write_n(c, vr, n, kind, reals, integers, why);
 }
 
 Status block_get_reals(Block *c, const unsigned vr[], size_t n, double values[], Reason *why) {
@@ -381,6 +409,7 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
     memcpy(c->block, in, block_data_size);
     c->step_mode = header.step_mode;
     c->outputs_stale = header.outputs_stale;
+    c->inputs_finite = 0; /* looked at by the next step */
     c->start_time = header.start_time;
     return STATUS_OK;
 }
@@ -388,9 +417,12 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
 /* -- for the blocks' files ----------------------------------------------------------------- */
 
 Status discard_non_finite_input(Instance *c, double time) {
-    char *bad = non_finite_input(c);
-    if (bad == NULL) return STATUS_OK;
-    log_instance(c, STATUS_DISCARD, "%s: input %s at t = %.6g s is not finite", c->name, bad, time);
-    free(bad);
+    if (c->inputs_finite) return STATUS_OK; /* the inputs set since the last look were finite */
+    int slot = non_finite_input(c);
+    c->inputs_finite = slot < 0;
+    if (slot < 0) return STATUS_OK;
+    char number[FLOAT_TEXT];
+    log_instance(c, STATUS_DISCARD, "%s: input %s = %s at t = %.6g s is not finite", c->name, real_name(slot),
+                 float_repr(c->reals[slot], number), time);
     return STATUS_DISCARD;
 }

@@ -40,6 +40,7 @@ struct Block {
     double start_time;      /* of the experiment */
     int step_mode;          /* initialization ended: block_start ran */
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */
+    int inputs_finite;      /* every Real input was finite when last looked at, and none set since is not */
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
@@ -48,7 +49,8 @@ struct Block {
 /* -- for the blocks' files (native.c) ------------------------------------------------------ */
 
 /* BlockSlave.non_finite_input and discard: STATUS_DISCARD, logged naming the first non-finite
- * input, its value and the time; STATUS_OK when every input is finite. */
+ * input, its value and the time; STATUS_OK when every input is finite (looked at only when a
+ * set since the last look brought a non-finite value, or the state was restored). */
 Status discard_non_finite_input(Instance *c, double time);
 
 /* The slot in Instance.reals of the Real variable `name`, or -1. */

@@ -19,7 +19,7 @@ char *experiment_refusal(int tolerance_defined, double tolerance, double start_t
 /* Whether two times differ by more than round-off. */
 static int apart(double a, double b) { return fabs(a - b) > 1e-12 * fmax(1.0, fmax(fabs(a), fabs(b))); }
 
-char *step_refusal(double expected, double point, double step, int stop_time_defined, double stop_time) {
+char *step_refusal_checked(double expected, double point, double step, int stop_time_defined, double stop_time) {
     if (!(isfinite(step) && step > 0)) return text_format("the step size %g s is not a positive finite number", step);
     if (!isfinite(point)) return text_format("the communication point %g s is not a finite number", point);
     if (apart(point, expected))

@@ -169,17 +169,24 @@ static void block_log(void *context, Status status, const char *text) {
     log_text(context, (fmi2Status)status, text);
 }
 
-/* Whether the phase forbids `function` (its name): then it is logged, the instance in error. */
-static int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    if ((allowed & c->phase) != 0) return 0;
+/* The refusals are out of line and cold: the calls of a simulation loop keep no registers for them. */
+#define REFUSAL static __attribute__((noinline, cold))
+
+/* `function` (its name) called in a phase that forbids it: logged, the instance in error. */
+REFUSAL int called_out_of_state(Instance *c, const char *function) {
     log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, function, phase_name(c->phase));
     c->phase = IN_ERROR;
     return 1;
 }
 
+/* Whether the phase forbids `function`: then it is logged, the instance in error. */
+static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    return (allowed & c->phase) == 0 && called_out_of_state(c, function);
+}
+
 /* A refused or failed call: logged as "<instance>: <function>: <why>" (or "<function> failed:"),
  * the instance in error; the reason's text is freed. */
-static fmi2Status refuse(Instance *c, const char *function, Reason why) {
+REFUSAL fmi2Status refuse(Instance *c, const char *function, Reason why) {
     log_instance(c, fmi2Error, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
                  why.text ? why.text : "out of memory");
     free(why.text);
@@ -187,7 +194,7 @@ static fmi2Status refuse(Instance *c, const char *function, Reason why) {
     return fmi2Error;
 }
 
-static fmi2Status refuse_text(Instance *c, const char *function, char *text) {
+REFUSAL fmi2Status refuse_text(Instance *c, const char *function, char *text) {
     return refuse(c, function, (Reason){text, 0});
 }
 
