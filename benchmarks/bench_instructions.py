@@ -44,7 +44,7 @@ from phantom_cosim.app.tune import DEFAULT_TUNING, GAIN_NAMES, TUNING_SPEED, sto
 from phantom_cosim.compiler import compile_library  # noqa: E402
 from phantom_cosim.fmu.build import FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all  # noqa: E402
 from phantom_cosim.fmu.native.build import C_FLAGS, LIBRARIES  # noqa: E402
-from phantom_cosim.fmu.platforms import available_platforms  # noqa: E402
+from phantom_cosim.fmu.platforms import SPEED_FLAGS, available_platforms  # noqa: E402
 from phantom_cosim.master.parameters import resolve_parameters  # noqa: E402
 from phantom_cosim.master.ssp import load_system  # noqa: E402
 from test_native_host import write_config  # noqa: E402
@@ -98,8 +98,8 @@ def build_plain_loop(plant_sources: Path, work: Path, toolchain) -> Path:
         raise BenchmarkError(f"the FMU's sources/phantom_equations.h declares no {', '.join(missing)}: "
                              "plain_loop.c must follow the generated code")
     binary = work / "plain_loop"
-    run([*toolchain.compiler, "-O2", "-Werror=implicit-function-declaration", *C_FLAGS, f"-I{plant_sources}", "-o",
-         binary, HERE / "plain_loop.c", plant_sources / "phantom_equations.c", "-lm"])
+    run([*toolchain.compiler, "-O2", "-Werror=implicit-function-declaration", *SPEED_FLAGS, *C_FLAGS,
+         f"-I{plant_sources}", "-o", binary, HERE / "plain_loop.c", plant_sources / "phantom_equations.c", "-lm"])
     return binary
 
 

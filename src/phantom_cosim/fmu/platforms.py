@@ -69,7 +69,10 @@ def _zig() -> tuple[str, ...] | None:
     return (sys.executable, "-m", "ziglang", "cc")
 
 
-POSIX_FLAGS = ("-fPIC", "-fvisibility=hidden")
+# zig cc keeps a frame pointer in every function: three instructions of each FMI call and of
+# each function under it (gcc leaves it out at -O2 already).
+SPEED_FLAGS = ("-fomit-frame-pointer",)
+POSIX_FLAGS = ("-fPIC", "-fvisibility=hidden", *SPEED_FLAGS)
 # Binaries without symbol table or debug information: those name the folders the build ran in
 # (and a PE's carries its link time), so two builds of the same sources would differ.
 REPRODUCIBLE_LINK_FLAGS = ("-s",)
@@ -98,7 +101,7 @@ def available_platforms() -> tuple[list[Platform], dict[str, str]]:
     if zig or mingw:
         compiler = (*zig, "-target", "x86_64-windows-gnu") if zig else (mingw,)
         platforms.append(Platform("win64", ".dll", (Toolchain(
-            compiler, (), WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc"),)))
+            compiler, SPEED_FLAGS, WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc"),)))
     if zig:
         platforms.append(Platform("darwin64", ".dylib", tuple(Toolchain(
             (*zig, "-target", f"{arch}-macos.{MACOS_FLOOR}"), POSIX_FLAGS, ("-Wl,-undefined,error",),

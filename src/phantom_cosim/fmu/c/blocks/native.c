@@ -315,13 +315,13 @@ VALUE_PATH Status write_n(Instance *c, const unsigned vr[], size_t n, Kind kind,
  * own straight code, without loops. */
 VALUE_PATH Status read_values(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
                               Reason *why) {
-    if (n == 1) return read_n(c, vr, 1, kind, reals, integers, why);
+    if (__builtin_expect(n == 1, 1)) return read_n(c, vr, 1, kind, reals, integers, why);
     return n == 0 ? STATUS_OK : read_n(c, vr, n, kind, reals, integers, why);
 }
 
 VALUE_PATH Status write_values(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
                                const int integers[], Reason *why) {
-    if (n == 1) return write_n(c, vr, 1, kind, reals, integers, why);
+    if (__builtin_expect(n == 1, 1)) return write_n(c, vr, 1, kind, reals, integers, why);
     return n == 0 ? STATUS_OK : write_n(c, vr, n, kind, reals, integers, why);
 }
 
