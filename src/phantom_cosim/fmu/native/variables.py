@@ -88,10 +88,13 @@ def array_groups(slave) -> list[tuple[str, list]]:
 
 def generate_arrays(slave) -> dict[str, str]:
     """``arrays.c``: the FMI 3.0 variables over the scalar ones (value reference = index + 1)."""
-    rows = []
+    rows, scalars = [], 0
     for name, members in array_groups(slave):
         kind = next(code for cls, code in _KINDS.items() if isinstance(members[0], cls))
         rows.append(f'    {{"{name}", {kind}, {members[0].value_reference}, {len(members)}}},')
+        scalars = max(scalars, members[0].value_reference + len(members))
     comment = f"/* Written by phantom-cosim's build from the Python FMU {slave.modelName}: do not edit. */"
+    references = ", ".join(map(str, range(scalars)))
     return {ARRAYS_NAME: "\n".join([comment, '#include "block_arrays.h"', "", "const ArrayVariable block_arrays[] = {",
-                                     *rows, "};", f"const size_t block_array_count = {len(rows)};", ""])}
+                                     *rows, "};", f"const size_t block_array_count = {len(rows)};",
+                                     f"const unsigned block_scalar_references[] = {{{references}}};", ""])}

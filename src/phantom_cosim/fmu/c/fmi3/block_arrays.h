@@ -16,5 +16,8 @@ typedef struct {
 
 extern const ArrayVariable block_arrays[];
 extern const size_t block_array_count;
+/* 0, 1, 2 ... through every array's scalars: an array's scalar value references, in order, are
+ * block_scalar_references + first (a call of one array passes them as they are). */
+extern const unsigned block_scalar_references[];
 
 #endif

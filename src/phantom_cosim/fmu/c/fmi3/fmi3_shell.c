@@ -126,16 +126,23 @@ static void log_instance(const Instance *c, Status status, const char *format, .
 
 static void block_log(void *context, Status status, const char *text) { log_text(context, status, text); }
 
-static int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    if ((allowed & c->state) != 0) return 0;
+/* The refusals are out of line and cold: the calls of a simulation loop keep no registers for them. */
+#define REFUSAL static __attribute__((noinline, cold))
+
+/* `function` (its name) called in a state that forbids it: logged, the instance Terminated. */
+REFUSAL int called_out_of_state(Instance *c, const char *function) {
     log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
     c->state = TERMINATED;
     return 1;
 }
 
+static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    return (allowed & c->state) == 0 && called_out_of_state(c, function);
+}
+
 /* A refused or failed call: logged as "<instance>: <function>: <why>", the instance Terminated;
  * the reason's text is freed. */
-static fmi3Status refuse(Instance *c, const char *function, Reason why) {
+REFUSAL fmi3Status refuse(Instance *c, const char *function, Reason why) {
     log_instance(c, STATUS_ERROR, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
                  why.text ? why.text : "out of memory");
     free(why.text);
@@ -143,7 +150,7 @@ static fmi3Status refuse(Instance *c, const char *function, Reason why) {
     return fmi3Error;
 }
 
-static fmi3Status refuse_text(Instance *c, const char *function, char *text) {
+REFUSAL fmi3Status refuse_text(Instance *c, const char *function, char *text) {
     return refuse(c, function, (Reason){text, 0});
 }
 
@@ -420,8 +427,17 @@ static int quick_references(const fmi3ValueReference vr[], size_t nvr, Kind kind
     return k == nValues;
 }
 
-static fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
-                              Kind kind, size_t nValues, double out[]) {
+/* The usual call, one whole array of `kind` (not time): its scalar value references as they are
+ * (block_scalar_references), or NULL for any other call. */
+static inline const unsigned *one_array(const fmi3ValueReference vr[], size_t nvr, Kind kind, size_t nValues) {
+    if (nvr != 1 || vr[0] == 0 || vr[0] > block_array_count) return NULL;
+    const ArrayVariable *array = &block_arrays[vr[0] - 1];
+    return array->kind == kind && array->count == nValues ? &block_scalar_references[array->first] : NULL;
+}
+
+static __attribute__((noinline)) fmi3Status read_arrays(Instance *c, const char *function,
+                                                        const fmi3ValueReference vr[], size_t nvr, Kind kind,
+                                                        size_t nValues, double out[]) {
     unsigned quick_vr[SMALL];
     if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
         Reason why = {NULL, 0};
@@ -453,8 +469,9 @@ static fmi3Status read_values(Instance *c, const char *function, const fmi3Value
 }
 
 /* Every value is checked before any is set: a refused call changes nothing. */
-static fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
-                               Kind kind, size_t nValues, const double in[]) {
+static __attribute__((noinline)) fmi3Status write_arrays(Instance *c, const char *function,
+                                                         const fmi3ValueReference vr[], size_t nvr, Kind kind,
+                                                         size_t nValues, const double in[]) {
     unsigned quick_vr[SMALL];
     if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
         Reason why = {NULL, 0};
@@ -475,6 +492,23 @@ static fmi3Status write_values(Instance *c, const char *function, const fmi3Valu
     }
     release_scratch(scalar_vr, small_vr);
     return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
+}
+
+/* A call of one array goes to the block as it is, any other through read_arrays and write_arrays. */
+static inline fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
+                                     Kind kind, size_t nValues, double out[]) {
+    const unsigned *scalars = one_array(vr, nvr, kind, nValues);
+    if (scalars == NULL) return read_arrays(c, function, vr, nvr, kind, nValues, out);
+    Reason why = {NULL, 0};
+    return block_read(c->block, kind, scalars, nValues, out, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
+}
+
+static inline fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
+                                      Kind kind, size_t nValues, const double in[]) {
+    const unsigned *scalars = one_array(vr, nvr, kind, nValues);
+    if (scalars == NULL) return write_arrays(c, function, vr, nvr, kind, nValues, in);
+    Reason why = {NULL, 0};
+    return block_write(c->block, kind, scalars, nValues, in, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
