@@ -10,6 +10,7 @@
 #ifndef PHANTOM_BLOCK_H
 #define PHANTOM_BLOCK_H
 
+#include <math.h>
 #include <stddef.h>
 
 /* The statuses FMI 2.0 and 3.0 share, with their values. */
@@ -72,6 +73,36 @@ Status block_set_reals(Block *b, const unsigned vr[], size_t n, const double val
 Status block_set_integers(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
 Status block_set_booleans(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
 Status block_set_strings(Block *b, const unsigned vr[], size_t n, const char *const values[], Reason *why);
+
+/* The usual get and set of one Real (an FMI 2.0 host's call per connection), done by the shell
+ * without calling the block: for each value reference below `count`, the slot in `reals` a get
+ * may copy while block_outputs_ready, and the slot of a Real input a set may write with
+ * block_set_input; -1, and every other call, goes to the block. The pointers stay valid until
+ * block_free. A block without such values (the Python bridge) gives count 0. */
+typedef struct {
+    size_t count;
+    const int *readable_slots, *input_slots;
+    double *reals;
+    const int *step_mode;   /* initialization ended */
+    int direct_feedthrough; /* its outputs follow its inputs within the instant */
+    int *outputs_stale;     /* an input or parameter changed since the outputs were computed */
+    int *inputs_finite;     /* every Real input was finite when last looked at, and none set since is not */
+} BlockValues;
+
+void block_values(Block *b, BlockValues *values);
+
+/* Whether a get needs nothing computed first. */
+static inline int block_outputs_ready(const BlockValues *v) {
+    return *v->step_mode && !(v->direct_feedthrough && *v->outputs_stale);
+}
+
+/* A set of the Real in `slot` (the block's own sets of Reals go through it too): the outputs to
+ * compute again, a non-finite value noted for the next step to discard. */
+static inline void block_set_input(const BlockValues *v, int slot, double value) {
+    v->reals[slot] = value;
+    *v->outputs_stale = 1;
+    *v->inputs_finite &= value - value == 0.0; /* not for an infinity or a NaN */
+}
 
 /* One communication step from `time` over `step` (the shell checked both): STATUS_OK,
  * STATUS_DISCARD with the reason logged and nothing changed, or STATUS_ERROR. */

@@ -94,6 +94,7 @@ void block_free(Block *c) {
     release(c, c->reals);
     release(c, c->integers);
     release(c, c->block);
+    release(c, c->value_slots);
     BlockHost host = c->host;
     host.release(host.context, c);
 }
@@ -110,14 +111,25 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
     c->reals = allocate(c, block_real_count + 1, sizeof *c->reals);
     c->integers = allocate(c, block_integer_count + 1, sizeof *c->integers);
     c->block = allocate(c, 1, block_data_size + 1);
-    if (!c->name || !c->reals || !c->integers || !c->block) {
+    c->value_slots = allocate(c, 2 * block_variable_count + 1, sizeof *c->value_slots);
+    if (!c->name || !c->reals || !c->integers || !c->block || !c->value_slots) {
         block_free(c);
         why->text = NULL; /* out of memory */
         return NULL;
     }
+    int *readable = c->value_slots, *inputs = c->value_slots + block_variable_count;
+    for (size_t vr = 0; vr < block_variable_count; ++vr) {
+        const Variable *v = &block_variables[vr];
+        readable[vr] = v->kind == KIND_REAL ? v->slot : -1;
+        inputs[vr] = v->kind == KIND_REAL && v->causality == CAUSALITY_INPUT ? v->slot : -1;
+    }
+    c->values = (BlockValues){block_variable_count, readable, inputs, c->reals, &c->step_mode,
+                              block_direct_feedthrough, &c->outputs_stale, &c->inputs_finite};
     start_values(c);
     return c;
 }
+
+void block_values(Block *c, BlockValues *values) { *values = c->values; }
 
 /* A refusal of the call: *why takes `text` (a new text). */
 static Status refused(Reason *why, char *text) {
@@ -231,9 +243,7 @@ VALUE_PATH int all_inputs(const unsigned vr[], size_t n, Kind kind) {
 }
 
 /* Whether a read needs nothing computed first (outputs_current would do nothing). */
-VALUE_PATH int outputs_ready(const Instance *c) {
-    return c->step_mode && !(block_direct_feedthrough && c->outputs_stale);
-}
+VALUE_PATH int outputs_ready(const Instance *c) { return block_outputs_ready(&c->values); }
 
 /* Value i of a read: variable v's, into reals[i] (KIND_REAL) or integers[i]. */
 VALUE_PATH void copy_out_one(const Instance *c, const Variable *v, Kind kind, double reals[], int integers[],
@@ -250,15 +260,13 @@ VALUE_PATH void copy_out(const Instance *c, const unsigned vr[], size_t n, Kind 
 
 VALUE_PATH void copy_in(Instance *c, const unsigned vr[], size_t n, Kind kind, const double reals[],
                         const int integers[]) {
-    int finite = 1;
     ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i) {
         int slot = block_variables[vr[i]].slot;
-        if (kind == KIND_REAL) c->reals[slot] = reals[i], finite &= isfinite(reals[i]) != 0;
+        if (kind == KIND_REAL) block_set_input(&c->values, slot, reals[i]);
         else c->integers[slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
     }
     c->outputs_stale = 1;
-    c->inputs_finite &= finite;
 }
 
 /* A read with its checks and the outputs computed first, into `values` (doubles for KIND_REAL,

@@ -44,6 +44,8 @@ struct Block {
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
+    int *value_slots;       /* BlockValues' readable slots, then its input slots */
+    BlockValues values;     /* over this instance's fields */
 };
 
 /* -- for the blocks' files (native.c) ------------------------------------------------------ */

@@ -89,6 +89,7 @@ typedef struct {
     fmi2Status last_step;  /* what the last doStep returned */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
+    BlockValues values;    /* what a get or set of one Real does without calling the block */
 } Instance;
 
 /* The host's memory (FMI 2.0 section 2.1.5: the FMU shall allocate through it), calloc and free
@@ -272,6 +273,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         release_instance(c);
         return not_instantiated(name, functions, text);
     }
+    block_values(c->block, &c->values);
     return c;
 }
 
@@ -405,9 +407,34 @@ fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, 
 
 /* -- values: the block's, one call per vector ---------------------------------------------- */
 
-fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+/* The slot of the block's Real for the usual call, one value (an FMI 2.0 host's per connection)
+ * in a phase that allows the call (`rule`), from BlockValues' input slots or readable ones; -1
+ * for any other call, which then takes the complete path. */
+static inline int direct_slot(const Instance *c, unsigned rule, int input, const fmi2ValueReference vr[],
+                              size_t nvr) {
+    if (c == NULL || (c->phase & rule) == 0 || nvr != 1 || vr[0] >= c->values.count) return -1;
+    return (input ? c->values.input_slots : c->values.readable_slots)[vr[0]];
+}
+
+/* Any get or set of Reals but the usual one: the block's. */
+static __attribute__((noinline)) fmi2Status get_reals(fmi2Component component, const fmi2ValueReference vr[],
+                                                      size_t nvr, fmi2Real value[]) {
     BEGIN(fmi2GetReal)
     return BLOCK_CALL(fmi2GetReal, block_get_reals(c->block, vr, nvr, value, &why));
+}
+
+static __attribute__((noinline)) fmi2Status set_reals(fmi2Component component, const fmi2ValueReference vr[],
+                                                      size_t nvr, const fmi2Real value[]) {
+    BEGIN(fmi2SetReal)
+    return BLOCK_CALL(fmi2SetReal, block_set_reals(c->block, vr, nvr, value, &why));
+}
+
+fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    const Instance *direct = component;
+    int slot = direct_slot(direct, RULE_fmi2GetReal, 0, vr, nvr);
+    if (slot < 0 || !block_outputs_ready(&direct->values)) return get_reals(component, vr, nvr, value);
+    value[0] = direct->values.reals[slot];
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -426,8 +453,11 @@ fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[],
 }
 
 fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    BEGIN(fmi2SetReal)
-    return BLOCK_CALL(fmi2SetReal, block_set_reals(c->block, vr, nvr, value, &why));
+    const Instance *direct = component;
+    int slot = direct_slot(direct, RULE_fmi2SetReal, 1, vr, nvr);
+    if (slot < 0) return set_reals(component, vr, nvr, value);
+    block_set_input(&direct->values, slot, value[0]);
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,

@@ -131,6 +131,12 @@ void block_free(Block *c) {
     release_block(c);
 }
 
+/* A Python slave's values live in Python: every get and set goes through it. */
+void block_values(Block *c, BlockValues *values) {
+    (void)c;
+    *values = (BlockValues){0};
+}
+
 Status block_setup_experiment(Block *c, double start_time, int stop_time_defined, double stop_time,
                               int tolerance_defined, double tolerance, Reason *why) {
     ENTER
