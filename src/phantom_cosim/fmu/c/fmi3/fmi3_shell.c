@@ -87,6 +87,7 @@ typedef struct {
     fmi3Status last_step;  /* what the last doStep returned */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
+    BlockValues values;    /* what a get or set of one Float64 array does without calling the block */
 } Instance;
 
 /* FMI 3.0 has no memory callbacks: the C library's. */
@@ -230,6 +231,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         release_instance(c);
         return not_instantiated(name, instanceEnvironment, logMessage, text);
     }
+    block_values(c->block, &c->values);
     return c;
 }
 
@@ -511,18 +513,62 @@ static inline fmi3Status write_values(Instance *c, const char *function, const f
     return block_write(c->block, kind, scalars, nValues, in, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Float64 values[], size_t nValues) {
+/* The scalars of the usual Float64 call, one whole array, in a state that allows it (`rule`);
+ * NULL for any other call. */
+static inline const unsigned *direct_array(const Instance *c, unsigned rule, const fmi3ValueReference vr[],
+                                           size_t nvr, size_t nValues) {
+    if (c == NULL || (c->state & rule) == 0) return NULL;
+    return one_array(vr, nvr, KIND_REAL, nValues);
+}
+
+/* An array's few values go one at a time (unrolled, a call of three paid for the set-up of four). */
+#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
+
+/* Whether each of the n scalars has a slot in `slots` (BlockValues' readable or input slots). */
+static inline int all_direct(const BlockValues *v, const int *slots, const unsigned scalars[], size_t n) {
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i)
+        if (scalars[i] >= v->count || slots[scalars[i]] < 0) return 0;
+    return 1;
+}
+
+/* Any Float64 get or set but the usual one: the block's. */
+static __attribute__((noinline)) fmi3Status get_float64s(fmi3Instance instance, const fmi3ValueReference vr[],
+                                                         size_t nvr, fmi3Float64 values[], size_t nValues) {
     BEGIN(fmi3GetFloat64, fmi3GetValues)
     (void)why;
-    return read_values(c, "fmi3GetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
+    return read_values(c, "fmi3GetFloat64", vr, nvr, KIND_REAL, nValues, values);
+}
+
+static __attribute__((noinline)) fmi3Status set_float64s(fmi3Instance instance, const fmi3ValueReference vr[],
+                                                         size_t nvr, const fmi3Float64 values[], size_t nValues) {
+    BEGIN(fmi3SetFloat64, fmi3SetValues)
+    (void)why;
+    return write_values(c, "fmi3SetFloat64", vr, nvr, KIND_REAL, nValues, values);
+}
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Float64 values[], size_t nValues) {
+    const Instance *direct = instance;
+    const unsigned *scalars = direct_array(direct, RULE_fmi3GetValues, valueReferences, nValueReferences, nValues);
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.readable_slots, scalars, nValues) ||
+        !block_outputs_ready(&direct->values))
+        return get_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < nValues; ++i) values[i] = direct->values.reals[direct->values.readable_slots[scalars[i]]];
+    return fmi3OK;
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues) {
-    BEGIN(fmi3SetFloat64, fmi3SetValues)
-    (void)why;
-    return write_values(c, "fmi3SetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
+    const Instance *direct = instance;
+    const unsigned *scalars = direct_array(direct, RULE_fmi3SetValues, valueReferences, nValueReferences, nValues);
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.input_slots, scalars, nValues))
+        return set_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < nValues; ++i)
+        block_set_input(&direct->values, direct->values.input_slots[scalars[i]], values[i]);
+    return fmi3OK;
 }
 
 /* Values of the other types pass through doubles: Int32 and Boolean are exact in one. */
