@@ -43,7 +43,9 @@ Status block_do_step(Instance *c, double time, double step, char **why) {
     double integral[3];
     memcpy(integral, controller->integral, sizeof integral);
     phantom_advance_integral(integral, V(p_ref), V(p), step);
-    for (int i = 0; i < 3; ++i)
+    /* x - x is 0 for a finite x, NaN for an infinity or a NaN */
+    double probe = (integral[0] - integral[0]) + (integral[1] - integral[1]) + (integral[2] - integral[2]);
+    for (int i = 0; probe != 0.0 && i < 3; ++i)
         if (!isfinite(integral[i])) {
             char number[FLOAT_TEXT];
             *why = text_format("the step from t = %.6g s over %g s makes integral[%d] = %s, not a finite number: the "

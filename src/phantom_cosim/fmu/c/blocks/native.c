@@ -169,9 +169,8 @@ Status block_terminate(Block *c, Reason *why) {
 }
 
 Status block_step(Block *c, double time, double step, Reason *why) {
-    char *text = NULL;
-    Status status = block_do_step(c, time, step, &text);
-    if (status == STATUS_ERROR) return refused(why, text);
+    Status status = block_do_step(c, time, step, &why->text); /* the text of a refusal */
+    if (status == STATUS_ERROR) return STATUS_ERROR;
     if (status == STATUS_OK) c->outputs_stale = 1;
     else status = STATUS_DISCARD; /* nothing of the step was done */
     return status;
@@ -301,7 +300,10 @@ CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Ki
 VALUE_PATH Status read_n(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
                          Reason *why) {
     void *values = kind == KIND_REAL ? (void *)reals : (void *)integers;
-    if (!outputs_ready(c)) return read_checked(c, vr, n, kind, values, why);
+    if (!outputs_ready(c)) {
+        if (!c->step_mode) return read_checked(c, vr, n, kind, values, why);
+        outputs_current(c); /* in step mode it cannot refuse: it computes */
+    }
     ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i) {
         if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind)

@@ -46,8 +46,17 @@ static char *joint_limit_violation(Instance *c) {
     return NULL;
 }
 
+/* Whether q keeps every limit joint_limit_violation checks (the step's usual case: no text made). */
+static int within_joint_limits(Instance *c) {
+    const double *q = V(q), *q_min = V(q_min), *q_max = V(q_max);
+    double coupling = q[2] - q[1];
+    return q_min[0] <= q[0] && q[0] <= q_max[0] && q_min[1] <= q[1] && q[1] <= q_max[1] && q_min[2] <= q[2] &&
+           q[2] <= q_max[2] && *V(q3_minus_q2_min) <= coupling && coupling <= *V(q3_minus_q2_max);
+}
+
 static void check_joint_limits(Instance *c, double time) {
     Plant *plant = c->block;
+    if (!plant->outside_joint_limits && within_joint_limits(c)) return;
     char *violation = joint_limit_violation(c);
     if (violation != NULL && !plant->outside_joint_limits)
         warn(c, "at t = %.6g s the arm leaves its joint limits: %s", time, violation);
@@ -132,6 +141,9 @@ static int substeps_allowed(const Instance *c, double step, long *count, char **
 /* Whether the integrated (q, qd) is finite (as BlockSlave.refuse_non_finite_state); if not, *why says
  * which element is not ("q[2] = nan ..."): the step is refused and the state at its start kept. */
 static int finite_state(const Instance *c, const double state[6], double time, double step, char **why) {
+    double probe = 0.0; /* x - x is 0 for a finite x, NaN for an infinity or a NaN */
+    for (int i = 0; i < 6; ++i) probe += state[i] - state[i];
+    if (probe == 0.0) return 1;
     char number[FLOAT_TEXT];
     for (int i = 0; i < 6; ++i)
         if (!isfinite(state[i])) {
