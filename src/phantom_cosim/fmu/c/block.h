@@ -86,7 +86,7 @@ typedef struct {
     const int *step_mode;   /* initialization ended */
     int direct_feedthrough; /* its outputs follow its inputs within the instant */
     int *outputs_stale;     /* an input or parameter changed since the outputs were computed */
-    int *inputs_finite;     /* every Real input was finite when last looked at, and none set since is not */
+    double *non_finite_seen; /* 0 while the Reals set since the step last looked are finite, else NaN */
 } BlockValues;
 
 void block_values(Block *b, BlockValues *values);
@@ -101,7 +101,7 @@ static inline int block_outputs_ready(const BlockValues *v) {
 static inline void block_set_input(const BlockValues *v, int slot, double value) {
     v->reals[slot] = value;
     *v->outputs_stale = 1;
-    *v->inputs_finite &= value - value == 0.0; /* not for an infinity or a NaN */
+    *v->non_finite_seen += value - value; /* x - x: 0 for a finite x, NaN for an infinity or a NaN */
 }
 
 /* One communication step from `time` over `step` (the shell checked both): STATUS_OK,

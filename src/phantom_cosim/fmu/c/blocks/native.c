@@ -85,7 +85,7 @@ static void start_values(Instance *c) {
     c->start_time = 0.0;
     c->step_mode = 0;
     c->outputs_stale = 1;
-    c->inputs_finite = 0;
+    c->non_finite_seen = NAN; /* the first step looks */
 }
 
 void block_free(Block *c) {
@@ -124,7 +124,7 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
         inputs[vr] = v->kind == KIND_REAL && v->causality == CAUSALITY_INPUT ? v->slot : -1;
     }
     c->values = (BlockValues){block_variable_count, readable, inputs, c->reals, &c->step_mode,
-                              block_direct_feedthrough, &c->outputs_stale, &c->inputs_finite};
+                              block_direct_feedthrough, &c->outputs_stale, &c->non_finite_seen};
     start_values(c);
     return c;
 }
@@ -419,7 +419,7 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
     memcpy(c->block, in, block_data_size);
     c->step_mode = header.step_mode;
     c->outputs_stale = header.outputs_stale;
-    c->inputs_finite = 0; /* looked at by the next step */
+    c->non_finite_seen = NAN; /* the next step looks */
     c->start_time = header.start_time;
     return STATUS_OK;
 }
@@ -427,10 +427,12 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
 /* -- for the blocks' files ----------------------------------------------------------------- */
 
 Status discard_non_finite_input(Instance *c, double time) {
-    if (c->inputs_finite) return STATUS_OK; /* the inputs set since the last look were finite */
+    if (c->non_finite_seen == 0.0) return STATUS_OK; /* the inputs set since the last look were finite */
     int slot = non_finite_input(c);
-    c->inputs_finite = slot < 0;
-    if (slot < 0) return STATUS_OK;
+    if (slot < 0) {
+        c->non_finite_seen = 0.0;
+        return STATUS_OK;
+    }
     char number[FLOAT_TEXT];
     log_instance(c, STATUS_DISCARD, "%s: input %s = %s at t = %.6g s is not finite", c->name, real_name(slot),
                  float_repr(c->reals[slot], number), time);

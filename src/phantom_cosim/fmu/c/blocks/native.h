@@ -40,7 +40,7 @@ struct Block {
     double start_time;      /* of the experiment */
     int step_mode;          /* initialization ended: block_start ran */
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */
-    int inputs_finite;      /* every Real input was finite when last looked at, and none set since is not */
+    double non_finite_seen; /* 0 while the Reals set since the step last looked are finite, else NaN */
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
