@@ -524,11 +524,13 @@ static inline const unsigned *direct_array(const Instance *c, unsigned rule, con
 /* An array's few values go one at a time (unrolled, a call of three paid for the set-up of four). */
 #define ONE_AT_A_TIME _Pragma("GCC unroll 1")
 
-/* Whether each of the n scalars has a slot in `slots` (BlockValues' readable or input slots). */
-static inline int all_direct(const BlockValues *v, const int *slots, const unsigned scalars[], size_t n) {
+/* Whether each of the n scalars from `first` on (an array's) has a slot in `slots` (BlockValues'
+ * readable or input slots). */
+static inline int all_direct(const BlockValues *v, const int *slots, size_t first, size_t n) {
+    if (first + n > v->count) return 0;
     ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i)
-        if (scalars[i] >= v->count || slots[scalars[i]] < 0) return 0;
+        if (slots[first + i] < 0) return 0;
     return 1;
 }
 
@@ -547,15 +549,24 @@ static __attribute__((noinline)) fmi3Status set_float64s(fmi3Instance instance, 
     return write_values(c, "fmi3SetFloat64", vr, nvr, KIND_REAL, nValues, values);
 }
 
+/* The usual call of one array whose outputs the block computes first. */
+static __attribute__((noinline)) fmi3Status get_computed(Instance *c, const unsigned scalars[], size_t n,
+                                                         fmi3Float64 values[]) {
+    Reason why = {NULL, 0};
+    return block_get_reals(c->block, scalars, n, values, &why) == STATUS_OK ? fmi3OK
+                                                                             : refuse(c, "fmi3GetFloat64", why);
+}
+
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
     const Instance *direct = instance;
     const unsigned *scalars = direct_array(direct, RULE_fmi3GetValues, valueReferences, nValueReferences, nValues);
-    if (scalars == NULL || !all_direct(&direct->values, direct->values.readable_slots, scalars, nValues) ||
-        !block_outputs_ready(&direct->values))
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.readable_slots, scalars[0], nValues))
         return get_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    if (!block_outputs_ready(&direct->values)) return get_computed(instance, scalars, nValues, values);
+    const int *slots = direct->values.readable_slots + scalars[0];
     ONE_AT_A_TIME
-    for (size_t i = 0; i < nValues; ++i) values[i] = direct->values.reals[direct->values.readable_slots[scalars[i]]];
+    for (size_t i = 0; i < nValues; ++i) values[i] = direct->values.reals[slots[i]];
     return fmi3OK;
 }
 
@@ -563,11 +574,11 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
                           const fmi3Float64 values[], size_t nValues) {
     const Instance *direct = instance;
     const unsigned *scalars = direct_array(direct, RULE_fmi3SetValues, valueReferences, nValueReferences, nValues);
-    if (scalars == NULL || !all_direct(&direct->values, direct->values.input_slots, scalars, nValues))
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.input_slots, scalars[0], nValues))
         return set_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    const int *slots = direct->values.input_slots + scalars[0];
     ONE_AT_A_TIME
-    for (size_t i = 0; i < nValues; ++i)
-        block_set_input(&direct->values, direct->values.input_slots[scalars[i]], values[i]);
+    for (size_t i = 0; i < nValues; ++i) block_set_input(&direct->values, slots[i], values[i]);
     return fmi3OK;
 }
 
