@@ -10,7 +10,6 @@
 #ifndef PHANTOM_BLOCK_H
 #define PHANTOM_BLOCK_H
 
-#include <math.h>
 #include <stddef.h>
 
 /* The statuses FMI 2.0 and 3.0 share, with their values. */
