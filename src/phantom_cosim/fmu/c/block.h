@@ -74,6 +74,36 @@ Status block_set_integers(Block *b, const unsigned vr[], size_t n, const int val
 Status block_set_booleans(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
 Status block_set_strings(Block *b, const unsigned vr[], size_t n, const char *const values[], Reason *why);
 
+/* The usual get and set of one Real (an FMI 2.0 host's call per connection), done by the shell
+ * without calling the block: for each value reference below `count`, the slot in `reals` a get
+ * may copy while block_outputs_ready, and the slot of a Real input a set may write with
+ * block_set_input; -1, and every other call, goes to the block. The pointers stay valid until
+ * block_free. A block without such values (the Python bridge) gives count 0. */
+typedef struct {
+    size_t count;
+    const int *readable_slots, *input_slots;
+    double *reals;
+    const int *step_mode;   /* initialization ended */
+    int direct_feedthrough; /* its outputs follow what is set within the instant (Model Exchange: always) */
+    int *outputs_stale;     /* an input or parameter changed since the outputs were computed */
+    double *non_finite_seen; /* 0 while the Reals set since the step last looked are finite, else NaN */
+} BlockValues;
+
+void block_values(Block *b, BlockValues *values);
+
+/* Whether a get needs nothing computed first. */
+static inline int block_outputs_ready(const BlockValues *v) {
+    return *v->step_mode && !(v->direct_feedthrough && *v->outputs_stale);
+}
+
+/* A set of the Real in `slot` (the block's own sets of Reals go through it too): the outputs to
+ * compute again, a non-finite value noted for the next step to discard. */
+static inline void block_set_input(const BlockValues *v, int slot, double value) {
+    v->reals[slot] = value;
+    *v->outputs_stale = 1;
+    *v->non_finite_seen += value - value; /* x - x: 0 for a finite x, NaN for an infinity or a NaN */
+}
+
 /* One communication step from `time` over `step` (the shell checked both): STATUS_OK,
  * STATUS_DISCARD with the reason logged and nothing changed, or STATUS_ERROR. */
 Status block_step(Block *b, double time, double step, Reason *why);

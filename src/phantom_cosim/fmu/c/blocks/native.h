@@ -42,9 +42,12 @@ struct Block {
     int outputs_stale;      /* an input or parameter changed since the outputs were computed */
     int model_exchange;     /* the host integrates the continuous states: every read computes first */
     double time;            /* the host's time, as it last set it (model exchange) */
+    double non_finite_seen; /* 0 while the Reals set since the step last looked are finite, else NaN */
     double *reals;
     int *integers;          /* Integer and Boolean variables */
     void *block;            /* block_data_size bytes of plain data (no pointers): saved with the state */
+    int *value_slots;       /* BlockValues' readable slots, then its input slots */
+    BlockValues values;     /* over this instance's fields */
 };
 
 /* What a block whose continuous states a host integrates defines beside the functions below
@@ -70,7 +73,8 @@ extern const int block_state_slots[], block_derivative_slots[];
 /* -- for the blocks' files (native.c) ------------------------------------------------------ */
 
 /* BlockSlave.non_finite_input and discard: STATUS_DISCARD, logged naming the first non-finite
- * input, its value and the time; STATUS_OK when every input is finite. */
+ * input, its value and the time; STATUS_OK when every input is finite (looked at only when a
+ * set since the last look brought a non-finite value, or the state was restored). */
 Status discard_non_finite_input(Instance *c, double time);
 
 /* The slot in Instance.reals of the Real variable `name`, or -1. */

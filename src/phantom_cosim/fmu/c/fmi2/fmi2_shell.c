@@ -113,6 +113,7 @@ typedef struct {
     double accepted_time;  /* model exchange: of the last completed integrator step or event, the earliest settable */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
+    BlockValues values;    /* what a get or set of one Real does without calling the block */
 } Instance;
 
 /* The host's memory (FMI 2.0 section 2.1.5: the FMU shall allocate through it), calloc and free
@@ -193,25 +194,36 @@ static void block_log(void *context, Status status, const char *text) {
     log_text(context, (fmi2Status)status, text);
 }
 
-/* Whether the phase forbids `function` (its name): then it is logged, the instance in error. */
-static int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    unsigned foreign = c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
-    if ((allowed & foreign) != 0) {
+/* The refusals are out of line and cold: the calls of a simulation loop keep no registers for them. */
+#define REFUSAL static __attribute__((noinline, cold))
+
+/* The interface flag of the functions an instance of the other interface may not call. */
+static inline unsigned foreign_interface(const Instance *c) {
+    return c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
+}
+
+/* `function` (its name) called in a phase that forbids it, or a function of the interface the
+ * instance was not instantiated for: logged, the instance in error. */
+REFUSAL int called_out_of_state(Instance *c, unsigned allowed, const char *function) {
+    if ((allowed & foreign_interface(c)) != 0)
         log_instance(c, fmi2Error, "%s: %s is a function of %s; this instance was instantiated for %s", c->name,
                      function, c->model_exchange ? "Co-Simulation" : "Model Exchange",
                      c->model_exchange ? "Model Exchange" : "Co-Simulation");
-        c->phase = IN_ERROR;
-        return 1;
-    }
-    if ((allowed & c->phase) != 0) return 0;
-    log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, function, phase_name(c->phase));
+    else
+        log_instance(c, fmi2Error, "%s: %s may not be called in %s", c->name, function, phase_name(c->phase));
     c->phase = IN_ERROR;
     return 1;
 }
 
+/* Whether the phase (or the instance's interface) forbids `function`: then it is logged, the instance in error. */
+static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    return ((allowed & c->phase) == 0 || (allowed & foreign_interface(c)) != 0) &&
+           called_out_of_state(c, allowed, function);
+}
+
 /* A refused or failed call: logged as "<instance>: <function>: <why>" (or "<function> failed:"),
  * the instance in error; the reason's text is freed. */
-static fmi2Status refuse(Instance *c, const char *function, Reason why) {
+REFUSAL fmi2Status refuse(Instance *c, const char *function, Reason why) {
     log_instance(c, fmi2Error, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
                  why.text ? why.text : "out of memory");
     free(why.text);
@@ -219,7 +231,7 @@ static fmi2Status refuse(Instance *c, const char *function, Reason why) {
     return fmi2Error;
 }
 
-static fmi2Status refuse_text(Instance *c, const char *function, char *text) {
+REFUSAL fmi2Status refuse_text(Instance *c, const char *function, char *text) {
     return refuse(c, function, (Reason){text, 0});
 }
 
@@ -298,6 +310,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         release_instance(c);
         return not_instantiated(name, functions, text);
     }
+    block_values(c->block, &c->values);
     return c;
 }
 
@@ -431,9 +444,34 @@ fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, 
 
 /* -- values: the block's, one call per vector ---------------------------------------------- */
 
-fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+/* The slot of the block's Real for the usual call, one value (an FMI 2.0 host's per connection)
+ * in a phase that allows the call (`rule`), from BlockValues' input slots or readable ones; -1
+ * for any other call, which then takes the complete path. */
+static inline int direct_slot(const Instance *c, unsigned rule, int input, const fmi2ValueReference vr[],
+                              size_t nvr) {
+    if (c == NULL || (c->phase & rule) == 0 || nvr != 1 || vr[0] >= c->values.count) return -1;
+    return (input ? c->values.input_slots : c->values.readable_slots)[vr[0]];
+}
+
+/* Any get or set of Reals but the usual one: the block's. */
+static __attribute__((noinline)) fmi2Status get_reals(fmi2Component component, const fmi2ValueReference vr[],
+                                                      size_t nvr, fmi2Real value[]) {
     BEGIN(fmi2GetReal)
     return BLOCK_CALL(fmi2GetReal, block_get_reals(c->block, vr, nvr, value, &why));
+}
+
+static __attribute__((noinline)) fmi2Status set_reals(fmi2Component component, const fmi2ValueReference vr[],
+                                                      size_t nvr, const fmi2Real value[]) {
+    BEGIN(fmi2SetReal)
+    return BLOCK_CALL(fmi2SetReal, block_set_reals(c->block, vr, nvr, value, &why));
+}
+
+fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    const Instance *direct = component;
+    int slot = direct_slot(direct, RULE_fmi2GetReal, 0, vr, nvr);
+    if (slot < 0 || !block_outputs_ready(&direct->values)) return get_reals(component, vr, nvr, value);
+    value[0] = direct->values.reals[slot];
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -452,8 +490,11 @@ fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[],
 }
 
 fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    BEGIN(fmi2SetReal)
-    return BLOCK_CALL(fmi2SetReal, block_set_reals(c->block, vr, nvr, value, &why));
+    const Instance *direct = component;
+    int slot = direct_slot(direct, RULE_fmi2SetReal, 1, vr, nvr);
+    if (slot < 0) return set_reals(component, vr, nvr, value);
+    block_set_input(&direct->values, slot, value[0]);
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,

@@ -113,6 +113,7 @@ typedef struct {
     double accepted_time;  /* model exchange: of the last completed integrator step or event, the earliest settable */
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
+    BlockValues values;    /* what a get or set of one Float64 array does without calling the block */
 } Instance;
 
 /* FMI 3.0 has no memory callbacks: the C library's. */
@@ -152,24 +153,35 @@ static void log_instance(const Instance *c, Status status, const char *format, .
 
 static void block_log(void *context, Status status, const char *text) { log_text(context, status, text); }
 
-static int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    unsigned foreign = c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
-    if ((allowed & foreign) != 0) {
+/* The refusals are out of line and cold: the calls of a simulation loop keep no registers for them. */
+#define REFUSAL static __attribute__((noinline, cold))
+
+/* The interface flag of the functions an instance of the other interface may not call. */
+static inline unsigned foreign_interface(const Instance *c) {
+    return c->model_exchange ? COSIMULATION_ONLY : MODEL_EXCHANGE_ONLY;
+}
+
+/* `function` (its name) called in a state that forbids it, or a function of the interface the
+ * instance was not instantiated for: logged, the instance Terminated. */
+REFUSAL int called_out_of_state(Instance *c, unsigned allowed, const char *function) {
+    if ((allowed & foreign_interface(c)) != 0)
         log_instance(c, STATUS_ERROR, "%s: %s is a function of %s; this instance was instantiated for %s", c->name,
                      function, c->model_exchange ? "Co-Simulation" : "Model Exchange",
                      c->model_exchange ? "Model Exchange" : "Co-Simulation");
-        c->state = TERMINATED;
-        return 1;
-    }
-    if ((allowed & c->state) != 0) return 0;
-    log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
+    else
+        log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
     c->state = TERMINATED;
     return 1;
 }
 
+static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
+    return ((allowed & c->state) == 0 || (allowed & foreign_interface(c)) != 0) &&
+           called_out_of_state(c, allowed, function);
+}
+
 /* A refused or failed call: logged as "<instance>: <function>: <why>", the instance Terminated;
  * the reason's text is freed. */
-static fmi3Status refuse(Instance *c, const char *function, Reason why) {
+REFUSAL fmi3Status refuse(Instance *c, const char *function, Reason why) {
     log_instance(c, STATUS_ERROR, "%s: %s%s %s", c->name, function, why.failed ? " failed:" : ":",
                  why.text ? why.text : "out of memory");
     free(why.text);
@@ -177,7 +189,7 @@ static fmi3Status refuse(Instance *c, const char *function, Reason why) {
     return fmi3Error;
 }
 
-static fmi3Status refuse_text(Instance *c, const char *function, char *text) {
+REFUSAL fmi3Status refuse_text(Instance *c, const char *function, char *text) {
     return refuse(c, function, (Reason){text, 0});
 }
 
@@ -272,6 +284,7 @@ static fmi3Instance new_instance(const char *name, fmi3String resourcePath, fmi3
         release_instance(c);
         return not_instantiated(name, instanceEnvironment, logMessage, text);
     }
+    block_values(c->block, &c->values);
     return c;
 }
 
@@ -473,8 +486,17 @@ static int quick_references(const fmi3ValueReference vr[], size_t nvr, Kind kind
     return k == nValues;
 }
 
-static fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
-                              Kind kind, size_t nValues, double out[]) {
+/* The usual call, one whole array of `kind` (not time): its scalar value references as they are
+ * (block_scalar_references), or NULL for any other call. */
+static inline const unsigned *one_array(const fmi3ValueReference vr[], size_t nvr, Kind kind, size_t nValues) {
+    if (nvr != 1 || vr[0] == 0 || vr[0] > block_array_count) return NULL;
+    const ArrayVariable *array = &block_arrays[vr[0] - 1];
+    return array->kind == kind && array->count == nValues ? &block_scalar_references[array->first] : NULL;
+}
+
+static __attribute__((noinline)) fmi3Status read_arrays(Instance *c, const char *function,
+                                                        const fmi3ValueReference vr[], size_t nvr, Kind kind,
+                                                        size_t nValues, double out[]) {
     unsigned quick_vr[SMALL];
     if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
         Reason why = {NULL, 0};
@@ -506,8 +528,9 @@ static fmi3Status read_values(Instance *c, const char *function, const fmi3Value
 }
 
 /* Every value is checked before any is set: a refused call changes nothing. */
-static fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
-                               Kind kind, size_t nValues, const double in[]) {
+static __attribute__((noinline)) fmi3Status write_arrays(Instance *c, const char *function,
+                                                         const fmi3ValueReference vr[], size_t nvr, Kind kind,
+                                                         size_t nValues, const double in[]) {
     unsigned quick_vr[SMALL];
     if (quick_references(vr, nvr, kind, nValues, quick_vr)) {
         Reason why = {NULL, 0};
@@ -530,18 +553,90 @@ static fmi3Status write_values(Instance *c, const char *function, const fmi3Valu
     return status == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Float64 values[], size_t nValues) {
+/* A call of one array goes to the block as it is, any other through read_arrays and write_arrays. */
+static inline fmi3Status read_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
+                                     Kind kind, size_t nValues, double out[]) {
+    const unsigned *scalars = one_array(vr, nvr, kind, nValues);
+    if (scalars == NULL) return read_arrays(c, function, vr, nvr, kind, nValues, out);
+    Reason why = {NULL, 0};
+    return block_read(c->block, kind, scalars, nValues, out, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
+}
+
+static inline fmi3Status write_values(Instance *c, const char *function, const fmi3ValueReference vr[], size_t nvr,
+                                      Kind kind, size_t nValues, const double in[]) {
+    const unsigned *scalars = one_array(vr, nvr, kind, nValues);
+    if (scalars == NULL) return write_arrays(c, function, vr, nvr, kind, nValues, in);
+    Reason why = {NULL, 0};
+    return block_write(c->block, kind, scalars, nValues, in, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
+}
+
+/* The scalars of the usual Float64 call, one whole array, in a state that allows it (`rule`);
+ * NULL for any other call. */
+static inline const unsigned *direct_array(const Instance *c, unsigned rule, const fmi3ValueReference vr[],
+                                           size_t nvr, size_t nValues) {
+    if (c == NULL || (c->state & rule) == 0) return NULL;
+    return one_array(vr, nvr, KIND_REAL, nValues);
+}
+
+/* An array's few values go one at a time (unrolled, a call of three paid for the set-up of four). */
+#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
+
+/* Whether each of the n scalars from `first` on (an array's) has a slot in `slots` (BlockValues'
+ * readable or input slots). */
+static inline int all_direct(const BlockValues *v, const int *slots, size_t first, size_t n) {
+    if (first + n > v->count) return 0;
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i)
+        if (slots[first + i] < 0) return 0;
+    return 1;
+}
+
+/* Any Float64 get or set but the usual one: the block's. */
+static __attribute__((noinline)) fmi3Status get_float64s(fmi3Instance instance, const fmi3ValueReference vr[],
+                                                         size_t nvr, fmi3Float64 values[], size_t nValues) {
     BEGIN(fmi3GetFloat64, fmi3GetValues)
     (void)why;
-    return read_values(c, "fmi3GetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
+    return read_values(c, "fmi3GetFloat64", vr, nvr, KIND_REAL, nValues, values);
+}
+
+static __attribute__((noinline)) fmi3Status set_float64s(fmi3Instance instance, const fmi3ValueReference vr[],
+                                                         size_t nvr, const fmi3Float64 values[], size_t nValues) {
+    BEGIN(fmi3SetFloat64, fmi3SetFloat64)
+    (void)why;
+    return write_values(c, "fmi3SetFloat64", vr, nvr, KIND_REAL, nValues, values);
+}
+
+/* The usual call of one array whose outputs the block computes first. */
+static __attribute__((noinline)) fmi3Status get_computed(Instance *c, const unsigned scalars[], size_t n,
+                                                         fmi3Float64 values[]) {
+    Reason why = {NULL, 0};
+    return block_get_reals(c->block, scalars, n, values, &why) == STATUS_OK ? fmi3OK
+                                                                             : refuse(c, "fmi3GetFloat64", why);
+}
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Float64 values[], size_t nValues) {
+    const Instance *direct = instance;
+    const unsigned *scalars = direct_array(direct, RULE_fmi3GetValues, valueReferences, nValueReferences, nValues);
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.readable_slots, scalars[0], nValues))
+        return get_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    if (!block_outputs_ready(&direct->values)) return get_computed(instance, scalars, nValues, values);
+    const int *slots = direct->values.readable_slots + scalars[0];
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < nValues; ++i) values[i] = direct->values.reals[slots[i]];
+    return fmi3OK;
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues) {
-    BEGIN(fmi3SetFloat64, fmi3SetFloat64)
-    (void)why;
-    return write_values(c, "fmi3SetFloat64", valueReferences, nValueReferences, KIND_REAL, nValues, values);
+    const Instance *direct = instance;
+    const unsigned *scalars = direct_array(direct, RULE_fmi3SetFloat64, valueReferences, nValueReferences, nValues);
+    if (scalars == NULL || !all_direct(&direct->values, direct->values.input_slots, scalars[0], nValues))
+        return set_float64s(instance, valueReferences, nValueReferences, values, nValues);
+    const int *slots = direct->values.input_slots + scalars[0];
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < nValues; ++i) block_set_input(&direct->values, slots[i], values[i]);
+    return fmi3OK;
 }
 
 /* Values of the other types pass through doubles: Int32 and Boolean are exact in one. */
