@@ -66,3 +66,16 @@ def test_run_takes_a_model_exchange_only_plant_and_gives_the_model_exchange_loop
     assert both.returncode == 0, both.stderr
     if flavour == "native_fmus":  # the same binary as Model Exchange either way: the same bits
         assert (tmp_path / "only" / "results.csv").read_bytes() == (tmp_path / "both" / "results.csv").read_bytes()
+
+
+def test_check_takes_a_model_exchange_only_plant_and_tries_its_states_by_its_own_interface(native_fmus, native_ssp,
+                                                                                           tmp_path):
+    from phantom_cosim.app.check import run_checks
+
+    plant = model_exchange_only(native_fmus["plant"], tmp_path / "PhantomPlant.fmu")
+    checks, _ = run_checks(plant, "plant", native_ssp)
+    assert {check.name: check.status for check in checks} == {
+        "fmi: fmpy validation": "pass", "fmi: instantiate, initialize, step, terminate, free": "pass",
+        "fmi: state save and restore": "pass", "fmi: forbidden sets refused": "pass",
+        "interface: fits the system as the plant": "pass", "reference: the PhantomPlant cross-check": "pass",
+        "closed loop: default task": "pass", "closed loop: held-out task": "pass"}

@@ -122,9 +122,10 @@ def _life_cycle(fmu_path: Path, role: str):
 def _capabilities(fmu_path: Path) -> tuple[bool, bool]:
     from ..master.ssp.components import model_description
 
-    co_simulation = model_description(fmu_path).coSimulation
-    return (bool(getattr(co_simulation, "canGetAndSetFMUstate", False)),
-            bool(getattr(co_simulation, "canSerializeFMUstate", False)))
+    description = model_description(fmu_path)
+    interface = description.coSimulation or description.modelExchange  # the one the master runs it by
+    return (bool(getattr(interface, "canGetAndSetFMUstate", False)),
+            bool(getattr(interface, "canSerializeFMUstate", False)))
 
 
 def _state(fmu_path: Path, role: str):
