@@ -33,6 +33,10 @@ EXPECTED = {
                           "      2       0.025"],
     "bench_sweep.py": ["2 runs of 0.05 s", "| executor | sweep wall (s) | runs per second |", "| 2 workers |",
                        "| instances kept and reset (fmi2Reset) |", "| instantiated and freed per run |"],
+    "bench_waits.py": ["what a user waits for (wall s, median of 1,",
+                       "| command | pythonfmu | Python-free FMI 2.0 | Python-free FMI 3.0 |",
+                       "| run, default task (3 s) | ", "| sweep, 16 runs of the default task | ",
+                       "| tune, 150 evaluations | "],
     "bench_tune.py": ["(1) best cost after n evaluations", "| nelder-mead | ", "(2) evaluations per second",
                       "| native | cmaes |", "(3) Dask:", "(4) PROJECTION, not a measurement"],
 }
