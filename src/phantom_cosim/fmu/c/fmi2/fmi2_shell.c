@@ -31,6 +31,8 @@ typedef enum {
 
 /* In a function's rule: the function belongs to one interface, refused to an instance of the other. */
 enum { COSIMULATION_ONLY = 1 << 8, MODEL_EXCHANGE_ONLY = 1 << 9 };
+/* The phases instances of either interface can be in. */
+#define SHARED_PHASES (INSTANTIATED | INITIALIZATION | TERMINATED | IN_ERROR)
 
 #define MODEL_EXCHANGE_MODES (EVENT_MODE | CONTINUOUS_TIME)
 #define LIVE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | STEP_FAILED | TERMINATED | IN_ERROR | MODEL_EXCHANGE_MODES)
@@ -217,7 +219,10 @@ REFUSAL int called_out_of_state(Instance *c, unsigned allowed, const char *funct
 
 /* Whether the phase (or the instance's interface) forbids `function`: then it is logged, the instance in error. */
 static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    return ((allowed & c->phase) == 0 || (allowed & foreign_interface(c)) != 0) &&
+    /* The other interface's instances are never in one interface's own phases: only a function
+     * allowed in a phase both share needs its interface checked (folded away for the rest). */
+    return ((allowed & c->phase) == 0 ||
+            ((allowed & SHARED_PHASES) != 0 && (allowed & foreign_interface(c)) != 0)) &&
            called_out_of_state(c, allowed, function);
 }
 

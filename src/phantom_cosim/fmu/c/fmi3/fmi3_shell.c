@@ -40,6 +40,8 @@ typedef enum {
 
 /* In a function's rule: the function belongs to one interface, refused to an instance of the other. */
 enum { COSIMULATION_ONLY = 1 << 8, MODEL_EXCHANGE_ONLY = 1 << 9 };
+/* The states instances of either interface can be in. */
+#define SHARED_STATES (INSTANTIATED | INITIALIZATION_MODE | TERMINATED)
 
 #define ANY (INSTANTIATED | INITIALIZATION_MODE | STEP_MODE | TERMINATED | EVENT_MODE | CONTINUOUS_TIME_MODE)
 #define READABLE ANY
@@ -175,7 +177,10 @@ REFUSAL int called_out_of_state(Instance *c, unsigned allowed, const char *funct
 }
 
 static inline int out_of_state(Instance *c, unsigned allowed, const char *function) {
-    return ((allowed & c->state) == 0 || (allowed & foreign_interface(c)) != 0) &&
+    /* The other interface's instances are never in one interface's own states: only a function
+     * allowed in a state both share needs its interface checked (folded away for the rest). */
+    return ((allowed & c->state) == 0 ||
+            ((allowed & SHARED_STATES) != 0 && (allowed & foreign_interface(c)) != 0)) &&
            called_out_of_state(c, allowed, function);
 }
 
