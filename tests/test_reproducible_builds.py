@@ -49,7 +49,8 @@ def test_two_builds_of_one_checkout_are_the_same_bytes_and_an_unchanged_one_is_s
             date = fmpy.read_model_description(first / folder / "PhantomPlant.fmu").generationDateAndTime
             if committed:
                 when = time.gmtime(int(committed))
-                assert {item.date_time for item in archive.infolist()} == {tuple(when[:6])}
+                # a zip entry holds the time in 2-second steps (MS-DOS time): odd seconds round down
+                assert {item.date_time for item in archive.infolist()} == {(*when[:5], when[5] // 2 * 2)}
                 assert date == time.strftime("%Y-%m-%dT%H:%M:%SZ", when), folder
             else:
                 assert {item.date_time for item in archive.infolist()} == {(1980, 1, 1, 0, 0, 0)}
