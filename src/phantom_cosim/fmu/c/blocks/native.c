@@ -425,8 +425,8 @@ Status block_restore(Block *c, const unsigned char blob[], size_t size, Reason *
     memcpy(&header, blob, sizeof header);
     if (header.model_exchange != c->model_exchange)
         return refused(why, text_format("it was saved by an instance for %s, this one is for %s",
-                                        header.model_exchange ? "Model Exchange" : "Co-Simulation",
-                                        c->model_exchange ? "Model Exchange" : "Co-Simulation"));
+                                        interface_name(header.model_exchange),
+                                        interface_name(c->model_exchange)));
     const unsigned char *in = blob + sizeof header;
     memcpy(c->reals, in, block_real_count * sizeof(double));
     in += block_real_count * sizeof(double);

@@ -60,3 +60,5 @@ const char *float_repr(double value, char text[FLOAT_TEXT]) {
     }
     return text;
 }
+
+const char *interface_name(int model_exchange) { return model_exchange ? "Model Exchange" : "Co-Simulation"; }

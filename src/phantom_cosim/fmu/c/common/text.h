@@ -13,4 +13,7 @@ char *text_vformat(const char *format, va_list args);
 enum { FLOAT_TEXT = 48 };
 const char *float_repr(double value, char text[FLOAT_TEXT]);
 
+/* The FMI interface an instance is for, by name: "Model Exchange" or "Co-Simulation". */
+const char *interface_name(int model_exchange);
+
 #endif

@@ -168,8 +168,7 @@ static inline unsigned foreign_interface(const Instance *c) {
 REFUSAL int called_out_of_state(Instance *c, unsigned allowed, const char *function) {
     if ((allowed & foreign_interface(c)) != 0)
         log_instance(c, STATUS_ERROR, "%s: %s is a function of %s; this instance was instantiated for %s", c->name,
-                     function, c->model_exchange ? "Co-Simulation" : "Model Exchange",
-                     c->model_exchange ? "Model Exchange" : "Co-Simulation");
+                     function, interface_name(!c->model_exchange), interface_name(c->model_exchange));
     else
         log_instance(c, STATUS_ERROR, "%s: %s may not be called in %s", c->name, function, state_name(c->state));
     c->state = TERMINATED;
