@@ -74,11 +74,16 @@ Status block_set_integers(Block *b, const unsigned vr[], size_t n, const int val
 Status block_set_booleans(Block *b, const unsigned vr[], size_t n, const int values[], Reason *why);
 Status block_set_strings(Block *b, const unsigned vr[], size_t n, const char *const values[], Reason *why);
 
-/* The usual get and set of one Real (an FMI 2.0 host's call per connection), done by the shell
- * without calling the block: for each value reference below `count`, the slot in `reals` a get
- * may copy while block_outputs_ready, and the slot of a Real input a set may write with
- * block_set_input; -1, and every other call, goes to the block. The pointers stay valid until
- * block_free. A block without such values (the Python bridge) gives count 0. */
+/* A simulation's calls carry a value or a few: the loops over them go one value at a time
+ * (unrolled, a call of one value paid for the set-up of four). */
+#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
+
+/* The usual get and set of one Real (an FMI 2.0 host's call per connection) or of one array (an
+ * FMI 3.0 host's), done by the shell without calling the block but to compute stale outputs: for
+ * each value reference below `count`, the slot in `reals` a get may copy while
+ * block_outputs_ready (or once block_outputs_current), and the slot of a Real input a set may
+ * write with block_set_inputs; -1, and every other call, goes to the block. The pointers stay
+ * valid until block_free. A block without such values (the Python bridge) gives count 0. */
 typedef struct {
     size_t count;
     const int *readable_slots, *input_slots;
@@ -87,21 +92,39 @@ typedef struct {
     int direct_feedthrough; /* its outputs follow what is set within the instant (Model Exchange: always) */
     int *outputs_stale;     /* an input or parameter changed since the outputs were computed */
     double *non_finite_seen; /* 0 while the Reals set since the step last looked are finite, else NaN */
+    Block *block;
+    void (*refresh_outputs)(Block *b); /* the outputs computed from the inputs: no longer stale */
 } BlockValues;
 
 void block_values(Block *b, BlockValues *values);
 
+/* Whether the outputs are to be computed again before a get in step mode. */
+static inline int block_outputs_stale(const BlockValues *v) { return v->direct_feedthrough && *v->outputs_stale; }
+
 /* Whether a get needs nothing computed first. */
-static inline int block_outputs_ready(const BlockValues *v) {
-    return *v->step_mode && !(v->direct_feedthrough && *v->outputs_stale);
+static inline int block_outputs_ready(const BlockValues *v) { return *v->step_mode && !block_outputs_stale(v); }
+
+/* Stale outputs computed again (of use in step mode, and before it after the block's initial outputs). */
+static inline void block_refresh_stale(const BlockValues *v) {
+    if (block_outputs_stale(v)) v->refresh_outputs(v->block);
 }
 
-/* A set of the Real in `slot` (the block's own sets of Reals go through it too): the outputs to
+/* Whether a get may copy the outputs (initialization ended), after computing them if stale. */
+static inline int block_outputs_current(const BlockValues *v) {
+    if (!*v->step_mode) return 0;
+    block_refresh_stale(v);
+    return 1;
+}
+
+/* A set of n Reals into `slots` (the block's own sets of Reals go through it too): the outputs to
  * compute again, a non-finite value noted for the next step to discard. */
-static inline void block_set_input(const BlockValues *v, int slot, double value) {
-    v->reals[slot] = value;
-    *v->outputs_stale = 1;
-    *v->non_finite_seen += value - value; /* x - x: 0 for a finite x, NaN for an infinity or a NaN */
+static inline void block_set_inputs(const BlockValues *v, const int slots[], size_t n, const double values[]) {
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i) {
+        v->reals[slots[i]] = values[i];
+        *v->outputs_stale = 1;
+        *v->non_finite_seen += values[i] - values[i]; /* x - x: 0 for a finite x, NaN for an infinity or a NaN */
+    }
 }
 
 /* One communication step from `time` over `step` (the shell checked both): STATUS_OK,

@@ -89,6 +89,13 @@ static void start_values(Instance *c) {
     c->non_finite_seen = NAN; /* the first step looks */
 }
 
+/* BlockValues' refresh_outputs: a direct-feedthrough block's (in model exchange every block's)
+ * outputs from its inputs (and time and states). */
+static void refresh_outputs(Block *c) {
+    block_refresh_outputs(c);
+    c->outputs_stale = 0;
+}
+
 void block_free(Block *c) {
     if (c == NULL) return;
     release(c, c->name);
@@ -129,7 +136,7 @@ Block *block_new(const BlockSetup *setup, Reason *why) {
      * feedthrough block's follow its inputs. */
     c->values = (BlockValues){block_variable_count, readable, inputs, c->reals, &c->step_mode,
                               block_direct_feedthrough || c->model_exchange, &c->outputs_stale,
-                              &c->non_finite_seen};
+                              &c->non_finite_seen, c, refresh_outputs};
     start_values(c);
     return c;
 }
@@ -189,10 +196,7 @@ static char *outputs_current(Instance *c) {
         char *why = block_initial_outputs(c);
         if (why != NULL) return why;
     }
-    if (c->values.direct_feedthrough && c->outputs_stale) {
-        block_refresh_outputs(c);
-        c->outputs_stale = 0;
-    }
+    block_refresh_stale(&c->values);
     return NULL;
 }
 
@@ -234,13 +238,10 @@ static char *unknown_reference(const unsigned vr[], size_t n, Kind kind) {
 
 /* The values go through the functions below, inlined into each of block_get_reals ...
  * block_set_booleans with `kind` a constant: a call whose values need no more than a comparison
- * each (values of `kind`, the outputs ready; inputs to set) costs a few instructions per value;
+ * each (values of `kind` in step mode; inputs to set) costs a few instructions per value;
  * any other call takes the path with the complete checks, which say why it is refused. */
 #define VALUE_PATH static inline __attribute__((always_inline))
 #define CHECKED_PATH static __attribute__((noinline))
-/* A simulation's calls carry a value or a few: the value path's loops go one value at a time
- * (unrolled, a call of one value paid for the set-up of four). */
-#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
 
 /* Whether every vr is an input of `kind`: settable in every state the shell lets a set through,
  * with any value (a step discards a non-finite one), so that nothing else needs checking. */
@@ -252,9 +253,6 @@ VALUE_PATH int all_inputs(const unsigned vr[], size_t n, Kind kind) {
             return 0;
     return 1;
 }
-
-/* Whether a read needs nothing computed first (outputs_current would do nothing). */
-VALUE_PATH int outputs_ready(const Instance *c) { return block_outputs_ready(&c->values); }
 
 /* Value i of a read: variable v's, into reals[i] (KIND_REAL) or integers[i]. */
 VALUE_PATH void copy_out_one(const Instance *c, const Variable *v, Kind kind, double reals[], int integers[],
@@ -274,7 +272,7 @@ VALUE_PATH void copy_in(Instance *c, const unsigned vr[], size_t n, Kind kind, c
     ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i) {
         int slot = block_variables[vr[i]].slot;
-        if (kind == KIND_REAL) block_set_input(&c->values, slot, reals[i]);
+        if (kind == KIND_REAL) block_set_inputs(&c->values, &slot, 1, &reals[i]);
         else c->integers[slot] = kind == KIND_BOOLEAN ? integers[i] != 0 : integers[i];
     }
     c->outputs_stale = 1;
@@ -307,15 +305,12 @@ CHECKED_PATH Status write_checked(Instance *c, const unsigned vr[], size_t n, Ki
 }
 
 /* The values of `n` variables of `kind` into reals[] (KIND_REAL) or integers[]: copied while
- * they are of `kind` with the outputs ready; a call that is not is refused (or its outputs
- * computed) by the complete checks, which copy it whole. */
+ * they are of `kind`, in step mode (the outputs computed first if stale); a call that is not is
+ * refused (or its initial outputs computed) by the complete checks, which copy it whole. */
 VALUE_PATH Status read_n(Instance *c, const unsigned vr[], size_t n, Kind kind, double reals[], int integers[],
                          Reason *why) {
     void *values = kind == KIND_REAL ? (void *)reals : (void *)integers;
-    if (!outputs_ready(c)) {
-        if (!c->step_mode) return read_checked(c, vr, n, kind, values, why);
-        outputs_current(c); /* in step mode it cannot refuse: it computes */
-    }
+    if (!block_outputs_current(&c->values)) return read_checked(c, vr, n, kind, values, why);
     ONE_AT_A_TIME
     for (size_t i = 0; i < n; ++i) {
         if (vr[i] >= block_variable_count || block_variables[vr[i]].kind != kind)

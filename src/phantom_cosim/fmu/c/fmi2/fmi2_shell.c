@@ -470,10 +470,21 @@ static __attribute__((noinline)) fmi2Status set_reals(fmi2Component component, c
     return BLOCK_CALL(fmi2SetReal, block_set_reals(c->block, vr, nvr, value, &why));
 }
 
+/* The usual get of an output to compute first (an input changed since), in `slot`: the block
+ * computes, the shell copies (before initialization ends, the block's get). */
+static __attribute__((noinline)) fmi2Status get_computed(fmi2Component component, int slot,
+                                                         const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    const Instance *c = component;
+    if (!block_outputs_current(&c->values)) return get_reals(component, vr, nvr, value);
+    value[0] = c->values.reals[slot];
+    return fmi2OK;
+}
+
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     const Instance *direct = component;
     int slot = direct_slot(direct, RULE_fmi2GetReal, 0, vr, nvr);
-    if (slot < 0 || !block_outputs_ready(&direct->values)) return get_reals(component, vr, nvr, value);
+    if (slot < 0) return get_reals(component, vr, nvr, value);
+    if (!block_outputs_ready(&direct->values)) return get_computed(component, slot, vr, nvr, value);
     value[0] = direct->values.reals[slot];
     return fmi2OK;
 }
@@ -497,7 +508,7 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
     const Instance *direct = component;
     int slot = direct_slot(direct, RULE_fmi2SetReal, 1, vr, nvr);
     if (slot < 0) return set_reals(component, vr, nvr, value);
-    block_set_input(&direct->values, slot, value[0]);
+    block_set_inputs(&direct->values, &slot, 1, value);
     return fmi2OK;
 }
 

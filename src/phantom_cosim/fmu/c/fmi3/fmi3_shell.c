@@ -100,6 +100,14 @@ static const char *state_name(State state) {
 
 /* -- the instance -------------------------------------------------------------------------- */
 
+/* The usual get or set of one Float64 array without calling the block (BlockValues): the slots of
+ * its elements among the block's readable ones and among its input ones, NULL where not every
+ * element has one. */
+typedef struct {
+    size_t count;
+    const int *readable_slots, *input_slots;
+} DirectArray;
+
 typedef struct {
     char *name;
     fmi3InstanceEnvironment environment;
@@ -116,6 +124,7 @@ typedef struct {
     StateStore states;     /* the FMU states of this instance not yet freed */
     Block *block;
     BlockValues values;    /* what a get or set of one Float64 array does without calling the block */
+    DirectArray *direct;   /* by FMI 3.0 value reference: each array's part of them */
 } Instance;
 
 /* FMI 3.0 has no memory callbacks: the C library's. */
@@ -227,6 +236,7 @@ static fmi3Instance not_instantiated(const char *name, fmi3InstanceEnvironment e
 static void release_instance(Instance *c) {
     clear_state_store(&c->states);
     block_free(c->block);
+    free(c->direct);
     free(c->name);
     free(c);
 }
@@ -261,6 +271,28 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     return new_instance(name, resourcePath, visible, loggingOn, 0, instanceEnvironment, logMessage);
 }
 
+/* The slots of the n scalars from `first` on in `slots` (BlockValues' readable or input ones), or
+ * NULL when one has none. */
+static const int *array_slots(const BlockValues *v, const int *slots, size_t first, size_t n) {
+    if (first + n > v->count) return NULL;
+    for (size_t i = 0; i < n; ++i)
+        if (slots[first + i] < 0) return NULL;
+    return slots + first;
+}
+
+/* The DirectArray of every FMI 3.0 value reference, a new table (NULL: out of memory); time (0)
+ * and the arrays not of Float64 have none. */
+static DirectArray *direct_arrays(const BlockValues *v) {
+    DirectArray *table = calloc(block_array_count + 1, sizeof *table);
+    for (size_t vr = 1; table != NULL && vr <= block_array_count; ++vr) {
+        const ArrayVariable *array = &block_arrays[vr - 1];
+        if (array->kind == KIND_REAL)
+            table[vr] = (DirectArray){array->count, array_slots(v, v->readable_slots, array->first, array->count),
+                                      array_slots(v, v->input_slots, array->first, array->count)};
+    }
+    return table;
+}
+
 static fmi3Instance new_instance(const char *name, fmi3String resourcePath, fmi3Boolean visible,
                                  fmi3Boolean loggingOn, int model_exchange, fmi3InstanceEnvironment instanceEnvironment,
                                  fmi3LogMessageCallback logMessage) {
@@ -289,6 +321,11 @@ static fmi3Instance new_instance(const char *name, fmi3String resourcePath, fmi3
         return not_instantiated(name, instanceEnvironment, logMessage, text);
     }
     block_values(c->block, &c->values);
+    c->direct = direct_arrays(&c->values);
+    if (c->direct == NULL) {
+        release_instance(c);
+        return not_instantiated(name, instanceEnvironment, logMessage, text_format("%s: out of memory", name));
+    }
     return c;
 }
 
@@ -383,6 +420,13 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
     return fmi3OK;
 }
 
+/* A step refused or failed (`why`): nothing of it done, logged, the instance Terminated. */
+REFUSAL fmi3Status step_not_done(Instance *c, fmi3Float64 *lastSuccessfulTime, Reason why) {
+    if (lastSuccessfulTime) *lastSuccessfulTime = c->time;
+    c->last_step = fmi3Error;
+    return refuse(c, "fmi3DoStep", why);
+}
+
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
                       fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
@@ -394,13 +438,12 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     if (earlyReturn) *earlyReturn = fmi3False;
     char *refusal = step_refusal(c->time, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
                                  c->stop_time);
-    Status status = refusal != NULL ? STATUS_ERROR
-                                    : block_step(c->block, currentCommunicationPoint, communicationStepSize, &why);
+    if (refusal != NULL) return step_not_done(c, lastSuccessfulTime, (Reason){refusal, 0});
+    Status status = block_step(c->block, currentCommunicationPoint, communicationStepSize, &why);
+    if (status == STATUS_ERROR) return step_not_done(c, lastSuccessfulTime, why);
     if (status == STATUS_OK) c->time = currentCommunicationPoint + communicationStepSize;
     if (lastSuccessfulTime) *lastSuccessfulTime = c->time;
     c->last_step = (fmi3Status)status;
-    if (refusal != NULL) return refuse_text(c, "fmi3DoStep", refusal);
-    if (status == STATUS_ERROR) return refuse(c, "fmi3DoStep", why);
     return (fmi3Status)status; /* a discarded step changed nothing: still Step Mode */
 }
 
@@ -574,25 +617,13 @@ static inline fmi3Status write_values(Instance *c, const char *function, const f
     return block_write(c->block, kind, scalars, nValues, in, &why) == STATUS_OK ? fmi3OK : refuse(c, function, why);
 }
 
-/* The scalars of the usual Float64 call, one whole array, in a state that allows it (`rule`);
- * NULL for any other call. */
-static inline const unsigned *direct_array(const Instance *c, unsigned rule, const fmi3ValueReference vr[],
-                                           size_t nvr, size_t nValues) {
-    if (c == NULL || (c->state & rule) == 0) return NULL;
-    return one_array(vr, nvr, KIND_REAL, nValues);
-}
-
-/* An array's few values go one at a time (unrolled, a call of three paid for the set-up of four). */
-#define ONE_AT_A_TIME _Pragma("GCC unroll 1")
-
-/* Whether each of the n scalars from `first` on (an array's) has a slot in `slots` (BlockValues'
- * readable or input slots). */
-static inline int all_direct(const BlockValues *v, const int *slots, size_t first, size_t n) {
-    if (first + n > v->count) return 0;
-    ONE_AT_A_TIME
-    for (size_t i = 0; i < n; ++i)
-        if (slots[first + i] < 0) return 0;
-    return 1;
+/* The usual call, one whole Float64 array in a state that allows it (`rule`): its DirectArray
+ * when it holds nValues values, else NULL (any other call). */
+static inline const DirectArray *direct_array(const Instance *c, unsigned rule, const fmi3ValueReference vr[],
+                                              size_t nvr, size_t nValues) {
+    if (c == NULL || (c->state & rule) == 0 || nvr != 1 || vr[0] > block_array_count) return NULL;
+    const DirectArray *array = &c->direct[vr[0]];
+    return array->count == nValues ? array : NULL;
 }
 
 /* Any Float64 get or set but the usual one: the block's. */
@@ -610,36 +641,44 @@ static __attribute__((noinline)) fmi3Status set_float64s(fmi3Instance instance, 
     return write_values(c, "fmi3SetFloat64", vr, nvr, KIND_REAL, nValues, values);
 }
 
-/* The usual call of one array whose outputs the block computes first. */
-static __attribute__((noinline)) fmi3Status get_computed(Instance *c, const unsigned scalars[], size_t n,
-                                                         fmi3Float64 values[]) {
-    Reason why = {NULL, 0};
-    return block_get_reals(c->block, scalars, n, values, &why) == STATUS_OK ? fmi3OK
-                                                                             : refuse(c, "fmi3GetFloat64", why);
+/* The usual get's copy of the array's n values. */
+static inline void copy_readable(const Instance *c, const DirectArray *array, fmi3Float64 values[], size_t n) {
+    const int *slots = array->readable_slots;
+    const double *reals = c->values.reals;
+    ONE_AT_A_TIME
+    for (size_t i = 0; i < n; ++i) values[i] = reals[slots[i]];
+}
+
+/* The usual get of outputs to compute first (an input changed since): the block computes, the
+ * shell copies (before initialization ends, the block's get). */
+static __attribute__((noinline)) fmi3Status get_computed(fmi3Instance instance, const DirectArray *array,
+                                                         const fmi3ValueReference vr[], size_t nvr,
+                                                         fmi3Float64 values[], size_t nValues) {
+    const Instance *c = instance;
+    if (!block_outputs_current(&c->values)) return get_float64s(instance, vr, nvr, values, nValues);
+    copy_readable(c, array, values, nValues);
+    return fmi3OK;
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
     const Instance *direct = instance;
-    const unsigned *scalars = direct_array(direct, RULE_fmi3GetValues, valueReferences, nValueReferences, nValues);
-    if (scalars == NULL || !all_direct(&direct->values, direct->values.readable_slots, scalars[0], nValues))
+    const DirectArray *array = direct_array(direct, RULE_fmi3GetValues, valueReferences, nValueReferences, nValues);
+    if (array == NULL || array->readable_slots == NULL)
         return get_float64s(instance, valueReferences, nValueReferences, values, nValues);
-    if (!block_outputs_ready(&direct->values)) return get_computed(instance, scalars, nValues, values);
-    const int *slots = direct->values.readable_slots + scalars[0];
-    ONE_AT_A_TIME
-    for (size_t i = 0; i < nValues; ++i) values[i] = direct->values.reals[slots[i]];
+    if (!block_outputs_ready(&direct->values))
+        return get_computed(instance, array, valueReferences, nValueReferences, values, nValues);
+    copy_readable(direct, array, values, nValues);
     return fmi3OK;
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues) {
     const Instance *direct = instance;
-    const unsigned *scalars = direct_array(direct, RULE_fmi3SetFloat64, valueReferences, nValueReferences, nValues);
-    if (scalars == NULL || !all_direct(&direct->values, direct->values.input_slots, scalars[0], nValues))
+    const DirectArray *array = direct_array(direct, RULE_fmi3SetFloat64, valueReferences, nValueReferences, nValues);
+    if (array == NULL || array->input_slots == NULL)
         return set_float64s(instance, valueReferences, nValueReferences, values, nValues);
-    const int *slots = direct->values.input_slots + scalars[0];
-    ONE_AT_A_TIME
-    for (size_t i = 0; i < nValues; ++i) block_set_input(&direct->values, slots[i], values[i]);
+    block_set_inputs(&direct->values, array->input_slots, nValues, values);
     return fmi3OK;
 }
 
