@@ -5,14 +5,17 @@ from pathlib import Path
 import pytest
 
 from phantom_cosim.fmu.build import build_fmus
+from phantom_cosim.fmu.platforms import ALL, selected_platforms
 
 NATIVE_HOST_SOURCE = Path(__file__).parent / "native_host" / "host.c"
 
 
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
-    """The three FMUs, freshly built from this checkout into a temporary build folder."""
-    return build_fmus(tmp_path_factory.mktemp("build"))
+    """The three FMUs, freshly built from this checkout into a temporary build folder, with
+    binaries for every platform this machine can build (the tests of the win64 and darwin64
+    binaries read them; the Python-free twins carry the same)."""
+    return build_fmus(tmp_path_factory.mktemp("build"), platforms=selected_platforms([ALL]))
 
 
 @pytest.fixture(scope="session")

@@ -45,13 +45,15 @@ NEEDS = {"accuracy.py": "libcosimpy", "bench_cosim.py": "libcosimpy"}  # a modul
 
 @pytest.fixture(scope="module")
 def build_dir(ssp, native_ssp, fmi3_ssp):
-    """The session's build (tests/conftest.py: every output build_all writes, in its layout),
-    recorded as up to date so that no benchmark builds again, nor into the checkout beside other tests."""
+    """The session's build (tests/conftest.py: every output build_all writes, in its layout, for
+    every platform this machine builds), recorded as up to date so that no benchmark builds
+    again, nor into the checkout beside other tests."""
     from phantom_cosim.fmu.build import record_build, up_to_date
+    from phantom_cosim.fmu.platforms import ALL, selected_platforms
 
     folder = ssp.parent
     assert native_ssp.parent == fmi3_ssp.parent == folder
-    record_build(folder)
+    record_build(folder, selected_platforms([ALL]))
     assert up_to_date(folder)
     return folder
 

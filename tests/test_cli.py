@@ -27,6 +27,10 @@ def test_readme_main_command_writes_results_metrics_and_plots(tmp_path):
     # The README's command, with the build folder in the test's folder instead of the checkout.
     completed = run(["run", "--build-dir", str(tmp_path / "build")], cwd=tmp_path)
     assert completed.returncode == 0, completed.stderr
+    # the build it starts: this machine's platform only, each FMU as it is done, what the FMUs carry
+    assert "3 FMUs in 3 flavours with binaries for linux64, and" in completed.stderr
+    assert len(re.findall(r"^phantom-cosim:   \w+/\w+\.fmu \(.*\): \d+\.\d s$", completed.stderr, re.MULTILINE)) == 9
+    assert "phantom-cosim: PhantomCosim.ssp: its FMUs (fmus/) carry binaries for linux64\n" in completed.stderr
     out = tmp_path / "results"
     header, rows = read_rows(out / "results.csv")
     assert header[0] == "time" and "plant.p[1]" in header and "controller.F[3]" in header

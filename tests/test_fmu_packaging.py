@@ -88,8 +88,8 @@ def test_without_zig_the_build_ships_linux64_and_says_what_is_missing(monkeypatc
                         lambda name: None if name == "x86_64-w64-mingw32-gcc" else real_which(name))
     assert main(["build", "--build-dir", str(tmp_path)]) == 0
     stderr = capsys.readouterr().err
-    assert ("the FMUs carry no binary for win64 (pip install ziglang (or the Debian package gcc-mingw-w64-x86-64)); "
-            "darwin64 (pip install ziglang)") in stderr
+    assert ("phantom-cosim: the FMUs carry no binary for win64 (pip install ziglang (or the Debian package "
+            "gcc-mingw-w64-x86-64)); darwin64 (pip install ziglang)\n") in stderr
     # progress the whole way: what is built, for which platforms, each FMU as it is done, and the total
     assert f"phantom-cosim: building into {tmp_path}: 3 FMUs in 3 flavours with binaries for linux64, and" in stderr
     done = re.findall(r"^phantom-cosim:   (\w+/\w+\.fmu) \(.*\): \d+\.\d s$", stderr, re.MULTILINE)
@@ -97,9 +97,79 @@ def test_without_zig_the_build_ships_linux64_and_says_what_is_missing(monkeypatc
                                   for model in ("LinePlanner", "CartesianPid", "PhantomPlant"))
     assert re.search(r"^phantom-cosim: built in \d+ s: PhantomCosim.ssp, PhantomCosimNative.ssp, "
                      r"PhantomCosimFmi3.ssp$", stderr, re.MULTILINE)
+    assert "phantom-cosim: PhantomCosim.ssp: its FMUs (fmus/) carry binaries for linux64\n" in stderr
+    assert "yet" not in stderr  # nothing this machine could add
     with zipfile.ZipFile(tmp_path / "fmus" / "PhantomPlant.fmu") as archive:
         assert sorted(name for name in archive.namelist() if name.startswith("binaries/")) == [
             "binaries/linux64/PhantomPlant.so"]
+    # a platform this machine cannot build is refused before anything is built, with what builds it
+    with pytest.raises(SystemExit) as refused:
+        main(["build", "--build-dir", str(tmp_path / "mac"), "--platforms", "linux64,darwin64"])
+    assert refused.value.code == 2
+    assert "this machine cannot build darwin64 (pip install ziglang)" in capsys.readouterr().err
+    assert not (tmp_path / "mac").exists()
+
+
+def _binaries_and_documented_platforms(fmu):
+    """The binaries/ folders of an FMU, and the platforms its documentation page names."""
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as archive:
+        page = archive.read("documentation/index.html").decode()
+        folders = sorted({name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")})
+    return folders, re.search(r"Binaries: ([\w, -]+)\.", page).group(1)
+
+
+def test_a_build_carries_this_machines_platform_and_the_others_on_request_which_a_rebuild_keeps(
+        tmp_path, monkeypatch, capsys):
+    """`build` makes linux64 only unless asked (zig's C runtime for win64 takes minutes the first
+    time), says what each .ssp's FMUs carry and how to add the rest; asking for more builds
+    again, and the FMUs of all three flavours carry what was asked; a later build keeps it."""
+    from phantom_cosim.app.cli import main
+    from phantom_cosim.fmu.build import up_to_date
+    from phantom_cosim.fmu.platforms import available_platforms
+
+    if {"linux64", "win64"} - {p.name for p in available_platforms()[0]}:
+        pytest.skip("needs zig (pip install ziglang) for linux64 and win64")
+    monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))  # the binary's sources compiled afresh
+    build_dir = tmp_path / "build"
+    assert main(["build", "--build-dir", str(build_dir)]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    # the stage before the first FMU is done: compiling, with what, and what takes long the first time
+    stage = next(i for i, line in enumerate(lines) if line.startswith(
+        "phantom-cosim:   linux64: compiling the C sources of the pythonfmu FMUs' binary with zig cc for x86_64 "
+        "Linux, glibc 2.17, once per compiler and sources (on a fresh machine zig first builds"))
+    assert stage < next(i for i, line in enumerate(lines) if "fmus/LinePlanner.fmu (pythonfmu)" in line)
+    assert lines[-4:-1] == ["phantom-cosim: PhantomCosim.ssp: its FMUs (fmus/) carry binaries for linux64",
+                            "phantom-cosim: PhantomCosimNative.ssp: its FMUs (native/) carry binaries for linux64",
+                            "phantom-cosim: PhantomCosimFmi3.ssp: its FMUs (fmi3/) carry binaries for x86_64-linux"]
+    assert lines[-1].startswith(f"phantom-cosim: the FMUs carry no binary for win64, darwin64 yet: 'phantom-cosim "
+                                f"build --platforms all --build-dir {build_dir}' adds them (win64: on a fresh machine")
+    for folder, carried in [("fmus", ["linux64"]), ("native", ["linux64"]), ("fmi3", ["x86_64-linux"])]:
+        for fmu in (build_dir / folder).glob("*.fmu"):
+            assert _binaries_and_documented_platforms(fmu) == (carried, "linux64"), fmu
+    assert up_to_date(build_dir)
+    assert not up_to_date(build_dir, ["linux64", "win64"])
+
+    assert main(["build", "--build-dir", str(build_dir), "--platforms", "win64,linux64"]) == 0
+    err = capsys.readouterr().err
+    assert "3 FMUs in 3 flavours with binaries for linux64, win64, and" in err
+    assert "phantom-cosim: PhantomCosimFmi3.ssp: its FMUs (fmi3/) carry binaries for x86_64-linux, x86_64-windows\n" \
+        in err
+    for folder, carried in [("fmus", ["linux64", "win64"]), ("native", ["linux64", "win64"]),
+                            ("fmi3", ["x86_64-linux", "x86_64-windows"])]:
+        for fmu in (build_dir / folder).glob("*.fmu"):
+            assert _binaries_and_documented_platforms(fmu) == (carried, "linux64, win64"), fmu
+    # the default keeps what the folder carries (a `run` that rebuilds drops no platform)
+    assert up_to_date(build_dir)
+    assert main(["build", "--build-dir", str(build_dir)]) == 0
+    assert f"phantom-cosim: {build_dir} is up to date" in capsys.readouterr().err
+    assert not up_to_date(build_dir, ["linux64"])  # asked for exactly linux64: built again without win64
+
+    with pytest.raises(SystemExit) as refused:
+        main(["build", "--build-dir", str(build_dir), "--platforms", "linux32"])
+    assert refused.value.code == 2
+    assert "no platform linux32: give linux64, win64, darwin64 or all, comma-separated" in capsys.readouterr().err
 
 
 def test_a_build_folder_that_is_a_file_is_refused_with_a_message(tmp_path):

@@ -18,6 +18,7 @@ from fmpy.model_description import read_build_description
 from phantom_cosim.app.cli import main
 from phantom_cosim.fmu.build import SSP_NAMES, build_all, up_to_date
 from phantom_cosim.fmu.native import equations
+from phantom_cosim.fmu.platforms import ALL
 from phantom_cosim.fmu.reproducible import DATED_SOURCES
 
 CHECKOUT = Path(__file__).resolve().parent.parent
@@ -34,10 +35,10 @@ def _mtimes(folder: Path) -> dict[str, int]:
 def test_two_builds_of_one_checkout_are_the_same_bytes_and_an_unchanged_one_is_skipped(tmp_path, monkeypatch,
                                                                                           capsys):
     first, second = tmp_path / "first", tmp_path / "second"
-    build_all(first)
+    build_all(first, platforms=[ALL])
     # The second with a cache of its own: every binary compiled again, none reused from the first.
     monkeypatch.setenv("PHANTOM_COSIM_CACHE", str(tmp_path / "cache"))
-    build_all(second)
+    build_all(second, platforms=[ALL])
     for name in OUTPUTS:
         assert (first / name).read_bytes() == (second / name).read_bytes(), name
     # Without SOURCE_DATE_EPOCH, the date of the last commit of the FMUs' sources (none outside a checkout).

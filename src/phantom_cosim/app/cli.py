@@ -9,7 +9,16 @@ import sys
 from pathlib import Path
 
 from ..cache import unusable_root
-from ..fmu.build import DEFAULT_BUILD_DIR, SSP_NAME, SSP_NAMES, BuildError, build_all, up_to_date
+from ..fmu.build import (
+    DEFAULT_BUILD_DIR,
+    SSP_NAME,
+    SSP_NAMES,
+    BuildError,
+    build_all,
+    platforms_summary,
+    up_to_date,
+)
+from ..fmu.platforms import ALL, HOW_TO_GET, ZIG_FIRST_USE, PlatformError, selected_platforms
 from ..master.results import SimulationInterrupted
 from ..master.stopping import SIGNALS
 from .cli_blocks import check_command, compare_command
@@ -63,12 +72,25 @@ class _Replacements(argparse.Action):
         setattr(namespace, self.dest, [*given.items(), value])
 
 
+def _platforms(text: str) -> list[str]:
+    """--platforms: comma-separated platform names or ``all``, each one this machine can build."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"{text!r}: give {', '.join(HOW_TO_GET)} or {ALL}, comma-separated")
+    try:
+        return [p.name for p in selected_platforms(names)]
+    except PlatformError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def _build(args: argparse.Namespace) -> int:
-    if not args.force and up_to_date(args.build_dir):
+    if not args.force and up_to_date(args.build_dir, args.platforms):
         to_stderr(f"{args.build_dir} is up to date: nothing it is built from has changed (--force rebuilds)")
+        for line in platforms_summary(args.build_dir):
+            to_stderr(line)
         ssp = args.build_dir / SSP_NAME
     else:
-        ssp = build_all(args.build_dir, notify=to_stderr)
+        ssp = build_all(args.build_dir, notify=to_stderr, platforms=args.platforms)
     for name in SSP_NAMES:
         print(ssp.with_name(name))
     return 0
@@ -110,11 +132,18 @@ def make_parser() -> argparse.ArgumentParser:
     build = _command(commands, "build", "build the three FMUs and the .ssp into the build folder",
                      "Builds PhantomPlant.fmu, CartesianPid.fmu and LinePlanner.fmu in both flavours (pythonfmu\n"
                      "in fmus/, Python-free in native/) and their FMI 3.0 twins (fmi3/), and packs each set\n"
-                     "with ssp/ into PhantomCosim.ssp, PhantomCosimNative.ssp and PhantomCosimFmi3.ssp.",
-                     "  phantom-cosim build\n  phantom-cosim build --build-dir /tmp/fmus")
+                     "with ssp/ into PhantomCosim.ssp, PhantomCosimNative.ssp and PhantomCosimFmi3.ssp.\n"
+                     "Every FMU carries binaries for this machine's platform and the others asked for with\n"
+                     "--platforms (a rebuild keeps them); the build says what they carry and what they lack.",
+                     "  phantom-cosim build\n  phantom-cosim build --platforms all\n"
+                     "  phantom-cosim build --platforms linux64,win64 --build-dir /tmp/fmus")
     build.add_argument("--build-dir", type=Path, default=DEFAULT_BUILD_DIR, help=BUILD_DIR_HELP)
     build.add_argument("--force", action="store_true",
                        help="build even when nothing the build folder was built from has changed")
+    build.add_argument("--platforms", type=_platforms, metavar="LIST",
+                       help=f"the platforms the FMUs carry binaries for: comma-separated {', '.join(HOW_TO_GET)}, "
+                            f"or {ALL} (every one this machine can build); default: this machine's, and those the "
+                            f"build folder's FMUs carry already (win64: {ZIG_FIRST_USE['win64']})")
     build.set_defaults(handler=_build)
 
     run = _command(

@@ -22,6 +22,7 @@ import site
 import sys
 import sysconfig
 import tempfile
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from xml.etree import ElementTree
@@ -102,6 +103,10 @@ def _sources_digest() -> str:
     return digest.hexdigest()[:16]
 
 
+def _objects_folder(toolchain: Toolchain) -> Path:
+    return cache_root() / "objects" / f"{toolchain.identity}-{_sources_digest()}"
+
+
 def compiled_objects(toolchain: Toolchain) -> list[Path]:
     """The objects of every source but identity.c for ``toolchain``, compiled once into the cache."""
     sources = [path for path in binary_source_files() if path.suffix == ".c" and path != IDENTITY_SOURCE]
@@ -113,14 +118,20 @@ def compiled_objects(toolchain: Toolchain) -> list[Path]:
                  "-o", str(work / f"{source.stem}.o"), str(source)], f"{source.name} ({toolchain.described})"),
                 sources))
 
-    folder = made_once(cache_root() / "objects" / f"{toolchain.identity}-{_sources_digest()}", compile_all)
+    folder = made_once(_objects_folder(toolchain), compile_all)
     return [folder / f"{source.stem}.o" for source in sources]
 
 
-def link_binary(target_platform: Platform, identity: list[str], model: str, target: Path) -> Path:
-    """The binary of FMU ``model`` for ``target_platform``: its identity.c linked with the cached objects."""
+def link_binary(target_platform: Platform, identity: list[str], model: str, target: Path,
+                progress: Callable[[str], None] | None = None) -> Path:
+    """The binary of FMU ``model`` for ``target_platform``: its identity.c linked with the cached
+    objects; ``progress`` hears of each toolchain whose objects are compiled first, and what that involves."""
     parts = []
     for index, toolchain in enumerate(target_platform.toolchains):
+        if progress is not None and not _objects_folder(toolchain).is_dir():
+            progress(f"  {target_platform.name}: compiling the C sources of the pythonfmu FMUs' binary with "
+                     f"{toolchain.described}, once per compiler and sources"
+                     + (f" ({toolchain.first_use})" if toolchain.first_use else ""))
         part = target.with_name(f"{target.stem}.{index}{target.suffix}")
         compile_library([*compiled_objects(toolchain), IDENTITY_SOURCE], part,
                         [*toolchain.flags, *REPRODUCIBLE_LINK_FLAGS, *include_flags(), *identity],
@@ -155,17 +166,18 @@ def stamped_description(xml: bytes, guid: str) -> bytes:
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="utf-8")
 
 
-def install_binary(fmu_path: Path, scripts: list[Path], class_name: str) -> str:
-    """Replace the FMU's binaries with the project's for every platform this machine builds
-    (``available_platforms()`` says which it cannot), bundle the runtime, the model and
-    ``scripts`` (the first defines ``class_name``) under a package of their own, add
-    resources/python.txt, and give it a GUID of its content (returned)."""
+def install_binary(fmu_path: Path, scripts: list[Path], class_name: str, platforms: list[Platform],
+                   progress: Callable[[str], None] | None = None) -> str:
+    """Replace the FMU's binaries with the project's for each of ``platforms``, bundle the
+    runtime, the model and ``scripts`` (the first defines ``class_name``) under a package of
+    their own, add resources/python.txt, and give it a GUID of its content (returned).
+    ``progress`` hears of a compiler's first use."""
     from .bundle import bundle_files, package_name
 
     files = bundle_files(scripts)
     package = package_name(files)
-    platforms, missing = available_platforms()
     if not platforms:
+        missing = available_platforms()[1]
         raise CompilerError(f"no compiler for any platform: {'; '.join(f'{k}: {v}' for k, v in missing.items())}")
     # pythonfmu's binaries and its copy of the code are of no use to the project's binary.
     entries = {name: data for name, data in read_zip(fmu_path).items()
@@ -175,7 +187,7 @@ def install_binary(fmu_path: Path, scripts: list[Path], class_name: str) -> str:
     identity = identity_flags(f"{package}.{scripts[0].stem}", class_name, guid)
     with tempfile.TemporaryDirectory(prefix="phantom_cosim_binary_") as work:
         for p in platforms:
-            binary = link_binary(p, identity, class_name, Path(work) / f"{p.name}{p.suffix}")
+            binary = link_binary(p, identity, class_name, Path(work) / f"{p.name}{p.suffix}", progress)
             entries[f"binaries/{p.name}/{class_name}{p.suffix}"] = binary.read_bytes()
     entries[f"resources/{PYTHON_LOCATION_FILE}"] = python_location_text().encode()
     entries.update({f"resources/{package}/{name}": data for name, data in files.items()})

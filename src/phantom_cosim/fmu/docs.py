@@ -7,6 +7,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+from .platforms import platforms_in
 from .reproducible import read_zip, write_zip
 
 SOURCES = {
@@ -101,8 +102,7 @@ def add_documentation(fmu_path: Path, model: str, cross_check_dir: Path, work_di
     description = read_model_description(str(fmu_path))
     python_version = f"{sys.version_info.major}.{sys.version_info.minor}"
     with zipfile.ZipFile(fmu_path) as archive:
-        platforms = sorted({name.split("/")[1] for name in archive.namelist()
-                            if name.startswith("binaries/") and name.count("/") == 2})
+        platforms = platforms_in(archive.namelist())
     plot = work_dir / f"{model}_reference.png"
     _reference_plot(cross_check_dir / f"{model}_ref.csv", plot, model,
                     {v.name: v.unit for v in description.modelVariables if v.unit})

@@ -6,6 +6,10 @@ distributions back to 2014), win64 against the Universal C Runtime, and darwin64
 and arm64 from macOS 11 on, joined into one universal library. Without it, linux64 is built
 with the machine's own compiler (then it needs this machine's glibc or newer) and win64 with
 MinGW-w64 if installed; darwin64 is then missing.
+
+A build makes this machine's platform unless asked for more (``selected_platforms``): the first
+time zig links for a target it builds that target's C runtime, which for win64 (MinGW-w64's)
+takes minutes.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -36,6 +41,8 @@ class Toolchain:
     flags: tuple[str, ...]
     libraries: tuple[str, ...]
     described: str
+    first_use: str = ""  # what the compiler does once on a machine before its first library, and how long
+
 
     @property
     def identity(self) -> str:
@@ -78,6 +85,15 @@ POSIX_FLAGS = ("-fPIC", "-fvisibility=hidden", *SPEED_FLAGS)
 REPRODUCIBLE_LINK_FLAGS = ("-s",)
 LINUX_LIBRARIES = ("-Wl,--no-undefined", "-ldl", "-lpthread", "-lm")
 WINDOWS_LIBRARIES = ("-lpsapi", "-ladvapi32")
+# What zig builds the first time it links for each target (into its own cache), and how long
+# that took with an empty cache on a 2-core machine (2026-12-22, `phantom-cosim build
+# --platforms all`; win64's took 4 min while other jobs shared the cores).
+ZIG_FIRST_USE = {
+    "linux64": f"on a fresh machine zig first builds glibc {GLIBC_FLOOR}'s stub libraries and its compiler "
+               "runtime: about 20 s",
+    "win64": "on a fresh machine zig first builds the MinGW-w64 C runtime: about 2 min on 2 cores",
+    "darwin64": "on a fresh machine zig first builds its compiler runtime: about 10 s for each architecture",
+}
 HOW_TO_GET = {
     "linux64": "pip install ziglang (or a gcc on x86_64 Linux)",
     "win64": "pip install ziglang (or the Debian package gcc-mingw-w64-x86-64)",
@@ -92,7 +108,7 @@ def available_platforms() -> tuple[list[Platform], dict[str, str]]:
     if zig:
         platforms.append(Platform("linux64", ".so", (Toolchain(
             (*zig, "-target", f"x86_64-linux-gnu.{GLIBC_FLOOR}"), POSIX_FLAGS, LINUX_LIBRARIES,
-            f"zig cc for x86_64 Linux, glibc {GLIBC_FLOOR}"),)))
+            f"zig cc for x86_64 Linux, glibc {GLIBC_FLOOR}", ZIG_FIRST_USE["linux64"]),)))
     elif sys.platform.startswith("linux") and platform.machine() == "x86_64" and shutil.which("gcc"):
         compiler = tuple(native_compiler("the linux64 binary"))
         platforms.append(Platform("linux64", ".so", (Toolchain(
@@ -101,14 +117,51 @@ def available_platforms() -> tuple[list[Platform], dict[str, str]]:
     if zig or mingw:
         compiler = (*zig, "-target", "x86_64-windows-gnu") if zig else (mingw,)
         platforms.append(Platform("win64", ".dll", (Toolchain(
-            compiler, SPEED_FLAGS, WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc"),)))
+            compiler, SPEED_FLAGS, WINDOWS_LIBRARIES, "zig cc for x86_64 Windows" if zig else "MinGW-w64 gcc",
+            ZIG_FIRST_USE["win64"] if zig else ""),)))
     if zig:
         platforms.append(Platform("darwin64", ".dylib", tuple(Toolchain(
             (*zig, "-target", f"{arch}-macos.{MACOS_FLOOR}"), POSIX_FLAGS, ("-Wl,-undefined,error",),
-            f"zig cc for {arch} macOS {MACOS_FLOOR}")
+            f"zig cc for {arch} macOS {MACOS_FLOOR}", ZIG_FIRST_USE["darwin64"])
             for arch in ("x86_64", "aarch64"))))
     built = {p.name for p in platforms}
     return platforms, {name: how for name, how in HOW_TO_GET.items() if name not in built}
+
+
+ALL = "all"  # --platforms all: every platform this machine can build
+
+
+class PlatformError(ValueError):
+    """A platform asked for that is unknown, or that this machine cannot build."""
+
+
+def selected_platforms(names: Iterable[str] | None = None) -> list[Platform]:
+    """The platforms ``names`` asks for (``all``: every one this machine can build), in the order
+    linux64, win64, darwin64; by default this machine's own, the one its hosts load (every
+    buildable one when FMI 2.0 names none for it). PlatformError names a platform unknown or not
+    buildable here, and what builds it."""
+    import fmpy
+
+    platforms, missing = available_platforms()
+    if names is None:
+        return [p for p in platforms if p.name == fmpy.platform] or platforms
+    asked = set(names)
+    unknown = sorted(asked - {*HOW_TO_GET, ALL})
+    if unknown:
+        raise PlatformError(f"no platform {', '.join(unknown)}: give {', '.join(HOW_TO_GET)} or {ALL}, "
+                            "comma-separated")
+    if ALL in asked:
+        return platforms
+    lacking = [name for name in HOW_TO_GET if name in asked and name in missing]
+    if lacking:
+        raise PlatformError("this machine cannot build " + "; ".join(f"{name} ({missing[name]})" for name in lacking))
+    return [p for p in platforms if p.name in asked]
+
+
+def platforms_in(names: Iterable[str]) -> list[str]:
+    """The platforms an FMU carries, from its archive's entry ``names``: its binaries/ folders
+    (FMI 2.0 platform names, or FMI 3.0 platform tuples)."""
+    return sorted({name.split("/")[1] for name in names if name.startswith("binaries/") and name.count("/") == 2})
 
 
 def library_name_flags(target_platform: Platform, model: str) -> list[str]:

@@ -1,7 +1,6 @@
 """The Python-free FMUs: each Python FMU's interface (its modelDescription.xml, with a GUID of
 its own and the list of its sources) over C generated from the model and the block's C file,
-with ``sources/`` that any C compiler builds and binaries for every platform this machine can
-build for."""
+with ``sources/`` that any C compiler builds and binaries for the platforms the Python FMU carries."""
 
 from __future__ import annotations
 
@@ -16,7 +15,14 @@ from xml.etree import ElementTree
 from ...cache import cache_root, made_once
 from ...compiler import compile_library
 from ..binary import fmi2_headers
-from ..platforms import REPRODUCIBLE_LINK_FLAGS, Platform, available_platforms, library_name_flags, universal_library
+from ..platforms import (
+    REPRODUCIBLE_LINK_FLAGS,
+    Platform,
+    library_name_flags,
+    platforms_in,
+    selected_platforms,
+    universal_library,
+)
 from ..reproducible import content_uuid, write_zip
 from . import equations, fmi3, model_exchange, variables
 
@@ -154,13 +160,14 @@ def _binaries(platform: Platform, sources: Path, names: list[str], model: str) -
 def build_native_fmu(python_fmu: Path, component: str, script: Path, class_name: str, destination: Path,
                      fmi_version: str = "2.0") -> Path:
     """The Python-free twin of ``python_fmu`` (component ``component``, Python class
-    ``class_name`` in ``script``) at ``destination``, an FMI 2.0 or 3.0 FMU."""
+    ``class_name`` in ``script``) at ``destination``, an FMI 2.0 or 3.0 FMU with binaries for
+    the platforms the Python FMU carries (which its documentation names)."""
     with zipfile.ZipFile(python_fmu) as source:
         python_xml = source.read("modelDescription.xml")
         documents = {item.filename: source.read(item.filename) for item in source.infolist()
                      if item.filename.startswith("documentation/") and not item.is_dir()}
+        platforms = selected_platforms(platforms_in(source.namelist()))
     python_guid = ElementTree.fromstring(python_xml).get("guid").strip("{}")
-    platforms, _ = available_platforms()
     slave = variables.block_slave(script, class_name)
 
     def described(guid: str, names: list[str]) -> bytes:
