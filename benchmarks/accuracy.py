@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.app.reference import LoopSetup, held_torque_reference, simulate_continuous, simulate_in_process
 from phantom_cosim.fmu.build import build_all
@@ -138,4 +138,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

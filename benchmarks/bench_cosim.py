@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 from accuracy import plant_settings
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 # Imported before any FMU runs here: a slave's import of pythonfmu would otherwise bring in the
 # copy bundled in the FMU, which has no binaries to build FMUs with.
@@ -255,4 +255,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

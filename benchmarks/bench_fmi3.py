@@ -19,7 +19,7 @@ import statistics
 import time
 from datetime import date
 
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.fmu.build import FMI3_SSP_NAME, NATIVE_SSP_NAME, build_all
 from phantom_cosim.master.parameters import resolve_parameters
@@ -95,4 +95,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

@@ -38,7 +38,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(TESTS))
 
 from bench_native import host_binary  # noqa: E402
-from options import benchmark_parser  # noqa: E402
+from options import benchmark_parser, run_benchmark  # noqa: E402
 
 from phantom_cosim.app.tune import DEFAULT_TUNING, GAIN_NAMES, TUNING_SPEED, stop_time_of, system_gains  # noqa: E402
 from phantom_cosim.compiler import compile_library  # noqa: E402
@@ -446,4 +446,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(run_benchmark(main))

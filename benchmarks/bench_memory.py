@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.fmu.build import build_all
 
@@ -58,4 +58,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

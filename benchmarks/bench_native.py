@@ -27,7 +27,7 @@ from pathlib import Path
 TESTS = Path(__file__).resolve().parent.parent / "tests"
 sys.path.insert(0, str(TESTS))
 
-from options import benchmark_parser  # noqa: E402
+from options import benchmark_parser, run_benchmark  # noqa: E402
 
 from helpers import MINIMAL_ENVIRONMENT  # noqa: E402
 from phantom_cosim.app.tune import TUNING_SPEED  # noqa: E402
@@ -148,4 +148,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

@@ -16,7 +16,7 @@ import platform
 import time
 
 import numpy as np
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim import Execution, StepTimer
 from phantom_cosim.fmu.build import build_all
@@ -62,4 +62,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

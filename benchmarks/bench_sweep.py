@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.app.runs import Executor, case_values
 from phantom_cosim.app.sweep import run_sweep
@@ -87,4 +87,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

@@ -26,7 +26,7 @@ from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from datetime import date
 
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.app.population import default_population, run_cmaes
 from phantom_cosim.app.runs import Executor
@@ -236,4 +236,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(run_benchmark(main))

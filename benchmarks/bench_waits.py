@@ -19,7 +19,7 @@ import time
 from datetime import date
 from pathlib import Path
 
-from options import benchmark_parser
+from options import benchmark_parser, run_benchmark
 
 from phantom_cosim.fmu.build import FMI3_SSP_NAME, NATIVE_SSP_NAME, SSP_NAME, build_all
 
@@ -64,4 +64,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(run_benchmark(main))

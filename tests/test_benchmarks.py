@@ -2,6 +2,7 @@
 of the output is checked, never a time."""
 
 import importlib.util
+import os
 import re
 import shutil
 import subprocess
@@ -63,8 +64,10 @@ def quick_run(script: str, build_dir: Path, *extra: str) -> subprocess.Completed
 
 def test_every_benchmark_is_covered():
     assert sorted(EXPECTED) == sorted(p.name for p in BENCHMARKS.glob("*.py")
-                                      # fmi_floor: bench_cosim's; bench_instructions: test_bench_instructions.py
-                                      if p.name not in ("options.py", "fmi_floor.py", "bench_instructions.py"))
+                                      # fmi_floor: bench_cosim's; bench_instructions: test_bench_instructions.py;
+                                      # record.py runs the others with --record
+                                      if p.name not in ("options.py", "fmi_floor.py", "bench_instructions.py",
+                                                        "record.py"))
 
 
 @pytest.mark.parametrize("script", sorted(EXPECTED))
@@ -115,3 +118,25 @@ def test_native_per_step_cost_within_the_noise_is_no_number():
     # quiet start-ups (spread 0.002 s), loops 0.3 s longer: 0.3 s / 3000 steps
     assert per_step_cost([0.500, 0.502, 0.501], [0.800, 0.803, 0.801], 3000) == (pytest.approx(1e-4),
                                                                                    pytest.approx(0.002))
+
+
+def test_record_writes_what_a_successful_benchmark_printed_with_its_command_date_and_commit(tmp_path):
+    script = tmp_path / "bench_example.py"
+    script.write_text(f"import os, sys\nsys.path.insert(0, {str(BENCHMARKS)!r})\n"
+                      "from options import benchmark_parser, run_benchmark\n"
+                      "def main():\n    args = benchmark_parser('An example.').parse_args()\n"
+                      "    print('| a | b |')\n    return int(os.environ.get('FAIL', '0'))\n"
+                      "raise SystemExit(run_benchmark(main))\n")
+    target = tmp_path / "figures.md"
+    completed = subprocess.run([sys.executable, str(script), "--record", str(target), "--build-dir", "b"],
+                               capture_output=True, text=True, timeout=60)
+    assert completed.returncode == 0, completed.stderr
+    header, *body = target.read_text().splitlines()
+    assert re.fullmatch(r"Recorded 20\d\d-\d\d-\d\d \d\d:\d\d UTC by `python benchmarks/bench_example.py "
+                        r"--build-dir b` at commit [0-9a-f]{7,}( with uncommitted changes)?, .*:", header), header
+    assert body == ["", "```text", "| a | b |", "```"]
+    target.unlink()
+    failed = subprocess.run([sys.executable, str(script), "--record", str(target)], capture_output=True, text=True,
+                            timeout=60, env={**os.environ, "FAIL": "1"})
+    assert failed.returncode == 1 and failed.stdout == "| a | b |\n"  # printed, but not recorded
+    assert not target.exists()
