@@ -109,8 +109,16 @@ class Execution:
     def from_ssp(cls, path, parameters: dict[str, object] | None = None, step: float | None = None,
                  start_time: float | None = None, real_time: float | None = None,
                  fmus: dict | None = None) -> Execution:
-        """Read and check the .ssp and its parameters (``component.variable`` overrides);
-        ``fmus`` maps a component to an FMU file that replaces its FMU."""
+        """An execution of an .ssp: read and checked with its parameters, not yet initialized.
+
+        Args:
+            path (str | os.PathLike): the ``.ssp`` file.
+            parameters: ``component.variable`` overrides, after the .ssv bindings.
+            step: the communication step (s); default the SSD's.
+            start_time: the start (s); default the SSD's DefaultExperiment.
+            real_time: paces the steps to the wall clock at this factor of real time.
+            fmus: a component to an FMU file that replaces its FMU.
+        """
         system = load_system(path, fmus)
         try:
             values = resolve_parameters(system, parameters)

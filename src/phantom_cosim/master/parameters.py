@@ -130,6 +130,17 @@ def resolve_parameters(system: System, overrides: dict[str, object] | None = Non
 
     Every value is checked against the variable's type and its min/max in the model
     description.
+
+    Args:
+        system: a system from ``load_system``.
+        overrides: ``component.variable`` to a value (``{"plant.ma": 0.03}``).
+
+    Returns:
+        Per component name, its variables' names to the values a run sets.
+
+    Raises:
+        ParameterValueError: an unknown name (with the closest ones), a value of the wrong
+            type or outside the variable's range, or an override of a connected input.
     """
     values = {name: dict(component.bindings) for name, component in system.components.items()}
     for key, value in (overrides or {}).items():

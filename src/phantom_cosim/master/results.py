@@ -18,7 +18,25 @@ if TYPE_CHECKING:
 
 @dataclass
 class SimulationResult:
-    """Rows of ``time`` and every output, each row holding the values at its time."""
+    """Rows of ``time`` and every output, each row holding the values at its time.
+
+    ``result["plant.q[2]"]`` is one column, ``result.vector("plant.q")`` the columns
+    ``q[1]``..``q[3]``, ``result.time`` the times.
+
+    Attributes:
+        names: ``time``, then every output as ``component.variable``.
+        data: one row per recorded point, one column per name.
+        types: each column's FMI type.
+        parameters: the values set, per component.
+        step: the communication step (s).
+        start_time: the start (s).
+        stop_time: the stop time asked for (s).
+        error: why the run stopped early, or None when it completed.
+        log: the FMUs' log messages.
+        real_time: deadline statistics of a paced run.
+        system: the system that produced the rows.
+        exact: the exact values of the columns a double cannot hold (Strings, 64-bit integers).
+    """
 
     names: list[str]
     data: np.ndarray

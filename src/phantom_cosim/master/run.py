@@ -31,15 +31,32 @@ def simulate(ssp, stop_time: float | None = None, step: float | None = None,
              observers: tuple[Observer, ...] = (), fmus: dict | None = None) -> SimulationResult:
     """Run the .ssp with the Gauss-Seidel master; returns every output at every step.
 
-    ``parameters`` maps ``component.variable`` to a value, applied after the .ssv bindings.
-    Times default to the SSD's DefaultExperiment; ``real_time`` paces the steps to the wall
-    clock at that factor. ``output_interval`` (a multiple of the step) records every k-th
-    point; ``results_file`` streams the rows to a CSV file as they come; with ``keep_rows``
-    false no row is kept in memory, so memory does not grow with the duration (``observers``
-    see every point, to compute what is needed on the way). Raises SimulationError, carrying the rows kept
-    so far, when a component fails, a signal becomes non-finite or an output cannot be
-    written, and SimulationInterrupted, carrying them too, on Ctrl-C, SIGTERM or SIGHUP.
-    ``fmus`` maps a component to an FMU file that replaces its FMU (see ``load_system``).
+    Args:
+        ssp (str | os.PathLike): the ``.ssp`` file.
+        stop_time: the end of the run (s); default the SSD's DefaultExperiment.
+        step: the communication step (s); default the SSD's.
+        parameters: ``component.variable`` to a value, applied after the .ssv bindings and
+            checked against the variable's type and range (``{"controller.Kp[3]": 40.0}``).
+        start_time: the start of the run (s); default the SSD's DefaultExperiment.
+        progress: called with the time reached, as the run goes.
+        real_time: paces the steps to the wall clock at this factor of real time (0.001 to 1000).
+        output_interval: records every k-th point; a whole number of steps (s).
+        results_file (str | os.PathLike | None): streams the rows to this CSV file as they come.
+        keep_rows: false keeps no row in memory, so memory does not grow with the duration
+            (``observers`` see every point, to compute what is needed on the way).
+        observers: each sees every communication point (see :class:`Observer`).
+        fmus: a component to an FMU file that replaces its FMU (see ``load_system``).
+
+    Returns:
+        The rows of ``time`` and every output, the parameters set and the FMUs' log.
+
+    Raises:
+        SimulationError: a component failed, a signal became non-finite or an output could
+            not be written; it carries the rows kept so far.
+        SimulationInterrupted: Ctrl-C, SIGTERM or SIGHUP (inside ``SIGNALS.on_signals()``) or
+            a requested stop; it carries them too.
+        ParameterValueError: a parameter is unknown, of the wrong type or outside its range.
+        SystemDescriptionError: the .ssp cannot be read or does not hold together.
     """
     with load_system(ssp, fmus) as system:
         values = resolve_parameters(system, parameters)

@@ -92,17 +92,29 @@ _READ_KEPT = 8
 
 def load_system(ssp_path, fmus: dict[str, Path] | None = None, model_exchange=(),
                 tolerance: float | None = None) -> System:
-    """Read, schema-validate and check an .ssp without instantiating any FMU; ``fmus`` maps a
-    component to an FMU file that stands in for the one in the .ssp (checked against the
-    connections and bindings it must serve: ReplacementError lists what does not fit).
-
-    The components named in ``model_exchange`` run as Model Exchange, integrated by the master,
-    as do those the SSD annotates so (``pc:ModelExchange``) and those whose FMU offers nothing
-    else; ``tolerance``, when given, is the relative tolerance of every such integration (over
-    the annotation's and the FMU's DefaultExperiment's).
+    """Read, schema-validate and check an .ssp without instantiating any FMU.
 
     An .ssp with the same content (and the same replacements) as one read before in this
-    process is not read again: the caller gets its own copy of that System.
+    process is not read again: the caller gets its own copy of that System. Close it (or use
+    it as a context manager) when done.
+
+    Args:
+        ssp_path (str | os.PathLike): the ``.ssp`` file.
+        fmus: a component to an FMU file that stands in for the one in the .ssp, checked
+            against the connections and bindings it must serve.
+        model_exchange (Iterable[str]): components to run as Model Exchange, integrated by the master, as are
+            those the SSD annotates so (``pc:ModelExchange``) and those whose FMU offers
+            nothing else.
+        tolerance: the relative tolerance of every such integration (over the annotation's and
+            the FMU's DefaultExperiment's).
+
+    Returns:
+        The checked system: its components, connections, bindings and experiment.
+
+    Raises:
+        SystemDescriptionError: the file is not an .ssp, fails the schemas, or its
+            connections, units or bindings do not fit its FMUs.
+        ReplacementError: a replacement in ``fmus`` does not fit; every misfit is listed.
     """
     ssp_path = Path(ssp_path)
     if not ssp_path.is_file():
