@@ -49,7 +49,8 @@ class _Recording:
         command = " ".join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *self.arguments])
         header = (f"Recorded {self.started:%Y-%m-%d %H:%M} UTC by `{command}` at commit {_commit()}, "
                   f"{os.cpu_count()} cores {platform.machine()}, Python {platform.python_version()}:")
-        write_atomically(self.target, f"{header}\n\n```text\n{''.join(self.output.parts).rstrip()}\n```\n")
+        printed = "".join(self.output.parts).replace(f"{CHECKOUT}/", "")  # paths as the checkout names them
+        write_atomically(self.target, f"{header}\n\n```text\n{printed.rstrip()}\n```\n")
         print(f"recorded in {self.target}")
 
 
