@@ -64,20 +64,25 @@ def cli_reference() -> str:
     return "\n".join(lines)
 
 
-def interface_variables(block) -> tuple[str, list[dict[str, str]]]:
-    """The description and the variables of a block's FMU, as its ``modelDescription.xml`` declares them."""
-    from phantom_cosim.fmu.native.variables import block_slave
-
-    root = block_slave(block.script, block.model).to_xml()
+def declared_variables(model_description) -> list[dict[str, str]]:
+    """The variables of an FMI 2.0 ``modelDescription.xml`` (its root element), as the page lists them."""
     variables = []
-    for element in root.find("ModelVariables"):
+    for element in model_description.find("ModelVariables"):
         declared = element[0]
         variables.append({"name": element.get("name"), "causality": element.get("causality", "local"),
                           "variability": element.get("variability", "continuous"), "type": declared.tag,
                           "unit": declared.get("unit", ""), "start": declared.get("start", ""),
                           "min": declared.get("min", ""), "max": declared.get("max", ""),
                           "description": element.get("description", "")})
-    return root.get("description", ""), variables
+    return variables
+
+
+def interface_variables(block) -> tuple[str, list[dict[str, str]]]:
+    """The description and the variables of a block's FMU, from the model description its class writes."""
+    from phantom_cosim.fmu.native.variables import block_slave
+
+    root = block_slave(block.script, block.model).to_xml()
+    return root.get("description", ""), declared_variables(root)
 
 
 def fmu_reference() -> str:

@@ -125,15 +125,7 @@ def test_the_fmu_interface_page_declares_the_built_fmus_variables(fmus, native_f
         _, page = module.interface_variables(block)
         for built in (fmus[block.component], native_fmus[block.component]):
             with zipfile.ZipFile(built) as archive:
-                root = ElementTree.fromstring(archive.read("modelDescription.xml"))
-            declared = []
-            for element in root.find("ModelVariables"):
-                kind = element[0]
-                declared.append({"name": element.get("name"), "causality": element.get("causality", "local"),
-                                 "variability": element.get("variability", "continuous"), "type": kind.tag,
-                                 "unit": kind.get("unit", ""), "start": kind.get("start", ""),
-                                 "min": kind.get("min", ""), "max": kind.get("max", ""),
-                                 "description": element.get("description", "")})
+                declared = module.declared_variables(ElementTree.fromstring(archive.read("modelDescription.xml")))
             # the Python-free FMU adds the Model Exchange locals (der(qd), integral) after the shared ones
             assert declared[:len(page)] == page, built
             assert all(v["causality"] == "local" for v in declared[len(page):]), built
@@ -184,7 +176,7 @@ def _reader_folder(tmp_path: Path, build: Path) -> dict[str, str]:
 @pytest.mark.parametrize("page", list(_pages_with_runnable_blocks()))
 def test_every_code_block_of_the_page_runs(page, reader_folder_build, tmp_path):
     environment = _reader_folder(tmp_path, reader_folder_build)
-    printed = None
+    printed, folder, left_in = None, tmp_path, tmp_path / ".tools" / "folder"  # where a `cd` left the reader
     for block in blocks(page):
         where = f"{page.relative_to(CHECKOUT)}:{block['line']}"
         if block["mark"] == "output":
@@ -196,8 +188,10 @@ def test_every_code_block_of_the_page_runs(page, reader_folder_build, tmp_path):
         if block["mark"].startswith("needs: "):
             pytest.importorskip(block["mark"].removeprefix("needs: "))
         command = ([sys.executable, "-c", block["code"]] if block["language"] == "python"
-                   else ["sh", "-e", "-c", block["code"]])
-        completed = subprocess.run(command, cwd=tmp_path, env=environment, capture_output=True, text=True,
+                   else ["sh", "-e", "-c", f"{block['code']}\npwd > {shlex.quote(str(left_in))}"])
+        completed = subprocess.run(command, cwd=folder, env=environment, capture_output=True, text=True,
                                    timeout=1200)
         assert completed.returncode == 0, f"{where}:\n{block['code']}\n{completed.stderr[-3000:]}"
         printed = completed.stdout
+        if block["language"] == "sh":
+            folder = Path(left_in.read_text().strip())
