@@ -27,6 +27,15 @@ def blocks(page: Path) -> list[dict]:
              "line": page.read_text()[:m.start("language")].count("\n") + 1} for m in BLOCK.finditer(page.read_text())]
 
 
+def _shown_output(shown: str) -> str:
+    """A pattern of what an output block shows: a line "..." stands for any lines left out, a
+    "..." in a line for any text (a path)."""
+    lines = []
+    for line in shown.strip().splitlines():
+        lines.append(r"(?:.*\n)*?" if line == "..." else re.escape(line).replace(re.escape("..."), ".*?") + r"\n")
+    return "".join(lines)
+
+
 def hooks():
     spec = importlib.util.spec_from_file_location("docs_hooks", DOCS / "hooks.py")
     module = importlib.util.module_from_spec(spec)
@@ -181,7 +190,8 @@ def test_every_code_block_of_the_page_runs(page, reader_folder_build, tmp_path):
         where = f"{page.relative_to(CHECKOUT)}:{block['line']}"
         if block["mark"] == "output":
             assert printed is not None, f"{where}: an output block after no block that ran"
-            assert printed.strip() == block["code"].strip(), f"{where}: the page shows another output than the run's"
+            assert re.fullmatch(_shown_output(block["code"]), printed.strip() + "\n"), \
+                f"{where}: the page shows another output than the run's:\n{printed}"
             continue
         if block["language"] not in RUN or block["mark"].startswith("not run"):
             continue
