@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import subprocess
 import sys
 from collections.abc import Callable
@@ -50,11 +51,35 @@ class _Recording:
         header = (f"Recorded {self.started:%Y-%m-%d %H:%M} UTC by `{command}` at commit {_commit()}, "
                   f"{os.cpu_count()} cores {platform.machine()}, Python {platform.python_version()}:")
         printed = "".join(self.output.parts).replace(f"{CHECKOUT}/", "")  # paths as the checkout names them
-        write_atomically(self.target, f"{header}\n\n```text\n{printed.rstrip()}\n```\n")
+        write_atomically(self.target, f"{header}\n\n{as_markdown(printed)}")
         print(f"recorded in {self.target}")
 
 
 _recording: _Recording | None = None
+_TABLE_RULE = re.compile(r"\|(?:-+\|)+")
+
+
+def as_markdown(printed: str) -> str:
+    """What a benchmark printed, for a page: its Markdown tables (a header, a |---| rule, rows) as
+    tables, every other line as it was, in text blocks."""
+    lines, parts, text = printed.rstrip().splitlines(), [], []
+    index = 0
+    while index < len(lines):
+        end = index
+        while end < len(lines) and lines[end].startswith("|") and lines[end].endswith("|"):
+            end += 1
+        if end - index >= 2 and _TABLE_RULE.fullmatch(lines[index + 1]):
+            if "\n".join(text).strip():
+                parts.append("```text\n" + "\n".join(text).strip("\n") + "\n```")
+            text = []
+            parts.append("\n".join(lines[index:end]))
+            index = end
+        else:
+            text.append(lines[index])
+            index += 1
+    if "\n".join(text).strip():
+        parts.append("```text\n" + "\n".join(text).strip("\n") + "\n```")
+    return "\n\n".join(parts) + "\n"
 
 
 def _commit() -> str:

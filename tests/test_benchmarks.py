@@ -125,7 +125,8 @@ def test_record_writes_what_a_successful_benchmark_printed_with_its_command_date
     script.write_text(f"import os, sys\nsys.path.insert(0, {str(BENCHMARKS)!r})\n"
                       "from options import benchmark_parser, run_benchmark\n"
                       "def main():\n    args = benchmark_parser('An example.').parse_args()\n"
-                      "    print('| a | b |')\n    return int(os.environ.get('FAIL', '0'))\n"
+                      "    print('| a | b |\\nratios:\\n| x | y |\\n|---|---|\\n| 1 | 2 |')\n"
+                      "    return int(os.environ.get('FAIL', '0'))\n"
                       "raise SystemExit(run_benchmark(main))\n")
     target = tmp_path / "figures.md"
     completed = subprocess.run([sys.executable, str(script), "--record", str(target), "--build-dir", "b"],
@@ -134,9 +135,10 @@ def test_record_writes_what_a_successful_benchmark_printed_with_its_command_date
     header, *body = target.read_text().splitlines()
     assert re.fullmatch(r"Recorded 20\d\d-\d\d-\d\d \d\d:\d\d UTC by `python benchmarks/bench_example.py "
                         r"--build-dir b` at commit [0-9a-f]{7,}( with uncommitted changes)?, .*:", header), header
-    assert body == ["", "```text", "| a | b |", "```"]
+    # a Markdown table (its |---| rule) as a table of the page; the other lines as printed
+    assert body == ["", "```text", "| a | b |", "ratios:", "```", "", "| x | y |", "|---|---|", "| 1 | 2 |"]
     target.unlink()
     failed = subprocess.run([sys.executable, str(script), "--record", str(target)], capture_output=True, text=True,
                             timeout=60, env={**os.environ, "FAIL": "1"})
-    assert failed.returncode == 1 and failed.stdout == "| a | b |\n"  # printed, but not recorded
+    assert failed.returncode == 1 and failed.stdout.startswith("| a | b |\n")  # printed, but not recorded
     assert not target.exists()
