@@ -142,3 +142,17 @@ def foreign(tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("foreign")
     return {name: build(name, folder) for name in NAMES}
+
+
+@pytest.fixture(scope="session")
+def recorded_build(ssp, native_ssp, fmi3_ssp):
+    """The session's build folder (every output build_all writes, in its layout, for every
+    platform this machine builds), recorded as up to date, so that a command run on it (a
+    benchmark, a documentation block) does not build again, nor into the checkout."""
+    from phantom_cosim.fmu.build import record_build, up_to_date
+
+    folder = ssp.parent
+    assert native_ssp.parent == fmi3_ssp.parent == folder
+    record_build(folder, selected_platforms([ALL]))
+    assert up_to_date(folder)
+    return folder

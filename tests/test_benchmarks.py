@@ -44,21 +44,6 @@ EXPECTED = {
 NEEDS = {"accuracy.py": "libcosimpy", "bench_cosim.py": "libcosimpy"}  # a module it imports
 
 
-@pytest.fixture(scope="module")
-def build_dir(ssp, native_ssp, fmi3_ssp):
-    """The session's build (tests/conftest.py: every output build_all writes, in its layout, for
-    every platform this machine builds), recorded as up to date so that no benchmark builds
-    again, nor into the checkout beside other tests."""
-    from phantom_cosim.fmu.build import record_build, up_to_date
-    from phantom_cosim.fmu.platforms import ALL, selected_platforms
-
-    folder = ssp.parent
-    assert native_ssp.parent == fmi3_ssp.parent == folder
-    record_build(folder, selected_platforms([ALL]))
-    assert up_to_date(folder)
-    return folder
-
-
 def quick_run(script: str, build_dir: Path, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(BENCHMARKS / script), "--quick", "--build-dir", str(build_dir),
                            *extra], capture_output=True, text=True, timeout=600)
@@ -73,17 +58,17 @@ def test_every_benchmark_is_covered():
 
 
 @pytest.mark.parametrize("script", sorted(EXPECTED))
-def test_quick_mode_prints_its_tables(script, build_dir):
+def test_quick_mode_prints_its_tables(script, recorded_build):
     if script in NEEDS:
         pytest.importorskip(NEEDS[script])
     if script == "bench_native.py" and shutil.which("gcc") is None:
         pytest.skip("no C compiler for the C host")
     from phantom_cosim.fmu.build import BUILD_STAMP
 
-    recorded = (build_dir / BUILD_STAMP).stat().st_mtime_ns
-    completed = quick_run(script, build_dir)
+    recorded = (recorded_build / BUILD_STAMP).stat().st_mtime_ns
+    completed = quick_run(script, recorded_build)
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert (build_dir / BUILD_STAMP).stat().st_mtime_ns == recorded, "the benchmark built again"
+    assert (recorded_build / BUILD_STAMP).stat().st_mtime_ns == recorded, "the benchmark built again"
     lines = completed.stdout.splitlines()
     for expected in EXPECTED[script]:
         assert any(line.startswith(expected) or expected in line for line in lines), (expected, completed.stdout)
@@ -96,8 +81,8 @@ def test_quick_mode_prints_its_tables(script, build_dir):
             assert cell == "below the noise" or (re.fullmatch(r"\d+\.\d\d", cell) and float(cell) > 0), row
 
 
-def test_native_refuses_too_few_repeats(build_dir):
-    completed = quick_run("bench_native.py", build_dir, "--repeats", "1")
+def test_native_refuses_too_few_repeats(recorded_build):
+    completed = quick_run("bench_native.py", recorded_build, "--repeats", "1")
     assert completed.returncode == 2
     assert "Traceback" not in completed.stderr
     assert "--repeats 1: at least 3" in completed.stderr.splitlines()[-1]

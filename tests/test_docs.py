@@ -150,15 +150,6 @@ def _pages_with_runnable_blocks():
             yield pytest.param(page, id=str(page.relative_to(CHECKOUT)), marks=[pytest.mark.slow] if slow else [])
 
 
-@pytest.fixture(scope="module")
-def reader_folder_build(ssp, native_ssp, fmi3_ssp):
-    """The session's build, recorded as up to date so that no block builds again."""
-    from phantom_cosim.fmu.build import record_build
-
-    record_build(ssp.parent)
-    return ssp.parent
-
-
 def _reader_folder(tmp_path: Path, build: Path) -> dict[str, str]:
     """A folder laid out as the checkout a reader is in (its build the session's), and the
     environment in which `phantom-cosim`, `python` and `python3` are the checkout's."""
@@ -183,8 +174,8 @@ def _reader_folder(tmp_path: Path, build: Path) -> dict[str, str]:
 
 
 @pytest.mark.parametrize("page", list(_pages_with_runnable_blocks()))
-def test_every_code_block_of_the_page_runs(page, reader_folder_build, tmp_path):
-    environment = _reader_folder(tmp_path, reader_folder_build)
+def test_every_code_block_of_the_page_runs(page, recorded_build, tmp_path):
+    environment = _reader_folder(tmp_path, recorded_build)
     printed, folder, left_in = None, tmp_path, tmp_path / ".tools" / "folder"  # where a `cd` left the reader
     for block in blocks(page):
         where = f"{page.relative_to(CHECKOUT)}:{block['line']}"
