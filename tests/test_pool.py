@@ -4,6 +4,7 @@ import numpy as np
 
 from phantom_cosim.master.execution import Execution
 from phantom_cosim.master.instances import InstancePool
+from phantom_cosim.master.observers import MemoryRecorder
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.results import SimulationError
 from phantom_cosim.master.run import run_system, simulate
@@ -51,3 +52,37 @@ def test_an_instance_that_failed_is_not_reused_and_the_next_run_is_unaffected(ss
         assert reused.instances["plant"] is not failed
         reused.close()
     assert np.array_equal(after.data, simulate(ssp, stop_time=STOP).data)
+
+
+def _held_run(system, pool=None) -> np.ndarray:
+    """A run holding plant.tau[3] for its first 30 steps (the Python exchange then sets every input)."""
+    execution = Execution(system, resolve_parameters(system), pool=pool)
+    recorder = execution.add_observer(MemoryRecorder())
+    with execution:
+        execution.initialize()
+        execution.set("plant.tau[3]", 0.01)
+        execution.step(30)
+        execution.release("plant.tau[3]")
+        execution.simulate_until(STOP)
+    return recorder.result().data
+
+
+def test_a_system_run_again_reuses_its_exchanges_and_step_plan_with_no_override_left(native_ssp):
+    """The connected instances go back to the pool with their step plan; an input the first run
+    held against its connection (and never released) follows the connection again in the next."""
+    with load_system(native_ssp) as system:
+        fresh = _held_run(system)
+        pool = InstancePool()
+        first = Execution(system, resolve_parameters(system), pool=pool)
+        first.initialize()
+        first.set("plant.tau[2]", 0.0)
+        first.step(20)
+        first.close()
+        again = load_system(native_ssp)  # another copy of the same system: the same FMUs and connections
+        second = Execution(again, resolve_parameters(again), pool=pool)
+        second.initialize()
+        assert second.step_plan is not None and second.step_plan is first.step_plan
+        assert all(second.instances[n] is first.instances[n] for n in system.order)
+        second.close()
+        pooled = _held_run(again, pool)
+    assert np.array_equal(pooled, fresh)

@@ -16,7 +16,8 @@ import numpy as np
 from fmpy.fmi1 import FMICallException
 
 from ..outputs import OutputError
-from .exchange import Exchange, NonFiniteSignalError, plan_transfers
+from .connected import ConnectedInstances
+from .exchange import Exchange, NonFiniteSignalError
 from .grid import GRID_TOLERANCE, check_step, grid_index
 from .instances import FmuError, FmuInstance, InstancePool
 from .integrator import IntegrationError
@@ -92,6 +93,8 @@ class Execution:
         self.observers: list[Observer] = []
         self.instances: dict[str, FmuInstance] = {}
         self.exchanges: list[Exchange] = []
+        self._connected: ConnectedInstances | None = None  # the instances and exchanges, once instantiated
+        self._connected_key: tuple | None = None  # the pool's key of this system's connected instances
         self._exchange_plan: list[tuple[str, Callable[[], None]]] = []  # (component, call) per point
         self.step_plan: StepPlan | None = None  # the same calls made natively, when they can be
         self._grid_index = 0
@@ -158,17 +161,28 @@ class Execution:
             self.pacer.begin(self._time)
 
     def _instantiate(self) -> None:
+        kept = None
+        if self._pool is not None and self._timing is None and not self.exact:
+            self._connected_key = self._pool.connected_key(self.system)
+            kept = self._connected = self._pool.take_connected(self._connected_key)
+        if kept is not None:  # the signals the kept exchanges move, as a new execution's start
+            self.signals = kept.signals
+            self.signals[:] = 0.0
         for name in self.system.order:
             self._current = name
             component = self.system.components[name]
-            self.instances[name] = (self._pool.take(component) if self._pool else None) or new_instance(component)
+            if kept is not None:
+                self.instances[name] = kept.instances[name]
+                self.instances[name].component = component
+            else:
+                self.instances[name] = (self._pool.take(component) if self._pool else None) or new_instance(component)
             self.instances[name].initialize(self.start_time, self.values[name])
-        transfers = plan_transfers(self.system, self._column_of)
-        self.exchanges = [Exchange(self.instances[name], self.signals, self._column_of, transfers[name],
-                                   self._timing, self.exact) for name in self.system.order]
-        self._exchange_plan = ([(e.name, action) for e in self.exchanges for action in e.actions("early")]
-                               + [(e.name, action) for e in self.exchanges for action in e.actions("late")])
-        self.step_plan = StepPlan.of(self._exchange_plan, self.exchanges, self.signals)
+        if kept is None:
+            self._connected = ConnectedInstances(self.system, self.instances, self._column_of, self.signals,
+                                                 self._timing, self.exact)
+        self.exchanges = self._connected.exchanges
+        self._exchange_plan = self._connected.exchange_plan
+        self.step_plan = self._connected.step_plan
         self._exchange_and_record()
 
     def _to_grid_index(self, last: int) -> None:
@@ -417,12 +431,15 @@ class Execution:
                 observer.finish(self, self.error)
         finally:
             self._final_log = self.log
-            for name in self.system.order:
-                if name in self.instances:
-                    if self._pool is not None:
-                        self._pool.give(self.instances[name])
-                    else:
-                        self.instances[name].close()
+            if self._pool is not None and self._connected is not None and self._connected.reusable:
+                self._pool.give_connected(self._connected_key, self._connected)
+            else:
+                for name in self.system.order:
+                    if name in self.instances:
+                        if self._pool is not None:
+                            self._pool.give(self.instances[name])
+                        else:
+                            self.instances[name].close()
             if self._owns_system:
                 self.system.close()
 

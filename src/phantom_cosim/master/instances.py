@@ -23,7 +23,7 @@ from .parameters import fmi_type_of
 from .types import FmiType, fmi_type
 
 if TYPE_CHECKING:
-    from .ssp import Component, Variable
+    from .ssp import Component, System, Variable
 
 # fmi2Status (and fmi3Status) values above this are failures: Discard, Error, Fatal.
 FMI2_WARNING = 1
@@ -316,13 +316,17 @@ class InstancePool:
 
     A process that runs many cases of one .ssp (a sweep or tuning worker) instantiates each
     FMU once: the binary, fmpy's function table and the slave's module are loaded once. An
-    instance is matched by its FMU's content, GUID, instance name and interface.
+    instance is matched by its FMU's content, GUID, instance name and interface. A system's
+    instances connected for a run (:class:`~phantom_cosim.master.connected.ConnectedInstances`)
+    are kept together, with their exchanges and step plan, for a run of the same system: the
+    same FMUs in the same order with the same connections.
     """
 
-    KEPT = 2  # idle instances kept per FMU and instance name
+    KEPT = 2  # idle instances kept per FMU and instance name (and connected sets per system)
 
     def __init__(self):
         self._idle: dict[tuple[str, str, str, bool], list[FmuInstance]] = {}
+        self._connected: dict[tuple, list] = {}
         self._lock = threading.Lock()
 
     @staticmethod
@@ -330,6 +334,12 @@ class InstancePool:
         from ..cache import file_digest
 
         return file_digest(component.fmu_path), component.guid, component.name, component.integrated
+
+    @classmethod
+    def connected_key(cls, system: System) -> tuple:
+        """What a system's connected instances are built from: its components' FMUs in evaluation
+        order (which gives the signal columns) and its connections."""
+        return tuple(cls._key(system.components[name]) for name in system.order), tuple(system.connections)
 
     def take(self, component: Component) -> FmuInstance | None:
         """An idle instance of the component's FMU, or None if there is none."""
@@ -350,3 +360,22 @@ class InstancePool:
                 self._idle.setdefault(key, []).append(instance)
         else:
             instance.close()
+
+    def take_connected(self, key: tuple):
+        """Idle connected instances of the system of ``key`` (:meth:`connected_key`), or None."""
+        with self._lock:
+            idle = self._connected.get(key)
+            return idle.pop() if idle else None
+
+    def give_connected(self, key: tuple, connected) -> None:
+        """Keep finished connected instances for the next run of their system, every instance
+        reset and no input held; free them all if one failed or they are not needed."""
+        with self._lock:
+            wanted = len(self._connected.get(key, ())) < self.KEPT
+        if wanted and all(instance.reset() for instance in connected.instances.values()):
+            connected.release_overrides()
+            with self._lock:
+                self._connected.setdefault(key, []).append(connected)
+        else:
+            for instance in connected.instances.values():
+                instance.close()
