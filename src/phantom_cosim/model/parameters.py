@@ -6,6 +6,7 @@ Values: Cavusoglu, Feygin & Tendick, Presence 11(6), 2002, as collected in
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 
@@ -138,7 +139,8 @@ class JointLimits:
         configuration (3,) or k of them (k, 3), giving a float or k of them."""
         q = np.asarray(q, dtype=float)
         coupling = q[..., 2] - q[..., 1]
-        distances = np.stack([q[..., i] - self.q_min[i] for i in range(3)]
-                             + [self.q_max[i] - q[..., i] for i in range(3)]
-                             + [coupling - self.q3_minus_q2_min, self.q3_minus_q2_max - coupling], axis=-1)
-        return distances.min(axis=-1)
+        distances = ([q[..., i] - self.q_min[i] for i in range(3)] + [self.q_max[i] - q[..., i] for i in range(3)]
+                     + [coupling - self.q3_minus_q2_min, self.q3_minus_q2_max - coupling])
+        # The smallest of the eight, element by element: a minimum over a stacked (k, 8) array's
+        # last axis took 0.3 ms for a run's 2600 rows.
+        return functools.reduce(np.minimum, distances)
