@@ -138,8 +138,11 @@ def unpacked(archive) -> Path:
                                "set PHANTOM_COSIM_CACHE to a folder with room") from None
 
     def complete(folder: Path) -> bool:
-        return all((folder / member.filename).is_dir() if member.is_dir()
-                   else (folder / member.filename).is_file() for member in members)
+        # os.path on strings: a run of a sweep or tuning worker checks its .ssp's folder each time,
+        # and pathlib's joins took 0.2 ms of it
+        root = str(folder)
+        return all(os.path.isdir(os.path.join(root, member.filename)) if member.is_dir()
+                   else os.path.isfile(os.path.join(root, member.filename)) for member in members)
 
     return made_once(cache_root() / "unpacked" / digest, extract, complete)
 
