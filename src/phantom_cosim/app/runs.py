@@ -15,7 +15,7 @@ import threading
 import time
 from contextlib import ExitStack
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Iterator
 
 from ..cache import file_digest, stored
 from ..master.instances import InstancePool
@@ -63,37 +63,49 @@ def case_values(system, case: dict) -> dict[str, dict[str, object]]:
 RUN_POOL = InstancePool()
 
 
-def run_case(ssp, case: dict, stop_time: float | None = None, step: float | None = None) -> dict:
-    """Simulate one case; returns its row (metrics, or the error that stopped it)."""
-    row: dict = {}
+def run_cases(ssp, cases: Iterable[dict], stop_time: float | None = None,
+              step: float | None = None) -> Iterator[dict]:
+    """Simulate each case; yields its row (metrics, or the error that stopped it). The .ssp is
+    read once for all of them: a run changes nothing in its system."""
     try:
-        with load_system(ssp) as system:
-            values = case_values(system, case)
-            # Without a stop time each case follows its own task (its speed and waypoints).
-            result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time, step), step=step,
-                                pool=RUN_POOL)
-        metrics = compute_metrics(result)
-        row["status"] = "ok"
-        row["error"] = ""
+        system = load_system(ssp)
+    except SystemDescriptionError as error:
+        for _ in cases:
+            yield refused_row(str(error))
+        return
+    with system:
+        for case in cases:
+            yield _run_case(system, case, stop_time, step)
+
+
+def refused_row(error: str) -> dict:
+    """The row of a case refused before it ran (its parameters, its task or its system)."""
+    return {"status": "refused", "error": error} | flatten_metrics(None)
+
+
+def _run_case(system, case: dict, stop_time: float | None, step: float | None) -> dict:
+    try:
+        values = case_values(system, case)
+        # Without a stop time each case follows its own task (its speed and waypoints).
+        result = run_system(system, values, stop_time=stop_time_for(system, values, stop_time, step), step=step,
+                            pool=RUN_POOL)
+        metrics, row = compute_metrics(result), {"status": "ok", "error": ""}
     except SimulationError as error:
-        metrics = compute_metrics(error.result)
-        row["status"], row["error"] = "failed", str(error)
+        metrics, row = compute_metrics(error.result), {"status": "failed", "error": str(error)}
     except (ParameterValueError, ScenarioError, SystemDescriptionError) as error:
-        metrics = None
-        row["status"], row["error"] = "refused", str(error)
-    row.update(flatten_metrics(metrics))
-    return row
+        return refused_row(str(error))
+    return row | flatten_metrics(metrics)
 
 
 def run_batch_from_bytes(ssp_bytes: bytes, batch: list[tuple[int, dict]], stop_time,
                          step) -> tuple[list[tuple[int, dict]], float]:
-    """:func:`run_case` of each (index, case) on a worker that may not see the client's files:
+    """:func:`run_cases` of each (index, case) on a worker that may not see the client's files:
     the .ssp travels as bytes, into the worker's cache, written once per content. Several runs
     in one task keep short runs from spending their time in Dask's scheduling. Returns the rows
     and the seconds the runs took on the worker."""
     ssp = stored(ssp_bytes, ".ssp")
     start = time.perf_counter()
-    rows = [(index, run_case(ssp, case, stop_time, step)) for index, case in batch]
+    rows = list(zip([index for index, _ in batch], run_cases(ssp, [case for _, case in batch], stop_time, step)))
     return rows, time.perf_counter() - start
 
 
@@ -224,8 +236,7 @@ class Executor:
     def map(self, ssp: Path, cases: dict[int, dict], stop_time, step) -> Iterable[tuple[int, dict]]:
         """Yield (case index, row) as runs finish."""
         if self.client is None:
-            for index, case in cases.items():
-                yield index, run_case(ssp, case, stop_time, step)
+            yield from zip(cases, run_cases(ssp, cases.values(), stop_time, step))
             return
         from dask.distributed import as_completed
 

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..master.grid import grid_point_at_or_after
-from ..master.parameters import ParameterValueError, parameter_values, parameter_vector, resolve_parameters
+from ..master.parameters import (
+    ParameterValueError,
+    component_parameter_values,
+    parameter_values,
+    parameter_vector,
+    resolve_parameters,
+)
 from ..model import (
     ROBOT_PARAMETERS,
     WAYPOINT_CAPACITY,
@@ -115,8 +121,7 @@ def task_of(system, values) -> tuple[list, float, PhantomRobot, JointLimits] | N
     roles = roles_of(system)
     if "planner" not in roles or "plant" not in roles:
         return None
-    everything = parameter_values(system, values)
-    planner, plant = everything[roles["planner"]], everything[roles["plant"]]
+    planner, plant = (component_parameter_values(system, values, roles[role]) for role in ("planner", "plant"))
     if "n_waypoints" not in planner or "l1" not in plant or "q_min[1]" not in plant:
         return None
     try:

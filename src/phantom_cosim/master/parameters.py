@@ -184,9 +184,13 @@ def parameter_value(system: System, values: dict[str, dict[str, object]], compon
 
 def parameter_values(system: System, values: dict[str, dict[str, object]]) -> dict[str, dict[str, object]]:
     """Every parameter of every component with the value a run will give it."""
-    return {name: {v.name: parameter_value(system, values, name, v.name)
-                   for v in component.of_causality("parameter")}
-            for name, component in system.components.items()}
+    return {name: component_parameter_values(system, values, name) for name in system.components}
+
+
+def component_parameter_values(system: System, values: dict[str, dict[str, object]], name: str) -> dict[str, object]:
+    """Every parameter of component ``name`` with the value a run will give it."""
+    return {v.name: parameter_value(system, values, name, v.name)
+            for v in system.components[name].of_causality("parameter")}
 
 
 # -- readers of one component's values (a dict from parameter_values) ----------------------
