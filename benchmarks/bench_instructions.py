@@ -16,6 +16,10 @@ are printed beside the shipped ones. The plain program must end on the FMUs' fin
 (2) `phantom-cosim tune --ssp PhantomCosimNative.ssp --workers 0 --max-evaluations 150` (wall
 time of the command) against the plain program doing the same model steps (the evaluations
 tune.json reports x the 3 tuning trajectories x their steps), timed inside the program, -O2.
+(3) One tuning run in this process, its phases: the set-up (the system from the cache, the case's
+parameters, the kept instances reset and initialized), the steps, the metrics (medians).
+(4) The same tuning on 2 local Dask workers beside the serial one, and the cluster's start and
+close timed apart (skipped on one core).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import json
 import platform
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -54,6 +59,10 @@ COUNTED_STEPS = (200, 1200)  # the per-step count is the difference over 1000 st
 QUICK_COUNTED_STEPS = (5, 15)
 TUNE_EVALUATIONS = 150
 QUICK_TUNE_EVALUATIONS = 1  # the fewest tune accepts
+PHASE_RUNS = 150
+QUICK_PHASE_RUNS = 3
+DASK_WORKERS = 2
+SPIN_COUNT = 3_000_000  # about 0.3 s of a process's work
 # What the plain program calls: a generated function renamed or gone fails its build, loudly.
 GENERATED = ("phantom_fkine", "phantom_pid_outputs", "phantom_advance_integral", "phantom_rk4_substep")
 FLAVOURS = {"FMI 2.0": ("fmi2", "native", "linux64", NATIVE_SSP_NAME),
@@ -380,20 +389,95 @@ def instruction_counts(args, work: Path, counted: tuple[int, int], toolchain, pl
         print_function_tables(flavour, FLAVOURS[flavour][0], models, tables[flavour][1], tables[flavour][2], calls)
 
 
-def tuning_ratio(args, work: Path, plain: Path) -> None:
-    native = args.build_dir / NATIVE_SSP_NAME
-    evaluations = QUICK_TUNE_EVALUATIONS if args.quick else TUNE_EVALUATIONS
-    out = work / "tune"
-    command = [sys.executable, "-m", "phantom_cosim", "tune", "--ssp", native, "--workers", "0", "--max-evaluations",
-               evaluations, "--out", out]
+def timed_tune(native: Path, evaluations: int, workers: int, out: Path) -> tuple[float, float, int]:
+    """`phantom-cosim tune` on ``workers`` (0: serially): its wall time, the search time it prints and
+    the evaluations tune.json reports."""
+    command = [sys.executable, "-m", "phantom_cosim", "tune", "--ssp", native, "--workers", workers,
+               "--max-evaluations", evaluations, "--out", out]
     start = time.perf_counter()
     printed = run(command).stdout
-    tune_wall = time.perf_counter() - start
+    wall = time.perf_counter() - start
     search = re.search(r"^search: \d+ evaluations .* in ([0-9.]+) s$", printed, re.MULTILINE)
     if search is None:
         raise BenchmarkError(f"tune printed no 'search: ... in ... s' line:\n{printed}")
-    search_wall = float(search.group(1))
-    evaluated = json.loads((out / "tune.json").read_text())["evaluations"]
+    return wall, float(search.group(1)), json.loads((out / "tune.json").read_text())["evaluations"]
+
+
+def run_phases(native: Path, runs: int) -> dict[str, float]:
+    """Median seconds per tuning run of a worker's phases, its instances kept from the runs before:
+    set-up (the system from the cache, the case's parameters checked, the instances reset,
+    given them and initialized), the steps (native calls of the step plan) and the metrics."""
+    from phantom_cosim.app.metrics import compute_metrics
+    from phantom_cosim.app.runs import RUN_POOL, case_values
+    from phantom_cosim.app.tune import _case
+    from phantom_cosim.master.execution import Execution
+    from phantom_cosim.master.observers import MemoryRecorder
+
+    stop = stop_time_of(DEFAULT_TUNING, TUNING_SPEED)
+    gains = system_gains(native)
+    phases = defaultdict(list)
+    for index in range(runs + len(DEFAULT_TUNING)):  # the first of each trajectory warms the pool
+        case = _case(gains * (1.0 + 0.01 * index), DEFAULT_TUNING[index % len(DEFAULT_TUNING)], TUNING_SPEED)
+        start = time.perf_counter()
+        system = load_system(native)
+        execution = Execution(system, case_values(system, case), pool=RUN_POOL)
+        recorder = execution.add_observer(MemoryRecorder())
+        execution.initialize()
+        initialized = time.perf_counter()
+        execution.simulate_until(stop)
+        stepped = time.perf_counter()
+        execution.close()
+        compute_metrics(recorder.result())
+        if index >= len(DEFAULT_TUNING):
+            phases["set-up"].append(initialized - start)
+            phases["steps"].append(stepped - initialized)
+            phases["metrics"].append(time.perf_counter() - stepped)
+    return {phase: statistics.median(seconds) for phase, seconds in phases.items()}
+
+
+def local_cluster_times(workers: int) -> tuple[float, float]:
+    """Seconds to start a local Dask cluster of ``workers`` as tune starts it, and to close it."""
+    from phantom_cosim.app.runs import Executor
+
+    start = time.perf_counter()
+    executor = Executor(workers)
+    started = time.perf_counter()
+    executor.close()
+    return started - start, time.perf_counter() - started
+
+
+def spin() -> None:
+    """A fixed piece of CPU work in pure Python, for processes that share nothing."""
+    sum(i * i for i in range(SPIN_COUNT))
+
+
+def parallel_capacity(processes: int) -> float:
+    """The CPU this machine gives ``processes`` processes at once, in units of what it gives one:
+    the work they do together per second over one's alone (2 on two free cores, less when other
+    jobs share them)."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")  # nothing imported again: only the work is timed
+    alone = context.Process(target=spin)
+    start = time.perf_counter()
+    alone.start()
+    alone.join()
+    one = time.perf_counter() - start
+    together = [context.Process(target=spin) for _ in range(processes)]
+    start = time.perf_counter()
+    for process in together:
+        process.start()
+    for process in together:
+        process.join()
+    return processes * one / (time.perf_counter() - start)
+
+
+def tuning_ratio(args, work: Path, plain: Path) -> None:
+    from phantom_cosim.app.local_cluster import local_cores
+
+    native = args.build_dir / NATIVE_SSP_NAME
+    evaluations = QUICK_TUNE_EVALUATIONS if args.quick else TUNE_EVALUATIONS
+    tune_wall, search_wall, evaluated = timed_tune(native, evaluations, 0, work / "tune")
     with load_system(native) as system:
         parameters = task_parameters(system, resolve_parameters(system))
         if system.step != STEP:
@@ -416,6 +500,30 @@ def tuning_ratio(args, work: Path, plain: Path) -> None:
     print(f"tune / plain C: {tune_wall / plain_seconds:.1f}; its search / plain C: {search_wall / plain_seconds:.1f} "
           f"(the rest, {tune_wall - search_wall:.2f} s: Python's start, the checks before the search, the held-out "
           "runs and the plots)")
+    runs = QUICK_PHASE_RUNS if args.quick else PHASE_RUNS
+    phases = run_phases(native, runs)
+    print(f"\none tuning run in this process, its instances kept from the runs before (median of {runs}; the plain "
+          f"C program: {plain_seconds / (evaluated * len(DEFAULT_TUNING)) * 1e3:.3f} ms a run):")
+    print("| phase | ms |")
+    print("|---|---|")
+    for phase, seconds in phases.items():
+        print(f"| {phase} | {seconds * 1e3:.3f} |")
+    print(f"| whole run | {sum(phases.values()) * 1e3:.3f} |")
+    workers = min(DASK_WORKERS, local_cores())
+    if workers < 2:
+        print(f"\ntuning on Dask: skipped: {local_cores()} core here, and a cluster is for two at least")
+        return
+    dask_wall, dask_search, _ = timed_tune(native, evaluations, workers, work / "tune-dask")
+    cluster_start, cluster_close = local_cluster_times(workers)
+    print(f"\nthe same tuning on {workers} local Dask workers (--workers {workers}; its batches sized as always), "
+          "beside the serial one:")
+    print(f"| | --workers 0 (s) | --workers {workers} (s) |")
+    print("|---|---|---|")
+    print(f"| phantom-cosim tune | {tune_wall:.2f} | {dask_wall:.2f} |")
+    print(f"| its search | {search_wall:.2f} | {dask_search:.2f} |")
+    print(f"| a local cluster's start, its close (timed apart) | - | {cluster_start:.2f}, {cluster_close:.2f} |")
+    print(f"Dask / serial: the command {dask_wall / tune_wall:.2f}, its search {dask_search / search_wall:.2f}; "
+          f"meanwhile {workers} processes at once got {parallel_capacity(workers):.2f} times the CPU of one alone")
 
 
 def main() -> int:

@@ -68,6 +68,15 @@ def test_quick_mode_prints_the_counts_the_function_tables_and_the_tuning_ratio(t
     whole, part = re.fullmatch(r"tune / plain C: (\S+); its search / plain C: (\S+) \(the rest, .*\)",
                                ratio[0]).groups()
     assert number(whole) >= number(part) > 0
+    phases = [number(row(lines, f"| {phase} |")[1]) for phase in ("set-up", "steps", "metrics")]
+    assert all(ms > 0 for ms in phases)
+    assert abs(number(row(lines, "| whole run |")[1]) - sum(phases)) <= 0.002  # each printed to 0.001 ms
+    dask = [line for line in lines if line.startswith("Dask / serial: ")]
+    if any(line.startswith("tuning on Dask: skipped: ") for line in lines):
+        assert not dask
+    else:
+        serial, workers = map(number, row(lines, "| its search |", 3)[1:])
+        assert serial > 0 and workers > 0 and len(dask) == 1
 
 
 def test_a_generated_function_gone_from_the_sources_fails_loudly(tmp_path):
