@@ -59,10 +59,10 @@ def test_quick_mode_prints_the_counts_the_function_tables_and_the_tuning_ratio(t
         # the loop calls nothing else: the three functions' counts add up to the loop's (each rounded)
         assert abs(sum(number(f[5]) for f in functions) - unstripped) <= 3
         assert any(line.startswith(f"{flavour}, the 10 most instructions per macro step") for line in lines)
-    assert number(row(lines, "| phantom-cosim tune |")[1]) > 0
+    assert number(row(lines, "| phantom-cosim tune |", 2)[1]) > 0
     assert number(row(lines, "| plain C, the same model steps |")[1]) > 0
     search = number(row(lines, "| its search (the line `search: ... in ... s` it prints) |")[1])
-    assert 0 < search <= number(row(lines, "| phantom-cosim tune |")[1])
+    assert 0 < search <= number(row(lines, "| phantom-cosim tune |", 2)[1])
     ratio = [line for line in lines if line.startswith("tune / plain C: ")]
     assert len(ratio) == 1
     whole, part = re.fullmatch(r"tune / plain C: (\S+); its search / plain C: (\S+) \(the rest, .*\)",
