@@ -208,8 +208,14 @@ class Executor:
 
         # No dashboard, so nothing shows the workers' profiles: sampling their stacks every
         # 10 ms only slows the runs (a tuning evaluation: 0.495 s with it, 0.409 s without).
+        # Dask's nanny starts its workers with MALLOC_TRIM_THRESHOLD_=65536, so that glibc hands
+        # freed memory back to the system at once: each run then pays for fresh pages for its
+        # arrays again (a tuning run 2.97 ms without it, 3.85 ms with it, in one process); a run's
+        # memory is small and comes back at the next run, so the workers keep glibc's default.
         # The worker processes' logging is silenced as this process's is (see above).
-        with dask.config.set({"distributed.worker.profile.enabled": False}), signals_held_back():
+        with dask.config.set({"distributed.worker.profile.enabled": False,
+                              "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+                signals_held_back():
             # The scheduler's HTTP server (its health routes) on a free port: on its default
             # one, a second cluster on the machine warns that the port is taken.
             try:
