@@ -18,8 +18,8 @@ time of the command) against the plain program doing the same model steps (the e
 tune.json reports x the 3 tuning trajectories x their steps), timed inside the program, -O2.
 (3) One tuning run in this process, its phases: the set-up (the system from the cache, the case's
 parameters, the kept instances reset and initialized), the steps, the metrics (medians).
-(4) The same tuning on 2 local Dask workers beside the serial one, and the cluster's start and
-close timed apart (skipped on one core).
+(4) The same tuning on 2 local Dask workers beside the serial one; the cluster's start and close
+timed apart; 300 tuning runs in one map, serially and on the 2 workers (skipped on one core).
 """
 
 from __future__ import annotations
@@ -62,6 +62,8 @@ QUICK_TUNE_EVALUATIONS = 1  # the fewest tune accepts
 PHASE_RUNS = 150
 QUICK_PHASE_RUNS = 3
 DASK_WORKERS = 2
+MAP_RUNS = 300
+QUICK_MAP_RUNS = 4
 SPIN_COUNT = 3_000_000  # about 0.3 s of a process's work
 # What the plain program calls: a generated function renamed or gone fails its build, loudly.
 GENERATED = ("phantom_fkine", "phantom_pid_outputs", "phantom_advance_integral", "phantom_rk4_substep")
@@ -435,15 +437,23 @@ def run_phases(native: Path, runs: int) -> dict[str, float]:
     return {phase: statistics.median(seconds) for phase, seconds in phases.items()}
 
 
-def local_cluster_times(workers: int) -> tuple[float, float]:
-    """Seconds to start a local Dask cluster of ``workers`` as tune starts it, and to close it."""
+def one_map(native: Path, runs: int, workers: int) -> dict[str, float]:
+    """``runs`` tuning runs (of other gains each) in one map of an Executor of ``workers`` (0:
+    serially), as a sweep or a large CMA-ES generation sends them: the seconds to start the
+    executor (a local Dask cluster), to run the map and to close it."""
     from phantom_cosim.app.runs import Executor
+    from phantom_cosim.app.tune import _case
 
+    gains = system_gains(native)
+    cases = {index: _case(gains * (1.0 + 0.001 * index), DEFAULT_TUNING[index % len(DEFAULT_TUNING)], TUNING_SPEED)
+             for index in range(runs)}
     start = time.perf_counter()
     executor = Executor(workers)
     started = time.perf_counter()
+    dict(executor.map(native, cases, stop_time_of(DEFAULT_TUNING, TUNING_SPEED), None))
+    mapped = time.perf_counter()
     executor.close()
-    return started - start, time.perf_counter() - started
+    return {"start": started - start, "map": mapped - started, "close": time.perf_counter() - mapped}
 
 
 def spin() -> None:
@@ -514,14 +524,18 @@ def tuning_ratio(args, work: Path, plain: Path) -> None:
         print(f"\ntuning on Dask: skipped: {local_cores()} core here, and a cluster is for two at least")
         return
     dask_wall, dask_search, _ = timed_tune(native, evaluations, workers, work / "tune-dask")
-    cluster_start, cluster_close = local_cluster_times(workers)
+    map_runs = QUICK_MAP_RUNS if args.quick else MAP_RUNS
+    serial_map, dask_map = one_map(native, map_runs, 0), one_map(native, map_runs, workers)
     print(f"\nthe same tuning on {workers} local Dask workers (--workers {workers}; its batches sized as always), "
           "beside the serial one:")
     print(f"| | --workers 0 (s) | --workers {workers} (s) |")
     print("|---|---|---|")
     print(f"| phantom-cosim tune | {tune_wall:.2f} | {dask_wall:.2f} |")
     print(f"| its search | {search_wall:.2f} | {dask_search:.2f} |")
-    print(f"| a local cluster's start, its close (timed apart) | - | {cluster_start:.2f}, {cluster_close:.2f} |")
+    print(f"| a local cluster's start, its close (timed apart) | - | {dask_map['start']:.2f}, "
+          f"{dask_map['close']:.2f} |")
+    print(f"| {map_runs} tuning runs in one map (a sweep's, or a large CMA-ES generation's), start and close "
+          f"apart | {serial_map['map']:.2f} | {dask_map['map']:.2f} |")
     print(f"Dask / serial: the command {dask_wall / tune_wall:.2f}, its search {dask_search / search_wall:.2f}; "
           f"meanwhile {workers} processes at once got {parallel_capacity(workers):.2f} times the CPU of one alone")
 

@@ -77,6 +77,8 @@ def test_quick_mode_prints_the_counts_the_function_tables_and_the_tuning_ratio(t
     else:
         serial, workers = map(number, row(lines, "| its search |", 3)[1:])
         assert serial > 0 and workers > 0 and len(dask) == 1
+        one_map = [line for line in lines if " tuning runs in one map " in line]
+        assert len(one_map) == 1 and all(number(cell) > 0 for cell in one_map[0].strip("|").split("|")[1:])
 
 
 def test_a_generated_function_gone_from_the_sources_fails_loudly(tmp_path):
