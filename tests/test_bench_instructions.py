@@ -59,15 +59,26 @@ def test_quick_mode_prints_the_counts_the_function_tables_and_the_tuning_ratio(t
         # the loop calls nothing else: the three functions' counts add up to the loop's (each rounded)
         assert abs(sum(number(f[5]) for f in functions) - unstripped) <= 3
         assert any(line.startswith(f"{flavour}, the 10 most instructions per macro step") for line in lines)
-    assert number(row(lines, "| phantom-cosim tune |")[1]) > 0
+    assert number(row(lines, "| phantom-cosim tune |", 2)[1]) > 0
     assert number(row(lines, "| plain C, the same model steps |")[1]) > 0
     search = number(row(lines, "| its search (the line `search: ... in ... s` it prints) |")[1])
-    assert 0 < search <= number(row(lines, "| phantom-cosim tune |")[1])
+    assert 0 < search <= number(row(lines, "| phantom-cosim tune |", 2)[1])
     ratio = [line for line in lines if line.startswith("tune / plain C: ")]
     assert len(ratio) == 1
     whole, part = re.fullmatch(r"tune / plain C: (\S+); its search / plain C: (\S+) \(the rest, .*\)",
                                ratio[0]).groups()
     assert number(whole) >= number(part) > 0
+    phases = [number(row(lines, f"| {phase} |")[1]) for phase in ("set-up", "steps", "metrics")]
+    assert all(ms > 0 for ms in phases)
+    assert abs(number(row(lines, "| whole run |")[1]) - sum(phases)) <= 0.002  # each printed to 0.001 ms
+    dask = [line for line in lines if line.startswith("Dask / serial: ")]
+    if any(line.startswith("tuning on Dask: skipped: ") for line in lines):
+        assert not dask
+    else:
+        serial, workers = map(number, row(lines, "| its search |", 3)[1:])
+        assert serial > 0 and workers > 0 and len(dask) == 1
+        one_map = [line for line in lines if " tuning runs in one map " in line]
+        assert len(one_map) == 1 and all(number(cell) > 0 for cell in one_map[0].strip("|").split("|")[1:])
 
 
 def test_a_generated_function_gone_from_the_sources_fails_loudly(tmp_path):
