@@ -78,16 +78,23 @@ static char *indefinite(const Instance *c, const PhantomArm *k) {
     if (!(k->M22 > 0.0 && k->M22 * k->M33 > k->E * k->E / 4))
         return text_format("%s: these parameters make the mass matrix indefinite: M22 = %.4g, M33 = %.4g, coupling "
                            "E/2 = %.4g kg.m2 (need M22 > 0 and M22 M33 > E^2/4)", c->name, k->M22, k->M33, k->E / 2);
+    enum { GRID = 72 }; /* -180 to 175 degrees in steps of 5 */
     const double degree = 3.141592653589793 / 180.0;
+    /* One angle grid serves q2 and q3: its sines and cosines once, not per point (a fresh instance's
+     * initialization spent 0.23 ms in 20,736 sin/cos calls). */
+    double angle[GRID], sine[GRID], cosine[GRID];
+    for (int i = 0; i < GRID; ++i) {
+        angle[i] = (double)(5 * i - 180) * degree;
+        sine[i] = sin(angle[i]);
+        cosine[i] = cos(angle[i]);
+    }
     double worst = INFINITY, worst_q2 = 0.0, worst_q3 = 0.0;
     /* The Python grid is meshgrid(grid, grid) searched row by row: q3 outer, q2 inner. */
-    for (int j = 0; j < 72; ++j) {
-        double q3 = (double)(5 * j - 180) * degree;
-        for (int i = 0; i < 72; ++i) {
-            double q2 = (double)(5 * i - 180) * degree;
+    for (int j = 0; j < GRID; ++j) {
+        for (int i = 0; i < GRID; ++i) {
             double m11;
-            phantom_m11(k, sin(q2), cos(q2), sin(q3), cos(q3), &m11);
-            if (m11 < worst) worst = m11, worst_q2 = q2, worst_q3 = q3;
+            phantom_m11(k, sine[i], cosine[i], sine[j], cosine[j], &m11);
+            if (m11 < worst) worst = m11, worst_q2 = angle[i], worst_q3 = angle[j];
         }
     }
     if (worst <= 0.0)
