@@ -38,6 +38,7 @@ from phantom_cosim.fmu.build import BLOCKS, PACKAGE_DIR, build_all
 from phantom_cosim.fmu.bundle import RUNTIME_PARTS
 from phantom_cosim.master import interop
 from phantom_cosim.master.interop import fmpy_parameter_set
+from phantom_cosim.master.observers import Observer
 from phantom_cosim.master.parameters import resolve_parameters
 from phantom_cosim.master.run import run_system, simulate
 from phantom_cosim.master.ssp import load_system
@@ -59,9 +60,25 @@ class StepClock:
         return np.diff(self.stamps)
 
 
+class MasterClock(StepClock, Observer):
+    """A StepClock the master calls at every point after the first, as it happens: a live
+    observer, as the other runners' callbacks are (without one the master runs stretches of
+    steps in one native call, and a stamp per stretch would time no step)."""
+
+    def __init__(self):
+        super().__init__()
+        self._first = True
+
+    def record(self, t, signals):
+        if self._first:
+            self._first = False
+        else:
+            self()
+
+
 def run_master(system, values, stop, step=STEP):
-    clock = StepClock()
-    run_system(system, values, stop_time=stop, step=step, progress=clock)
+    clock = MasterClock()
+    run_system(system, values, stop_time=stop, step=step, observers=(clock,))
     return clock
 
 
@@ -208,9 +225,14 @@ def main():
         for _ in range(args.repeats):
             for name, runner in RUNNERS.items():  # interleaved, so drifts in machine load hit all
                 clocks[name].append(runner(system, values, stop))
+        steps = round(stop / STEP)
+        for name, runs in clocks.items():  # a step distribution is only one if every step was timed
+            timed = {len(clock.costs()) for clock in runs}
+            if timed != {steps}:
+                raise SystemExit(f"bench_cosim: {name} timed {', '.join(map(str, sorted(timed)))} steps of {steps}")
         stats = {name: summarize(c) for name, c in clocks.items()}
         fmpy_wall, loop_wall = stats["fmpy simulate_ssp"][0], stats["in-process loop"][0]
-        print(f"\ndefault task, {stop:g} s at h = {STEP * 1e3:g} ms ({round(stop / STEP)} macro steps)")
+        print(f"\ndefault task, {stop:g} s at h = {STEP * 1e3:g} ms ({steps} macro steps)")
         print("| runner | wall (s) | real-time factor | step median (us) | step p99 (us) "
               "| wall / fmpy | wall / in-process |")
         print("|---|---|---|---|---|---|---|")
