@@ -244,7 +244,7 @@ def test_the_master_runs_the_fmi3_system_as_the_fmi2_ones(fmi3_ssp, native_ssp, 
     assert fmi3.names == native.names == python.names
     python_gap = np.abs(fmi3.vector("plant.p") - python.vector("plant.p")).max()
     print(f"{task}: tip against pythonfmu {python_gap:.3g} m")
-    assert np.array_equal(fmi3.data, native.data)  # every signal to the last bit, as the README says
+    assert np.array_equal(fmi3.data, native.data)  # every signal to the last bit (docs/fmi3-and-model-exchange.md)
     assert python_gap <= 1e-9
 
 

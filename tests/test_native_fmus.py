@@ -28,7 +28,7 @@ from phantom_cosim.model import ROBOT_PARAMETERS, JointLimits, PhantomRobot
 
 CASES, STEPS = 12, 150
 # The Python model's every operation is one C statement in the same order, so the plant and the
-# planner give the same bits (as the README says); the controller's numpy 3x3 products (BLAS may
+# planner give the same bits; the controller's numpy 3x3 products (BLAS may
 # sum in another order) differ by a few units in the last place: within 1.8e-13 relative.
 RELATIVE = {"plant": 0.0, "planner": 0.0, "controller": 1.8e-13}
 
@@ -229,7 +229,7 @@ def test_the_sources_rebuilt_from_an_unpacked_fmu_give_the_same_results(native_f
             inputs = np.array([(0.0, 0.01, 0.1), (1.0, 0.02, -0.1)], dtype=[("time", float), ("p_ref[1]", float),
                                                                              ("qd[2]", float)])
         shipped, rebuilt_run = (simulate_fmu(str(path), stop_time=2.5, input=inputs) for path in (fmu, again))
-        for name in shipped.dtype.names:  # the same bits (the README's -ffp-contract=off)
+        for name in shipped.dtype.names:  # the same bits (-ffp-contract=off, docs/fmus.md)
             assert np.array_equal(rebuilt_run[name], shipped[name]), (component, name)
 
 
