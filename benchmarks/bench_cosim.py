@@ -226,10 +226,10 @@ def main():
             for name, runner in RUNNERS.items():  # interleaved, so drifts in machine load hit all
                 clocks[name].append(runner(system, values, stop))
         steps = round(stop / STEP)
-        for name, runs in clocks.items():  # a step distribution is only one if every step was timed
-            timed = {len(clock.costs()) for clock in runs}
-            if timed != {steps}:
-                raise SystemExit(f"bench_cosim: {name} timed {', '.join(map(str, sorted(timed)))} steps of {steps}")
+        timed = {name: {len(clock.costs()) for clock in runs} for name, runs in clocks.items()}
+        for name, counts in timed.items():  # a step distribution is only one if every step was timed
+            if min(counts) < steps:
+                raise SystemExit(f"bench_cosim: {name} timed {min(counts)} steps of {steps}")
         stats = {name: summarize(c) for name, c in clocks.items()}
         fmpy_wall, loop_wall = stats["fmpy simulate_ssp"][0], stats["in-process loop"][0]
         print(f"\ndefault task, {stop:g} s at h = {STEP * 1e3:g} ms ({steps} macro steps)")
@@ -239,6 +239,9 @@ def main():
         for name, (wall, median, p99) in stats.items():
             print(f"| {name} | {wall:.3f} | {stop / wall:.1f} | {median * 1e6:.1f} | {p99 * 1e6:.1f} "
                   f"| {wall / fmpy_wall:.2f} | {wall / loop_wall:.2f} |")
+        for name, counts in timed.items():
+            if max(counts) > steps:  # fmpy adds h to its time step by step, which falls short of the stop
+                print(f"{name} made {max(counts)} steps: it steps while its time is below the stop time")
         master_median, loop_median = stats["project master"][1], stats["in-process loop"][1]
         print(f"step median, project master / in-process loop: {master_median / loop_median:.2f}")
         whole_calls(system, values, stop, args.repeats)
