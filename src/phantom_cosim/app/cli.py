@@ -125,7 +125,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(
         prog="phantom-cosim",
-        description="Co-simulation of the PHANToM haptic interface with FMI 2.0 FMUs and SSP.")
+        description="Co-simulation of the PHANToM haptic interface with FMI 2.0 and 3.0 FMUs and SSP.")
     parser.add_argument("--version", action="version", version=f"phantom-cosim {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
