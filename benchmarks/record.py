@@ -3,8 +3,8 @@
     python benchmarks/record.py [NAME ...] [--build-dir build]
 
 Each writes docs/figures/<name>.md (what it printed, with the date, the command and the commit);
-commit those files. Without names, every one of RECORDED, one after the other (about 20 minutes on
-2 cores); it stops at the first that fails, leaving the figures of that one as they were.
+commit those files. Without names, every one of RECORDED, one after the other (12 minutes on
+2 quiet cores on 2026-12-22); it stops at the first that fails, leaving the figures of that one as they were.
 """
 
 from __future__ import annotations
