@@ -343,39 +343,38 @@ class InstancePool:
 
     def take(self, component: Component) -> FmuInstance | None:
         """An idle instance of the component's FMU, or None if there is none."""
-        with self._lock:
-            idle = self._idle.get(self._key(component))
-            instance = idle.pop() if idle else None
+        instance = self._take(self._idle, self._key(component))
         if instance is not None:
             instance.component = component
         return instance
 
     def give(self, instance: FmuInstance) -> None:
         """Keep a finished instance for the next run, reset; free it if it failed or is not needed."""
-        key = self._key(instance.component)
-        with self._lock:
-            wanted = len(self._idle.get(key, ())) < self.KEPT
-        if wanted and instance.reset():
-            with self._lock:
-                self._idle.setdefault(key, []).append(instance)
-        else:
-            instance.close()
+        self._keep(self._idle, self._key(instance.component), instance, [instance])
 
     def take_connected(self, key: tuple):
         """Idle connected instances of the system of ``key`` (:meth:`connected_key`), or None."""
-        with self._lock:
-            idle = self._connected.get(key)
-            return idle.pop() if idle else None
+        return self._take(self._connected, key)
 
     def give_connected(self, key: tuple, connected) -> None:
         """Keep finished connected instances for the next run of their system, every instance
         reset and no input held; free them all if one failed or they are not needed."""
+        connected.release_overrides()
+        self._keep(self._connected, key, connected, connected.instances.values())
+
+    def _take(self, store: dict, key: tuple):
         with self._lock:
-            wanted = len(self._connected.get(key, ())) < self.KEPT
-        if wanted and all(instance.reset() for instance in connected.instances.values()):
-            connected.release_overrides()
+            idle = store.get(key)
+            return idle.pop() if idle else None
+
+    def _keep(self, store: dict, key: tuple, kept, instances) -> None:
+        """Keep ``kept`` under ``key`` when fewer than KEPT are and each of its ``instances``
+        resets; else close them all."""
+        with self._lock:
+            wanted = len(store.get(key, ())) < self.KEPT
+        if wanted and all(instance.reset() for instance in instances):
             with self._lock:
-                self._connected.setdefault(key, []).append(connected)
+                store.setdefault(key, []).append(kept)
         else:
-            for instance in connected.instances.values():
+            for instance in instances:
                 instance.close()
